@@ -1,0 +1,21 @@
+"""granchain: energy transport in one-dimensional disordered granular chains.
+
+Data path: spec (spec.py) -> chain realization (chain.py) -> integrator (integrators.py, over the
+kernels of forces.py) + observers (observers.py) -> ensemble (ensemble.py) -> netCDF store
+(store.py).  The CLI (cli.py) only parses, validates and calls the functions exported here.
+"""
+
+from ._version import __version__
+from .api import RunResult, prepare_output, run
+from .chain import Chain, Units, build_chain, draw_radii, units
+from .ensemble import Stepper, make_chain, make_schedule, run_realization, run_realizations
+from .integrators import METHODS, Method, get_method
+from .spec import RunSpec, SpecError, load_spec, spec_from_dict
+from .store import build_dataset, write_atomic
+
+__all__ = [
+    "__version__", "run", "RunResult", "prepare_output", "load_spec", "spec_from_dict",
+    "RunSpec", "SpecError", "Chain", "Units", "units", "build_chain", "draw_radii",
+    "make_chain", "make_schedule", "run_realization", "run_realizations", "Stepper",
+    "METHODS", "Method", "get_method", "build_dataset", "write_atomic",
+]

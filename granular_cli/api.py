@@ -1,0 +1,79 @@
+"""The public Python API: everything the CLI does, callable from Python.
+
+    import granular_cli as gc
+    spec = gc.load_spec("configs/quickstart.yaml")
+    result = gc.run(spec, output="results/quick.nc")
+    ds = xarray.open_dataset(result.path)
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional, Union
+
+import numpy as np
+
+from .ensemble import resolve_n_jobs, run_realizations
+from .spec import RunSpec, SpecError, load_spec
+from .store import build_dataset, check_writable, read_spec_hash, write_atomic
+
+
+@dataclass
+class RunResult:
+    path: Path
+    status: str  # "written" | "skipped" (an existing output of the same spec)
+    realizations: int
+    wall_s: float
+    max_energy_error: float
+
+    def summary(self) -> str:
+        if self.status == "skipped":
+            return f"{self.path}: already complete for this spec, nothing to do"
+        return (f"wrote {self.path}: {self.realizations} realizations in {self.wall_s:.1f} s, "
+                f"largest energy_error {self.max_energy_error:.2e}")
+
+
+def prepare_output(spec: RunSpec, output: Optional[Union[str, Path]] = None,
+                   force: bool = False) -> tuple[Path, bool]:
+    """Resolve and check the output path before any work.  Returns (path, already_complete).
+
+    An existing file made from the same spec (same spec_hash) is complete; any other existing
+    file is refused unless ``force``.  Raises SpecError with a one-line message.
+    """
+    path = Path(output if output is not None else spec.output.path)
+    if path.exists() and not path.is_dir():
+        h = read_spec_hash(path)
+        if h == spec.physics_hash() and not force:
+            return path, True
+        if not force:
+            what = "a run of a different spec" if h else "not a granchain run file"
+            raise SpecError(f"output '{path}' exists and is {what}; "
+                            f"choose another -o PATH or pass --force to overwrite it")
+    try:
+        check_writable(path)
+    except OSError as exc:
+        raise SpecError(f"output folder '{path.parent}' is not writable "
+                        f"({exc.strerror or exc}); choose another -o PATH") from None
+    return path, False
+
+
+def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = None,
+        n_jobs: Optional[int] = -1, progress: bool = True, force: bool = False) -> RunResult:
+    """Run the ensemble of ``spec`` (a RunSpec or a YAML path) and write its netCDF file."""
+    if not isinstance(spec, RunSpec):
+        spec = load_spec(spec)
+    try:
+        resolve_n_jobs(n_jobs, 1)
+    except ValueError as exc:
+        raise SpecError(f"--n-jobs: {exc}") from None
+    path, complete = prepare_output(spec, output, force)
+    if complete:
+        return RunResult(path, "skipped", spec.ensemble.realizations, 0.0, float("nan"))
+    t0 = time.perf_counter()
+    results = run_realizations(spec, n_jobs=n_jobs, progress=progress)
+    ds = build_dataset(spec, results)
+    write_atomic(ds, path)
+    return RunResult(path, "written", len(results), time.perf_counter() - t0,
+                     float(np.max(ds["energy_error"].values)))

@@ -1,0 +1,133 @@
+"""Chain realizations: radii -> normalized masses, contact coefficients A, overlaps delta, K.
+
+SPEC §1-§2.  Beads n = 0 .. N+1 (0 and N+1 are fixed walls with radii of their own); contact
+n joins beads n-1 and n, n = 1 .. N+1.  Per-contact arrays have length N+2 with index 0 unused,
+so that contact n is at index n.
+
+Normalized units (Eq. 2): every tilde quantity is that of two beads of the mean radius
+R~ = (alpha+1) R / 2.  With a_n = A_n / A~:
+    A'_n = a_n / 6,  delta'_n = a_n^(-2/3),  m'_n = (R_n/R~)^3,  K'_n = a_n^(2/3) / 4,
+and every contact carries the static force A'_n delta'_n^(3/2) = 1/6.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .spec import ChainSpec
+
+#: model codes shared with the numba kernels (forces.py)
+HERTZ = 0  # Hertz contacts with precompression F > 0 (exact-rest form, SPEC §3)
+HERTZ_F0 = 1  # Hertz contacts without precompression: the sonic vacuum, delta = 0
+HARMONIC = 2  # linearized chain, Eq. 5
+
+
+@dataclass(frozen=True)
+class Units:
+    """Conversions from normalized to SI units for one chain spec (SPEC §2)."""
+
+    mean_radius_m: float  # R~
+    A_tilde: float  # A~ [N / m^(3/2)]
+    delta_tilde_m: float  # delta~ [m], the length unit
+    mass_kg: float  # m~ [kg], the mass unit
+    omega_c: float  # omega~_c [1/s]
+
+    @property
+    def time_s(self) -> float:
+        """One normalized time unit in seconds, 1/omega~_c."""
+        return 1.0 / self.omega_c
+
+    @property
+    def length_m(self) -> float:
+        return self.delta_tilde_m
+
+    @property
+    def energy_J(self) -> float:
+        """One normalized energy unit in joules, m~ omega~_c^2 delta~^2 (= 6 F delta~)."""
+        return self.mass_kg * self.omega_c**2 * self.delta_tilde_m**2
+
+    def as_attrs(self) -> dict:
+        return {
+            "time_unit_s": self.time_s,
+            "length_unit_m": self.length_m,
+            "energy_unit_J": self.energy_J,
+            "mass_unit_kg": self.mass_kg,
+            "mean_radius_m": self.mean_radius_m,
+        }
+
+
+def units(chain: ChainSpec) -> Units:
+    """Normalization of SPEC §2.  F = 0 runs keep the units computed with force_N."""
+    E, nu, rho, F = chain.youngs_modulus_Pa, chain.poisson_ratio, chain.density_kg_m3, chain.force_N
+    Rt = 0.5 * (chain.alpha + 1.0) * chain.radius_m
+    A_t = (2.0 / 3.0) * E * math.sqrt(Rt / 2.0) / (1.0 - nu**2)
+    d_t = (F / A_t) ** (2.0 / 3.0)
+    m_t = (4.0 / 3.0) * math.pi * rho * Rt**3
+    w_c = math.sqrt(6.0 * A_t * math.sqrt(d_t) / m_t)
+    return Units(Rt, A_t, d_t, m_t, w_c)
+
+
+def draw_radii(N: int, alpha: float, seed: int, realization: int) -> np.ndarray:
+    """Radii of beads 0..N+1 in units of R, i.i.d. uniform in [1, alpha].
+
+    Realization i draws from ``default_rng(SeedSequence([seed, i]))``: the numbers depend only
+    on (seed, i), never on which or how many other realizations run, or where.
+    """
+    rng = np.random.default_rng(np.random.SeedSequence([seed, realization]))
+    return 1.0 + (alpha - 1.0) * rng.random(N + 2)
+
+
+@dataclass
+class Chain:
+    """One realization in normalized units, as flat float64 arrays for the kernels.
+
+    Bead arrays (length N+2): ``invm`` = 1/m'_n (0 at the walls).  Contact arrays (length N+2,
+    index 0 unused): ``A`` = A'_n, ``delta`` = delta'_n (0 when F = 0), ``invdelta`` = 1/delta'_n,
+    ``K`` = K'_n.  ``model`` is one of HERTZ, HERTZ_F0, HARMONIC.
+    """
+
+    model: int
+    radii: np.ndarray
+    invm: np.ndarray
+    A: np.ndarray
+    delta: np.ndarray
+    invdelta: np.ndarray
+    K: np.ndarray
+
+    @property
+    def N(self) -> int:
+        return self.radii.size - 2
+
+
+def model_code(model: str, precompression: bool) -> int:
+    if model == "harmonic":
+        return HARMONIC
+    return HERTZ if precompression else HERTZ_F0
+
+
+def build_chain(radii: np.ndarray, alpha: float, model: int) -> Chain:
+    """Normalized chain arrays from radii in units of R (SPEC §2)."""
+    r = np.asarray(radii, dtype=np.float64) / (0.5 * (alpha + 1.0))  # R_n / R~
+    n = r.size
+    a = np.zeros(n)
+    # a_n = sqrt(R_{n-1} R_n / (R_{n-1} + R_n)) / sqrt(R~/2), contact n = 1..N+1
+    a[1:] = np.sqrt(2.0 * r[:-1] * r[1:] / (r[:-1] + r[1:]))
+    A = a / 6.0
+    K = np.zeros(n)
+    K[1:] = a[1:] ** (2.0 / 3.0) / 4.0
+    delta = np.zeros(n)
+    invdelta = np.zeros(n)
+    if model == HERTZ or model == HARMONIC:
+        delta[1:] = a[1:] ** (-2.0 / 3.0)
+        invdelta[1:] = a[1:] ** (2.0 / 3.0)
+    invm = 1.0 / r**3
+    invm[0] = invm[-1] = 0.0
+    return Chain(model, np.asarray(radii, dtype=np.float64), invm, A, delta, invdelta, K)
+
+
+def masses(chain: Chain) -> np.ndarray:
+    """m'_n of beads 1..N (normalized)."""
+    return 1.0 / chain.invm[1:-1]

@@ -1,0 +1,219 @@
+"""One realization end to end, and the ensemble over a joblib pool.
+
+The driver owns the time grid: it integrates from one observation step to the next (the
+integrator synchronizes there) and records what the spec asks for.  Realization i depends only
+on (spec, i): its radii come from SeedSequence([seed, i]) (chain.draw_radii), so the output is
+bit-identical whatever ``n_jobs`` is and whichever subset of realizations runs.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from dataclasses import dataclass, field
+from typing import Iterable, Optional
+
+import numpy as np
+
+from .chain import Chain, build_chain, draw_radii, model_code
+from .integrators import get_method, integrate
+from .observers import energies, energy_moments, gap_open, total_energy, velocities
+from .spec import RunSpec
+
+
+def _to_steps(times: Iterable[float], dt: float, n_steps: int) -> np.ndarray:
+    s = np.rint(np.asarray(list(times), dtype=np.float64) / dt).astype(np.int64)
+    return np.unique(np.clip(s, 1, n_steps))
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """Observation steps (integers, time = step * dt) of each kind of observation."""
+
+    dt: float
+    n_steps: int
+    samples: np.ndarray  # log-spaced: m2, P, energy, ...
+    profiles: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    gaps: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    spacetime: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    velocities: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+
+    @property
+    def all_steps(self) -> np.ndarray:
+        return np.unique(np.concatenate([self.samples, self.profiles, self.gaps,
+                                         self.spacetime, self.velocities]))
+
+
+def log_sample_steps(n_steps: int, points_per_decade: int) -> np.ndarray:
+    """Steps log-spaced from 1 to n_steps, points_per_decade per decade, rounded, unique."""
+    k = np.arange(0, int(np.floor(points_per_decade * np.log10(n_steps) + 1e-9)) + 1)
+    s = np.rint(10.0 ** (k / points_per_decade)).astype(np.int64)
+    return np.unique(np.concatenate([s, [n_steps]]).clip(1, n_steps))
+
+
+def _linear_steps(interval: float, dt: float, n_steps: int) -> np.ndarray:
+    n = int(np.floor(n_steps * dt / interval + 1e-9))
+    return _to_steps(interval * np.arange(1, n + 1), dt, n_steps)
+
+
+def make_schedule(spec: RunSpec) -> Schedule:
+    dt, n = spec.integration.dt, spec.integration.n_steps
+    o = spec.observe
+    empty = np.zeros(0, np.int64)
+    return Schedule(
+        dt=dt,
+        n_steps=n,
+        samples=log_sample_steps(n, spec.output.points_per_decade),
+        profiles=_to_steps(o.profiles.times, dt, n) if o.profiles else empty,
+        gaps=_linear_steps(o.gaps.interval, dt, n) if o.gaps else empty,
+        spacetime=_linear_steps(o.spacetime.interval, dt, n) if o.spacetime else empty,
+        velocities=_to_steps(o.velocities.times, dt, n) if o.velocities else empty,
+    )
+
+
+def gap_contacts(spec: RunSpec) -> np.ndarray:
+    """Contacts observed for gaps: n0-half_width+1 .. n0+half_width, within 1..N+1."""
+    hw, n0, N = spec.observe.gaps.half_width, spec.site, spec.chain.N
+    return np.arange(max(1, n0 - hw + 1), min(N + 1, n0 + hw) + 1)
+
+
+def spacetime_beads(spec: RunSpec) -> np.ndarray:
+    hw, n0, N = spec.observe.spacetime.half_width, spec.site, spec.chain.N
+    return np.arange(max(1, n0 - hw), min(N, n0 + hw) + 1)
+
+
+def make_chain(spec: RunSpec, realization: int) -> Chain:
+    c = spec.chain
+    radii = draw_radii(c.N, c.alpha, spec.ensemble.seed, realization)
+    return build_chain(radii, c.alpha, model_code(spec.model, c.precompression))
+
+
+def initial_state(spec: RunSpec, chain: Chain) -> tuple[np.ndarray, np.ndarray]:
+    """Displacement: u_{n0} = u; momentum: du_{n0}/dt = u-dot (p = m du/dt).  All else 0."""
+    u = np.zeros(chain.N + 2)
+    p = np.zeros(chain.N + 2)
+    n0, a = spec.site, spec.excitation.amplitude
+    if spec.excitation.kind == "displacement":
+        u[n0] = a
+    else:
+        p[n0] = a / chain.invm[n0]
+    return u, p
+
+
+class Stepper:
+    """A method bound to one chain: ``advance(n)`` integrates n steps and synchronizes."""
+
+    def __init__(self, chain: Chain, method: str, dt: float):
+        m = get_method(method)
+        self.chain, self.method, self.dt = chain, m, dt
+        self._kinds, self._coefs = m.kinds_array, m.coefs_array
+        self._w = np.zeros(chain.N + 2)
+        self._k = np.zeros(chain.N + 2)
+
+    def advance(self, u: np.ndarray, p: np.ndarray, n_steps: int, lo: int = 1,
+                hi: Optional[int] = None) -> None:
+        c = self.chain
+        integrate(self._kinds, self._coefs, int(n_steps), float(self.dt), int(c.model), u, p,
+                  c.invm, c.A, c.invdelta, c.K, self._w, self._k, int(lo),
+                  int(c.N if hi is None else hi))
+
+
+def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule] = None) -> dict:
+    """Integrate realization ``realization`` of ``spec``; return its observables as arrays."""
+    sched = schedule or make_schedule(spec)
+    chain = make_chain(spec, realization)
+    N, n0 = chain.N, spec.site
+    u, p = initial_state(spec, chain)
+    stepper = Stepper(chain, spec.integration.method, sched.dt)
+    E0 = total_energy(chain, u, p)
+
+    ns = sched.samples.size
+    out = {
+        "m2": np.empty(ns), "participation": np.empty(ns), "center_energy": np.empty(ns),
+        "energy": np.empty(ns), "energy_error": np.empty(ns), "radii": chain.radii,
+    }
+    o = spec.observe
+    idx = {}
+    if o.profiles:
+        out["energy_profile"] = np.zeros((sched.profiles.size, N + 2))
+        idx["energy_profile"] = {s: j for j, s in enumerate(sched.profiles)}
+    if o.gaps:
+        contacts = gap_contacts(spec)
+        out["gap_open"] = np.zeros((sched.gaps.size, contacts.size), np.uint8)
+        idx["gap_open"] = {s: j for j, s in enumerate(sched.gaps)}
+    want_map = o.spacetime is not None and realization in o.spacetime.realizations
+    if want_map:
+        beads = spacetime_beads(spec)
+        out["spacetime_energy"] = np.zeros((sched.spacetime.size, beads.size))
+        idx["spacetime_energy"] = {s: j for j, s in enumerate(sched.spacetime)}
+    want_vel = o.velocities is not None and realization in o.velocities.realizations
+    if want_vel:
+        out["velocity"] = np.zeros((sched.velocities.size, N + 2))
+        idx["velocity"] = {s: j for j, s in enumerate(sched.velocities)}
+    sample_index = {s: j for j, s in enumerate(sched.samples)}
+
+    E = np.zeros(N + 2)
+    step = 0
+    for target in sched.all_steps:
+        stepper.advance(u, p, int(target - step))
+        step = int(target)
+        need_E = step in sample_index or step in idx.get("energy_profile", ()) or \
+            step in idx.get("spacetime_energy", ())
+        if need_E:
+            energies(chain, u, p, E)
+        if step in sample_index:
+            j = sample_index[step]
+            esum, m2, P = energy_moments(E, n0, 1, N)
+            H = total_energy(chain, u, p)
+            out["m2"][j], out["participation"][j] = m2, P
+            out["center_energy"][j] = E[n0] / esum
+            out["energy"][j] = H
+            out["energy_error"][j] = abs(H - E0) / E0
+        if step in idx.get("energy_profile", ()):
+            out["energy_profile"][idx["energy_profile"][step]] = E / E.sum()
+        if step in idx.get("gap_open", ()):
+            out["gap_open"][idx["gap_open"][step]] = gap_open(chain, u, contacts)
+        if step in idx.get("spacetime_energy", ()):
+            out["spacetime_energy"][idx["spacetime_energy"][step]] = E[beads]
+        if step in idx.get("velocity", ()):
+            out["velocity"][idx["velocity"][step]] = velocities(chain, p)
+    return out
+
+
+def _task(spec: RunSpec, i: int, schedule: Schedule):
+    return i, run_realization(spec, i, schedule)
+
+
+def resolve_n_jobs(n_jobs: Optional[int], n_tasks: int) -> int:
+    """-1 or None: all cores.  Never more workers than tasks."""
+    if n_jobs is None or n_jobs == -1:
+        n_jobs = os.cpu_count() or 1
+    if n_jobs < 1:
+        raise ValueError(f"n_jobs must be -1 (all cores) or >= 1 (got {n_jobs})")
+    return max(1, min(n_jobs, n_tasks))
+
+
+def run_realizations(spec: RunSpec, realizations: Optional[Iterable[int]] = None,
+                     n_jobs: Optional[int] = -1, progress: bool = True) -> dict[int, dict]:
+    """Run the given realizations (default: all) in a joblib pool; {index: observables}."""
+    from joblib import Parallel, delayed
+    from tqdm.auto import tqdm
+
+    todo = list(range(spec.ensemble.realizations) if realizations is None else realizations)
+    sched = make_schedule(spec)
+    jobs = resolve_n_jobs(n_jobs, len(todo))
+    results: dict[int, dict] = {}
+    bar = tqdm(total=len(todo), unit="real", desc="granchain", file=sys.stderr,
+               disable=not progress, delay=2.0, dynamic_ncols=True)
+    try:
+        if jobs == 1:
+            gen = (_task(spec, i, sched) for i in todo)
+        else:
+            gen = Parallel(n_jobs=jobs, return_as="generator_unordered")(
+                delayed(_task)(spec, i, sched) for i in todo)
+        for i, res in gen:
+            results[i] = res
+            bar.update(1)
+    finally:
+        bar.close()
+    return results

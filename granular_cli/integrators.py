@@ -1,0 +1,111 @@
+"""Symplectic splitting integrators as tables of coefficients over shared kernels (SPEC §4).
+
+A method is one row: a palindromic sequence of stages, each a (kind, coefficient) pair:
+    DRIFT      u += c tau p / m
+    KICK       p += c tau f(u)
+    CORRECTOR  p -= c tau^3 H(u) M^-1 f(u)       (SABA2C's corrector, c = g = (2 - sqrt 3)/24)
+One stage loop (``integrate``) drives every method.  Between observations the last stage of a
+step and the first stage of the next are of the same kind and merge into one (the end drifts
+of ABA2, the end correctors of SABA2C: 2 g tau^3); the state is synchronized (the last stage
+applied unmerged) only at the end of a call, i.e. before each observation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .forces import corrector, drift, kick
+
+DRIFT, KICK, CORRECTOR = 0, 1, 2
+_KIND_NAMES = {DRIFT: "drift", KICK: "kick", CORRECTOR: "corrector"}
+
+
+@dataclass(frozen=True)
+class Method:
+    name: str
+    order: int  # order of the energy error while the force is smooth
+    kinds: tuple
+    coefs: tuple
+    reference: str
+
+    @property
+    def kinds_array(self) -> np.ndarray:
+        return np.array(self.kinds, dtype=np.int64)
+
+    @property
+    def coefs_array(self) -> np.ndarray:
+        return np.array(self.coefs, dtype=np.float64)
+
+    def coefficient_sum(self, kind: int) -> float:
+        return float(sum(c for k, c in zip(self.kinds, self.coefs) if k == kind))
+
+    def force_evaluations_per_step(self) -> int:
+        """Force evaluations per step with merged end stages (a corrector counts as one)."""
+        n = sum(1 for k in self.kinds if k in (KICK, CORRECTOR))
+        if self.kinds[0] == self.kinds[-1] and self.kinds[0] != DRIFT:
+            n -= 1
+        return n
+
+    def describe(self) -> str:
+        return " ".join(f"{_KIND_NAMES[k]}({c:.6g})" for k, c in zip(self.kinds, self.coefs))
+
+
+_C1 = 0.5 - math.sqrt(3.0) / 6.0
+_C2 = math.sqrt(3.0) / 3.0
+_G = (2.0 - math.sqrt(3.0)) / 24.0
+
+METHODS = {
+    "ABA2": Method("ABA2", 2, (DRIFT, KICK, DRIFT), (0.5, 1.0, 0.5), "leapfrog / Stormer-Verlet"),
+    "SABA2": Method("SABA2", 2, (DRIFT, KICK, DRIFT, KICK, DRIFT),
+                    (_C1, 0.5, _C2, 0.5, _C1), "Laskar & Robutel 2001"),
+    "SABA2C": Method("SABA2C", 4, (CORRECTOR, DRIFT, KICK, DRIFT, KICK, DRIFT, CORRECTOR),
+                     (_G, _C1, 0.5, _C2, 0.5, _C1, _G), "Laskar & Robutel 2001, with corrector"),
+}
+
+
+def get_method(name: str) -> Method:
+    try:
+        return METHODS[name]
+    except KeyError:
+        raise ValueError(f"unknown method '{name}' (allowed: {', '.join(METHODS)})") from None
+
+
+@njit(cache=True)
+def _stage(kind, c, tau, model, u, p, invm, A, invdelta, K, w, k, lo, hi):
+    if kind == 0:
+        drift(c * tau, u, p, invm, lo, hi)
+    elif kind == 1:
+        kick(model, c * tau, u, p, A, invdelta, K, lo, hi)
+    else:
+        corrector(model, c * tau * tau * tau, u, p, invm, A, invdelta, K, w, k, lo, hi)
+
+
+@njit(cache=True)
+def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, w, k, lo, hi):
+    """Advance (u, p) by n_steps steps of size tau with the method (kinds, coefs).
+
+    Acts on beads lo..hi; returns with the state synchronized.  ``w`` and ``k`` are scratch
+    arrays of length N+2 (used by the corrector).
+    """
+    if n_steps <= 0:
+        return
+    ns = kinds.size
+    merge = kinds[0] == kinds[ns - 1]
+    _stage(kinds[0], coefs[0], tau, model, u, p, invm, A, invdelta, K, w, k, lo, hi)
+    for step in range(n_steps):
+        for j in range(1, ns - 1):
+            _stage(kinds[j], coefs[j], tau, model, u, p, invm, A, invdelta, K, w, k, lo, hi)
+        if step == n_steps - 1:
+            _stage(kinds[ns - 1], coefs[ns - 1], tau, model, u, p, invm, A, invdelta, K, w, k,
+                   lo, hi)
+        elif merge:
+            _stage(kinds[0], coefs[ns - 1] + coefs[0], tau, model, u, p, invm, A, invdelta, K,
+                   w, k, lo, hi)
+        else:
+            _stage(kinds[ns - 1], coefs[ns - 1], tau, model, u, p, invm, A, invdelta, K, w, k,
+                   lo, hi)
+            _stage(kinds[0], coefs[0], tau, model, u, p, invm, A, invdelta, K, w, k, lo, hi)

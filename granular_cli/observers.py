@@ -1,0 +1,66 @@
+"""Observables: small functions over the state (u, p) of one chain (SPEC §3).
+
+    h_n = E_n / sum_n E_n,   m2 = sum_n (n - n0)^2 h_n,   P = 1 / sum_n h_n^2
+The conserved total energy ("energy") is the Hamiltonian H = sum_n p_n^2/(2 m_n) + sum_c V_c
+over all N+1 contacts; it equals sum_n E_n of Eq. 3 up to half the two wall contacts' energy,
+which is zero while no energy reaches the walls.  All energies are normalized (see chain.Units).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .chain import Chain
+from .forces import bead_energies, contact_energy
+
+
+@njit(cache=True)
+def energy_moments(E, n0, lo, hi):
+    """(sum E_n, m2, P) over beads lo..hi of the bead energies E (Eqs. 6, 7)."""
+    s = 0.0
+    s2 = 0.0
+    sx = 0.0
+    for n in range(lo, hi + 1):
+        e = E[n]
+        d = n - n0
+        s += e
+        s2 += e * e
+        sx += d * d * e
+    return s, sx / s, s * s / s2
+
+
+@njit(cache=True)
+def hamiltonian(model, u, p, invm, A, delta, invdelta, K, lo, hi):
+    """H = sum_{n=lo..hi} p_n^2/(2 m_n) + sum_{c=lo..hi+1} V_c: the conserved energy."""
+    h = 0.0
+    for n in range(lo, hi + 1):
+        h += 0.5 * p[n] * p[n] * invm[n]
+    for c in range(lo, hi + 2):
+        h += contact_energy(model, u[c - 1] - u[c], A[c], delta[c], invdelta[c], K[c])
+    return h
+
+
+def energies(chain: Chain, u: np.ndarray, p: np.ndarray, out: np.ndarray | None = None):
+    """Bead energies E_n, n = 0..N+1 (zero at the walls), in normalized energy units."""
+    if out is None:
+        out = np.zeros(u.size)
+    bead_energies(chain.model, u, p, chain.invm, chain.A, chain.delta, chain.invdelta, chain.K,
+                  out, 1, chain.N)
+    return out
+
+
+def total_energy(chain: Chain, u: np.ndarray, p: np.ndarray) -> float:
+    return hamiltonian(chain.model, u, p, chain.invm, chain.A, chain.delta, chain.invdelta,
+                       chain.K, 1, chain.N)
+
+
+def gap_open(chain: Chain, u: np.ndarray, contacts: np.ndarray) -> np.ndarray:
+    """1 where contact c is open, delta'_c + u_{c-1} - u_c < 0, else 0 (uint8)."""
+    x = u[contacts - 1] - u[contacts]
+    return (chain.delta[contacts] + x < 0.0).astype(np.uint8)
+
+
+def velocities(chain: Chain, p: np.ndarray) -> np.ndarray:
+    """du_n/dt of beads 0..N+1 (walls 0)."""
+    return p * chain.invm

@@ -1,0 +1,247 @@
+"""The YAML run spec: typed, validated models, loading and one-line error messages.
+
+A spec is validated completely before any work starts.  Every key, its meaning, default and
+allowed values is documented in the README ("Run spec keys").  Amplitudes, times and lengths in
+``excitation`` / ``integration`` / ``observe`` are in the paper's normalized units (SPEC §2):
+time in 1/omega_c, displacement in delta~ (the static overlap of two mean-radius beads).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import re
+from pathlib import Path
+from typing import Any, List, Literal, Optional
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+
+class SpecError(ValueError):
+    """An invalid spec or option.  ``str(err)`` is one line naming the key and what is allowed."""
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_default=True)
+
+
+class ChainSpec(_Section):
+    N: int = Field(20000, ge=1, description="number of mobile beads; walls 0 and N+1 are added")
+    alpha: float = Field(2.0, ge=1.0, le=1e3, description="radii uniform in [R, alpha*R]")
+    precompression: bool = Field(True, description="false: F = 0 (sonic vacuum)")
+    radius_m: float = Field(0.01, gt=0, description="reference radius R [m]")
+    force_N: float = Field(1.0, gt=0, description="static precompression force F [N]")
+    youngs_modulus_Pa: float = Field(193e9, gt=0, description="elastic modulus E [Pa]")
+    poisson_ratio: float = Field(0.3, ge=0.0, lt=0.5, description="Poisson ratio nu")
+    density_kg_m3: float = Field(8000.0, gt=0, description="bead density rho [kg/m^3]")
+
+
+class ExcitationSpec(_Section):
+    kind: Literal["displacement", "momentum"] = "displacement"
+    amplitude: float = Field(1.0, description="u (displacement) or du/dt (momentum), normalized")
+    site: Optional[int] = Field(None, description="excited bead n0; default N//2")
+
+    @model_validator(mode="after")
+    def _finite_nonzero(self) -> "ExcitationSpec":
+        if not math.isfinite(self.amplitude) or self.amplitude == 0.0:
+            raise ValueError(f"amplitude must be a finite non-zero number (got {self.amplitude})")
+        return self
+
+
+class EnsembleSpec(_Section):
+    realizations: int = Field(200, ge=1, description="number of disorder realizations")
+    seed: int = Field(1, ge=0, description="base seed; realization i uses SeedSequence([seed, i])")
+
+
+class IntegrationSpec(_Section):
+    method: Literal["SABA2C", "SABA2", "ABA2"] = "SABA2C"
+    dt: float = Field(0.1, gt=0, description="time step tau, normalized")
+    t_max: float = Field(10000.0, gt=0, description="final time, normalized")
+
+    @model_validator(mode="after")
+    def _times(self) -> "IntegrationSpec":
+        if not (math.isfinite(self.dt) and math.isfinite(self.t_max)):
+            raise ValueError("dt and t_max must be finite")
+        if self.t_max < self.dt:
+            raise ValueError(f"t_max must be >= dt (got t_max={self.t_max}, dt={self.dt})")
+        if self.t_max / self.dt > 1e9:
+            raise ValueError(f"t_max/dt must be <= 1e9 steps (got {self.t_max / self.dt:.3g})")
+        return self
+
+    @property
+    def n_steps(self) -> int:
+        return max(1, int(round(self.t_max / self.dt)))
+
+
+class OutputSpec(_Section):
+    path: str = Field("results/run.nc", description="netCDF output file")
+    points_per_decade: int = Field(50, ge=1, le=10000, description="log-spaced samples per decade")
+
+
+class ProfilesSpec(_Section):
+    """Ensemble energy profiles: h_n of every bead at the given times, every realization."""
+
+    times: List[float] = Field(min_length=1)
+
+
+class GapsSpec(_Section):
+    """Gap-open indicator of the contacts near the excited bead on a linear time grid."""
+
+    half_width: int = Field(100, ge=1, description="contacts n0-half_width+1 .. n0+half_width")
+    interval: float = Field(10.0, gt=0, description="spacing of the linear time grid")
+
+
+class SpacetimeSpec(_Section):
+    """Space-time map of E_n (window around n0, linear time grid) for chosen realizations."""
+
+    half_width: int = Field(500, ge=0, description="beads n0-half_width .. n0+half_width")
+    interval: float = Field(10.0, gt=0, description="spacing of the linear time grid")
+    realizations: List[int] = Field([0], min_length=1)
+
+
+class VelocitiesSpec(_Section):
+    """Velocity snapshots du_n/dt of every bead at given times for chosen realizations."""
+
+    times: List[float] = Field(min_length=1)
+    realizations: List[int] = Field([0], min_length=1)
+
+
+class ObserveSpec(_Section):
+    profiles: Optional[ProfilesSpec] = None
+    gaps: Optional[GapsSpec] = None
+    spacetime: Optional[SpacetimeSpec] = None
+    velocities: Optional[VelocitiesSpec] = None
+
+
+class RunSpec(_Section):
+    model: Literal["hertz", "harmonic"] = "hertz"
+    chain: ChainSpec = ChainSpec()
+    excitation: ExcitationSpec = ExcitationSpec()
+    ensemble: EnsembleSpec = EnsembleSpec()
+    integration: IntegrationSpec = IntegrationSpec()
+    output: OutputSpec = OutputSpec()
+    observe: ObserveSpec = ObserveSpec()
+
+    @model_validator(mode="after")
+    def _cross_checks(self) -> "RunSpec":
+        N = self.chain.N
+        site = self.excitation.site
+        if site is not None and not 1 <= site <= N:
+            raise ValueError(f"excitation.site must be in 1..N = 1..{N} (got {site})")
+        if self.model == "harmonic" and not self.chain.precompression:
+            raise ValueError("model 'harmonic' needs chain.precompression: true "
+                             "(without precompression there is no linear coupling)")
+        t_max, dt, R = self.integration.t_max, self.integration.dt, self.ensemble.realizations
+        obs = self.observe
+        for name in ("profiles", "velocities"):
+            sec = getattr(obs, name)
+            if sec is not None:
+                bad = [t for t in sec.times if not (0 < t <= t_max * (1 + 1e-12))]
+                if bad:
+                    raise ValueError(f"observe.{name}.times must lie in (0, t_max={t_max}] "
+                                     f"(got {bad[0]})")
+        for name in ("gaps", "spacetime"):
+            sec = getattr(obs, name)
+            if sec is not None and not dt <= sec.interval <= t_max:
+                raise ValueError(f"observe.{name}.interval must lie in [dt, t_max] = "
+                                 f"[{dt}, {t_max}] (got {sec.interval})")
+        for name in ("spacetime", "velocities"):
+            sec = getattr(obs, name)
+            if sec is not None:
+                bad = [r for r in sec.realizations if not 0 <= r < R]
+                if bad:
+                    raise ValueError(f"observe.{name}.realizations must be indices in 0..{R - 1} "
+                                     f"(got {bad[0]})")
+        return self
+
+    # -- derived -----------------------------------------------------------------------------
+    @property
+    def site(self) -> int:
+        """The excited bead n0 (1-based, walls are 0 and N+1)."""
+        return self.excitation.site if self.excitation.site is not None else self.chain.N // 2
+
+    def to_yaml(self) -> str:
+        return yaml.safe_dump(self.model_dump(mode="json"), sort_keys=False)
+
+    def physics_hash(self) -> str:
+        """sha256 of the resolved spec without output.path: equal hashes mean equal numbers."""
+        d = self.model_dump(mode="json")
+        d["output"].pop("path", None)
+        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
+
+
+# -- loading ----------------------------------------------------------------------------------
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads ``1e4`` (YAML 1.1 would give a string) as a float."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def _fields_of(model: type[BaseModel], loc: tuple) -> list[str]:
+    for part in loc[:-1]:
+        if not isinstance(part, str) or part not in model.model_fields:
+            return []
+        ann = model.model_fields[part].annotation
+        args = getattr(ann, "__args__", ())
+        cand = [a for a in (ann, *args) if isinstance(a, type) and issubclass(a, BaseModel)]
+        if not cand:
+            return []
+        model = cand[0]
+    return list(model.model_fields)
+
+
+def format_validation_error(err: ValidationError, model: type[BaseModel] = None) -> str:
+    """One line: the first error's dotted key, what is wrong and what is allowed."""
+    model = model or RunSpec
+    e = err.errors()[0]
+    loc = tuple(p for p in e["loc"])
+    key = ".".join(str(p) for p in loc)
+    if e["type"] == "extra_forbidden":
+        allowed = _fields_of(model, loc)
+        return f"unknown key '{key}'" + (f" (allowed here: {', '.join(allowed)})" if allowed else "")
+    msg = e["msg"]
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+    got = e.get("input")
+    got_s = "" if e["type"].startswith("value_error") or isinstance(got, dict) else f" (got {got!r})"
+    return f"{key}: {msg}{got_s}" if key else f"{msg}{got_s}"
+
+
+def spec_from_dict(data: Any) -> RunSpec:
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise SpecError(f"a spec must be a YAML mapping of sections (got {type(data).__name__})")
+    try:
+        return RunSpec.model_validate(data)
+    except ValidationError as err:
+        raise SpecError(format_validation_error(err)) from None
+
+
+def load_spec(path: str | Path) -> RunSpec:
+    """Read and validate a YAML spec file.  Raises SpecError with a one-line message."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except FileNotFoundError:
+        raise SpecError(f"spec file '{p}' does not exist") from None
+    except IsADirectoryError:
+        raise SpecError(f"spec file '{p}' is a directory, expected a YAML file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(f"spec file '{p}' cannot be read: {exc}") from None
+    try:
+        data = yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or "invalid YAML"
+        raise SpecError(f"spec file '{p}' is not valid YAML{where}: {problem}") from None
+    return spec_from_dict(data)

@@ -1,0 +1,187 @@
+"""The ensemble store: a self-describing netCDF file (CF-1.10), written atomically.
+
+Readable with ``xarray.open_dataset`` alone: every variable has ``units`` and ``long_name``;
+the global attributes carry the resolved spec (YAML), its hash, the method, dt, the unit
+conversions and the creation time.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+import tempfile
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+import xarray as xr
+
+from ._version import __version__
+from .chain import units
+from .ensemble import gap_contacts, make_schedule, spacetime_beads
+from .spec import RunSpec
+
+NORMALIZED_TIME = "1 (normalized time, omega_c t; see time_unit_s)"
+NORMALIZED_ENERGY = "1 (normalized energy; see energy_unit_J)"
+NORMALIZED_LENGTH = "1 (normalized length, u / delta~; see length_unit_m)"
+NORMALIZED_VELOCITY = "1 (normalized velocity, delta~ omega_c; see length_unit_m, time_unit_s)"
+
+#: name -> (dims, units, long_name) of the per-realization variables
+VARIABLES = {
+    "m2": (("realization", "time"), "1 (sites^2)",
+           "second moment of the energy distribution, sum_n (n - n0)^2 h_n"),
+    "participation": (("realization", "time"), "1 (sites)",
+                      "participation number P = 1 / sum_n h_n^2"),
+    "center_energy": (("realization", "time"), "1",
+                      "energy fraction h_n0 = E_n0 / E at the excited bead"),
+    "energy": (("realization", "time"), NORMALIZED_ENERGY,
+               "total energy H (the conserved Hamiltonian)"),
+    "energy_error": (("realization", "time"), "1",
+                     "relative energy error |H(t) - H(0)| / H(0)"),
+    "radii": (("realization", "bead"), "1 (units of R = chain.radius_m)", "bead radius R_n / R"),
+    "energy_profile": (("realization", "profile_time", "bead"), "1",
+                       "energy fraction h_n = E_n / sum E_n"),
+    "gap_open": (("realization", "gap_time", "contact"), "1",
+                 "1 where contact n is open: delta_n + u_{n-1} - u_n < 0"),
+    "spacetime_energy": (("map_realization", "map_time", "map_bead"), NORMALIZED_ENERGY,
+                         "bead energy E_n"),
+    "velocity": (("velocity_realization", "velocity_time", "bead"), NORMALIZED_VELOCITY,
+                 "bead velocity du_n/dt"),
+}
+
+
+def build_dataset(spec: RunSpec, results: Mapping[int, dict]) -> xr.Dataset:
+    """Assemble the per-realization observables of ``results`` ({index: dict}) into a Dataset."""
+    sched = make_schedule(spec)
+    u = units(spec.chain)
+    real = np.array(sorted(results), dtype=np.int64)
+    N, dt = spec.chain.N, spec.integration.dt
+    coords = {
+        "realization": ("realization", real,
+                        {"standard_name": "realization", "long_name": "disorder realization index",
+                         "units": "1"}),
+        "time": ("time", sched.samples * dt,
+                 {"long_name": "time (log-spaced samples)", "units": NORMALIZED_TIME,
+                  "seconds_per_unit": u.time_s}),
+        "bead": ("bead", np.arange(N + 2),
+                 {"long_name": "bead index n (0 and N+1 are the walls)", "units": "1"}),
+    }
+    data = {}
+
+    def put(name, arr):
+        dims, unit, long_name = VARIABLES[name]
+        data[name] = (dims, arr, {"units": unit, "long_name": long_name})
+
+    for name in ("m2", "participation", "center_energy", "energy", "energy_error", "radii"):
+        put(name, np.stack([results[i][name] for i in real]))
+    o = spec.observe
+    if o.profiles:
+        coords["profile_time"] = ("profile_time", sched.profiles * dt,
+                                  {"long_name": "time of the energy profiles",
+                                   "units": NORMALIZED_TIME})
+        put("energy_profile", np.stack([results[i]["energy_profile"] for i in real]))
+    if o.gaps:
+        c = gap_contacts(spec)
+        coords["gap_time"] = ("gap_time", sched.gaps * dt,
+                              {"long_name": "time of the gap observations",
+                               "units": NORMALIZED_TIME})
+        coords["contact"] = ("contact", c, {"long_name": "contact n, between beads n-1 and n",
+                                            "units": "1"})
+        put("gap_open", np.stack([results[i]["gap_open"] for i in real]))
+    if o.spacetime:
+        mr = [i for i in o.spacetime.realizations if i in results]
+        coords["map_realization"] = ("map_realization", np.array(mr, np.int64),
+                                     {"long_name": "realization of the space-time map",
+                                      "units": "1"})
+        coords["map_time"] = ("map_time", sched.spacetime * dt,
+                              {"long_name": "time of the space-time map",
+                               "units": NORMALIZED_TIME})
+        coords["map_bead"] = ("map_bead", spacetime_beads(spec),
+                              {"long_name": "bead index n of the space-time map", "units": "1"})
+        put("spacetime_energy", np.stack([results[i]["spacetime_energy"] for i in mr])
+            if mr else np.zeros((0, sched.spacetime.size, spacetime_beads(spec).size)))
+    if o.velocities:
+        vr = [i for i in o.velocities.realizations if i in results]
+        coords["velocity_realization"] = ("velocity_realization", np.array(vr, np.int64),
+                                          {"long_name": "realization of the velocity snapshots",
+                                           "units": "1"})
+        coords["velocity_time"] = ("velocity_time", sched.velocities * dt,
+                                   {"long_name": "time of the velocity snapshots",
+                                    "units": NORMALIZED_TIME})
+        put("velocity", np.stack([results[i]["velocity"] for i in vr])
+            if vr else np.zeros((0, sched.velocities.size, N + 2)))
+
+    attrs = {
+        "Conventions": "CF-1.10",
+        "title": "granchain ensemble run",
+        "source": f"granchain {__version__}",
+        "granchain_version": __version__,
+        "history": f"{_dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds')} "
+                   f"granchain run",
+        "creation_time": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "spec": spec.to_yaml(),
+        "spec_hash": spec.physics_hash(),
+        "model": spec.model,
+        "precompression": int(spec.chain.precompression),
+        "alpha": spec.chain.alpha,
+        "N": N,
+        "excitation": spec.excitation.kind,
+        "amplitude": spec.excitation.amplitude,
+        "n0": spec.site,
+        "method": spec.integration.method,
+        "dt": dt,
+        "t_max": sched.n_steps * dt,
+        "realizations_total": spec.ensemble.realizations,
+        "seed": spec.ensemble.seed,
+        **u.as_attrs(),
+    }
+    return xr.Dataset(data, coords={k: v for k, v in coords.items()}, attrs=attrs)
+
+
+def _encoding(ds: xr.Dataset) -> dict:
+    enc = {}
+    for name, var in ds.data_vars.items():
+        e = {"zlib": True, "complevel": 4, "shuffle": True}
+        if var.ndim >= 1 and var.size > 0:
+            e["chunksizes"] = tuple(1 if d in ("realization", "map_realization",
+                                               "velocity_realization") else n
+                                    for d, n in zip(var.dims, var.shape))
+        enc[name] = e
+    return enc
+
+
+def check_writable(path: str | Path) -> Path:
+    """Make sure a file can be created next to ``path`` (creating its folder); raise OSError."""
+    p = Path(path)
+    if p.exists() and p.is_dir():
+        raise IsADirectoryError(f"output '{p}' is a directory; give a file name like {p}/run.nc")
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".probe")
+    os.close(fd)
+    os.unlink(tmp)
+    return p
+
+
+def write_atomic(ds: xr.Dataset, path: str | Path) -> Path:
+    """Write ``ds`` to a temp file in the same folder, then rename it onto ``path``."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
+        os.replace(tmp, p)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return p
+
+
+def read_spec_hash(path: str | Path) -> str | None:
+    """The spec_hash attribute of an existing run file, or None if it is not one."""
+    try:
+        with xr.open_dataset(path) as ds:
+            return ds.attrs.get("spec_hash")
+    except Exception:
+        return None
