@@ -16,14 +16,30 @@ class BadInput(click.ClickException):
     exit_code = EXIT_BAD_INPUT
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class OneLineErrors(click.Group):
+    """A click group whose errors (bad options included) are one line on stderr, no usage."""
+
+    def main(self, *args, **kwargs):
+        kwargs["standalone_mode"] = False
+        try:
+            rv = super().main(*args, **kwargs)
+        except click.ClickException as exc:
+            click.echo(f"error: {exc.format_message()}", err=True)
+            sys.exit(EXIT_BAD_INPUT if isinstance(exc, click.UsageError) else exc.exit_code)
+        except click.exceptions.Abort:
+            click.echo("error: aborted", err=True)
+            sys.exit(130)
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+@click.group(cls=OneLineErrors, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="granchain")
 def main() -> None:
     """granchain: ensembles of disordered granular chains (Hertz or harmonic)."""
 
 
 @main.command("run")
-@click.argument("spec_file", metavar="SPEC", type=click.Path(dir_okay=False))
+@click.argument("spec_file", metavar="SPEC", type=str)
 @click.option("-o", "--output", type=click.Path(), default=None,
               help="netCDF output file (overrides output.path of the spec).")
 @click.option("-j", "--n-jobs", type=int, default=-1, show_default=True,

@@ -11,12 +11,12 @@ from __future__ import annotations
 import os
 import sys
 from dataclasses import dataclass, field
-from typing import Iterable, Optional
+from typing import Iterable, Optional, Union
 
 import numpy as np
 
 from .chain import Chain, build_chain, draw_radii, model_code
-from .integrators import get_method, integrate
+from .integrators import Method, get_method, integrate
 from .observers import energies, energy_moments, gap_open, total_energy, velocities
 from .spec import RunSpec
 
@@ -103,8 +103,8 @@ def initial_state(spec: RunSpec, chain: Chain) -> tuple[np.ndarray, np.ndarray]:
 class Stepper:
     """A method bound to one chain: ``advance(n)`` integrates n steps and synchronizes."""
 
-    def __init__(self, chain: Chain, method: str, dt: float):
-        m = get_method(method)
+    def __init__(self, chain: Chain, method: Union[str, Method], dt: float):
+        m = method if isinstance(method, Method) else get_method(method)
         self.chain, self.method, self.dt = chain, m, dt
         self._kinds, self._coefs = m.kinds_array, m.coefs_array
         self._w = np.zeros(chain.N + 2)

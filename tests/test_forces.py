@@ -1,0 +1,69 @@
+"""SPEC §3: contact laws, energies and the exact-rest form of the Hertz force."""
+
+import numpy as np
+import pytest
+from numba import njit
+
+from granular_cli.chain import HARMONIC, HERTZ, HERTZ_F0
+from granular_cli.forces import contact_energy, contact_force, contact_stiffness
+
+
+@njit(cache=True)
+def _law(model, x, A, delta, invdelta, K):
+    return (contact_force(model, x, A, invdelta, K), contact_stiffness(model, x, A, invdelta, K),
+            contact_energy(model, x, A, delta, invdelta, K))
+
+
+DELTA = 0.8  # a normalized overlap; every contact carries A delta^3/2 = 1/6
+A = 1 / (6 * DELTA ** 1.5)
+K = 1.5 * A * DELTA ** 0.5
+
+
+def law(model, x):
+    return _law(model, x, A, DELTA if model != HERTZ_F0 else 0.0,
+                1 / DELTA if model != HERTZ_F0 else 0.0, K)
+
+
+@pytest.mark.parametrize("model", [HERTZ, HERTZ_F0, HARMONIC])
+@pytest.mark.parametrize("x", [-0.3, 0.05, 0.4, 2.0])
+def test_force_is_minus_derivative_of_energy_and_stiffness_derivative_of_force(model, x):
+    h = 1e-6
+    f, k, _ = law(model, x)
+    fp, _, vp = law(model, x + h)
+    fm, _, vm = law(model, x - h)
+    # the contact force (static 1/6 removed for HERTZ) is dV/dx, x = u_{n-1} - u_n
+    assert (vp - vm) / (2 * h) == pytest.approx(f, rel=1e-7, abs=1e-12)
+    assert (fp - fm) / (2 * h) == pytest.approx(k, rel=1e-6, abs=1e-12)
+
+
+def test_hertz_force_matches_textbook_law_away_from_rest():
+    for x in [-2 * DELTA, -0.5 * DELTA, 0.3, 3.0]:
+        f, k, v = law(HERTZ, x)
+        full = A * max(DELTA + x, 0.0) ** 1.5
+        assert f + 1 / 6 == pytest.approx(full, rel=1e-13, abs=1e-15)
+        assert k == pytest.approx(1.5 * A * max(DELTA + x, 0) ** 0.5, rel=1e-13, abs=1e-15)
+        v_text = 0.4 * A * max(DELTA + x, 0) ** 2.5 - 0.4 * A * DELTA ** 2.5 - A * DELTA ** 1.5 * x
+        assert v == pytest.approx(v_text, rel=1e-11)
+
+
+def test_hertz_exact_rest_and_no_cancellation_for_tiny_compressions():
+    f0, k0, v0 = law(HERTZ, 0.0)
+    assert f0 == 0.0 and v0 == 0.0 and k0 == pytest.approx(K, rel=1e-15)
+    for x in [1e-14, -1e-12, 1e-9]:
+        f, _, v = law(HERTZ, x)
+        # leading orders: F - 1/6 = K x + ..., V = K x^2 / 2 + ...
+        assert f == pytest.approx(K * x, rel=1e-4 * abs(x) / DELTA + 1e-14)
+        assert v == pytest.approx(0.5 * K * x * x, rel=1e-4 * abs(x) / DELTA + 1e-14)
+    # the textbook form loses all digits at x = 1e-9 (relative to the precompression)
+    x = 1e-9
+    v_text = 0.4 * A * (DELTA + x) ** 2.5 - 0.4 * A * DELTA ** 2.5 - A * DELTA ** 1.5 * x
+    assert abs(v_text - 0.5 * K * x * x) > 1e-3 * 0.5 * K * x * x
+
+
+def test_hertz_gap_carries_no_force_and_linear_energy():
+    x = -1.5 * DELTA
+    f, k, v = law(HERTZ, x)
+    assert f + 1 / 6 == 0.0 and k == 0.0
+    assert v == pytest.approx(-DELTA / 15 - x / 6, rel=1e-14)
+    f, k, v = law(HERTZ_F0, -0.2)
+    assert f == 0.0 and k == 0.0 and v == 0.0
