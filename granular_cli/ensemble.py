@@ -107,14 +107,13 @@ class Stepper:
         m = method if isinstance(method, Method) else get_method(method)
         self.chain, self.method, self.dt = chain, m, dt
         self._kinds, self._coefs = m.kinds_array, m.coefs_array
-        self._w = np.zeros(chain.N + 2)
-        self._k = np.zeros(chain.N + 2)
+        self._c, self._k, self._w = (np.zeros(chain.N + 2) for _ in range(3))
 
     def advance(self, u: np.ndarray, p: np.ndarray, n_steps: int, lo: int = 1,
                 hi: Optional[int] = None) -> None:
         c = self.chain
         integrate(self._kinds, self._coefs, int(n_steps), float(self.dt), int(c.model), u, p,
-                  c.invm, c.A, c.invdelta, c.K, self._w, self._k, int(lo),
+                  c.invm, c.A, c.invdelta, c.K, self._c, self._k, self._w, int(lo),
                   int(c.N if hi is None else hi))
 
 

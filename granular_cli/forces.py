@@ -78,46 +78,100 @@ def contact_energy(model, x, A, delta, invdelta, K):
     return 0.5 * K * x * x
 
 
-@njit(cache=True)
-def kick(model, h, u, p, A, invdelta, K, lo, hi):
-    """p_n += h f_n(u) for n = lo..hi: one force evaluation, one square root per contact."""
-    cl = contact_force(model, u[lo - 1] - u[lo], A[lo], invdelta[lo], K[lo])
-    for n in range(lo, hi + 1):
-        cr = contact_force(model, u[n] - u[n + 1], A[n + 1], invdelta[n + 1], K[n + 1])
-        p[n] += h * (cl - cr)
-        cl = cr
+_JIT = dict(cache=True, error_model="numpy")  # IEEE division: no zero checks, vectorizable
 
 
-@njit(cache=True)
+# The kernels below work on views  a[lo-1 : hi+2]  of every array, so that their loops start
+# at constant indices: numba then knows no index is negative, drops the wrap-around checks and
+# vectorizes (measured 4x; see docs/PERFORMANCE.md).  In a view of size m, local index i is
+# bead lo-1+i; beads 1..m-2 move, contacts 1..m-1 (between i-1 and i) act.
+
+
+@njit(**_JIT)
+def _contact_forces(model, u, A, invdelta, K, c):
+    """c[i] = force of contact i = 1..m-1 of the views (HERTZ: without the static 1/6).
+
+    One branch-free loop per model (the model test is outside the loops).  For HERTZ,
+    clamping y at -1 gives exactly g = -1 in a gap.
+    """
+    m = u.size
+    if model == HERTZ:
+        for i in range(1, m):
+            y = max((u[i - 1] - u[i]) * invdelta[i], -1.0)
+            s = math.sqrt(1.0 + y)
+            c[i] = _SIXTH * (y * (2.0 + y + s) / (1.0 + s))
+    elif model == HERTZ_F0:
+        for i in range(1, m):
+            x = max(u[i - 1] - u[i], 0.0)
+            c[i] = A[i] * x * math.sqrt(x)
+    else:
+        for i in range(1, m):
+            c[i] = K[i] * (u[i - 1] - u[i])
+
+
+@njit(**_JIT)
+def _contact_forces_stiffness(model, u, A, invdelta, K, c, k):
+    """_contact_forces and the stiffnesses k[i] = dc/dx (0 in a gap)."""
+    m = u.size
+    if model == HERTZ:
+        for i in range(1, m):
+            y = max((u[i - 1] - u[i]) * invdelta[i], -1.0)
+            s = math.sqrt(1.0 + y)
+            c[i] = _SIXTH * (y * (2.0 + y + s) / (1.0 + s))
+            k[i] = 0.25 * s * invdelta[i]
+    elif model == HERTZ_F0:
+        for i in range(1, m):
+            x = max(u[i - 1] - u[i], 0.0)
+            s = math.sqrt(x)
+            c[i] = A[i] * x * s
+            k[i] = 1.5 * A[i] * s
+    else:
+        for i in range(1, m):
+            c[i] = K[i] * (u[i - 1] - u[i])
+            k[i] = K[i]
+
+
+@njit(**_JIT)
+def kick(model, h, u, p, A, invdelta, K, c, lo, hi):
+    """p_n += h f_n(u) for n = lo..hi: one force evaluation (one sqrt per contact).
+
+    ``c`` is a scratch array of length N+2 (the contact forces).
+    """
+    a, b = lo - 1, hi + 2
+    uu, pp, cc = u[a:b], p[a:b], c[a:b]
+    _contact_forces(model, uu, A[a:b], invdelta[a:b], K[a:b], cc)
+    for i in range(1, uu.size - 1):
+        pp[i] += h * (cc[i] - cc[i + 1])
+
+
+@njit(**_JIT)
 def drift(h, u, p, invm, lo, hi):
     """u_n += h p_n / m_n for n = lo..hi."""
-    for n in range(lo, hi + 1):
-        u[n] += h * p[n] * invm[n]
+    uu, pp, mm = u[lo:hi + 1], p[lo:hi + 1], invm[lo:hi + 1]
+    for i in range(uu.size):
+        uu[i] += h * pp[i] * mm[i]
 
 
-@njit(cache=True)
-def corrector(model, h3, u, p, invm, A, invdelta, K, w, k, lo, hi):
+@njit(**_JIT)
+def corrector(model, h3, u, p, invm, A, invdelta, K, c, k, w, lo, hi):
     """SABA corrector kick p <- p - h3 * H(u) M^-1 f(u) (SPEC §4), H the tridiagonal Hessian.
 
     (H w)_n = k_n (w_n - w_{n-1}) + k_{n+1} (w_n - w_{n+1}) with w = M^-1 f and w = 0 at the
-    walls (or at the rest sites just outside lo..hi).  ``w`` and ``k`` are scratch arrays.
+    walls (or at the rest sites just outside lo..hi).  ``c``, ``k``, ``w`` are scratch arrays.
     """
-    xl = u[lo - 1] - u[lo]
-    cl = contact_force(model, xl, A[lo], invdelta[lo], K[lo])
-    k[lo] = contact_stiffness(model, xl, A[lo], invdelta[lo], K[lo])
-    for n in range(lo, hi + 1):
-        xr = u[n] - u[n + 1]
-        cr = contact_force(model, xr, A[n + 1], invdelta[n + 1], K[n + 1])
-        k[n + 1] = contact_stiffness(model, xr, A[n + 1], invdelta[n + 1], K[n + 1])
-        w[n] = (cl - cr) * invm[n]
-        cl = cr
-    w[lo - 1] = 0.0
-    w[hi + 1] = 0.0
-    for n in range(lo, hi + 1):
-        p[n] -= h3 * (k[n] * (w[n] - w[n - 1]) + k[n + 1] * (w[n] - w[n + 1]))
+    a, b = lo - 1, hi + 2
+    uu, pp, mm, cc, kk, ww = u[a:b], p[a:b], invm[a:b], c[a:b], k[a:b], w[a:b]
+    _contact_forces_stiffness(model, uu, A[a:b], invdelta[a:b], K[a:b], cc, kk)
+    m = uu.size
+    ww[0] = 0.0
+    ww[m - 1] = 0.0
+    for i in range(1, m - 1):
+        ww[i] = (cc[i] - cc[i + 1]) * mm[i]
+    for i in range(1, m - 1):
+        pp[i] -= h3 * (kk[i] * (ww[i] - ww[i - 1]) + kk[i + 1] * (ww[i] - ww[i + 1]))
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def forces(model, u, A, invdelta, K, out):
     """f_n for all beads n = 1..N into out (for tests and diagnostics)."""
     N = u.size - 2
@@ -128,7 +182,7 @@ def forces(model, u, A, invdelta, K, out):
                   - contact_force(model, u[n] - u[n + 1], A[n + 1], invdelta[n + 1], K[n + 1]))
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def bead_energies(model, u, p, invm, A, delta, invdelta, K, out, lo, hi):
     """E_n = p_n^2 / (2 m_n) + (V_n + V_{n+1}) / 2 for n = lo..hi (Eq. 3); others untouched."""
     vl = contact_energy(model, u[lo - 1] - u[lo], A[lo], delta[lo], invdelta[lo], K[lo])

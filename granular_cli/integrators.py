@@ -75,37 +75,37 @@ def get_method(name: str) -> Method:
 
 
 @njit(cache=True)
-def _stage(kind, c, tau, model, u, p, invm, A, invdelta, K, w, k, lo, hi):
+def _stage(kind, a, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi):
     if kind == 0:
-        drift(c * tau, u, p, invm, lo, hi)
+        drift(a * tau, u, p, invm, lo, hi)
     elif kind == 1:
-        kick(model, c * tau, u, p, A, invdelta, K, lo, hi)
+        kick(model, a * tau, u, p, A, invdelta, K, c, lo, hi)
     else:
-        corrector(model, c * tau * tau * tau, u, p, invm, A, invdelta, K, w, k, lo, hi)
+        corrector(model, a * tau * tau * tau, u, p, invm, A, invdelta, K, c, k, w, lo, hi)
 
 
 @njit(cache=True)
-def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, w, k, lo, hi):
+def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi):
     """Advance (u, p) by n_steps steps of size tau with the method (kinds, coefs).
 
-    Acts on beads lo..hi; returns with the state synchronized.  ``w`` and ``k`` are scratch
-    arrays of length N+2 (used by the corrector).
+    Acts on beads lo..hi; returns with the state synchronized.  ``c``, ``k``, ``w`` are
+    scratch arrays of length N+2.
     """
     if n_steps <= 0:
         return
     ns = kinds.size
     merge = kinds[0] == kinds[ns - 1]
-    _stage(kinds[0], coefs[0], tau, model, u, p, invm, A, invdelta, K, w, k, lo, hi)
+    _stage(kinds[0], coefs[0], tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi)
     for step in range(n_steps):
         for j in range(1, ns - 1):
-            _stage(kinds[j], coefs[j], tau, model, u, p, invm, A, invdelta, K, w, k, lo, hi)
-        if step == n_steps - 1:
-            _stage(kinds[ns - 1], coefs[ns - 1], tau, model, u, p, invm, A, invdelta, K, w, k,
-                   lo, hi)
-        elif merge:
+            _stage(kinds[j], coefs[j], tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi)
+        last = step == n_steps - 1
+        if merge and not last:  # end stage of this step + start stage of the next
             _stage(kinds[0], coefs[ns - 1] + coefs[0], tau, model, u, p, invm, A, invdelta, K,
-                   w, k, lo, hi)
+                   c, k, w, lo, hi)
         else:
-            _stage(kinds[ns - 1], coefs[ns - 1], tau, model, u, p, invm, A, invdelta, K, w, k,
-                   lo, hi)
-            _stage(kinds[0], coefs[0], tau, model, u, p, invm, A, invdelta, K, w, k, lo, hi)
+            _stage(kinds[ns - 1], coefs[ns - 1], tau, model, u, p, invm, A, invdelta, K,
+                   c, k, w, lo, hi)
+            if not last:
+                _stage(kinds[0], coefs[0], tau, model, u, p, invm, A, invdelta, K,
+                       c, k, w, lo, hi)

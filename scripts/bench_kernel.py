@@ -1,0 +1,95 @@
+#!/usr/bin/env python
+"""Kernel throughput: bead-steps per second of each method on N = 2e4, beside a pure x^(3/2) loop.
+
+    python scripts/bench_kernel.py [--N 20000] [--steps 2000] [--repeat 3]
+
+Single core (no pool).  Prints the machine, each method's bead-steps/s, its contact
+evaluations/s (force evaluations per step x contacts), and the ratio of the latter to the rate
+of a pure x^(3/2) loop measured in the same run: the arithmetic bound (one sqrt per contact).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+
+import numpy as np
+from numba import njit
+
+from granular_cli import METHODS, Stepper, make_chain, spec_from_dict
+from granular_cli.ensemble import initial_state
+
+
+@njit(cache=True, error_model="numpy")
+def _pow32_loop(x, y, reps):
+    for r in range(reps):
+        for i in range(x.size):
+            y[i] = x[i] * np.sqrt(x[i])
+        x[r % x.size] = y[0]  # keep the repetitions from being hoisted
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
+
+
+def best_of(fn, repeat):
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--N", type=int, default=20000)
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--amplitude", type=float, default=1.0)
+    a = ap.parse_args()
+
+    print(f"machine: {machine()}")
+    print(f"N = {a.N}, {a.steps} steps, best of {a.repeat}, one core")
+    x = np.random.default_rng(0).random(a.N + 1) + 0.5
+    reps = max(1, a.steps)
+    y = np.empty_like(x)
+    _pow32_loop(x, y, 1)
+    t = best_of(lambda: _pow32_loop(x, y, reps), a.repeat)
+    pure = x.size * reps / t
+    print(f"pure x^(3/2) loop: {pure:.3e} evaluations/s")
+    print(f"{'method':8s} {'bead-steps/s':>13s} {'f-evals/step':>12s} {'contact evals/s':>16s} "
+          f"{'ratio to x^3/2':>14s}")
+    spec = spec_from_dict({"chain": {"N": a.N}, "excitation": {"amplitude": a.amplitude},
+                           "ensemble": {"realizations": 1}})
+    chain = make_chain(spec, 0)
+    for name, m in METHODS.items():
+        st = Stepper(chain, name, 0.1)
+        u0, p0 = initial_state(spec, chain)
+        u0[:] = 1e-3 * np.random.default_rng(1).standard_normal(u0.size)  # whole chain active
+        u0[[0, -1]] = 0.0
+        st.advance(u0.copy(), p0.copy(), 2)  # compile
+
+        def go():
+            u, p = u0.copy(), p0.copy()
+            st.advance(u, p, a.steps)
+
+        t = best_of(go, a.repeat)
+        rate = a.N * a.steps / t
+        fe = m.force_evaluations_per_step()
+        print(f"{name:8s} {rate:13.3e} {fe:12d} {rate * fe:16.3e} {rate * fe / pure:14.2f}")
+
+
+if __name__ == "__main__":
+    main()
