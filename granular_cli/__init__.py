@@ -5,7 +5,12 @@ kernels of forces.py) + observers (observers.py) -> ensemble (ensemble.py) -> ne
 (store.py).  The CLI (cli.py) only parses, validates and calls the functions exported here.
 """
 
+from ._numba_cache import kernel_cache
 from ._version import __version__
+
+with kernel_cache():  # the kernels' numba cache, keyed on their sources (see _numba_cache.py)
+    from . import chain, ensemble, forces, integrators, observers  # noqa: F401
+
 from .api import RunResult, prepare_output, run
 from .chain import Chain, Units, build_chain, draw_radii, units
 from .ensemble import Stepper, make_chain, make_schedule, run_realization, run_realizations

@@ -1,0 +1,53 @@
+"""Where numba caches granchain's compiled kernels.
+
+numba's ``cache=True`` keys each function's cache on its own source file only: after an edit
+(or a ``git pull``) of forces.py, integrators.py would load its stale compiled copy of the old
+kernels.  granchain therefore caches its kernels in a folder named by a hash of all kernel
+sources and the numba version, so any change to any of them compiles afresh.  The folder is
+``$GRANCHAIN_CACHE_DIR`` or ``$XDG_CACHE_HOME/granchain/numba`` (default ``~/.cache``); numba's
+global setting is restored after granchain's modules are loaded.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import os
+from pathlib import Path
+
+_KERNEL_MODULES = ("chain.py", "forces.py", "integrators.py", "observers.py", "ensemble.py")
+
+
+def kernel_source_hash() -> str:
+    import numba
+
+    h = hashlib.sha256(numba.__version__.encode())
+    here = Path(__file__).parent
+    for name in _KERNEL_MODULES:
+        h.update((here / name).read_bytes())
+    return h.hexdigest()[:16]
+
+
+def cache_root() -> Path:
+    env = os.environ.get("GRANCHAIN_CACHE_DIR")
+    if env:
+        return Path(env)
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "granchain" / "numba"
+
+
+@contextlib.contextmanager
+def kernel_cache():
+    """Within this context, numba functions defined with cache=True cache under the hash dir."""
+    from numba.core import config
+
+    old = config.CACHE_DIR
+    try:
+        d = cache_root() / kernel_source_hash()
+        d.mkdir(parents=True, exist_ok=True)
+        config.CACHE_DIR = str(d)
+    except OSError:  # unwritable home: fall back to numba's default (beside the sources)
+        d = None
+    try:
+        yield d
+    finally:
+        config.CACHE_DIR = old
