@@ -15,6 +15,7 @@ from typing import Optional, Union
 
 import numpy as np
 
+from .analysis import AnalysisError, AnalysisParams, analyze, format_summary, summary_row
 from .ensemble import resolve_n_jobs, run_realizations
 from .spec import RunSpec, SpecError, load_spec
 from .store import build_dataset, check_writable, read_spec_hash, write_atomic
@@ -77,3 +78,68 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     write_atomic(ds, path)
     return RunResult(path, "written", len(results), time.perf_counter() - t0,
                      float(np.max(ds["energy_error"].values)))
+
+
+def _open_run(path: Path, kind: str = "run") -> "xr.Dataset":
+    import xarray as xr
+
+    if not path.is_file():
+        raise AnalysisError(f"{kind} file '{path}' does not exist")
+    try:
+        return xr.load_dataset(path)
+    except Exception as exc:
+        raise AnalysisError(f"'{path}' is not a netCDF file ({type(exc).__name__})") from None
+
+
+def default_analysis_path(run_path: Union[str, Path]) -> Path:
+    p = Path(run_path)
+    return p.with_name(p.stem + "_analysis.nc")
+
+
+def analyze_files(runs, output: Optional[Union[str, Path]] = None,
+                  params: Optional[AnalysisParams] = None) -> list[tuple[Path, "xr.Dataset"]]:
+    """Analyze run files; write one analysis file per run.  Returns [(path, analysis)].
+
+    One run: ``output`` is the analysis file (default RUN_analysis.nc beside the run).  Several
+    runs: ``output`` is a folder (default: beside each run).  All inputs are checked before
+    anything is written.  Raises AnalysisError (one line) on bad input.
+    """
+    runs = [Path(r) for r in runs]
+    if not runs:
+        raise AnalysisError("give at least one run file")
+    if output is not None and len(runs) > 1 and Path(output).suffix == ".nc":
+        raise AnalysisError("with several run files, -o must name a folder, not a .nc file")
+    done = []
+    for r in runs:
+        done.append((r, analyze(_open_run(r), params, name=str(r))))
+    out = []
+    for r, a in done:
+        if output is None:
+            dest = default_analysis_path(r)
+        elif len(runs) == 1 and Path(output).suffix == ".nc":
+            dest = Path(output)
+        else:
+            dest = Path(output) / default_analysis_path(r).name
+        if dest.resolve() == r.resolve():
+            raise AnalysisError(f"analysis output '{dest}' would overwrite its run file")
+        write_atomic(a, dest)
+        out.append((dest, a))
+    return out
+
+
+def summary_table(analyses) -> str:
+    return format_summary([summary_row(a) for a in analyses])
+
+
+def plot_files(analysis_files, kind: str, output: Union[str, Path]) -> Path:
+    """Draw plot ``kind`` of the analysis files into ``output`` (.png or .pdf)."""
+    from .plots import plot
+
+    analyses = []
+    for f in analysis_files:
+        a = _open_run(Path(f), "analysis")
+        if "beta" not in a or "log10_m2_mean" not in a:
+            raise AnalysisError(f"'{f}' is not a granchain analysis file "
+                                f"(make one with granchain analyze)")
+        analyses.append(a)
+    return plot(analyses, kind, output)

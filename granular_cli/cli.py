@@ -64,5 +64,58 @@ def run_cmd(spec_file: str, output: str | None, n_jobs: int, quiet: bool, force:
                        f"radii (+ requested extras); open with xarray.open_dataset('{result.path}')")
 
 
+@main.command("analyze")
+@click.argument("runs", metavar="RUN.nc...", nargs=-1, required=True)
+@click.option("-o", "--output", type=click.Path(), default=None,
+              help="Analysis file (one run) or folder (several); default RUN_analysis.nc.")
+@click.option("--smoothing-decades", type=click.FloatRange(min=0, min_open=True), default=0.5,
+              show_default=True, help="LOWESS window for beta, in decades of t.")
+@click.option("--bootstrap", "n_bootstrap", type=click.IntRange(min=0), default=200,
+              show_default=True, help="Bootstrap resamples for the beta band (0: none).")
+@click.option("--seed", type=int, default=0, show_default=True, help="Bootstrap seed.")
+@click.option("--eta-min", type=click.FloatRange(min=1), default=10.0, show_default=True,
+              help="Profile-slope fit from |n-n0| >= ETA_MIN ...")
+@click.option("--eta-max-fraction", type=click.FloatRange(min=0, min_open=True), default=0.25,
+              show_default=True, help="... to |n-n0| <= fraction * t.")
+@click.option("-q", "--quiet", is_flag=True, help="No summary table.")
+def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta_max_fraction,
+                quiet):
+    """Derive beta, <P>, <P>*, <h_n0>, profiles, gap maps and fronts from run files."""
+    from .analysis import AnalysisError, AnalysisParams
+    from .api import analyze_files, summary_table
+
+    params = AnalysisParams(smoothing_decades=smoothing_decades, n_bootstrap=n_bootstrap,
+                            seed=seed, eta_min=eta_min, eta_max_fraction=eta_max_fraction)
+    try:
+        done = analyze_files(runs, output, params)
+    except AnalysisError as exc:
+        raise BadInput(str(exc)) from None
+    if not quiet:
+        click.echo(summary_table([a for _, a in done]))
+        for path, a in done:
+            click.echo(f"wrote {path} (from {a.attrs['realizations_used']} realizations)")
+
+
+@main.command("plot")
+@click.argument("analyses", metavar="ANALYSIS.nc...", nargs=-1, required=True)
+@click.option("-k", "--kind", required=True,
+              type=click.Choice(["m2", "beta", "participation", "pstar", "center", "profile",
+                                 "gaps", "spacetime", "velocity"]),
+              help="Figure kind.")
+@click.option("-o", "--output", required=True, type=click.Path(),
+              help="Figure file, .png or .pdf.")
+def plot_cmd(analyses, kind, output):
+    """Draw one figure of the paper's kinds from analysis files."""
+    from .analysis import AnalysisError
+    from .api import plot_files
+    from .plots import PlotError
+
+    try:
+        path = plot_files(analyses, kind, output)
+    except (AnalysisError, PlotError) as exc:
+        raise BadInput(str(exc)) from None
+    click.echo(f"wrote {path}")
+
+
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())

@@ -157,3 +157,18 @@ def test_any_subset_of_realizations_gives_the_same_numbers():
     for i in (1, 3):
         for k in full[i]:
             np.testing.assert_array_equal(full[i][k], part[i][k])
+
+
+def test_a_write_that_dies_leaves_no_file_under_the_output_name(tmp_path, monkeypatch):
+    spec = spec_from_dict(small_spec(**{"ensemble.realizations": 1}))
+    out = tmp_path / "out.nc"
+
+    def die(self, path, *a, **k):
+        with open(path, "wb") as f:
+            f.write(b"half a file")
+        raise KeyboardInterrupt  # killed mid-write
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", die)
+    with pytest.raises(KeyboardInterrupt):
+        run(spec, output=out, n_jobs=1, progress=False)
+    assert os.listdir(tmp_path) == []

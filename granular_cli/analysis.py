@@ -1,0 +1,409 @@
+"""Analysis of ensemble runs (SPEC §6): beta, <P>, <P>*, energy profiles and their slopes,
+gap probabilities, velocity fronts.  Pure functions over arrays and xarray Datasets; no files.
+
+beta(t) = d<log10 m2>/d log10 t is computed as in the paper (§III): <log10 m2> (the mean over
+realizations of log10 m2) is interpolated linearly onto a grid uniform in log10 t (spacing
+1/points_per_decade of the run), smoothed there by LOWESS (locally linear, tricube weights,
+statsmodels, no robustness iterations), and differentiated with the 8th-order central
+difference.  The smoothing window is ``smoothing_decades`` wide (frac = window / span of the
+grid).  Ends of the grid: the 4 points at either end cannot take the 8-point stencil and use the
+central stencil of the highest order that fits (6, 4, 2) and, at the last point, the 2nd-order
+one-sided difference; LOWESS there is a one-sided local-linear fit (exact for a power law,
+biased where the slope changes within half a window of the end).  ``beta_end_points``
+(attribute) is that half window in grid points; ``beta_last`` is beta at the last grid point
+(t_max) and its band, as the paper reads beta at t = 1e4.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import numpy as np
+import xarray as xr
+
+#: 8th-order central first-derivative stencil (offsets -4..4), SPEC §6
+FD8 = np.array([1 / 280, -4 / 105, 1 / 5, -4 / 5, 0.0, 4 / 5, -1 / 5, 4 / 105, -1 / 280])
+_CENTRAL = {  # lower-order central stencils for the grid ends: half-width -> weights
+    4: FD8,
+    3: np.array([-1 / 60, 3 / 20, -3 / 4, 0.0, 3 / 4, -3 / 20, 1 / 60]),
+    2: np.array([1 / 12, -2 / 3, 0.0, 2 / 3, -1 / 12]),
+    1: np.array([-0.5, 0.0, 0.5]),
+}
+
+REQUIRED_RUN_VARIABLES = ("m2", "participation", "center_energy", "energy_error")
+
+
+class AnalysisError(ValueError):
+    """Input that cannot be analyzed; ``str(err)`` is one line."""
+
+
+@dataclass(frozen=True)
+class AnalysisParams:
+    smoothing_decades: float = 0.5  # LOWESS window width in decades of t
+    n_bootstrap: int = 200  # bootstrap resamples of the realizations (0: no band)
+    confidence: float = 0.95  # of the bootstrap band
+    seed: int = 0  # of the bootstrap
+    min_realizations_bootstrap: int = 4
+    eta_min: float = 10.0  # fit range of the profile slope, |n - n0| >= eta_min ...
+    eta_max_fraction: float = 0.25  # ... and |n - n0| <= eta_max_fraction * t
+
+
+# -- derivatives --------------------------------------------------------------------------------
+
+def derivative_fd8(f: np.ndarray, h: float) -> np.ndarray:
+    """df/dx on a uniform grid of spacing h: 8th-order central difference in the interior,
+    lower-order central stencils near the ends, 2nd-order one-sided at the two end points."""
+    f = np.asarray(f, dtype=np.float64)
+    n = f.size
+    if n < 3:
+        raise AnalysisError(f"need at least 3 grid points for a derivative (got {n})")
+    d = np.empty(n)
+    for i in range(n):
+        r = min(4, i, n - 1 - i)
+        if r == 0:
+            d[i] = ((-3 * f[0] + 4 * f[1] - f[2]) if i == 0
+                    else (3 * f[-1] - 4 * f[-2] + f[-3])) / (2 * h)
+        else:
+            d[i] = np.dot(_CENTRAL[r], f[i - r:i + r + 1]) / h
+    return d
+
+
+def log_grid(t: np.ndarray, points_per_decade: int) -> np.ndarray:
+    """Grid uniform in log10 t from the first to the last sample, ~points_per_decade/decade."""
+    x0, x1 = math.log10(t[0]), math.log10(t[-1])
+    n = max(3, int(round((x1 - x0) * points_per_decade)) + 1)
+    return np.linspace(x0, x1, n)
+
+
+def smooth_lowess(x: np.ndarray, y: np.ndarray, window: float) -> np.ndarray:
+    """LOWESS (locally linear, tricube) of y(x) on a uniform grid x, window of width ``window``."""
+    from statsmodels.nonparametric.smoothers_lowess import lowess
+
+    span = x[-1] - x[0]
+    frac = min(1.0, max(window / span, 3.0 / x.size)) if span > 0 else 1.0
+    return lowess(y, x, frac=frac, it=0, delta=0.0, is_sorted=True, return_sorted=False)
+
+
+def beta_curve(t: np.ndarray, mean_log10_m2: np.ndarray, points_per_decade: int,
+               smoothing_decades: float) -> tuple[np.ndarray, np.ndarray]:
+    """(grid log10 t, beta on the grid) from <log10 m2>(t)."""
+    x = log_grid(t, points_per_decade)
+    y = np.interp(x, np.log10(t), mean_log10_m2)
+    ys = smooth_lowess(x, y, smoothing_decades)
+    return x, derivative_fd8(ys, x[1] - x[0])
+
+
+def bootstrap_beta(t: np.ndarray, log10_m2: np.ndarray, points_per_decade: int,
+                   params: AnalysisParams) -> tuple[np.ndarray, np.ndarray]:
+    """Bootstrap band of beta: resample realizations (rows of log10_m2) with replacement."""
+    rng = np.random.default_rng(params.seed)
+    R = log10_m2.shape[0]
+    betas = []
+    for _ in range(params.n_bootstrap):
+        idx = rng.integers(0, R, R)
+        betas.append(beta_curve(t, log10_m2[idx].mean(axis=0), points_per_decade,
+                                params.smoothing_decades)[1])
+    q = (1 - params.confidence) / 2
+    b = np.array(betas)
+    return np.quantile(b, q, axis=0), np.quantile(b, 1 - q, axis=0)
+
+
+# -- participation, profiles, fronts ------------------------------------------------------------
+
+def time_average(t: np.ndarray, y: np.ndarray, t0: float, t1: float) -> np.ndarray:
+    """Trapezoidal time average of y (last axis over t) on [t0, t1] (linear interpolation)."""
+    inside = (t > t0) & (t < t1)
+    tt = np.concatenate([[t0], t[inside], [t1]])
+    y = np.atleast_2d(y)
+    yy = np.stack([np.interp(tt, t, row) for row in y])
+    return np.trapezoid(yy, tt, axis=-1) / (t1 - t0)
+
+
+def participation_star(t: np.ndarray, participation: np.ndarray) -> tuple[float, float, tuple]:
+    """<P>*: <P> time-averaged over the second half of the run's last decade.
+
+    The paper's 5e3 <= t <= 1e4 for t_max = 1e4, i.e. [t_max/2, t_max].  Returns (<P>*, its
+    standard error over realizations, (t0, t1)).
+    """
+    t1 = float(t[-1])
+    t0 = 0.5 * t1
+    per_real = time_average(t, participation, t0, t1)
+    R = per_real.size
+    sem = float(per_real.std(ddof=1) / math.sqrt(R)) if R > 1 else float("nan")
+    return float(per_real.mean()), sem, (t0, t1)
+
+
+def fit_power_law(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
+    """OLS fit of log10 y = c + s log10 x: (slope s, its standard error, intercept c)."""
+    import statsmodels.api as sm
+
+    ok = (x > 0) & (y > 0) & np.isfinite(y)
+    if ok.sum() < 2:
+        return float("nan"), float("nan"), float("nan")
+    X = sm.add_constant(np.log10(x[ok]))
+    res = sm.OLS(np.log10(y[ok]), X).fit()
+    se = float(res.bse[1]) if ok.sum() > 2 else float("nan")
+    return float(res.params[1]), se, float(res.params[0])
+
+
+def symmetrized_profile(offset: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(r, <h>(r)) for r = |n - n0| = 1, 2, ...: the mean of the two sides where both exist."""
+    r = np.abs(offset)
+    rmax = int(r.max())
+    s = np.bincount(r, weights=h, minlength=rmax + 1)
+    c = np.bincount(r, minlength=rmax + 1)
+    rr = np.arange(rmax + 1)
+    keep = (rr >= 1) & (c > 0)
+    return rr[keep], s[keep] / c[keep]
+
+
+def profile_slope(offset: np.ndarray, h: np.ndarray, r_min: float, r_max: float,
+                  bins_per_decade: int = 20) -> tuple[float, float, int]:
+    """Tail slope eta of <h> ~ |n - n0|^-eta fitted on r_min <= |n - n0| <= r_max.
+
+    The symmetrized profile is averaged (geometric means) in log-spaced bins
+    (bins_per_decade) so that every decade weighs the same, then fitted by OLS in log-log.  Returns (eta, its standard error,
+    number of bins used).
+    """
+    r, hr = symmetrized_profile(offset, h)
+    sel = (r >= r_min) & (r <= r_max) & (hr > 0)
+    if sel.sum() < 3:
+        return float("nan"), float("nan"), 0
+    lr = np.log10(r[sel])
+    edges = np.arange(lr.min(), lr.max() + 1.0 / bins_per_decade, 1.0 / bins_per_decade)
+    which = np.digitize(lr, edges)
+    lh = np.log10(hr[sel])
+    xb, yb = [], []
+    for b in np.unique(which):  # geometric means in each bin: exact for a power law
+        m = which == b
+        xb.append(10 ** lr[m].mean())
+        yb.append(10 ** lh[m].mean())
+    slope, se, _ = fit_power_law(np.array(xb), np.array(yb))
+    return -slope, se, len(xb)
+
+
+def velocity_front(v: np.ndarray, n0: int) -> tuple[int, float]:
+    """(n_f, amplitude) of a velocity snapshot v over beads 0..N+1: the bead of largest |v|."""
+    i = int(np.argmax(np.abs(v)))
+    return abs(i - n0), float(np.abs(v[i]))
+
+
+# -- the run-file analysis ----------------------------------------------------------------------
+
+def check_run(ds: xr.Dataset, name: str = "run") -> None:
+    missing = [v for v in REQUIRED_RUN_VARIABLES if v not in ds]
+    if "spec" not in ds.attrs or missing:
+        what = f"missing variables {', '.join(missing)}" if missing else "no 'spec' attribute"
+        raise AnalysisError(f"{name} is not a granchain run file ({what})")
+    if ds.sizes.get("realization", 0) < 1 or ds.sizes.get("time", 0) < 3:
+        raise AnalysisError(f"{name} has no realizations or fewer than 3 sample times")
+
+
+def run_label(attrs: dict) -> str:
+    """Legend label of a run from its parameters: model, alpha, u or u-dot, F = 0."""
+    model = attrs.get("model", "?")
+    amp = attrs.get("amplitude", float("nan"))
+    sym = "u" if attrs.get("excitation") == "displacement" else "u̇"
+    parts = [model if model == "harmonic" else "Hertz", f"α={attrs.get('alpha', float('nan')):g}"]
+    if model != "harmonic":
+        parts.append(f"{sym}={amp:g}")
+    else:
+        parts.append("displacement" if sym == "u" else "momentum")
+    if not int(attrs.get("precompression", 1)):
+        parts.append("F=0")
+    return " ".join(parts)
+
+
+def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
+            name: str = "run") -> xr.Dataset:
+    """Derive beta, <P>, <P>*, <h_n0>, profiles, gap maps and fronts from one run Dataset."""
+    import yaml
+
+    p = params or AnalysisParams()
+    check_run(ds, name)
+    R = ds.sizes["realization"]
+    if p.n_bootstrap > 0 and R < p.min_realizations_bootstrap:
+        raise AnalysisError(f"{name} has {R} realization(s); a bootstrap band needs at least "
+                            f"{p.min_realizations_bootstrap} (or use --bootstrap 0)")
+    spec = yaml.safe_load(ds.attrs["spec"])
+    ppd = int(spec.get("output", {}).get("points_per_decade", 50))
+    n0 = int(ds.attrs.get("n0", spec["chain"]["N"] // 2))
+    t = ds["time"].values.astype(np.float64)
+    m2 = ds["m2"].values
+    if not np.all(np.isfinite(m2)) or np.any(m2 <= 0):
+        raise AnalysisError(f"{name}: m2 has non-positive or non-finite values")
+    lm2 = np.log10(m2)
+    mean_lm2 = lm2.mean(axis=0)
+    x, beta = beta_curve(t, mean_lm2, ppd, p.smoothing_decades)
+    half = int(math.ceil(0.5 * p.smoothing_decades * (x.size - 1) / (x[-1] - x[0]))) \
+        if x[-1] > x[0] else 0
+    T = "1 (normalized time, omega_c t)"
+    out = {
+        "log10_m2_mean": (("time",), mean_lm2, {"units": "1 (log10 sites^2)",
+                                                "long_name": "<log10 m2> over realizations"}),
+        "log10_m2_std": (("time",), lm2.std(axis=0, ddof=1) if R > 1 else np.zeros_like(t),
+                         {"units": "1 (log10 sites^2)",
+                          "long_name": "standard deviation of log10 m2 over realizations"}),
+        "beta": (("beta_time",), beta, {"units": "1", "long_name":
+                                        "beta = d<log10 m2>/d log10 t (LOWESS + FD8)"}),
+    }
+    coords = {
+        "time": ("time", t, {"units": T, "long_name": "time"}),
+        "beta_time": ("beta_time", 10 ** x, {"units": T, "long_name":
+                                             "time of the log10-uniform beta grid"}),
+    }
+    if p.n_bootstrap > 0:
+        lo, hi = bootstrap_beta(t, lm2, ppd, p)
+        band = f"{100 * p.confidence:g}% bootstrap band over realizations"
+        out["beta_ci_low"] = (("beta_time",), lo, {"units": "1", "long_name": f"beta, {band}, low"})
+        out["beta_ci_high"] = (("beta_time",), hi, {"units": "1",
+                                                    "long_name": f"beta, {band}, high"})
+    P = ds["participation"].values
+    out["participation_mean"] = (("time",), P.mean(axis=0), {"units": "1 (sites)",
+                                                             "long_name": "<P>"})
+    out["participation_sem"] = (("time",), P.std(axis=0, ddof=1) / math.sqrt(R) if R > 1
+                                else np.full(t.size, np.nan),
+                                {"units": "1 (sites)", "long_name": "standard error of <P>"})
+    pstar, pstar_se, (ta, tb) = participation_star(t, P)
+    out["participation_star"] = ((), pstar, {
+        "units": "1 (sites)", "long_name": f"<P>*: <P> time-averaged over {ta:g} <= t <= {tb:g}",
+        "standard_error": pstar_se, "t_start": ta, "t_end": tb})
+    out["center_energy_mean"] = (("time",), ds["center_energy"].values.mean(axis=0),
+                                 {"units": "1", "long_name": "<h_n0>, energy share of bead n0"})
+    out["energy_error_max"] = (("realization",), ds["energy_error"].values.max(axis=1),
+                               {"units": "1", "long_name": "largest |H(t)-H(0)|/H(0) of each "
+                                                           "realization"})
+    coords["realization"] = ("realization", ds["realization"].values,
+                             {"standard_name": "realization", "units": "1",
+                              "long_name": "disorder realization index"})
+
+    if "energy_profile" in ds:
+        prof = ds["energy_profile"].values.mean(axis=0)  # (profile_time, bead)
+        offset = ds["bead"].values - n0
+        inner = (ds["bead"].values >= 1) & (ds["bead"].values <= ds.sizes["bead"] - 2)
+        tp = ds["profile_time"].values
+        etas, ses, rmax = [], [], []
+        for j, tj in enumerate(tp):
+            r_hi = p.eta_max_fraction * tj
+            eta, se, _ = profile_slope(offset[inner], prof[j, inner], p.eta_min, r_hi)
+            etas.append(eta)
+            ses.append(se)
+            rmax.append(r_hi)
+        coords["profile_time"] = ("profile_time", tp, {"units": T, "long_name":
+                                                       "time of the energy profiles"})
+        coords["offset"] = ("offset", offset, {"units": "1", "long_name": "n - n0"})
+        out["energy_profile_mean"] = (("profile_time", "offset"), prof,
+                                      {"units": "1", "long_name": "<h_n> over realizations"})
+        out["eta"] = (("profile_time",), np.array(etas), {
+            "units": "1", "long_name": "tail slope eta of <h> ~ |n-n0|^-eta",
+            "fit_range": f"{p.eta_min:g} <= |n-n0| <= {p.eta_max_fraction:g} t, "
+                         f"log-binned (20 bins/decade, geometric means), OLS in log-log"})
+        out["eta_se"] = (("profile_time",), np.array(ses),
+                         {"units": "1", "long_name": "standard error of eta (OLS)"})
+        out["eta_r_max"] = (("profile_time",), np.array(rmax),
+                            {"units": "1 (sites)", "long_name": "upper end of the eta fit range"})
+    if "gap_open" in ds:
+        coords["gap_time"] = ("gap_time", ds["gap_time"].values, {"units": T,
+                                                                  "long_name": "time"})
+        coords["contact"] = ("contact", ds["contact"].values, {"units": "1",
+                                                               "long_name": "contact n"})
+        coords["contact_offset"] = ("contact", ds["contact"].values - n0 - 0.5,
+                                    {"units": "1", "long_name": "contact position n - 1/2 - n0"})
+        out["gap_probability"] = (("gap_time", "contact"),
+                                  ds["gap_open"].values.astype(np.float64).mean(axis=0),
+                                  {"units": "1", "long_name":
+                                   "fraction of realizations whose contact n is open"})
+    if "spacetime_energy" in ds and ds.sizes.get("map_realization", 0) > 0:
+        for c in ("map_realization", "map_time", "map_bead"):
+            coords[c] = (c, ds[c].values, dict(ds[c].attrs))
+        coords["map_offset"] = ("map_bead", ds["map_bead"].values - n0,
+                                {"units": "1", "long_name": "n - n0 of the space-time map"})
+        with np.errstate(divide="ignore"):
+            out["log10_spacetime_energy"] = (
+                ("map_realization", "map_time", "map_bead"),
+                np.log10(ds["spacetime_energy"].values),
+                {"units": "1 (log10 normalized energy)", "long_name": "log10 E_n"})
+    if "velocity" in ds and ds.sizes.get("velocity_realization", 0) > 0:
+        v = ds["velocity"].values  # (vr, vt, bead)
+        for c in ("velocity_realization", "velocity_time"):
+            coords[c] = (c, ds[c].values, dict(ds[c].attrs))
+        coords["offset"] = ("offset", ds["bead"].values - n0,
+                            {"units": "1", "long_name": "n - n0"})
+        vmax = np.abs(v).max(axis=2, keepdims=True)
+        vmax[vmax == 0] = 1.0
+        nf = np.zeros(v.shape[:2])
+        amp = np.zeros(v.shape[:2])
+        gam, gse = [], []
+        for a in range(v.shape[0]):
+            for b in range(v.shape[1]):
+                nf[a, b], amp[a, b] = velocity_front(v[a, b], n0)
+            g, s, _ = fit_power_law(nf[a], amp[a])
+            gam.append(g)
+            gse.append(s)
+        out["velocity_normalized"] = (("velocity_realization", "velocity_time", "offset"),
+                                      v / vmax, {"units": "1", "long_name":
+                                                 "du_n/dt / max_n |du_n/dt|"})
+        out["front_position"] = (("velocity_realization", "velocity_time"), nf,
+                                 {"units": "1 (sites)", "long_name":
+                                  "front position n_f = |n - n0| of the largest |du_n/dt|"})
+        out["front_amplitude"] = (("velocity_realization", "velocity_time"), amp,
+                                  {"units": "1 (normalized velocity)",
+                                   "long_name": "front amplitude max_n |du_n/dt|"})
+        out["gamma"] = (("velocity_realization",), np.array(gam),
+                        {"units": "1", "long_name": "exponent of amplitude ~ n_f^gamma (OLS)"})
+        out["gamma_se"] = (("velocity_realization",), np.array(gse),
+                           {"units": "1", "long_name": "standard error of gamma"})
+
+    attrs = {k: v for k, v in ds.attrs.items() if k not in ("history",)}
+    attrs.update({
+        "title": "granchain analysis",
+        "source_run": name,
+        "label": run_label(ds.attrs),
+        "realizations_used": R,
+        "smoothing": "LOWESS (statsmodels, locally linear, it=0) on a log10 t grid",
+        "smoothing_decades": p.smoothing_decades,
+        "beta_grid_points_per_decade": ppd,
+        "beta_derivative": "8th-order central difference; lower orders at the 4 end points",
+        "beta_end_points": half,
+        "n_bootstrap": p.n_bootstrap,
+        "bootstrap_confidence": p.confidence,
+        "bootstrap_seed": p.seed,
+        "beta_last": float(beta[-1]),
+        "beta_last_time": float(10 ** x[-1]),
+        "energy_error_max": float(np.max(ds["energy_error"].values)),
+    })
+    if p.n_bootstrap > 0:
+        attrs["beta_last_ci_low"] = float(out["beta_ci_low"][1][-1])
+        attrs["beta_last_ci_high"] = float(out["beta_ci_high"][1][-1])
+    return xr.Dataset(out, coords=coords, attrs=attrs)
+
+
+def summary_row(a: xr.Dataset) -> dict:
+    """One row of the summary table of an analysis Dataset."""
+    return {
+        "run": a.attrs.get("source_run", "?"),
+        "label": a.attrs.get("label", ""),
+        "R": int(a.attrs.get("realizations_used", 0)),
+        "t": a.attrs.get("beta_last_time", float("nan")),
+        "beta": a.attrs.get("beta_last", float("nan")),
+        "ci": (a.attrs.get("beta_last_ci_low", float("nan")),
+               a.attrs.get("beta_last_ci_high", float("nan"))),
+        "P*": float(a["participation_star"]),
+        "P*_se": float(a["participation_star"].attrs.get("standard_error", float("nan"))),
+        "max_err": a.attrs.get("energy_error_max", float("nan")),
+    }
+
+
+def format_summary(rows: Sequence[dict]) -> str:
+    head = (f"{'run':28s} {'parameters':24s} {'R':>4s} {'t':>8s} {'beta':>6s} "
+            f"{'beta band':>15s} {'<P>*':>12s} {'max energy err':>14s}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        band = f"[{r['ci'][0]:.2f}, {r['ci'][1]:.2f}]" if np.isfinite(r["ci"][0]) else "-"
+        pst = f"{r['P*']:.1f}±{r['P*_se']:.1f}" if np.isfinite(r["P*_se"]) else f"{r['P*']:.1f}"
+        lines.append(f"{str(r['run'])[-28:]:28s} {r['label'][:24]:24s} {r['R']:4d} "
+                     f"{r['t']:8.3g} {r['beta']:6.2f} {band:>15s} {pst:>12s} "
+                     f"{r['max_err']:14.2e}")
+    return "\n".join(lines)

@@ -1,0 +1,234 @@
+"""Figures of the paper's kinds (SPEC §7) from analysis Datasets; matplotlib, headless (Agg).
+
+One function per kind; each takes a list of analysis Datasets (several runs in one figure are
+told apart by their parameters in the legend) and returns a matplotlib Figure.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+import xarray as xr
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+class PlotError(ValueError):
+    """An analysis file lacks what a plot kind needs; one line."""
+
+
+def _label(a: xr.Dataset) -> str:
+    return a.attrs.get("label", a.attrs.get("source_run", "run"))
+
+
+def _need(analyses, var, kind, hint):
+    have = [a for a in analyses if var in a]
+    if not have:
+        raise PlotError(f"plot kind '{kind}' needs '{var}' in the analysis file ({hint})")
+    return have
+
+
+def plot_m2(analyses):
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for a in analyses:
+        x = np.log10(a["time"].values)
+        m, s = a["log10_m2_mean"].values, a["log10_m2_std"].values
+        (line,) = ax.plot(x, m, label=_label(a))
+        ax.fill_between(x, m - s, m + s, color=line.get_color(), alpha=0.25, lw=0)
+    ax.set_xlabel(r"$\log_{10} t$")
+    ax.set_ylabel(r"$\langle \log_{10} m_2 \rangle$")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_beta(analyses):
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for a in analyses:
+        x = np.log10(a["beta_time"].values)
+        (line,) = ax.plot(x, a["beta"].values, label=_label(a))
+        if "beta_ci_low" in a:
+            ax.fill_between(x, a["beta_ci_low"].values, a["beta_ci_high"].values,
+                            color=line.get_color(), alpha=0.25, lw=0)
+        k = int(a.attrs.get("beta_end_points", 0))
+        if 0 < k < x.size:
+            ax.axvspan(x[-k], x[-1], color="0.9", zorder=0)
+    for ref in (0.5, 1.0, 1.5, 2.0):
+        ax.axhline(ref, ls="--", lw=0.8, color="0.4")
+    ax.set_xlabel(r"$\log_{10} t$")
+    ax.set_ylabel(r"$\beta = d\langle\log_{10} m_2\rangle / d\log_{10} t$")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_participation(analyses):
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for a in analyses:
+        t = a["time"].values
+        m, s = a["participation_mean"].values, a["participation_sem"].values
+        (line,) = ax.plot(np.log10(t), m, label=_label(a))
+        ax.fill_between(np.log10(t), m - s, m + s, color=line.get_color(), alpha=0.25, lw=0)
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\log_{10} t$")
+    ax.set_ylabel(r"$\langle P \rangle$")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_pstar(analyses):
+    """<P>* against alpha (Fig. 2d), one point per run."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5, 4))
+    al = np.array([float(a.attrs.get("alpha", np.nan)) for a in analyses])
+    ps = np.array([float(a["participation_star"]) for a in analyses])
+    se = np.array([float(a["participation_star"].attrs.get("standard_error", np.nan))
+                   for a in analyses])
+    o = np.argsort(al)
+    ax.errorbar(al[o], ps[o], yerr=se[o], marker="o", capsize=3)
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\alpha$")
+    ax.set_ylabel(r"$\langle P \rangle^*$")
+    return fig
+
+
+def plot_center(analyses):
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for a in analyses:
+        ax.plot(np.log10(a["time"].values), a["center_energy_mean"].values, label=_label(a))
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\log_{10} t$")
+    ax.set_ylabel(r"$\langle h_{N/2} \rangle$")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_profile(analyses):
+    from .analysis import symmetrized_profile
+
+    plt = _plt()
+    have = _need(analyses, "energy_profile_mean", "profile", "run with observe.profiles")
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    top, anchor, rmax = 0.0, None, 10.0
+    for a in have:
+        off = a["offset"].values
+        for j, t in enumerate(a["profile_time"].values):
+            r, h = symmetrized_profile(off, a["energy_profile_mean"].values[j])
+            ok = h > 0
+            eta = float(a["eta"].values[j])
+            ax.loglog(r[ok], h[ok], lw=1, label=f"{_label(a)}, t={t:g} (η={eta:.2f})")
+            top = max(top, h.max())
+            rmax = max(rmax, float(a["eta_r_max"].values[j]))
+            if anchor is None and (r == 10).any():
+                anchor = float(h[r == 10][0])
+    r = np.logspace(1, np.log10(rmax), 10)
+    for slope, ls in ((2.5, "--"), (1.5, ":")):
+        ax.loglog(r, (anchor or top * 1e-2) * (r / 10) ** -slope, ls, color="k", lw=0.8,
+                  label=f"slope −{slope}")
+    ax.set_ylim(top * 1e-14, top * 3)
+    ax.set_xlabel(r"$|n - N/2|$")
+    ax.set_ylabel(r"$\langle h_n \rangle$")
+    ax.legend(fontsize=7, loc="lower left")
+    return fig
+
+
+def _maps(analyses, var, kind, hint, xcoord, ycoord, cbar, per_realization=False):
+    plt = _plt()
+    have = _need(analyses, var, kind, hint)
+    panels = []
+    for a in have:
+        if per_realization:
+            for k, rr in enumerate(a["map_realization"].values):
+                panels.append((a, a[var].values[k], f"{_label(a)}, realization {rr}"))
+        else:
+            panels.append((a, a[var].values, _label(a)))
+    fig, axes = plt.subplots(len(panels), 1, figsize=(6.5, 2.8 * len(panels)), squeeze=False)
+    for ax, (a, z, title) in zip(axes[:, 0], panels):
+        x = a[xcoord].values
+        y = a[ycoord].values
+        finite = z[np.isfinite(z)]
+        vmin = max(finite.min(), finite.max() - 12) if finite.size else None
+        im = ax.pcolormesh(x, y, z, shading="auto", cmap="viridis",
+                           vmin=vmin if per_realization else 0.0,
+                           vmax=None if per_realization else 1.0)
+        fig.colorbar(im, ax=ax, label=cbar)
+        ax.set_title(title, fontsize=9)
+        ax.set_ylabel("t")
+    axes[-1, 0].set_xlabel(r"$n - N/2$")
+    fig.tight_layout()
+    return fig
+
+
+def plot_gaps(analyses):
+    return _maps(analyses, "gap_probability", "gaps", "run with observe.gaps",
+                 "contact_offset", "gap_time", "gap probability")
+
+
+def plot_spacetime(analyses):
+    return _maps(analyses, "log10_spacetime_energy", "spacetime", "run with observe.spacetime",
+                "map_offset", "map_time", r"$\log_{10} E_n$", per_realization=True)
+
+
+def plot_velocity(analyses):
+    plt = _plt()
+    have = _need(analyses, "velocity_normalized", "velocity", "run with observe.velocities")
+    fig, axes = plt.subplots(len(have), 1, figsize=(6.5, 3 * len(have)), squeeze=False)
+    for ax, a in zip(axes[:, 0], have):
+        off = a["offset"].values
+        v = a["velocity_normalized"].values[0]  # first velocity realization
+        nf = a["front_position"].values[0]
+        amp = a["front_amplitude"].values[0]
+        for j, t in enumerate(a["velocity_time"].values):
+            ax.plot(off, v[j] * amp[j] / amp.max(), lw=0.8, label=f"t={t:g}")
+        ok = nf > 0
+        if ok.any():
+            ref = nf[ok][0]
+            r = np.linspace(max(1, nf[ok].min()), nf[ok].max() * 1.1, 200)
+            env = (r / ref) ** -0.5 * amp[ok][0] / amp.max()
+            ax.plot(r, env, "k--", lw=0.8, label=r"$\propto n_f^{-1/2}$")
+            ax.plot(-r, env, "k--", lw=0.8)
+        g = float(a["gamma"].values[0])
+        ax.set_title(f"{_label(a)}  (fitted γ = {g:.2f})", fontsize=9)
+        ax.set_ylabel(r"$\dot u_n / \max \dot u$")
+        ax.legend(fontsize=7, ncol=3)
+    axes[-1, 0].set_xlabel(r"$n - N/2$")
+    fig.tight_layout()
+    return fig
+
+
+KINDS: dict[str, Callable] = {
+    "m2": plot_m2,
+    "beta": plot_beta,
+    "participation": plot_participation,
+    "pstar": plot_pstar,
+    "center": plot_center,
+    "profile": plot_profile,
+    "gaps": plot_gaps,
+    "spacetime": plot_spacetime,
+    "velocity": plot_velocity,
+}
+
+
+def plot(analyses: Sequence[xr.Dataset], kind: str, output: str | Path) -> Path:
+    """Draw figure ``kind`` of the analyses into ``output`` (.png or .pdf)."""
+    if kind not in KINDS:
+        raise PlotError(f"unknown plot kind '{kind}' (allowed: {', '.join(KINDS)})")
+    out = Path(output)
+    if out.suffix.lower() not in (".png", ".pdf"):
+        raise PlotError(f"output '{out}' must end in .png or .pdf")
+    fig = KINDS[kind](list(analyses))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=120)
+    _plt().close(fig)
+    return out

@@ -1,0 +1,203 @@
+"""SPEC §6: beta, <P>*, profile slopes and fronts on synthetic data with known answers, and
+the analyze -> plot round trip."""
+
+import numpy as np
+import pytest
+import xarray as xr
+from click.testing import CliRunner
+
+from conftest import small_spec
+from granular_cli import analyze, build_dataset, make_schedule, run, spec_from_dict
+from granular_cli.analysis import (AnalysisError, AnalysisParams, FD8, derivative_fd8,
+                                   participation_star, profile_slope, velocity_front)
+from granular_cli.cli import main
+from granular_cli.plots import KINDS
+
+LONG = {"integration.dt": 0.1, "integration.t_max": 1e4, "output.points_per_decade": 50,
+        "chain.N": 50}
+
+
+def synthetic_run(m2_of_t, R=8, noise=0.0, P_of_t=None, seed=0, **over):
+    """A run Dataset in granchain's format whose m2 (and P) follow given functions of t."""
+    spec = spec_from_dict(small_spec(**{**LONG, "ensemble.realizations": R, **over}))
+    t = make_schedule(spec).samples * spec.integration.dt
+    rng = np.random.default_rng(seed)
+    res = {}
+    for i in range(R):
+        m2 = m2_of_t(t) * 10 ** (noise * rng.standard_normal())  # one offset per realization
+        res[i] = {"m2": m2, "participation": (P_of_t or (lambda t: 10 + 0 * t))(t),
+                  "center_energy": np.ones_like(t), "energy": np.ones_like(t),
+                  "energy_error": np.zeros_like(t), "radii": np.ones(spec.chain.N + 2)}
+    return build_dataset(spec, res)
+
+
+@pytest.mark.parametrize("degree", range(0, 9))
+def test_fd8_stencil_is_exact_on_polynomials_up_to_degree_8(degree):
+    x = np.linspace(-1, 2, 41)
+    h = x[1] - x[0]
+    f = x ** degree
+    d = derivative_fd8(f, h)
+    exact = degree * x ** (degree - 1) if degree else 0 * x
+    np.testing.assert_allclose(d[4:-4], exact[4:-4], rtol=1e-9, atol=1e-9)
+    assert FD8.sum() == pytest.approx(0.0, abs=1e-15)
+
+
+@pytest.mark.parametrize("b", [0.5, 1.5, 2.0])
+def test_beta_of_a_power_law_is_its_exponent(b):
+    a = analyze(synthetic_run(lambda t: 3.0 * t ** b, noise=0.1), AnalysisParams(n_bootstrap=0))
+    beta = a["beta"].values
+    k = int(a.attrs["beta_end_points"])
+    assert np.max(np.abs(beta[k:-k] - b)) < 0.02
+    assert a.attrs["beta_last"] == pytest.approx(b, abs=0.02)
+
+
+def test_beta_follows_a_piecewise_change_of_slope():
+    tc = 100.0
+    m2 = lambda t: np.where(t < tc, t ** 2, tc ** 2 * (t / tc) ** 0.5)
+    p = AnalysisParams(n_bootstrap=0, smoothing_decades=0.4)
+    a = analyze(synthetic_run(m2), p)
+    x = np.log10(a["beta_time"].values)
+    k = int(a.attrs["beta_end_points"])
+    inner = np.zeros(x.size, bool)
+    inner[k:-k] = True
+    far = np.abs(x - 2.0) > p.smoothing_decades  # a window away from the kink
+    assert np.max(np.abs(a["beta"].values[inner & far & (x < 2)] - 2.0)) < 0.02
+    assert np.max(np.abs(a["beta"].values[inner & far & (x > 2)] - 0.5)) < 0.02
+    mid = np.argmin(np.abs(x - 2.0))
+    assert 0.5 < a["beta"].values[mid] < 2.0
+
+
+def _random_slope_run(R, seed=3):
+    """Realization i grows as t^s_i, s_i ~ 1 + 0.2 N(0, 1): beta = mean slope."""
+    slopes = 1.0 + 0.2 * np.random.default_rng(seed).standard_normal(R)
+    spec = spec_from_dict(small_spec(**{**LONG, "ensemble.realizations": R}))
+    t = make_schedule(spec).samples * 0.1
+    res = {i: {"m2": t ** s, "participation": 10 + 0 * t, "center_energy": 1 + 0 * t,
+               "energy": 1 + 0 * t, "energy_error": 0 * t, "radii": np.ones(52)}
+           for i, s in enumerate(slopes)}
+    return slopes, build_dataset(spec, res)
+
+
+def test_bootstrap_band_narrows_with_more_realizations():
+    widths = []
+    for R in (8, 32, 128):
+        _, ds = _random_slope_run(R)
+        a = analyze(ds, AnalysisParams(n_bootstrap=100))
+        w = (a["beta_ci_high"] - a["beta_ci_low"]).values
+        assert np.all(w >= 0)
+        widths.append(np.median(w))
+    assert widths[0] > widths[1] > widths[2]
+    assert widths[0] / widths[2] > 2.0  # ~ sqrt(128/8) = 4 expected
+
+
+def test_bootstrap_band_covers_spread_of_slopes():
+    slopes, ds = _random_slope_run(64)
+    a = analyze(ds, AnalysisParams(n_bootstrap=200))
+    # beta = mean slope; its 95% band ~ +-1.96 * std/sqrt(R)
+    se = slopes.std(ddof=1) / np.sqrt(64)
+    mid = a["beta"].size // 2
+    assert a["beta"].values[mid] == pytest.approx(slopes.mean(), abs=0.01)
+    width = a["beta_ci_high"].values[mid] - a["beta_ci_low"].values[mid]
+    assert width == pytest.approx(2 * 1.96 * se, rel=0.35)
+
+
+def test_participation_star_is_the_time_average_over_the_second_half_of_the_last_decade():
+    t = np.logspace(-1, 4, 251)
+    P = np.stack([5 + 0.001 * t, 7 + 0.001 * t])  # time average of 0.001 t on [5e3, 1e4] = 7.5
+    ps, se, (t0, t1) = participation_star(t, P)
+    assert (t0, t1) == (5e3, 1e4)
+    assert ps == pytest.approx(6 + 7.5, rel=1e-9)
+    assert se == pytest.approx(np.std([12.5, 14.5], ddof=1) / np.sqrt(2), rel=1e-9)
+
+
+@pytest.mark.parametrize("eta", [1.5, 2.5])
+def test_profile_slope_of_a_power_law_tail(eta):
+    off = np.arange(-3000, 3001)
+    h = np.where(off == 0, 1.0, np.abs(off).clip(1) ** -eta)
+    h = h / h.sum()
+    est, se, nb = profile_slope(off, h, 10, 1000)
+    assert est == pytest.approx(eta, abs=1e-6)
+    assert nb > 20
+
+
+def test_velocity_front_and_its_exponent():
+    from granular_cli.analysis import fit_power_law
+    n0 = 500
+    nf = np.array([50, 100, 200, 400])
+    amps = 2.0 * nf ** -0.5
+    found = []
+    for f, amp in zip(nf, amps):
+        v = np.zeros(1002)
+        v[n0 + f] = amp
+        v[n0 + f - 3] = 0.5 * amp
+        found.append(velocity_front(v, n0))
+    assert [f for f, _ in found] == list(nf)
+    g, se, _ = fit_power_law(np.array([f for f, _ in found], float),
+                             np.array([a for _, a in found]))
+    assert g == pytest.approx(-0.5, abs=1e-12)
+
+
+def test_bad_analysis_inputs_give_one_line_errors(tmp_path):
+    r = CliRunner()
+    notnc = tmp_path / "x.nc"
+    notnc.write_text("hello")
+    res = r.invoke(main, ["analyze", str(notnc)])
+    assert res.exit_code == 2 and "not a netCDF" in res.output and "Traceback" not in res.output
+    other = tmp_path / "other.nc"
+    xr.Dataset({"a": ("x", [1.0, 2.0])}).to_netcdf(other)
+    res = r.invoke(main, ["analyze", str(other)])
+    assert res.exit_code == 2 and "not a granchain run" in res.output
+    few = tmp_path / "few.nc"
+    synthetic_run(lambda t: t, R=2).to_netcdf(few)
+    res = r.invoke(main, ["analyze", str(few)])
+    assert res.exit_code == 2 and "bootstrap" in res.output
+    assert not (tmp_path / "few_analysis.nc").exists()
+    res = r.invoke(main, ["analyze", str(few), "--bootstrap", "0", "-q"])
+    assert res.exit_code == 0 and (tmp_path / "few_analysis.nc").exists()
+    res = r.invoke(main, ["plot", str(few), "-k", "beta", "-o", str(tmp_path / "f.png")])
+    assert res.exit_code == 2 and "not a granchain analysis" in res.output
+
+
+def test_homogeneous_chain_spreads_ballistically_end_to_end(tmp_path):
+    """alpha = 1: no disorder, m2 ~ t^2 (beta -> 2), before the front reaches the walls."""
+    spec = spec_from_dict(small_spec(**{
+        "chain.alpha": 1.0, "chain.N": 1200, "excitation.amplitude": 0.05,
+        "ensemble.realizations": 4, "integration.dt": 0.2, "integration.t_max": 1000.0,
+        "output.points_per_decade": 30}))
+    res = run(spec, output=tmp_path / "hom.nc", n_jobs=1, progress=False)
+    a = analyze(xr.load_dataset(res.path), AnalysisParams(n_bootstrap=20))
+    beta, t = a["beta"].values, a["beta_time"].values
+    late = (t > 100) & (t < 700)
+    assert np.all(np.abs(beta[late] - 2.0) < 0.1)
+
+
+def test_analyze_then_plot_every_kind(tmp_path):
+    d = small_spec(**{"excitation.amplitude": 10.0, "ensemble.realizations": 4,
+                      "chain.N": 400, "integration.t_max": 100.0,
+                      "observe": {"profiles": {"times": [50, 100]},
+                                  "gaps": {"half_width": 10, "interval": 5.0},
+                                  "spacetime": {"half_width": 60, "interval": 5.0,
+                                                "realizations": [0]},
+                                  "velocities": {"times": [20, 40, 60, 80],
+                                                 "realizations": [0]}}})
+    import yaml
+    spec_file = tmp_path / "s.yaml"
+    spec_file.write_text(yaml.safe_dump(d))
+    r = CliRunner()
+    run_nc = tmp_path / "run.nc"
+    assert r.invoke(main, ["run", str(spec_file), "-o", str(run_nc), "-q", "-j", "1"]).exit_code == 0
+    res = r.invoke(main, ["analyze", str(run_nc), "--bootstrap", "20"])
+    assert res.exit_code == 0, res.output
+    assert "beta" in res.output and "<P>*" in res.output
+    an = tmp_path / "run_analysis.nc"
+    with xr.open_dataset(an) as a:
+        for v in a.data_vars:
+            assert a[v].attrs.get("units") and a[v].attrs.get("long_name"), v
+        assert "spec" in a.attrs and a.attrs["realizations_used"] == 4
+        assert np.all(np.isfinite(a["eta"]))
+        assert a["gap_probability"].max() > 0
+    for kind in KINDS:
+        out = tmp_path / f"{kind}.png"
+        res = r.invoke(main, ["plot", str(an), "-k", kind, "-o", str(out)])
+        assert res.exit_code == 0, (kind, res.output)
+        assert out.stat().st_size > 5000
