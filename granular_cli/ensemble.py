@@ -101,20 +101,34 @@ def initial_state(spec: RunSpec, chain: Chain) -> tuple[np.ndarray, np.ndarray]:
 
 
 class Stepper:
-    """A method bound to one chain: ``advance(n)`` integrates n steps and synchronizes."""
+    """A method bound to one chain: ``advance(u, p, n)`` integrates n steps and synchronizes.
 
-    def __init__(self, chain: Chain, method: Union[str, Method], dt: float):
+    ``window=True`` integrates only the active region around the excitation (see
+    integrators.integrate), bit-identical to the whole chain; ``window=False`` integrates
+    beads 1..N always.  ``window`` (the current [lo, hi]) starts at ``start`` (default: the
+    whole chain without a window, bead n0 with one) and only grows.
+    """
+
+    CHECK_EVERY = 16  # steps between window updates
+
+    def __init__(self, chain: Chain, method: Union[str, Method], dt: float, window: bool = False,
+                 start: Optional[int] = None):
         m = method if isinstance(method, Method) else get_method(method)
         self.chain, self.method, self.dt = chain, m, dt
         self._kinds, self._coefs = m.kinds_array, m.coefs_array
         self._c, self._k, self._w = (np.zeros(chain.N + 2) for _ in range(3))
+        self.windowed = window
+        n = chain.N
+        s = start if start is not None else (n + 1) // 2
+        self.window = np.array([s, s] if window else [1, n], dtype=np.int64)
+        self._check = self.CHECK_EVERY if window else 0
+        self._reach = m.reach_per_step()
 
-    def advance(self, u: np.ndarray, p: np.ndarray, n_steps: int, lo: int = 1,
-                hi: Optional[int] = None) -> None:
+    def advance(self, u: np.ndarray, p: np.ndarray, n_steps: int) -> None:
         c = self.chain
         integrate(self._kinds, self._coefs, int(n_steps), float(self.dt), int(c.model), u, p,
-                  c.invm, c.A, c.invdelta, c.K, self._c, self._k, self._w, int(lo),
-                  int(c.N if hi is None else hi))
+                  c.invm, c.A, c.invdelta, c.K, self._c, self._k, self._w, self.window,
+                  self._check, self._reach)
 
 
 def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule] = None) -> dict:
@@ -123,7 +137,8 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
     chain = make_chain(spec, realization)
     N, n0 = chain.N, spec.site
     u, p = initial_state(spec, chain)
-    stepper = Stepper(chain, spec.integration.method, sched.dt)
+    stepper = Stepper(chain, spec.integration.method, sched.dt, window=spec.integration.window,
+                      start=n0)
     E0 = total_energy(chain, u, p)
 
     ns = sched.samples.size

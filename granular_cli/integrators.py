@@ -50,6 +50,10 @@ class Method:
             n -= 1
         return n
 
+    def reach_per_step(self) -> int:
+        """Sites a disturbance can advance per step: 1 per kick, 2 per corrector (unmerged)."""
+        return sum(1 if k == KICK else 2 if k == CORRECTOR else 0 for k in self.kinds)
+
     def describe(self) -> str:
         return " ".join(f"{_KIND_NAMES[k]}({c:.6g})" for k, c in zip(self.kinds, self.coefs))
 
@@ -85,18 +89,45 @@ def _stage(kind, a, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi):
 
 
 @njit(cache=True)
-def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi):
+def _support_window(u, p, lo, hi, N, margin):
+    """Grow [lo, hi] to cover every non-zero u or p in it, plus ``margin`` sites each side."""
+    a = lo
+    while a <= hi and u[a] == 0.0 and p[a] == 0.0:
+        a += 1
+    if a > hi:  # nothing moves: keep the window
+        return lo, hi
+    b = hi
+    while u[b] == 0.0 and p[b] == 0.0:
+        b -= 1
+    return max(1, min(lo, a - margin)), min(N, max(hi, b + margin))
+
+
+@njit(cache=True)
+def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, k, w, win,
+              check_every, reach):
     """Advance (u, p) by n_steps steps of size tau with the method (kinds, coefs).
 
-    Acts on beads lo..hi; returns with the state synchronized.  ``c``, ``k``, ``w`` are
-    scratch arrays of length N+2.
+    Acts on the beads win[0]..win[1] and returns with the state synchronized.  With
+    check_every > 0 the window is an active region: every check_every steps it grows to cover
+    the non-zero sites plus the distance a disturbance can travel before the next check
+    (``reach`` sites per step, see Method.reach_per_step).  Sites outside it are exactly at
+    rest (exact-rest forces) and would stay exactly 0 if integrated, so the result is
+    bit-identical to integrating the whole chain.  win is updated in place.  ``c``, ``k``,
+    ``w`` are scratch arrays of length N+2.
     """
     if n_steps <= 0:
         return
+    N = u.size - 2
+    lo, hi = win[0], win[1]
+    margin = reach * (check_every + 1) + 2
+    if check_every > 0:
+        lo, hi = _support_window(u, p, lo, hi, N, margin)
     ns = kinds.size
     merge = kinds[0] == kinds[ns - 1]
     _stage(kinds[0], coefs[0], tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi)
     for step in range(n_steps):
+        if check_every > 0 and step > 0 and step % check_every == 0:
+            lo, hi = _support_window(u, p, lo, hi, N, margin)
         for j in range(1, ns - 1):
             _stage(kinds[j], coefs[j], tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi)
         last = step == n_steps - 1
@@ -109,3 +140,5 @@ def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, 
             if not last:
                 _stage(kinds[0], coefs[0], tau, model, u, p, invm, A, invdelta, K,
                        c, k, w, lo, hi)
+    win[0] = lo
+    win[1] = hi

@@ -59,6 +59,7 @@ class IntegrationSpec(_Section):
     method: Literal["SABA2C", "SABA2", "ABA2"] = "SABA2C"
     dt: float = Field(0.1, gt=0, description="time step tau, normalized")
     t_max: float = Field(10000.0, gt=0, description="final time, normalized")
+    window: bool = Field(True, description="integrate only the active region (same numbers)")
 
     @model_validator(mode="after")
     def _times(self) -> "IntegrationSpec":
@@ -169,6 +170,7 @@ class RunSpec(_Section):
         """sha256 of the resolved spec without output.path: equal hashes mean equal numbers."""
         d = self.model_dump(mode="json")
         d["output"].pop("path", None)
+        d["integration"].pop("window", None)  # bit-identical output either way
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
 
 
