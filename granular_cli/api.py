@@ -16,9 +16,15 @@ from typing import Optional, Union
 import numpy as np
 
 from .analysis import AnalysisError, AnalysisParams, analyze, format_summary, summary_row
-from .ensemble import resolve_n_jobs, run_realizations
+from .ensemble import EnergyToleranceError, resolve_dt, resolve_n_jobs, run_realizations
 from .spec import RunSpec, SpecError, load_spec
 from .store import build_dataset, check_writable, read_spec_hash, write_atomic
+
+
+class RunFailure(RuntimeError):
+    """The run stopped (e.g. --strict and an energy error over tolerance); one-line message."""
+
+    exit_code = 3
 
 
 @dataclass
@@ -28,12 +34,22 @@ class RunResult:
     realizations: int
     wall_s: float
     max_energy_error: float
+    dt: Optional[float] = None
+    dt_auto: bool = False
+    exceeded: tuple = ()  # realizations over integration.energy_tolerance
+    tolerance: Optional[float] = None
 
     def summary(self) -> str:
         if self.status == "skipped":
             return f"{self.path}: already complete for this spec, nothing to do"
-        return (f"wrote {self.path}: {self.realizations} realizations in {self.wall_s:.1f} s, "
-                f"largest energy_error {self.max_energy_error:.2e}")
+        s = (f"wrote {self.path}: {self.realizations} realizations in {self.wall_s:.1f} s, "
+             f"dt {self.dt:g}{' (auto)' if self.dt_auto else ''}, "
+             f"largest energy_error {self.max_energy_error:.2e}")
+        if self.tolerance is not None:
+            s += (f"; {len(self.exceeded)} realization(s) over energy_tolerance "
+                  f"{self.tolerance:g}" + (f": {list(self.exceeded)[:10]}" if self.exceeded
+                                           else ""))
+        return s
 
 
 def prepare_output(spec: RunSpec, output: Optional[Union[str, Path]] = None,
@@ -61,8 +77,13 @@ def prepare_output(spec: RunSpec, output: Optional[Union[str, Path]] = None,
 
 
 def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = None,
-        n_jobs: Optional[int] = -1, progress: bool = True, force: bool = False) -> RunResult:
-    """Run the ensemble of ``spec`` (a RunSpec or a YAML path) and write its netCDF file."""
+        n_jobs: Optional[int] = -1, progress: bool = True, force: bool = False,
+        strict: bool = False) -> RunResult:
+    """Run the ensemble of ``spec`` (a RunSpec or a YAML path) and write its netCDF file.
+
+    ``strict``: with integration.energy_tolerance, stop at the first realization over it
+    (RunFailure, nothing written); otherwise such realizations are flagged in the output.
+    """
     if not isinstance(spec, RunSpec):
         spec = load_spec(spec)
     try:
@@ -73,11 +94,27 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     if complete:
         return RunResult(path, "skipped", spec.ensemble.realizations, 0.0, float("nan"))
     t0 = time.perf_counter()
-    results = run_realizations(spec, n_jobs=n_jobs, progress=progress)
-    ds = build_dataset(spec, results)
+    try:
+        ran, choice = resolve_dt(spec)
+    except ValueError as exc:
+        raise RunFailure(str(exc)) from None
+    extra = {}
+    if choice is not None:
+        extra = {"dt_auto": 1, "dt_pilot_t_max": choice.pilot_t_max,
+                 "dt_pilot_energy_error": choice.pilot_error,
+                 "dt_pilot_tried": "; ".join(f"dt={d:g}: {e:.2e}" for d, e in choice.tried)}
+    try:
+        results = run_realizations(ran, n_jobs=n_jobs, progress=progress, strict=strict)
+    except EnergyToleranceError as exc:
+        raise RunFailure(str(exc)) from None
+    ds = build_dataset(ran, results, source_spec=spec, extra_attrs=extra)
     write_atomic(ds, path)
+    tol = ran.integration.energy_tolerance
+    exceeded = tuple(int(i) for i in ds["realization"].values[
+        ds["energy_tolerance_exceeded"].values.astype(bool)]) if tol is not None else ()
     return RunResult(path, "written", len(results), time.perf_counter() - t0,
-                     float(np.max(ds["energy_error"].values)))
+                     float(np.max(ds["energy_error"].values)), ran.integration.dt,
+                     choice is not None, exceeded, tol)
 
 
 def _open_run(path: Path, kind: str = "run") -> "xr.Dataset":

@@ -10,10 +10,15 @@ from ._version import __version__
 
 #: exit codes (documented in the README)
 EXIT_BAD_INPUT = 2
+EXIT_RUN_FAILED = 3
 
 
 class BadInput(click.ClickException):
     exit_code = EXIT_BAD_INPUT
+
+
+class Failed(click.ClickException):
+    exit_code = EXIT_RUN_FAILED
 
 
 class OneLineErrors(click.Group):
@@ -47,16 +52,23 @@ def main() -> None:
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary.")
 @click.option("--force", is_flag=True,
               help="Overwrite an existing output made from a different spec.")
-def run_cmd(spec_file: str, output: str | None, n_jobs: int, quiet: bool, force: bool) -> None:
+@click.option("--strict", is_flag=True,
+              help="Fail (exit 3, nothing written) if a realization's energy error exceeds "
+                   "integration.energy_tolerance.")
+def run_cmd(spec_file: str, output: str | None, n_jobs: int, quiet: bool, force: bool,
+            strict: bool) -> None:
     """Run the ensemble described by the YAML file SPEC and write a netCDF file."""
-    from .api import run
+    from .api import RunFailure, run
     from .spec import SpecError, load_spec
 
     try:
         spec = load_spec(spec_file)
-        result = run(spec, output=output, n_jobs=n_jobs, progress=not quiet, force=force)
+        result = run(spec, output=output, n_jobs=n_jobs, progress=not quiet, force=force,
+                     strict=strict)
     except SpecError as exc:
         raise BadInput(str(exc)) from None
+    except RunFailure as exc:
+        raise Failed(str(exc)) from None
     if not quiet:
         click.echo(result.summary())
         if result.status == "written":

@@ -131,8 +131,36 @@ class Stepper:
                   self._check, self._reach)
 
 
-def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule] = None) -> dict:
-    """Integrate realization ``realization`` of ``spec``; return its observables as arrays."""
+class EnergyToleranceError(RuntimeError):
+    """A realization's energy error passed integration.energy_tolerance (with strict=True)."""
+
+    def __init__(self, realization: int, time: float, error: float, tolerance: float,
+                 dt: float, dt_try: float):
+        super().__init__(realization, time, error, tolerance, dt, dt_try)
+        self.realization, self.time, self.error = realization, time, error
+        self.tolerance, self.dt, self.dt_try = tolerance, dt, dt_try
+
+    def __str__(self) -> str:
+        return (f"realization {self.realization}: energy error {self.error:.2e} at t = "
+                f"{self.time:g} exceeds energy_tolerance {self.tolerance:g} with dt = {self.dt:g}; "
+                f"try integration.dt: {self.dt_try:g}")
+
+
+def suggest_dt(dt: float, error: float, tolerance: float, order: int) -> float:
+    """A dt expected to bring the error to half the tolerance (error ~ dt^order), 2 digits."""
+    if not np.isfinite(error) or error <= 0:
+        return float(f"{dt / 4:.2g}")
+    x = dt * min(0.9, (0.5 * tolerance / error) ** (1.0 / order))
+    return float(f"{x:.2g}")
+
+
+def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule] = None,
+                    strict: bool = False) -> dict:
+    """Integrate realization ``realization`` of ``spec``; return its observables as arrays.
+
+    With ``strict`` and an ``integration.energy_tolerance``, raise EnergyToleranceError at the
+    first sample whose energy error exceeds the tolerance.
+    """
     sched = schedule or make_schedule(spec)
     chain = make_chain(spec, realization)
     N, n0 = chain.N, spec.site
@@ -140,6 +168,7 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
     stepper = Stepper(chain, spec.integration.method, sched.dt, window=spec.integration.window,
                       start=n0)
     E0 = total_energy(chain, u, p)
+    tol = spec.integration.energy_tolerance
 
     ns = sched.samples.size
     out = {
@@ -182,7 +211,12 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
             out["m2"][j], out["participation"][j] = m2, P
             out["center_energy"][j] = E[n0] / esum
             out["energy"][j] = H
-            out["energy_error"][j] = abs(H - E0) / E0
+            err = abs(H - E0) / E0
+            out["energy_error"][j] = err
+            if strict and tol is not None and not err <= tol:
+                raise EnergyToleranceError(realization, step * sched.dt, err, tol, sched.dt,
+                                           suggest_dt(sched.dt, err, tol,
+                                                      stepper.method.order))
         if step in idx.get("energy_profile", ()):
             out["energy_profile"][idx["energy_profile"][step]] = E / E.sum()
         if step in idx.get("gap_open", ()):
@@ -194,8 +228,8 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
     return out
 
 
-def _task(spec: RunSpec, i: int, schedule: Schedule):
-    return i, run_realization(spec, i, schedule)
+def _task(spec: RunSpec, i: int, schedule: Schedule, strict: bool):
+    return i, run_realization(spec, i, schedule, strict)
 
 
 def resolve_n_jobs(n_jobs: Optional[int], n_tasks: int) -> int:
@@ -208,7 +242,8 @@ def resolve_n_jobs(n_jobs: Optional[int], n_tasks: int) -> int:
 
 
 def run_realizations(spec: RunSpec, realizations: Optional[Iterable[int]] = None,
-                     n_jobs: Optional[int] = -1, progress: bool = True) -> dict[int, dict]:
+                     n_jobs: Optional[int] = -1, progress: bool = True,
+                     strict: bool = False) -> dict[int, dict]:
     """Run the given realizations (default: all) in a joblib pool; {index: observables}."""
     from joblib import Parallel, delayed
     from tqdm.auto import tqdm
@@ -221,13 +256,63 @@ def run_realizations(spec: RunSpec, realizations: Optional[Iterable[int]] = None
                disable=not progress, delay=2.0, dynamic_ncols=True)
     try:
         if jobs == 1:
-            gen = (_task(spec, i, sched) for i in todo)
+            gen = (_task(spec, i, sched, strict) for i in todo)
         else:
             gen = Parallel(n_jobs=jobs, return_as="generator_unordered")(
-                delayed(_task)(spec, i, sched) for i in todo)
+                delayed(_task)(spec, i, sched, strict) for i in todo)
         for i, res in gen:
             results[i] = res
             bar.update(1)
     finally:
         bar.close()
     return results
+
+
+#: dt: auto tries these (largest first) and keeps the largest whose pilot passes
+DT_CANDIDATES = (1.0, 0.5, 0.4, 0.3, 0.2, 0.15, 0.1, 0.075, 0.05, 0.03, 0.02, 0.01, 0.005, 0.002,
+                 0.001)
+PILOT_T_MAX = 500.0  # pilot length (normalized time), or t_max if shorter
+PILOT_SAFETY = 0.5  # the pilot's largest energy error must stay below safety * tolerance
+
+
+@dataclass(frozen=True)
+class DtChoice:
+    dt: float
+    pilot_t_max: float
+    pilot_error: float
+    tried: tuple  # (dt, pilot error) pairs, largest dt first
+
+
+def resolve_dt(spec: RunSpec) -> tuple[RunSpec, Optional[DtChoice]]:
+    """For ``dt: auto``, pick the largest candidate dt whose pilot run stays under tolerance.
+
+    Pilot: realization 0 of the spec up to min(t_max, PILOT_T_MAX), largest energy error over
+    the log-spaced samples must be <= PILOT_SAFETY * energy_tolerance.  Returns the spec with
+    the chosen dt (unchanged if dt is a number) and the choice.
+    """
+    it = spec.integration
+    if it.dt != "auto":
+        return spec, None
+    tol = it.energy_tolerance
+    t_pilot = min(it.t_max, PILOT_T_MAX)
+    tried = []
+    for dt in DT_CANDIDATES:
+        if dt > t_pilot:
+            continue
+        pilot = spec.model_copy(deep=True)
+        pilot.integration.dt = dt
+        pilot.integration.t_max = t_pilot
+        pilot.observe = type(spec.observe)()
+        with np.errstate(all="ignore"):
+            err = float(np.nanmax(run_realization(pilot, 0)["energy_error"]))
+        tried.append((dt, err))
+        if np.isfinite(err) and err <= PILOT_SAFETY * tol:
+            break
+    else:
+        raise ValueError(f"dt: auto found no dt >= {DT_CANDIDATES[-1]} with a pilot energy error "
+                         f"<= {PILOT_SAFETY * tol:g}; give integration.dt explicitly")
+    chosen = spec.model_copy(deep=True)
+    chosen.integration.dt = dt
+    if chosen.integration.t_max < dt:
+        chosen.integration.t_max = dt
+    return chosen, DtChoice(dt, t_pilot, err, tuple(tried))

@@ -62,12 +62,39 @@ _C1 = 0.5 - math.sqrt(3.0) / 6.0
 _C2 = math.sqrt(3.0) / 3.0
 _G = (2.0 - math.sqrt(3.0)) / 24.0
 
+# ABA864 (Blanes, Casas, Farres, Laskar, Makazaga, Murua 2013): a1 b1 a2 b2 a3 b3 a4 b4 a4 b3 ...
+_A864 = (0.0711334264982231177779, 0.241153427956640098736, 0.521411761772814789212,
+         -0.333698616227678005727)
+_B864 = (0.183083687472197221962, 0.310782859898574869508, -0.0265646185119588006972,
+         0.0653961422823734184560)
+# Yoshida / Forest-Ruth 4th order: drifts w1/2, (w0+w1)/2, (w0+w1)/2, w1/2; kicks w1, w0, w1
+_W1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
+_W0 = -(2.0 ** (1.0 / 3.0)) / (2.0 - 2.0 ** (1.0 / 3.0))
+
+
+def _palindrome(drifts, kicks):
+    """Stage table D d1 K k1 D d2 ... K kn D dn+1, mirrored: d's and k's of the first half."""
+    kinds, coefs = [], []
+    full_d = list(drifts) + list(reversed(drifts))
+    full_k = list(kicks) + list(reversed(kicks[:-1]))
+    for i, kc in enumerate(full_k):
+        kinds += [DRIFT, KICK]
+        coefs += [full_d[i], kc]
+    kinds.append(DRIFT)
+    coefs.append(full_d[-1])
+    return tuple(kinds), tuple(coefs)
+
+
 METHODS = {
     "ABA2": Method("ABA2", 2, (DRIFT, KICK, DRIFT), (0.5, 1.0, 0.5), "leapfrog / Stormer-Verlet"),
     "SABA2": Method("SABA2", 2, (DRIFT, KICK, DRIFT, KICK, DRIFT),
                     (_C1, 0.5, _C2, 0.5, _C1), "Laskar & Robutel 2001"),
     "SABA2C": Method("SABA2C", 4, (CORRECTOR, DRIFT, KICK, DRIFT, KICK, DRIFT, CORRECTOR),
                      (_G, _C1, 0.5, _C2, 0.5, _C1, _G), "Laskar & Robutel 2001, with corrector"),
+    "ABA864": Method("ABA864", 4, *_palindrome(_A864, _B864),
+                     "Blanes, Casas, Farres, Laskar, Makazaga & Murua 2013"),
+    "YOSHIDA4": Method("YOSHIDA4", 4, *_palindrome((_W1 / 2, (_W0 + _W1) / 2), (_W1, _W0)),
+                       "Yoshida 1990 / Forest & Ruth 1990"),
 }
 
 

@@ -13,7 +13,7 @@ import json
 import math
 import re
 from pathlib import Path
-from typing import Any, List, Literal, Optional
+from typing import Annotated, Any, List, Literal, Optional, Union
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -56,15 +56,24 @@ class EnsembleSpec(_Section):
 
 
 class IntegrationSpec(_Section):
-    method: Literal["SABA2C", "SABA2", "ABA2"] = "SABA2C"
-    dt: float = Field(0.1, gt=0, description="time step tau, normalized")
+    method: Literal["SABA2C", "SABA2", "ABA2", "ABA864", "YOSHIDA4"] = "SABA2C"
+    dt: Union[Annotated[float, Field(gt=0)], Literal["auto"]] = Field(
+        0.1, description="time step tau, normalized; 'auto': chosen by a pilot run")
     t_max: float = Field(10000.0, gt=0, description="final time, normalized")
     window: bool = Field(True, description="integrate only the active region (same numbers)")
+    energy_tolerance: Optional[float] = Field(
+        None, gt=0, lt=1, description="flag realizations whose energy error exceeds this")
 
     @model_validator(mode="after")
     def _times(self) -> "IntegrationSpec":
-        if not (math.isfinite(self.dt) and math.isfinite(self.t_max)):
-            raise ValueError("dt and t_max must be finite")
+        if not math.isfinite(self.t_max):
+            raise ValueError("t_max must be finite")
+        if self.dt == "auto":
+            if self.energy_tolerance is None:
+                raise ValueError("dt: auto needs integration.energy_tolerance (e.g. 1e-4)")
+            return self
+        if not math.isfinite(self.dt):
+            raise ValueError("dt must be finite")
         if self.t_max < self.dt:
             raise ValueError(f"t_max must be >= dt (got t_max={self.t_max}, dt={self.dt})")
         if self.t_max / self.dt > 1e9:
@@ -73,6 +82,8 @@ class IntegrationSpec(_Section):
 
     @property
     def n_steps(self) -> int:
+        if self.dt == "auto":
+            raise ValueError("dt is 'auto': resolve it first (ensemble.resolve_dt)")
         return max(1, int(round(self.t_max / self.dt)))
 
 
@@ -145,7 +156,8 @@ class RunSpec(_Section):
                                      f"(got {bad[0]})")
         for name in ("gaps", "spacetime"):
             sec = getattr(obs, name)
-            if sec is not None and not dt <= sec.interval <= t_max:
+            if sec is not None and not ((dt == "auto" or dt <= sec.interval)
+                                        and sec.interval <= t_max):
                 raise ValueError(f"observe.{name}.interval must lie in [dt, t_max] = "
                                  f"[{dt}, {t_max}] (got {sec.interval})")
         for name in ("spacetime", "velocities"):
@@ -200,18 +212,29 @@ def _fields_of(model: type[BaseModel], loc: tuple) -> list[str]:
     return list(model.model_fields)
 
 
+def _clean_loc(loc) -> tuple:
+    """Drop pydantic's union-member tags (e.g. 'constrained-float') from an error location."""
+    return tuple(p for p in loc if not (isinstance(p, str) and re.search(r"[-\[(]", p)))
+
+
 def format_validation_error(err: ValidationError, model: type[BaseModel] = None) -> str:
     """One line: the first error's dotted key, what is wrong and what is allowed."""
     model = model or RunSpec
-    e = err.errors()[0]
-    loc = tuple(p for p in e["loc"])
+    errors = err.errors()
+    e = errors[0]
+    loc = _clean_loc(e["loc"])
     key = ".".join(str(p) for p in loc)
     if e["type"] == "extra_forbidden":
         allowed = _fields_of(model, loc)
         return f"unknown key '{key}'" + (f" (allowed here: {', '.join(allowed)})" if allowed else "")
-    msg = e["msg"]
-    if msg.startswith("Value error, "):
-        msg = msg[len("Value error, "):]
+    msgs = []
+    for other in errors:  # a union reports one error per member: join them
+        if _clean_loc(other["loc"]) == loc:
+            m = other["msg"]
+            m = m[len("Value error, "):] if m.startswith("Value error, ") else m
+            if m not in msgs:
+                msgs.append(m)
+    msg = "; or ".join(msgs)
     got = e.get("input")
     got_s = "" if e["type"].startswith("value_error") or isinstance(got, dict) else f" (got {got!r})"
     return f"{key}: {msg}{got_s}" if key else f"{msg}{got_s}"

@@ -39,6 +39,9 @@ VARIABLES = {
     "energy_error": (("realization", "time"), "1",
                      "relative energy error |H(t) - H(0)| / H(0)"),
     "radii": (("realization", "bead"), "1 (units of R = chain.radius_m)", "bead radius R_n / R"),
+    "energy_error_max": (("realization",), "1", "largest energy_error of the realization"),
+    "energy_tolerance_exceeded": (("realization",), "1",
+                                  "1 where energy_error_max > integration.energy_tolerance"),
     "energy_profile": (("realization", "profile_time", "bead"), "1",
                        "energy fraction h_n = E_n / sum E_n"),
     "gap_open": (("realization", "gap_time", "contact"), "1",
@@ -50,8 +53,13 @@ VARIABLES = {
 }
 
 
-def build_dataset(spec: RunSpec, results: Mapping[int, dict]) -> xr.Dataset:
-    """Assemble the per-realization observables of ``results`` ({index: dict}) into a Dataset."""
+def build_dataset(spec: RunSpec, results: Mapping[int, dict], source_spec: RunSpec = None,
+                  extra_attrs: Mapping = None) -> xr.Dataset:
+    """Assemble the per-realization observables of ``results`` ({index: dict}) into a Dataset.
+
+    ``spec`` is the spec that ran (dt resolved); ``source_spec`` the user's spec whose hash
+    identifies the output (default: ``spec``).
+    """
     sched = make_schedule(spec)
     u = units(spec.chain)
     real = np.array(sorted(results), dtype=np.int64)
@@ -74,6 +82,12 @@ def build_dataset(spec: RunSpec, results: Mapping[int, dict]) -> xr.Dataset:
 
     for name in ("m2", "participation", "center_energy", "energy", "energy_error", "radii"):
         put(name, np.stack([results[i][name] for i in real]))
+    emax = data["energy_error"][1].max(axis=1)
+    put("energy_error_max", emax)
+    tol = spec.integration.energy_tolerance
+    if tol is not None:
+        put("energy_tolerance_exceeded", (~(emax <= tol)).astype(np.uint8))
+        data["energy_tolerance_exceeded"][2]["energy_tolerance"] = tol
     o = spec.observe
     if o.profiles:
         coords["profile_time"] = ("profile_time", sched.profiles * dt,
@@ -120,7 +134,7 @@ def build_dataset(spec: RunSpec, results: Mapping[int, dict]) -> xr.Dataset:
                    f"granchain run",
         "creation_time": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "spec": spec.to_yaml(),
-        "spec_hash": spec.physics_hash(),
+        "spec_hash": (source_spec or spec).physics_hash(),
         "model": spec.model,
         "precompression": int(spec.chain.precompression),
         "alpha": spec.chain.alpha,
@@ -134,6 +148,7 @@ def build_dataset(spec: RunSpec, results: Mapping[int, dict]) -> xr.Dataset:
         "realizations_total": spec.ensemble.realizations,
         "seed": spec.ensemble.seed,
         **u.as_attrs(),
+        **(dict(extra_attrs) if extra_attrs else {}),
     }
     return xr.Dataset(data, coords={k: v for k, v in coords.items()}, attrs=attrs)
 

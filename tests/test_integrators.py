@@ -28,7 +28,8 @@ def test_saba2c_corrector_coefficient():
 
 
 @pytest.mark.parametrize("name,dt,tol", [("SABA2C", 0.05, 1e-7), ("SABA2", 0.02, 5e-5),
-                                         ("ABA2", 0.01, 5e-5)])
+                                         ("ABA2", 0.01, 5e-5), ("ABA864", 0.1, 1e-7),
+                                         ("YOSHIDA4", 0.02, 1e-6)])
 def test_homogeneous_harmonic_kick_matches_bessel_solution(name, dt, tol):
     """alpha = 1, K = 1/4, m = 1, kick u-dot at n0: du_n/dt = u-dot J_{2(n-n0)}(t) exactly."""
     times = [10.0, 40.0, 80.0]
@@ -54,7 +55,8 @@ def _max_energy_error(method, dt, amplitude=0.1, realization=0, **over):
     return run_realization(spec, realization)["energy_error"].max()
 
 
-@pytest.mark.parametrize("name,order", [("ABA2", 2), ("SABA2", 2), ("SABA2C", 4)])
+@pytest.mark.parametrize("name,order", [("ABA2", 2), ("SABA2", 2), ("SABA2C", 4), ("ABA864", 4),
+                                        ("YOSHIDA4", 4)])
 def test_energy_error_convergence_order_on_gap_free_hertz_chain(name, order):
     """alpha = 2, u = 0.1: no gap opens, the force is smooth; fitted slope of log error."""
     dts = np.array([0.4, 0.2, 0.1, 0.05])
@@ -116,7 +118,7 @@ def test_unexcited_chain_stays_exactly_at_rest(name, model, precompression):
 
 
 # sites a stage can influence per step: a kick reaches one neighbour, a corrector two
-_REACH = {"ABA2": 1, "SABA2": 2, "SABA2C": 4}
+_REACH = {"ABA2": 1, "SABA2": 2, "SABA2C": 4, "ABA864": 7, "YOSHIDA4": 3}
 
 
 @pytest.mark.parametrize("name", list(METHODS))
