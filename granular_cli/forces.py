@@ -8,6 +8,7 @@ compression relative to rest is x_c = u[c-1] - u[c].  Kernels act on the beads l
 Hertz with F > 0 uses the exact-rest form of SPEC §3: with y = x/delta' and s = sqrt(1+y)
 the contact force is (1/6)[1 + y]_+^(3/2), and only its change
     g(y) = [1+y]_+^(3/2) - 1 = y (2 + y + s) / (1 + s)    (g = -1 in a gap, y <= -1)
+(computed division-free, see g_hertz)
 enters the bead force f_n = (g(y_n) - g(y_{n+1})) / 6.  g(0) = 0 exactly, so a chain at rest
 stays exactly at rest, and there is no cancellation for tiny y.
 """
@@ -24,12 +25,28 @@ _SIXTH = 1.0 / 6.0
 
 
 @njit(inline="always")
-def _g_hertz(y):
-    """[1+y]_+^(3/2) - 1 without cancellation (SPEC §3)."""
-    if y > -1.0:
-        s = math.sqrt(1.0 + y)
-        return y * (2.0 + y + s) / (1.0 + s)
-    return -1.0
+def g_hertz(y):
+    """g(y) = [1+y]_+^(3/2) - 1, accurate to ~4e-16 relative for every y, g(0) = 0 exactly.
+
+    d = s - 1 with s = sqrt(1+y) has an absolute rounding error ~1e-16, fatal for tiny y; one
+    Newton step on d^2 + 2d - y = 0 with the approximate reciprocal 1/(2+2d) ~ (1-d)/2 (only
+    needed, and only accurate, for |d| < 1/2) restores full relative accuracy.  Then
+    g = (1+d)^3 - 1 = d (d^2 + 3d + 3).  Division-free: ~1.4x faster than
+    y (2 + y + s) / (1 + s) and as accurate (see docs/PERFORMANCE.md).  y <= -1 (a gap) gives
+    d = -1 and g = -1 exactly.
+    """
+    return g_and_root(y)[0]
+
+
+@njit(inline="always")
+def g_and_root(y):
+    """(g(y), s) with s = sqrt([1+y]_+): the force change and the stiffness factor, one sqrt."""
+    y = max(y, -1.0)
+    s = math.sqrt(1.0 + y)
+    d = s - 1.0
+    r = d * (d + 2.0) - y
+    d -= r * ((0.5 - 0.5 * d) if abs(d) < 0.5 else 0.0)
+    return d * ((d + 3.0) * d + 3.0), s
 
 
 @njit(inline="always")
@@ -44,7 +61,7 @@ def _pow32(x):
 def contact_force(model, x, A, invdelta, K):
     """Force of one contact, without the static 1/6 for HERTZ (it cancels on every bead)."""
     if model == HERTZ:
-        return _SIXTH * _g_hertz(x * invdelta)
+        return _SIXTH * g_hertz(x * invdelta)
     elif model == HERTZ_F0:
         return A * _pow32(x)
     return K * x
@@ -91,15 +108,12 @@ _JIT = dict(cache=True, error_model="numpy")  # IEEE division: no zero checks, v
 def _contact_forces(model, u, A, invdelta, K, c):
     """c[i] = force of contact i = 1..m-1 of the views (HERTZ: without the static 1/6).
 
-    One branch-free loop per model (the model test is outside the loops).  For HERTZ,
-    clamping y at -1 gives exactly g = -1 in a gap.
+    One branch-free loop per model (the model test is outside the loops).
     """
     m = u.size
     if model == HERTZ:
         for i in range(1, m):
-            y = max((u[i - 1] - u[i]) * invdelta[i], -1.0)
-            s = math.sqrt(1.0 + y)
-            c[i] = _SIXTH * (y * (2.0 + y + s) / (1.0 + s))
+            c[i] = _SIXTH * g_hertz((u[i - 1] - u[i]) * invdelta[i])
     elif model == HERTZ_F0:
         for i in range(1, m):
             x = max(u[i - 1] - u[i], 0.0)
@@ -115,9 +129,8 @@ def _contact_forces_stiffness(model, u, A, invdelta, K, c, k):
     m = u.size
     if model == HERTZ:
         for i in range(1, m):
-            y = max((u[i - 1] - u[i]) * invdelta[i], -1.0)
-            s = math.sqrt(1.0 + y)
-            c[i] = _SIXTH * (y * (2.0 + y + s) / (1.0 + s))
+            g, s = g_and_root((u[i - 1] - u[i]) * invdelta[i])
+            c[i] = _SIXTH * g
             k[i] = 0.25 * s * invdelta[i]
     elif model == HERTZ_F0:
         for i in range(1, m):
@@ -132,16 +145,27 @@ def _contact_forces_stiffness(model, u, A, invdelta, K, c, k):
 
 
 @njit(**_JIT)
-def kick(model, h, u, p, A, invdelta, K, c, lo, hi):
-    """p_n += h f_n(u) for n = lo..hi: one force evaluation (one sqrt per contact).
-
-    ``c`` is a scratch array of length N+2 (the contact forces).
-    """
+def kick(model, h, u, p, invm, A, invdelta, K, c, lo, hi, hd=0.0):
+    """p_n += h f_n(u) for n = lo..hi (one sqrt per contact); then, if hd != 0, the drift
+    u_n += hd p_n / m_n that follows it, fused into the same pass.  ``c`` is scratch."""
     a, b = lo - 1, hi + 2
-    uu, pp, cc = u[a:b], p[a:b], c[a:b]
+    uu, pp, cc, mm = u[a:b], p[a:b], c[a:b], invm[a:b]
     _contact_forces(model, uu, A[a:b], invdelta[a:b], K[a:b], cc)
-    for i in range(1, uu.size - 1):
-        pp[i] += h * (cc[i] - cc[i + 1])
+    if hd != 0.0:
+        for i in range(1, uu.size - 1):
+            pi = pp[i] + h * (cc[i] - cc[i + 1])
+            pp[i] = pi
+            uu[i] += hd * pi * mm[i]
+    else:
+        for i in range(1, uu.size - 1):
+            pp[i] += h * (cc[i] - cc[i + 1])
+
+
+@njit(**_JIT)
+def _accelerations(c, invm, w):
+    """w_i = (c_i - c_{i+1}) / m_i = f_i / m_i, i = 1..m-2."""
+    for i in range(1, w.size - 1):
+        w[i] = (c[i] - c[i + 1]) * invm[i]
 
 
 @njit(**_JIT)
@@ -153,11 +177,12 @@ def drift(h, u, p, invm, lo, hi):
 
 
 @njit(**_JIT)
-def corrector(model, h3, u, p, invm, A, invdelta, K, c, k, w, lo, hi):
-    """SABA corrector kick p <- p - h3 * H(u) M^-1 f(u) (SPEC §4), H the tridiagonal Hessian.
+def corrector(model, h3, u, p, invm, A, invdelta, K, c, k, w, lo, hi, hd=0.0):
+    """SABA corrector kick p <- p - h3 * H(u) M^-1 f(u) (SPEC §4), then the drift hd.
 
-    (H w)_n = k_n (w_n - w_{n-1}) + k_{n+1} (w_n - w_{n+1}) with w = M^-1 f and w = 0 at the
-    walls (or at the rest sites just outside lo..hi).  ``c``, ``k``, ``w`` are scratch arrays.
+    H is the tridiagonal Hessian of V: (H w)_n = k_n (w_n - w_{n-1}) + k_{n+1} (w_n - w_{n+1})
+    with w = M^-1 f and w = 0 at the walls (or at the rest sites just outside lo..hi).
+    ``c``, ``k``, ``w`` are scratch arrays.
     """
     a, b = lo - 1, hi + 2
     uu, pp, mm, cc, kk, ww = u[a:b], p[a:b], invm[a:b], c[a:b], k[a:b], w[a:b]
@@ -165,10 +190,15 @@ def corrector(model, h3, u, p, invm, A, invdelta, K, c, k, w, lo, hi):
     m = uu.size
     ww[0] = 0.0
     ww[m - 1] = 0.0
-    for i in range(1, m - 1):
-        ww[i] = (cc[i] - cc[i + 1]) * mm[i]
-    for i in range(1, m - 1):
-        pp[i] -= h3 * (kk[i] * (ww[i] - ww[i - 1]) + kk[i + 1] * (ww[i] - ww[i + 1]))
+    _accelerations(cc, mm, ww)
+    if hd != 0.0:
+        for i in range(1, m - 1):
+            pi = pp[i] - h3 * (kk[i] * (ww[i] - ww[i - 1]) + kk[i + 1] * (ww[i] - ww[i + 1]))
+            pp[i] = pi
+            uu[i] += hd * pi * mm[i]
+    else:
+        for i in range(1, m - 1):
+            pp[i] -= h3 * (kk[i] * (ww[i] - ww[i - 1]) + kk[i + 1] * (ww[i] - ww[i + 1]))
 
 
 @njit(**_JIT)

@@ -7,7 +7,8 @@ A method is one row: a palindromic sequence of stages, each a (kind, coefficient
 One stage loop (``integrate``) drives every method.  Between observations the last stage of a
 step and the first stage of the next are of the same kind and merge into one (the end drifts
 of ABA2, the end correctors of SABA2C: 2 g tau^3); the state is synchronized (the last stage
-applied unmerged) only at the end of a call, i.e. before each observation.
+applied unmerged) only at the end of a call, i.e. before each observation.  A drift that
+follows a kick or a corrector is fused into that stage's last pass over the beads.
 """
 
 from __future__ import annotations
@@ -39,6 +40,10 @@ class Method:
     @property
     def coefs_array(self) -> np.ndarray:
         return np.array(self.coefs, dtype=np.float64)
+
+    def __post_init__(self):
+        if self.kinds != tuple(reversed(self.kinds)) or len(self.kinds) < 3:
+            raise ValueError(f"method {self.name}: the stage table must be palindromic")
 
     def coefficient_sum(self, kind: int) -> float:
         return float(sum(c for k, c in zip(self.kinds, self.coefs) if k == kind))
@@ -106,13 +111,32 @@ def get_method(name: str) -> Method:
 
 
 @njit(cache=True)
-def _stage(kind, a, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi):
+def _stage(kind, a, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi, ad):
+    """Apply one stage (coefficient a); a kick or corrector also applies the drift ad that
+    follows it, fused into its last pass (ad = 0: none)."""
     if kind == 0:
         drift(a * tau, u, p, invm, lo, hi)
     elif kind == 1:
-        kick(model, a * tau, u, p, A, invdelta, K, c, lo, hi)
+        kick(model, a * tau, u, p, invm, A, invdelta, K, c, lo, hi, ad * tau)
     else:
-        corrector(model, a * tau * tau * tau, u, p, invm, A, invdelta, K, c, k, w, lo, hi)
+        corrector(model, a * tau * tau * tau, u, p, invm, A, invdelta, K, c, k, w, lo, hi,
+                  ad * tau)
+
+
+@njit(cache=True)
+def _stream(kinds, coefs, i, total):
+    """Stage i of the stage stream of a run of steps: s0 | s1 .. s_{k-1}, s_k+s0 | ... | s_k.
+
+    The end stage of each step and the start stage of the next are of the same kind
+    (palindromic tables) and merge into one, except at the end of the stream.
+    """
+    per = kinds.size - 1
+    if i == 0:
+        return kinds[0], coefs[0]
+    j = (i - 1) % per + 1
+    if j == per and i != total - 1:
+        return kinds[0], coefs[per] + coefs[0]
+    return kinds[j], coefs[j]
 
 
 @njit(cache=True)
@@ -147,25 +171,21 @@ def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, 
     N = u.size - 2
     lo, hi = win[0], win[1]
     margin = reach * (check_every + 1) + 2
-    if check_every > 0:
-        lo, hi = _support_window(u, p, lo, hi, N, margin)
-    ns = kinds.size
-    merge = kinds[0] == kinds[ns - 1]
-    _stage(kinds[0], coefs[0], tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi)
-    for step in range(n_steps):
-        if check_every > 0 and step > 0 and step % check_every == 0:
+    per = kinds.size - 1
+    total = n_steps * per + 1
+    next_check = 0
+    i = 0
+    while i < total:
+        if check_every > 0 and i >= next_check:
             lo, hi = _support_window(u, p, lo, hi, N, margin)
-        for j in range(1, ns - 1):
-            _stage(kinds[j], coefs[j], tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi)
-        last = step == n_steps - 1
-        if merge and not last:  # end stage of this step + start stage of the next
-            _stage(kinds[0], coefs[ns - 1] + coefs[0], tau, model, u, p, invm, A, invdelta, K,
-                   c, k, w, lo, hi)
-        else:
-            _stage(kinds[ns - 1], coefs[ns - 1], tau, model, u, p, invm, A, invdelta, K,
-                   c, k, w, lo, hi)
-            if not last:
-                _stage(kinds[0], coefs[0], tau, model, u, p, invm, A, invdelta, K,
-                       c, k, w, lo, hi)
+            next_check += check_every * per
+        kind, a = _stream(kinds, coefs, i, total)
+        ad = 0.0
+        if kind != 0 and i + 1 < total:
+            kind2, a2 = _stream(kinds, coefs, i + 1, total)
+            if kind2 == 0:  # fuse the following drift into this kick / corrector
+                ad = a2
+        _stage(kind, a, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi, ad)
+        i += 2 if ad != 0.0 else 1
     win[0] = lo
     win[1] = hi
