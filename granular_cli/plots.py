@@ -37,53 +37,54 @@ def _need(analyses, var, kind, hint):
     return have
 
 
-def plot_m2(analyses):
+def _timeseries(analyses, x, y, lo=None, hi=None, ylabel="", logy=False, refs=()):
+    """One line per analysis of y against log10 x, with an optional band lo..hi."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4.2))
     for a in analyses:
-        x = np.log10(a["time"].values)
-        m, s = a["log10_m2_mean"].values, a["log10_m2_std"].values
-        (line,) = ax.plot(x, m, label=_label(a))
-        ax.fill_between(x, m - s, m + s, color=line.get_color(), alpha=0.25, lw=0)
+        lx = np.log10(a[x].values)
+        (line,) = ax.plot(lx, a[y].values, label=_label(a))
+        if lo is not None and lo(a) is not None:
+            ax.fill_between(lx, lo(a), hi(a), color=line.get_color(), alpha=0.25, lw=0)
+    for r in refs:
+        ax.axhline(r, ls="--", lw=0.8, color="0.4")
+    if logy:
+        ax.set_yscale("log")
     ax.set_xlabel(r"$\log_{10} t$")
-    ax.set_ylabel(r"$\langle \log_{10} m_2 \rangle$")
+    ax.set_ylabel(ylabel)
     ax.legend(fontsize=8)
-    return fig
+    return fig, ax
+
+
+def plot_m2(analyses):
+    band = (lambda a, s: a["log10_m2_mean"].values + s * a["log10_m2_std"].values)
+    return _timeseries(analyses, "time", "log10_m2_mean", lambda a: band(a, -1),
+                       lambda a: band(a, 1), r"$\langle \log_{10} m_2 \rangle$")[0]
 
 
 def plot_beta(analyses):
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6, 4.2))
-    for a in analyses:
+    ci = (lambda a, v: a[v].values if v in a else None)
+    fig, ax = _timeseries(analyses, "beta_time", "beta", lambda a: ci(a, "beta_ci_low"),
+                          lambda a: ci(a, "beta_ci_high"),
+                          r"$\beta = d\langle\log_{10} m_2\rangle / d\log_{10} t$",
+                          refs=(0.5, 1.0, 1.5, 2.0))
+    for a in analyses:  # shade the end of the grid that LOWESS sees one-sided
         x = np.log10(a["beta_time"].values)
-        (line,) = ax.plot(x, a["beta"].values, label=_label(a))
-        if "beta_ci_low" in a:
-            ax.fill_between(x, a["beta_ci_low"].values, a["beta_ci_high"].values,
-                            color=line.get_color(), alpha=0.25, lw=0)
         k = int(a.attrs.get("beta_end_points", 0))
         if 0 < k < x.size:
             ax.axvspan(x[-k], x[-1], color="0.9", zorder=0)
-    for ref in (0.5, 1.0, 1.5, 2.0):
-        ax.axhline(ref, ls="--", lw=0.8, color="0.4")
-    ax.set_xlabel(r"$\log_{10} t$")
-    ax.set_ylabel(r"$\beta = d\langle\log_{10} m_2\rangle / d\log_{10} t$")
-    ax.legend(fontsize=8)
     return fig
 
 
 def plot_participation(analyses):
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6, 4.2))
-    for a in analyses:
-        t = a["time"].values
-        m, s = a["participation_mean"].values, a["participation_sem"].values
-        (line,) = ax.plot(np.log10(t), m, label=_label(a))
-        ax.fill_between(np.log10(t), m - s, m + s, color=line.get_color(), alpha=0.25, lw=0)
-    ax.set_yscale("log")
-    ax.set_xlabel(r"$\log_{10} t$")
-    ax.set_ylabel(r"$\langle P \rangle$")
-    ax.legend(fontsize=8)
-    return fig
+    band = (lambda a, s: a["participation_mean"].values + s * a["participation_sem"].values)
+    return _timeseries(analyses, "time", "participation_mean", lambda a: band(a, -1),
+                       lambda a: band(a, 1), r"$\langle P \rangle$", logy=True)[0]
+
+
+def plot_center(analyses):
+    return _timeseries(analyses, "time", "center_energy_mean",
+                       ylabel=r"$\langle h_{N/2} \rangle$", logy=True)[0]
 
 
 def plot_pstar(analyses):
@@ -99,18 +100,6 @@ def plot_pstar(analyses):
     ax.set_yscale("log")
     ax.set_xlabel(r"$\alpha$")
     ax.set_ylabel(r"$\langle P \rangle^*$")
-    return fig
-
-
-def plot_center(analyses):
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6, 4.2))
-    for a in analyses:
-        ax.plot(np.log10(a["time"].values), a["center_energy_mean"].values, label=_label(a))
-    ax.set_yscale("log")
-    ax.set_xlabel(r"$\log_{10} t$")
-    ax.set_ylabel(r"$\langle h_{N/2} \rangle$")
-    ax.legend(fontsize=8)
     return fig
 
 

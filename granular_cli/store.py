@@ -88,42 +88,35 @@ def build_dataset(spec: RunSpec, results: Mapping[int, dict], source_spec: RunSp
     if tol is not None:
         put("energy_tolerance_exceeded", (~(emax <= tol)).astype(np.uint8))
         data["energy_tolerance_exceeded"][2]["energy_tolerance"] = tol
+    def coord(name, values, long_name, unit="1", dim=None):
+        coords[name] = (dim or name, values, {"long_name": long_name, "units": unit})
+
+    def stack(name, which, empty_shape):
+        arr = np.stack([results[i][name] for i in which]) if len(which) else np.zeros(empty_shape)
+        put(name, arr)
+
     o = spec.observe
     if o.profiles:
-        coords["profile_time"] = ("profile_time", sched.profiles * dt,
-                                  {"long_name": "time of the energy profiles",
-                                   "units": NORMALIZED_TIME})
-        put("energy_profile", np.stack([results[i]["energy_profile"] for i in real]))
+        coord("profile_time", sched.profiles * dt, "time of the energy profiles", NORMALIZED_TIME)
+        stack("energy_profile", real, ())
     if o.gaps:
-        c = gap_contacts(spec)
-        coords["gap_time"] = ("gap_time", sched.gaps * dt,
-                              {"long_name": "time of the gap observations",
-                               "units": NORMALIZED_TIME})
-        coords["contact"] = ("contact", c, {"long_name": "contact n, between beads n-1 and n",
-                                            "units": "1"})
-        put("gap_open", np.stack([results[i]["gap_open"] for i in real]))
+        coord("gap_time", sched.gaps * dt, "time of the gap observations", NORMALIZED_TIME)
+        coord("contact", gap_contacts(spec), "contact n, between beads n-1 and n")
+        stack("gap_open", real, ())
     if o.spacetime:
         mr = [i for i in o.spacetime.realizations if i in results]
-        coords["map_realization"] = ("map_realization", np.array(mr, np.int64),
-                                     {"long_name": "realization of the space-time map",
-                                      "units": "1"})
-        coords["map_time"] = ("map_time", sched.spacetime * dt,
-                              {"long_name": "time of the space-time map",
-                               "units": NORMALIZED_TIME})
-        coords["map_bead"] = ("map_bead", spacetime_beads(spec),
-                              {"long_name": "bead index n of the space-time map", "units": "1"})
-        put("spacetime_energy", np.stack([results[i]["spacetime_energy"] for i in mr])
-            if mr else np.zeros((0, sched.spacetime.size, spacetime_beads(spec).size)))
+        beads = spacetime_beads(spec)
+        coord("map_realization", np.array(mr, np.int64), "realization of the space-time map")
+        coord("map_time", sched.spacetime * dt, "time of the space-time map", NORMALIZED_TIME)
+        coord("map_bead", beads, "bead index n of the space-time map")
+        stack("spacetime_energy", mr, (0, sched.spacetime.size, beads.size))
     if o.velocities:
         vr = [i for i in o.velocities.realizations if i in results]
-        coords["velocity_realization"] = ("velocity_realization", np.array(vr, np.int64),
-                                          {"long_name": "realization of the velocity snapshots",
-                                           "units": "1"})
-        coords["velocity_time"] = ("velocity_time", sched.velocities * dt,
-                                   {"long_name": "time of the velocity snapshots",
-                                    "units": NORMALIZED_TIME})
-        put("velocity", np.stack([results[i]["velocity"] for i in vr])
-            if vr else np.zeros((0, sched.velocities.size, N + 2)))
+        coord("velocity_realization", np.array(vr, np.int64),
+              "realization of the velocity snapshots")
+        coord("velocity_time", sched.velocities * dt, "time of the velocity snapshots",
+              NORMALIZED_TIME)
+        stack("velocity", vr, (0, sched.velocities.size, N + 2))
 
     attrs = {
         "Conventions": "CF-1.10",

@@ -7,7 +7,8 @@
 The point: Hertz, alpha = 2, displacement u = 1, N = 2e4, t_max = 1e4, SABA2C dt = 0.1 (energy
 error ~1e-5 <= 1e-4), all cores.  Reduced: the same with --reduced-realizations realizations,
 run three ways in this one invocation: (a) the default (active window on), (b) the window off,
-(c) ABA2 at the dt that gives the same largest energy error as (a) on realization 0.  Prints the
+(c) ABA2 at the dt that gives the same largest energy error as (a) (calibrated on the
+realization where (a) has its largest error, error ~ dt^q fitted through two probes).  Prints the
 machine, wall times, largest energy errors and the ratios to (a).  Nothing is written to disk.
 """
 
@@ -67,11 +68,15 @@ def main():
     w_b, e_b, res_b = timed(spec(R, window=False), a.n_jobs)
     same = all(np.array_equal(res_a[i][k], res_b[i][k]) for i in res_a for k in res_a[i])
     rows.append(("reduced, SABA2C dt=0.1, window off", w_b, e_b))
-    # ABA2 at equal energy error: error ~ dt^2, calibrated on realization 0
-    e0 = float(res_a[0]["energy_error"].max())
-    dt_probe = 0.02
-    e_probe = float(run_realization(spec(R, method="ABA2", dt=dt_probe), 0)["energy_error"].max())
-    dt_eq = float(f"{dt_probe * math.sqrt(e0 / e_probe):.2g}")
+    # ABA2 at equal energy error: on the realization with the largest SABA2C error, fit
+    # error = C dt^q through two ABA2 probes and solve for that error
+    worst = max(res_a, key=lambda i: float(res_a[i]["energy_error"].max()))
+    e0 = float(res_a[worst]["energy_error"].max())
+    probes = (0.04, 0.02)
+    ep = [float(run_realization(spec(R, method="ABA2", dt=d), worst)["energy_error"].max())
+          for d in probes]
+    q = math.log(ep[0] / ep[1]) / math.log(probes[0] / probes[1])
+    dt_eq = float(f"{probes[1] * (e0 / ep[1]) ** (1 / q):.2g}")
     w_c, e_c, _ = timed(spec(R, method="ABA2", dt=dt_eq), a.n_jobs)
     rows.append((f"reduced, ABA2 dt={dt_eq:g} (equal energy error), window on", w_c, e_c))
     if a.full:

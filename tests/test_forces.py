@@ -67,3 +67,21 @@ def test_hertz_gap_carries_no_force_and_linear_energy():
     assert v == pytest.approx(-DELTA / 15 - x / 6, rel=1e-14)
     f, k, v = law(HERTZ_F0, -0.2)
     assert f == 0.0 and k == 0.0 and v == 0.0
+
+
+def test_division_free_hertz_force_is_correctly_rounded_to_a_few_ulp():
+    """g(y) = (1+y)^(3/2) - 1 against 50-digit decimal arithmetic, tiny to huge |y|."""
+    from decimal import Decimal, getcontext
+
+    from granular_cli.forces import g_hertz
+
+    getcontext().prec = 50
+    ys = np.concatenate([np.logspace(-18, 3, 400), -np.logspace(-18, -1e-6, 400),
+                         [0.25, 1.25, -0.75, -0.7500001, 1.2499999]])  # around |d| = 1/2
+    worst = 0.0
+    for y in ys:
+        exact = (Decimal(1) + Decimal(float(y))).sqrt() ** 3 - 1
+        got = g_hertz(float(y))
+        worst = max(worst, abs(float((Decimal(got) - exact) / exact)))
+    assert worst < 1e-15
+    assert g_hertz(0.0) == 0.0 and g_hertz(-1.0) == -1.0 and g_hertz(-7.0) == -1.0
