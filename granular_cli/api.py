@@ -8,6 +8,8 @@
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,15 +18,24 @@ from typing import Optional, Union
 import numpy as np
 
 from .analysis import AnalysisError, AnalysisParams, analyze, format_summary, summary_row
-from .ensemble import EnergyToleranceError, resolve_dt, resolve_n_jobs, run_realizations
+from .checkpoint import Checkpoint, CheckpointMismatch, OutputBusy, OutputLock  # noqa: F401
+from .ensemble import (BACKENDS, EnergyToleranceError, iter_realizations, progress_bar,
+                       resolve_dt, resolve_n_jobs)
 from .spec import RunSpec, SpecError, load_spec
 from .store import build_dataset, check_writable, read_spec_hash, write_atomic
+from .sweep import Plan, load_plan, write_index
 
 
 class RunFailure(RuntimeError):
     """The run stopped (e.g. --strict and an energy error over tolerance); one-line message."""
 
     exit_code = 3
+
+
+class Interrupted(RuntimeError):
+    """SIGINT/SIGTERM: finished realizations are kept; rerunning the command resumes."""
+
+    exit_code = 5
 
 
 @dataclass
@@ -38,11 +49,13 @@ class RunResult:
     dt_auto: bool = False
     exceeded: tuple = ()  # realizations over integration.energy_tolerance
     tolerance: Optional[float] = None
+    resumed: int = 0  # realizations taken from a checkpoint
 
     def summary(self) -> str:
         if self.status == "skipped":
             return f"{self.path}: already complete for this spec, nothing to do"
-        s = (f"wrote {self.path}: {self.realizations} realizations in {self.wall_s:.1f} s, "
+        s = (f"wrote {self.path}: {self.realizations} realizations "
+             f"({self.resumed} from the checkpoint) in {self.wall_s:.1f} s, "
              f"dt {self.dt:g}{' (auto)' if self.dt_auto else ''}, "
              f"largest energy_error {self.max_energy_error:.2e}")
         if self.tolerance is not None:
@@ -76,13 +89,43 @@ def prepare_output(spec: RunSpec, output: Optional[Union[str, Path]] = None,
     return path, False
 
 
+class _StopOnSignals:
+    """While active, SIGINT/SIGTERM set ``requested`` instead of killing the process
+    (a second SIGINT raises KeyboardInterrupt as usual)."""
+
+    def __init__(self):
+        self.requested = None
+        self._old = {}
+
+    def _handler(self, signum, frame):
+        if self.requested is not None and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        self.requested = signal.Signals(signum).name
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for s in (signal.SIGINT, signal.SIGTERM):
+                self._old[s] = signal.signal(s, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        for s, h in self._old.items():
+            signal.signal(s, h)
+
+
 def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = None,
         n_jobs: Optional[int] = -1, progress: bool = True, force: bool = False,
-        strict: bool = False) -> RunResult:
+        strict: bool = False, wait: bool = False, backend: Optional[str] = None,
+        scheduler=None) -> RunResult:
     """Run the ensemble of ``spec`` (a RunSpec or a YAML path) and write its netCDF file.
 
+    Finished realizations are checkpointed beside the output as they arrive; running again
+    after a kill resumes, and an output already complete for this spec is left alone.
     ``strict``: with integration.energy_tolerance, stop at the first realization over it
     (RunFailure, nothing written); otherwise such realizations are flagged in the output.
+    ``wait``: wait for another process working on the same output instead of OutputBusy.
+    ``backend``/``scheduler`` override ensemble.backend/scheduler ("loky" or "dask").
+    SIGINT/SIGTERM stop handing out realizations and raise Interrupted (progress kept).
     """
     if not isinstance(spec, RunSpec):
         spec = load_spec(spec)
@@ -90,9 +133,27 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
         resolve_n_jobs(n_jobs, 1)
     except ValueError as exc:
         raise SpecError(f"--n-jobs: {exc}") from None
+    backend = backend or spec.ensemble.backend
+    scheduler = scheduler or spec.ensemble.scheduler
+    if backend not in BACKENDS:
+        raise SpecError(f"--backend: must be one of {', '.join(BACKENDS)} (got '{backend}')")
+    if backend == "dask" and scheduler is None:
+        raise SpecError("--backend dask needs --scheduler ADDRESS (or ensemble.scheduler)")
     path, complete = prepare_output(spec, output, force)
     if complete:
-        return RunResult(path, "skipped", spec.ensemble.realizations, 0.0, float("nan"))
+        return _skipped(spec, path)
+    with OutputLock(path, wait=wait):
+        path, complete = prepare_output(spec, output, force)  # another process may have won
+        if complete:
+            return _skipped(spec, path)
+        return _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler)
+
+
+def _skipped(spec: RunSpec, path: Path) -> RunResult:
+    return RunResult(path, "skipped", spec.ensemble.realizations, 0.0, float("nan"))
+
+
+def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler) -> RunResult:
     t0 = time.perf_counter()
     try:
         ran, choice = resolve_dt(spec)
@@ -103,18 +164,87 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
         extra = {"dt_auto": 1, "dt_pilot_t_max": choice.pilot_t_max,
                  "dt_pilot_energy_error": choice.pilot_error,
                  "dt_pilot_tried": "; ".join(f"dt={d:g}: {e:.2e}" for d, e in choice.tried)}
+    R = spec.ensemble.realizations
     try:
-        results = run_realizations(ran, n_jobs=n_jobs, progress=progress, strict=strict)
-    except EnergyToleranceError as exc:
-        raise RunFailure(str(exc)) from None
+        ckpt = Checkpoint(path, spec.physics_hash()).open(force)
+    except CheckpointMismatch as exc:
+        raise SpecError(str(exc)) from None
+    done = ckpt.done() & set(range(R))
+    resumed = len(done)
+    todo = [i for i in range(R) if i not in done]
+    with _StopOnSignals() as stop, progress_bar(R, resumed, progress) as bar:
+        gen = iter_realizations(ran, todo, n_jobs, strict, backend, scheduler)
+        try:
+            for i, res in gen:
+                ckpt.save(i, res)
+                done.add(i)
+                bar.update(1)
+                if stop.requested:
+                    break
+        except EnergyToleranceError as exc:
+            raise RunFailure(str(exc)) from None
+        except Exception:
+            if not stop.requested:  # a worker hit by the same signal: treat as the stop
+                raise
+        finally:
+            gen.close()
+    if len(done) < R:
+        raise Interrupted(f"stopped by {stop.requested or 'an interruption'} after {len(done)} "
+                          f"of {R} realizations (kept in {ckpt.folder}); run the same command "
+                          f"again to resume")
+    results = {i: ckpt.load(i) for i in range(R)}
     ds = build_dataset(ran, results, source_spec=spec, extra_attrs=extra)
     write_atomic(ds, path)
+    ckpt.remove()
     tol = ran.integration.energy_tolerance
     exceeded = tuple(int(i) for i in ds["realization"].values[
         ds["energy_tolerance_exceeded"].values.astype(bool)]) if tol is not None else ()
-    return RunResult(path, "written", len(results), time.perf_counter() - t0,
+    return RunResult(path, "written", R, time.perf_counter() - t0,
                      float(np.max(ds["energy_error"].values)), ran.integration.dt,
-                     choice is not None, exceeded, tol)
+                     choice is not None, exceeded, tol, resumed)
+
+
+# -- sweeps and status -----------------------------------------------------------------------
+
+def point_status(spec: RunSpec, path: Path) -> tuple[str, int, int]:
+    """(status, realizations done, total) of one run output: complete, partial, pending,
+    different spec (an output or checkpoint of another spec is in the way)."""
+    R = spec.ensemble.realizations
+    h = spec.physics_hash()
+    if path.exists():
+        return ("complete", R, R) if read_spec_hash(path) == h else ("different spec", 0, R)
+    ck = Checkpoint(path, h)
+    if ck.folder.exists():
+        if ck.stored_hash() != h:
+            return "different spec", 0, R
+        n = len(ck.done() & set(range(R)))
+        return ("partial" if n else "pending"), n, R
+    return "pending", 0, R
+
+
+def status(plan_or_file, output: Optional[Union[str, Path]] = None) -> list[tuple]:
+    """[(point name, params, path, status, done, total)] of a spec or sweep file / Plan."""
+    plan = plan_or_file if isinstance(plan_or_file, Plan) else load_plan(plan_or_file, output)
+    return [(pt.name, pt.params, pt.path, *point_status(pt.spec, pt.path))
+            for pt in plan.points]
+
+
+def run_plan(plan: Plan, **kwargs) -> list[RunResult]:
+    """Run every point of a plan (a sweep or one spec) in order; complete points are
+    skipped.  A sweep's index.csv is rewritten after each point (also on interruption)."""
+    results = []
+
+    def index():
+        write_index(plan, {pt.name: point_status(pt.spec, pt.path) for pt in plan.points})
+
+    index()
+    try:
+        for pt in plan.points:
+            results.append(run(pt.spec, output=pt.path, **kwargs))
+            index()
+    finally:
+        index()
+    return results
 
 
 def _open_run(path: Path, kind: str = "run") -> "xr.Dataset":

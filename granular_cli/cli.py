@@ -11,6 +11,8 @@ from ._version import __version__
 #: exit codes (documented in the README)
 EXIT_BAD_INPUT = 2
 EXIT_RUN_FAILED = 3
+EXIT_BUSY = 4
+EXIT_INTERRUPTED = 5
 
 
 class BadInput(click.ClickException):
@@ -19,6 +21,14 @@ class BadInput(click.ClickException):
 
 class Failed(click.ClickException):
     exit_code = EXIT_RUN_FAILED
+
+
+class Busy(click.ClickException):
+    exit_code = EXIT_BUSY
+
+
+class Stopped(click.ClickException):
+    exit_code = EXIT_INTERRUPTED
 
 
 class OneLineErrors(click.Group):
@@ -46,34 +56,74 @@ def main() -> None:
 @main.command("run")
 @click.argument("spec_file", metavar="SPEC", type=str)
 @click.option("-o", "--output", type=click.Path(), default=None,
-              help="netCDF output file (overrides output.path of the spec).")
+              help="netCDF output file, or folder for a sweep (overrides output.path).")
 @click.option("-j", "--n-jobs", type=int, default=-1, show_default=True,
               help="Worker processes; -1 uses all cores.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary.")
 @click.option("--force", is_flag=True,
-              help="Overwrite an existing output made from a different spec.")
+              help="Overwrite an output or discard a checkpoint made from a different spec.")
 @click.option("--strict", is_flag=True,
               help="Fail (exit 3, nothing written) if a realization's energy error exceeds "
                    "integration.energy_tolerance.")
-def run_cmd(spec_file: str, output: str | None, n_jobs: int, quiet: bool, force: bool,
-            strict: bool) -> None:
-    """Run the ensemble described by the YAML file SPEC and write a netCDF file."""
-    from .api import RunFailure, run
-    from .spec import SpecError, load_spec
+@click.option("--wait", is_flag=True,
+              help="Wait for another granchain process on the same output (default: exit 4).")
+@click.option("--backend", type=click.Choice(["loky", "dask"]), default=None,
+              help="Where realizations run (default: ensemble.backend, loky = local pool).")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="Dask scheduler address for --backend dask, e.g. tcp://host:8786.")
+def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, scheduler):
+    """Run the ensemble (or every point of the sweep) of the YAML file SPEC.
+
+    Finished realizations are checkpointed; after a kill or Ctrl-C the same command resumes,
+    and points already complete are skipped.
+    """
+    from .api import Interrupted, RunFailure, run_plan
+    from .checkpoint import OutputBusy
+    from .spec import SpecError
+    from .sweep import load_plan
 
     try:
-        spec = load_spec(spec_file)
-        result = run(spec, output=output, n_jobs=n_jobs, progress=not quiet, force=force,
-                     strict=strict)
+        plan = load_plan(spec_file, output)
+        results = run_plan(plan, n_jobs=n_jobs, progress=not quiet, force=force, strict=strict,
+                           wait=wait, backend=backend, scheduler=scheduler)
     except SpecError as exc:
         raise BadInput(str(exc)) from None
     except RunFailure as exc:
         raise Failed(str(exc)) from None
+    except OutputBusy as exc:
+        raise Busy(str(exc)) from None
+    except Interrupted as exc:
+        raise Stopped(str(exc)) from None
     if not quiet:
-        click.echo(result.summary())
-        if result.status == "written":
+        for r in results:
+            click.echo(r.summary())
+        if plan.is_sweep:
+            click.echo(f"sweep of {len(plan.points)} points in {plan.folder}; "
+                       f"index: {plan.index_path}")
+        elif results and results[0].status == "written":
             click.echo(f"  variables: m2, participation, center_energy, energy, energy_error, "
-                       f"radii (+ requested extras); open with xarray.open_dataset('{result.path}')")
+                       f"radii (+ requested extras); open with "
+                       f"xarray.open_dataset('{results[0].path}')")
+
+
+@main.command("status")
+@click.argument("spec_file", metavar="SPEC", type=str)
+@click.option("-o", "--output", type=click.Path(), default=None,
+              help="Output file or sweep folder, if not output.path.")
+def status_cmd(spec_file, output):
+    """List each point of SPEC (a spec or a sweep) with its realizations done/total."""
+    from .api import status
+    from .spec import SpecError
+
+    try:
+        rows = status(spec_file, output)
+    except SpecError as exc:
+        raise BadInput(str(exc)) from None
+    width = max(len(str(r[2])) for r in rows)
+    for name, params, path, st, done, total in rows:
+        click.echo(f"{str(path):{width}s}  {done:6d}/{total:<6d} {st}")
+    n_done = sum(1 for r in rows if r[3] == "complete")
+    click.echo(f"{n_done} of {len(rows)} point(s) complete")
 
 
 @main.command("analyze")

@@ -11,7 +11,7 @@ from __future__ import annotations
 import os
 import sys
 from dataclasses import dataclass, field
-from typing import Iterable, Optional, Union
+from typing import Iterable, Iterator, Optional, Union
 
 import numpy as np
 
@@ -241,30 +241,75 @@ def resolve_n_jobs(n_jobs: Optional[int], n_tasks: int) -> int:
     return max(1, min(n_jobs, n_tasks))
 
 
+BACKENDS = ("loky", "dask")
+
+
+def iter_realizations(spec: RunSpec, todo: Iterable[int], n_jobs: Optional[int] = -1,
+                      strict: bool = False, backend: str = "loky",
+                      scheduler=None) -> Iterator[tuple[int, dict]]:
+    """Yield (index, observables) of the realizations ``todo`` as they finish, in any order.
+
+    backend "loky": a local joblib pool of ``n_jobs`` processes (1: in this process).
+    backend "dask": the workers of the Dask distributed cluster at ``scheduler`` (an address
+    such as "tcp://host:8786", or a distributed.Client).  The numbers are the same either way.
+    Closing the generator early stops handing out realizations.
+    """
+    todo = list(todo)
+    if not todo:
+        return
+    sched = make_schedule(spec)
+    if backend == "dask":
+        yield from _iter_dask(spec, todo, sched, strict, scheduler)
+        return
+    if backend != "loky":
+        raise ValueError(f"unknown backend '{backend}' (allowed: {', '.join(BACKENDS)})")
+    jobs = resolve_n_jobs(n_jobs, len(todo))
+    if jobs == 1:
+        for i in todo:
+            yield _task(spec, i, sched, strict)
+        return
+    from joblib import Parallel, delayed
+
+    yield from Parallel(n_jobs=jobs, return_as="generator_unordered")(
+        delayed(_task)(spec, i, sched, strict) for i in todo)
+
+
+def _iter_dask(spec, todo, sched, strict, scheduler):
+    from distributed import Client, as_completed
+
+    if scheduler is None:
+        raise ValueError("backend dask needs a scheduler address (--scheduler tcp://HOST:PORT)")
+    own = not isinstance(scheduler, Client)
+    client = Client(scheduler) if own else scheduler
+    futures = client.map(_task, [spec] * len(todo), todo, [sched] * len(todo),
+                         [strict] * len(todo), pure=False)
+    try:
+        for fut in as_completed(futures):
+            yield fut.result()
+    finally:
+        client.cancel(futures)
+        if own:
+            client.close()
+
+
+def progress_bar(total: int, initial: int = 0, enabled: bool = True):
+    """Realizations done/total, rate and ETA on stderr, shown for runs longer than 2 s."""
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, initial=initial, unit="real", desc="granchain", file=sys.stderr,
+                disable=not enabled, delay=2.0, dynamic_ncols=True)
+
+
 def run_realizations(spec: RunSpec, realizations: Optional[Iterable[int]] = None,
                      n_jobs: Optional[int] = -1, progress: bool = True,
                      strict: bool = False) -> dict[int, dict]:
-    """Run the given realizations (default: all) in a joblib pool; {index: observables}."""
-    from joblib import Parallel, delayed
-    from tqdm.auto import tqdm
-
+    """Run the given realizations (default: all) locally; {index: observables}.  No I/O."""
     todo = list(range(spec.ensemble.realizations) if realizations is None else realizations)
-    sched = make_schedule(spec)
-    jobs = resolve_n_jobs(n_jobs, len(todo))
     results: dict[int, dict] = {}
-    bar = tqdm(total=len(todo), unit="real", desc="granchain", file=sys.stderr,
-               disable=not progress, delay=2.0, dynamic_ncols=True)
-    try:
-        if jobs == 1:
-            gen = (_task(spec, i, sched, strict) for i in todo)
-        else:
-            gen = Parallel(n_jobs=jobs, return_as="generator_unordered")(
-                delayed(_task)(spec, i, sched, strict) for i in todo)
-        for i, res in gen:
+    with progress_bar(len(todo), 0, progress) as bar:
+        for i, res in iter_realizations(spec, todo, n_jobs, strict):
             results[i] = res
             bar.update(1)
-    finally:
-        bar.close()
     return results
 
 

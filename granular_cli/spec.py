@@ -53,6 +53,8 @@ class ExcitationSpec(_Section):
 class EnsembleSpec(_Section):
     realizations: int = Field(200, ge=1, description="number of disorder realizations")
     seed: int = Field(1, ge=0, description="base seed; realization i uses SeedSequence([seed, i])")
+    backend: Literal["loky", "dask"] = Field("loky", description="where realizations run")
+    scheduler: Optional[str] = Field(None, description="Dask scheduler address, backend dask")
 
 
 class IntegrationSpec(_Section):
@@ -183,6 +185,8 @@ class RunSpec(_Section):
         d = self.model_dump(mode="json")
         d["output"].pop("path", None)
         d["integration"].pop("window", None)  # bit-identical output either way
+        d["ensemble"].pop("backend", None)  # so is where the realizations ran
+        d["ensemble"].pop("scheduler", None)
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
 
 
@@ -251,8 +255,8 @@ def spec_from_dict(data: Any) -> RunSpec:
         raise SpecError(format_validation_error(err)) from None
 
 
-def load_spec(path: str | Path) -> RunSpec:
-    """Read and validate a YAML spec file.  Raises SpecError with a one-line message."""
+def read_yaml(path: str | Path) -> Any:
+    """The parsed YAML of a spec file.  Raises SpecError with a one-line message."""
     p = Path(path)
     try:
         text = p.read_text()
@@ -263,10 +267,17 @@ def load_spec(path: str | Path) -> RunSpec:
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecError(f"spec file '{p}' cannot be read: {exc}") from None
     try:
-        data = yaml.load(text, Loader=_Loader)
+        return yaml.load(text, Loader=_Loader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or "invalid YAML"
         raise SpecError(f"spec file '{p}' is not valid YAML{where}: {problem}") from None
+
+
+def load_spec(path: str | Path) -> RunSpec:
+    """Read and validate a YAML spec file.  Raises SpecError with a one-line message."""
+    data = read_yaml(path)
+    if isinstance(data, dict) and "sweep" in data:
+        raise SpecError(f"spec file '{path}' is a sweep; load it with load_plan")
     return spec_from_dict(data)

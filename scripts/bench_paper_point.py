@@ -4,8 +4,10 @@
     python scripts/bench_paper_point.py            # reduced runs only (a few minutes)
     python scripts/bench_paper_point.py --full     # also the full point (200 realizations)
 
-The point: Hertz, alpha = 2, displacement u = 1, N = 2e4, t_max = 1e4, SABA2C dt = 0.1 (energy
-error ~1e-5 <= 1e-4), all cores.  Reduced: the same with --reduced-realizations realizations,
+The point: Hertz, alpha = 2, displacement u = 1, N = 2e4, t_max = 1e4, all cores, with the
+cheapest method found in docs/ACCURACY.md that keeps every realization's energy error <= 1e-4:
+ABA864 dt = 0.15 (--method/--dt to change; SABA2C needs dt = 0.05, at dt = 0.1 two of the 200
+realizations reach 2e-4).  Reduced: the same with --reduced-realizations realizations,
 run three ways in this one invocation: (a) the default (active window on), (b) the window off,
 (c) ABA2 at the dt that gives the same largest energy error as (a) (calibrated on the
 realization where (a) has its largest error, error ~ dt^q fitted through two probes).  Prints the
@@ -30,7 +32,7 @@ POINT = {
     "chain": {"N": 20000, "alpha": 2.0, "precompression": True},
     "excitation": {"kind": "displacement", "amplitude": 1.0},
     "ensemble": {"realizations": 200, "seed": 1},
-    "integration": {"method": "SABA2C", "dt": 0.1, "t_max": 10000.0},
+    "integration": {"method": "ABA864", "dt": 0.15, "t_max": 10000.0},
     "output": {"points_per_decade": 50},
 }
 
@@ -55,7 +57,10 @@ def main():
     ap.add_argument("--full", action="store_true", help="also run the 200-realization point")
     ap.add_argument("--reduced-realizations", type=int, default=8)
     ap.add_argument("-j", "--n-jobs", type=int, default=-1)
+    ap.add_argument("--method", default=POINT["integration"]["method"])
+    ap.add_argument("--dt", type=float, default=POINT["integration"]["dt"])
     a = ap.parse_args()
+    POINT["integration"].update(method=a.method, dt=a.dt)
     print(f"machine: {machine()}")
     # compile everything once (not timed)
     gc.run_realizations(spec(2, t_max=1.0), n_jobs=a.n_jobs, progress=False)
@@ -64,10 +69,11 @@ def main():
     R = a.reduced_realizations
     rows = []
     w_a, e_a, res_a = timed(spec(R), a.n_jobs)
-    rows.append(("reduced, SABA2C dt=0.1, window on", w_a, e_a))
+    tag = f"{a.method} dt={a.dt:g}"
+    rows.append((f"reduced, {tag}, window on", w_a, e_a))
     w_b, e_b, res_b = timed(spec(R, window=False), a.n_jobs)
     same = all(np.array_equal(res_a[i][k], res_b[i][k]) for i in res_a for k in res_a[i])
-    rows.append(("reduced, SABA2C dt=0.1, window off", w_b, e_b))
+    rows.append((f"reduced, {tag}, window off", w_b, e_b))
     # ABA2 at equal energy error: on the realization with the largest SABA2C error, fit
     # error = C dt^q through two ABA2 probes and solve for that error
     worst = max(res_a, key=lambda i: float(res_a[i]["energy_error"].max()))
@@ -81,7 +87,7 @@ def main():
     rows.append((f"reduced, ABA2 dt={dt_eq:g} (equal energy error), window on", w_c, e_c))
     if a.full:
         w_f, e_f, _ = timed(spec(), a.n_jobs)
-        rows.append(("FULL point, 200 realizations, SABA2C dt=0.1, window on", w_f, e_f))
+        rows.append((f"FULL point, 200 realizations, {tag}, window on", w_f, e_f))
     print(f"N = 2e4, t_max = 1e4, reduced = {R} realizations, n_jobs = {a.n_jobs}")
     print(f"{'run':60s} {'wall s':>8s} {'max dE/E':>9s} {'ratio':>6s}")
     for name, w, e in rows:

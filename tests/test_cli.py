@@ -111,7 +111,8 @@ def test_run_writes_self_describing_netcdf_and_skips_a_complete_rerun(tmp_path):
     res = CliRunner().invoke(main, ["run", str(spec), "-o", str(out), "-j", "1"])
     assert res.exit_code == 0, res.output
     assert str(out) in res.output
-    assert sorted(os.listdir(out.parent)) == ["run.nc"]  # no temp file left behind
+    # no temp file or checkpoint left behind (the hidden lock file stays, by design)
+    assert sorted(os.listdir(out.parent)) == [".run.nc.lock", "run.nc"]
     with xr.open_dataset(out) as ds:
         assert ds.sizes["realization"] == 3 and ds.sizes["bead"] == 202
         for name in ["m2", "participation", "center_energy", "energy", "energy_error", "radii",
@@ -171,4 +172,6 @@ def test_a_write_that_dies_leaves_no_file_under_the_output_name(tmp_path, monkey
     monkeypatch.setattr(xr.Dataset, "to_netcdf", die)
     with pytest.raises(KeyboardInterrupt):
         run(spec, output=out, n_jobs=1, progress=False)
-    assert os.listdir(tmp_path) == []
+    left = sorted(os.listdir(tmp_path))
+    assert "out.nc" not in left and not any(f.endswith(".tmp") for f in left)
+    assert left == [".out.nc.lock", ".out.nc.parts"]  # the finished realization is kept

@@ -1,0 +1,158 @@
+"""Sweeps: a spec with a ``sweep:`` section expands into points, each a full RunSpec.
+
+    sweep:
+      mode: product              # product (default): every combination | zip: paired lists
+      excitation.amplitude: [0.01, 0.1, 1]
+      chain.alpha: [1.5, 2.0]
+
+For a sweep, ``output.path`` (or ``-o``) names a folder.  Point files are named from the swept
+parameters in sweep order, ``<leaf>=<value>`` joined by ``_`` with ``.nc`` appended, where leaf
+is the last part of the dotted key (the whole key, dots as ``-``, if two keys share a leaf);
+e.g. ``amplitude=0.01_alpha=1.5.nc``.  Beside them, ``index.csv`` lists every point, its
+parameters, its file and its status (done/total realizations).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import itertools
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Optional
+
+import yaml
+
+from .spec import RunSpec, SpecError, read_yaml, spec_from_dict
+
+MODES = ("product", "zip")
+
+
+@dataclass(frozen=True)
+class Point:
+    name: str  # file stem
+    params: dict  # dotted key -> value (empty for a plain spec)
+    spec: RunSpec
+    path: Path  # its run file
+
+
+@dataclass(frozen=True)
+class Plan:
+    points: list
+    folder: Optional[Path]  # the sweep folder, None for a plain spec
+
+    @property
+    def is_sweep(self) -> bool:
+        return self.folder is not None
+
+    @property
+    def index_path(self) -> Optional[Path]:
+        return self.folder / "index.csv" if self.folder else None
+
+
+def _set(d: dict, dotted: str, value: Any) -> None:
+    parts = dotted.split(".")
+    for p in parts[:-1]:
+        nxt = d.setdefault(p, {})
+        if not isinstance(nxt, dict):
+            raise SpecError(f"sweep key '{dotted}': '{p}' is not a section")
+        d = nxt
+    d[parts[-1]] = value
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return f"{v:g}"
+    return str(v).replace("/", "-").replace(" ", "")
+
+
+def expand(data: dict) -> tuple[list[dict], list[dict]]:
+    """(point dicts, their swept parameters) from a raw spec dict with a ``sweep`` section."""
+    sweep = dict(data.get("sweep") or {})
+    base = {k: v for k, v in data.items() if k != "sweep"}
+    mode = sweep.pop("mode", "product")
+    if mode not in MODES:
+        raise SpecError(f"sweep.mode: must be one of {', '.join(MODES)} (got {mode!r})")
+    if not sweep:
+        raise SpecError("sweep: give at least one dotted key with a list of values")
+    for key, values in sweep.items():
+        if not isinstance(values, list) or not values:
+            raise SpecError(f"sweep.{key}: must be a non-empty list of values (got {values!r})")
+        if key.split(".")[0] in ("output", "sweep"):
+            raise SpecError(f"sweep.{key}: output and sweep keys cannot be swept")
+    keys = list(sweep)
+    if mode == "zip":
+        lengths = {len(v) for v in sweep.values()}
+        if len(lengths) != 1:
+            raise SpecError(f"sweep: mode zip needs lists of equal length (got "
+                            f"{', '.join(f'{k}: {len(v)}' for k, v in sweep.items())})")
+        combos = list(zip(*sweep.values()))
+    else:
+        combos = list(itertools.product(*sweep.values()))
+    dicts, params = [], []
+    for combo in combos:
+        d = yaml.safe_load(yaml.safe_dump(base))  # deep copy of plain data
+        for k, v in zip(keys, combo):
+            _set(d, k, v)
+        dicts.append(d)
+        params.append(dict(zip(keys, combo)))
+    return dicts, params
+
+
+def point_names(keys: list[str], params: list[dict]) -> list[str]:
+    leaves = [k.split(".")[-1] for k in keys]
+    label = {k: (k.replace(".", "-") if leaves.count(k.split(".")[-1]) > 1 else k.split(".")[-1])
+             for k in keys}
+    names = ["_".join(f"{label[k]}={_fmt(p[k])}" for k in keys) for p in params]
+    if len(set(names)) != len(names):
+        dup = next(n for n in names if names.count(n) > 1)
+        raise SpecError(f"sweep: two points would share the file name '{dup}.nc' "
+                        f"(repeated values?)")
+    return names
+
+
+def load_plan(path: str | Path, output: Optional[str | Path] = None) -> Plan:
+    """Read a spec or sweep file, validate every point, resolve every output path."""
+    data = read_yaml(path)
+    if not isinstance(data, dict) or "sweep" not in data:
+        spec = spec_from_dict(data)
+        out = Path(output if output is not None else spec.output.path)
+        return Plan([Point(out.stem, {}, spec, out)], None)
+    dicts, params = expand(data)
+    keys = list(params[0])
+    names = point_names(keys, params)
+    folder = Path(output if output is not None else
+                  (data.get("output") or {}).get("path", "results/sweep"))
+    if folder.suffix == ".nc":
+        raise SpecError(f"output.path: a sweep writes a folder, not a file (got '{folder}')")
+    points = []
+    for name, d, prm in zip(names, dicts, params):
+        try:
+            spec = spec_from_dict(d)
+        except SpecError as exc:
+            raise SpecError(f"sweep point {name}: {exc}") from None
+        points.append(Point(name, prm, spec, folder / f"{name}.nc"))
+    return Plan(points, folder)
+
+
+def write_index(plan: Plan, statuses: dict) -> None:
+    """index.csv of a sweep: point, parameters, file, status, done, total (atomic)."""
+    if not plan.is_sweep:
+        return
+    keys = list(plan.points[0].params)
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(["point", *keys, "file", "status", "done", "total"])
+    for k, pt in enumerate(plan.points):
+        st, done, total = statuses.get(pt.name, ("pending", 0, pt.spec.ensemble.realizations))
+        w.writerow([k, *[pt.params[x] for x in keys], pt.path.name, st, done, total])
+    plan.folder.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=plan.folder, prefix=".index.", suffix=".tmp")
+    with os.fdopen(fd, "w") as f:
+        f.write(buf.getvalue())
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, plan.index_path)
