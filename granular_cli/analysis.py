@@ -223,6 +223,13 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
 
     p = params or AnalysisParams()
     check_run(ds, name)
+    ok = np.all(np.isfinite(ds["m2"].values), axis=1)
+    if "blow_up_time" in ds:
+        ok &= ~np.isfinite(ds["blow_up_time"].values)
+    excluded = [int(i) for i in ds["realization"].values[~ok]]
+    if not ok.any():
+        raise AnalysisError(f"{name}: every realization blew up; nothing to analyze")
+    ds = ds.isel(realization=np.flatnonzero(ok))
     R = ds.sizes["realization"]
     if p.n_bootstrap > 0 and R < p.min_realizations_bootstrap:
         raise AnalysisError(f"{name} has {R} realization(s); a bootstrap band needs at least "
@@ -362,6 +369,7 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
         "source_run": name,
         "label": run_label(ds.attrs),
         "realizations_used": R,
+        "realizations_excluded": ", ".join(map(str, excluded)) or "none",
         "smoothing": "LOWESS (statsmodels, locally linear, it=0) on a log10 t grid",
         "smoothing_decades": p.smoothing_decades,
         "beta_grid_points_per_decade": ppd,

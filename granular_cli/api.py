@@ -19,8 +19,9 @@ import numpy as np
 
 from .analysis import AnalysisError, AnalysisParams, analyze, format_summary, summary_row
 from .checkpoint import Checkpoint, CheckpointMismatch, OutputBusy, OutputLock  # noqa: F401
-from .ensemble import (BACKENDS, EnergyToleranceError, iter_realizations, progress_bar,
-                       resolve_dt, resolve_n_jobs)
+from .ensemble import (BACKENDS, EnergyToleranceError, initial_state, iter_realizations,
+                       make_chain, progress_bar, resolve_dt, resolve_n_jobs)
+from .stability import dt_limit
 from .spec import RunSpec, SpecError, load_spec
 from .store import build_dataset, check_writable, read_spec_hash, write_atomic
 from .sweep import Plan, load_plan, write_index
@@ -50,6 +51,9 @@ class RunResult:
     exceeded: tuple = ()  # realizations over integration.energy_tolerance
     tolerance: Optional[float] = None
     resumed: int = 0  # realizations taken from a checkpoint
+    blown_up: tuple = ()  # (realization, time, error, dt to try) of realizations that blew up
+    reached_wall: tuple = ()  # realizations whose energy reached a wall
+    warnings: tuple = ()
 
     def summary(self) -> str:
         if self.status == "skipped":
@@ -62,7 +66,17 @@ class RunResult:
             s += (f"; {len(self.exceeded)} realization(s) over energy_tolerance "
                   f"{self.tolerance:g}" + (f": {list(self.exceeded)[:10]}" if self.exceeded
                                            else ""))
+        if self.reached_wall:
+            s += (f"; energy reached a wall in {len(self.reached_wall)} realization(s): "
+                  f"{list(self.reached_wall)[:10]}")
+        if self.blown_up:
+            s += f"; {len(self.blown_up)} realization(s) blew up"
         return s
+
+    def problems(self) -> list[str]:
+        """One line per blown-up realization (the run's other realizations are kept)."""
+        return [f"realization {i} blew up at t = {t:g} (energy error {e:.2e}); its later "
+                f"samples are NaN; try integration.dt: {d:g}" for i, t, e, d in self.blown_up]
 
 
 def prepare_output(spec: RunSpec, output: Optional[Union[str, Path]] = None,
@@ -142,11 +156,37 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     path, complete = prepare_output(spec, output, force)
     if complete:
         return _skipped(spec, path)
+    warnings = check_time_step(spec)
     with OutputLock(path, wait=wait):
         path, complete = prepare_output(spec, output, force)  # another process may have won
         if complete:
             return _skipped(spec, path)
-        return _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler)
+        result = _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler)
+    result.warnings = tuple(warnings)
+    return result
+
+
+def check_time_step(spec: RunSpec) -> list[str]:
+    """Refuse (SpecError) a dt beyond the method's linear stability limit on realization 0 of
+    the chain at its initial state; return a warning if dt is past the guaranteed-stable bound.
+    """
+    if spec.integration.dt == "auto":
+        return []
+    chain = make_chain(spec, 0)
+    u, _ = initial_state(spec, chain)
+    lim = dt_limit(chain, u, spec.integration.method)
+    if lim is None:
+        return []
+    dt = spec.integration.dt
+    if dt > lim.dt_unstable:
+        raise SpecError(f"integration.dt: {dt:g} is beyond the linear stability limit of "
+                        f"{lim.method} for this chain (unstable above dt = "
+                        f"{lim.dt_unstable:.3g}: {lim.describe()}); use dt < {lim.dt_safe:.3g}, "
+                        f"and well below it for accuracy")
+    if dt > lim.dt_safe:
+        return [f"integration.dt: {dt:g} is close to the linear stability limit of {lim.method} "
+                f"(stable below {lim.dt_safe:.3g}, unstable above {lim.dt_unstable:.3g})"]
+    return []
 
 
 def _skipped(spec: RunSpec, path: Path) -> RunResult:
@@ -199,9 +239,15 @@ def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler)
     tol = ran.integration.energy_tolerance
     exceeded = tuple(int(i) for i in ds["realization"].values[
         ds["energy_tolerance_exceeded"].values.astype(bool)]) if tol is not None else ()
+    real = ds["realization"].values
+    bt = ds["blow_up_time"].values
+    blown = tuple((int(i), float(bt[k]), float(ds["energy_error_max"].values[k]),
+                   float(results[int(i)].get("dt_to_try", np.nan)))
+                  for k, i in enumerate(real) if np.isfinite(bt[k]))
+    walls = tuple(int(i) for k, i in enumerate(real) if np.isfinite(ds["wall_time"].values[k]))
     return RunResult(path, "written", R, time.perf_counter() - t0,
-                     float(np.max(ds["energy_error"].values)), ran.integration.dt,
-                     choice is not None, exceeded, tol, resumed)
+                     float(np.max(ds["energy_error_max"].values)), ran.integration.dt,
+                     choice is not None, exceeded, tol, resumed, blown, walls)
 
 
 # -- sweeps and status -----------------------------------------------------------------------

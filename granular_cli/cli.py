@@ -94,6 +94,13 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
         raise Busy(str(exc)) from None
     except Interrupted as exc:
         raise Stopped(str(exc)) from None
+    for r in results:
+        for w in r.warnings:
+            click.echo(f"warning: {w}", err=True)
+        if r.reached_wall:
+            click.echo(f"warning: {r.path}: energy reached a wall in realization(s) "
+                       f"{list(r.reached_wall)[:10]} (wall_time in the output); the chain is too "
+                       f"short for t_max", err=True)
     if not quiet:
         for r in results:
             click.echo(r.summary())
@@ -104,6 +111,11 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
             click.echo(f"  variables: m2, participation, center_energy, energy, energy_error, "
                        f"radii (+ requested extras); open with "
                        f"xarray.open_dataset('{results[0].path}')")
+    problems = [line for r in results for line in r.problems()]
+    if problems:
+        for line in problems[:-1]:
+            click.echo(f"error: {line}", err=True)
+        raise Failed(problems[-1])
 
 
 @main.command("status")
@@ -155,7 +167,9 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
     if not quiet:
         click.echo(summary_table([a for _, a in done]))
         for path, a in done:
-            click.echo(f"wrote {path} (from {a.attrs['realizations_used']} realizations)")
+            ex = a.attrs.get("realizations_excluded", "none")
+            click.echo(f"wrote {path} (from {a.attrs['realizations_used']} realizations"
+                       + (f"; excluded as blown up: {ex}" if ex != "none" else "") + ")")
 
 
 @main.command("plot")

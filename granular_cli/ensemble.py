@@ -131,6 +131,15 @@ class Stepper:
                   self._check, self._reach)
 
 
+#: a realization whose relative energy error passes this (or turns non-finite) has blown up:
+#: it stops at once; its later samples are NaN and blow_up_time says when
+BLOWUP_ENERGY_ERROR = 0.1
+BLOWUP_CHECK_STEPS = 1000  # the energy is checked at least this often (steps), besides samples
+#: energy within WALL_SITES beads of either wall above WALL_FRACTION of E: it reached a wall
+WALL_SITES = 5
+WALL_FRACTION = 1e-8
+
+
 class EnergyToleranceError(RuntimeError):
     """A realization's energy error passed integration.energy_tolerance (with strict=True)."""
 
@@ -172,9 +181,15 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
 
     ns = sched.samples.size
     out = {
-        "m2": np.empty(ns), "participation": np.empty(ns), "center_energy": np.empty(ns),
-        "energy": np.empty(ns), "energy_error": np.empty(ns), "radii": chain.radii,
+        "m2": np.full(ns, np.nan), "participation": np.full(ns, np.nan),
+        "center_energy": np.full(ns, np.nan), "energy": np.full(ns, np.nan),
+        "energy_error": np.full(ns, np.nan), "radii": chain.radii,
+        "blow_up_time": np.array(np.nan), "blow_up_error": np.array(np.nan),
+        "dt_to_try": np.array(np.nan), "wall_energy_max": np.array(0.0),
+        "wall_time": np.array(np.nan),
     }
+    ws = min(WALL_SITES, N)
+    walls = np.unique(np.r_[np.arange(1, ws + 1), np.arange(N - ws + 1, N + 1)])
     o = spec.observe
     idx = {}
     if o.profiles:
@@ -197,24 +212,39 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
 
     E = np.zeros(N + 2)
     step = 0
-    for target in sched.all_steps:
-        stepper.advance(u, p, int(target - step))
+    checks = np.arange(BLOWUP_CHECK_STEPS, sched.n_steps, BLOWUP_CHECK_STEPS)
+    for target in np.union1d(sched.all_steps, checks):
+        with np.errstate(all="ignore"):
+            stepper.advance(u, p, int(target - step))
         step = int(target)
-        need_E = step in sample_index or step in idx.get("energy_profile", ()) or \
-            step in idx.get("spacetime_energy", ())
-        if need_E:
-            energies(chain, u, p, E)
+        t = step * sched.dt
+        with np.errstate(all="ignore"):
+            H = total_energy(chain, u, p)
+        err = abs(H - E0) / E0
+        if not err <= BLOWUP_ENERGY_ERROR:  # also NaN / inf: stop this realization at once
+            out["blow_up_time"] = np.array(t)
+            out["blow_up_error"] = np.array(err)
+            out["dt_to_try"] = np.array(suggest_dt(sched.dt, err, 1e-4, stepper.method.order))
+            break
+        if step not in sample_index and step not in idx.get("energy_profile", ()) and \
+                step not in idx.get("spacetime_energy", ()) and step not in idx.get(
+                    "gap_open", ()) and step not in idx.get("velocity", ()):
+            continue
+        energies(chain, u, p, E)
         if step in sample_index:
             j = sample_index[step]
             esum, m2, P = energy_moments(E, n0, 1, N)
-            H = total_energy(chain, u, p)
             out["m2"][j], out["participation"][j] = m2, P
             out["center_energy"][j] = E[n0] / esum
             out["energy"][j] = H
-            err = abs(H - E0) / E0
             out["energy_error"][j] = err
+            wall = float(E[walls].sum() / esum)
+            if wall > out["wall_energy_max"]:
+                out["wall_energy_max"] = np.array(wall)
+            if wall > WALL_FRACTION and np.isnan(out["wall_time"]):
+                out["wall_time"] = np.array(t)
             if strict and tol is not None and not err <= tol:
-                raise EnergyToleranceError(realization, step * sched.dt, err, tol, sched.dt,
+                raise EnergyToleranceError(realization, t, err, tol, sched.dt,
                                            suggest_dt(sched.dt, err, tol,
                                                       stepper.method.order))
         if step in idx.get("energy_profile", ()):

@@ -40,6 +40,14 @@ VARIABLES = {
                      "relative energy error |H(t) - H(0)| / H(0)"),
     "radii": (("realization", "bead"), "1 (units of R = chain.radius_m)", "bead radius R_n / R"),
     "energy_error_max": (("realization",), "1", "largest energy_error of the realization"),
+    "blow_up_time": (("realization",), NORMALIZED_TIME,
+                     "time the realization blew up (energy error > 0.1 or non-finite; its later "
+                     "samples are NaN), NaN if it did not"),
+    "wall_energy_max": (("realization",), "1",
+                        "largest share of the energy within 5 beads of either wall"),
+    "wall_time": (("realization",), NORMALIZED_TIME,
+                  "first sample time with more than 1e-8 of the energy within 5 beads of a "
+                  "wall, NaN if never"),
     "energy_tolerance_exceeded": (("realization",), "1",
                                   "1 where energy_error_max > integration.energy_tolerance"),
     "energy_profile": (("realization", "profile_time", "bead"), "1",
@@ -82,7 +90,14 @@ def build_dataset(spec: RunSpec, results: Mapping[int, dict], source_spec: RunSp
 
     for name in ("m2", "participation", "center_energy", "energy", "energy_error", "radii"):
         put(name, np.stack([results[i][name] for i in real]))
-    emax = data["energy_error"][1].max(axis=1)
+    with np.errstate(invalid="ignore"):
+        emax = np.nanmax(np.where(np.isnan(data["energy_error"][1]), -1.0,
+                                  data["energy_error"][1]), axis=1)
+    for name, default in (("blow_up_time", np.nan), ("wall_energy_max", 0.0),
+                          ("wall_time", np.nan)):
+        put(name, np.array([float(results[i].get(name, default)) for i in real]))
+    emax = np.where(np.isnan(data["blow_up_time"][1]), emax,
+                    [float(results[i].get("blow_up_error", np.nan)) for i in real])
     put("energy_error_max", emax)
     tol = spec.integration.energy_tolerance
     if tol is not None:
