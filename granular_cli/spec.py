@@ -41,7 +41,7 @@ class ChainSpec(_Section):
 class ExcitationSpec(_Section):
     kind: Literal["displacement", "momentum"] = "displacement"
     amplitude: float = Field(1.0, description="u (displacement) or du/dt (momentum), normalized")
-    site: Optional[int] = Field(None, description="excited bead n0; default N//2")
+    site: Optional[int] = Field(None, description="excited bead n0; default N//2 (1 if N = 1)")
 
     @model_validator(mode="after")
     def _finite_nonzero(self) -> "ExcitationSpec":
@@ -175,7 +175,9 @@ class RunSpec(_Section):
     @property
     def site(self) -> int:
         """The excited bead n0 (1-based, walls are 0 and N+1)."""
-        return self.excitation.site if self.excitation.site is not None else self.chain.N // 2
+        if self.excitation.site is not None:
+            return self.excitation.site
+        return max(1, self.chain.N // 2)
 
     def to_yaml(self) -> str:
         return yaml.safe_dump(self.model_dump(mode="json"), sort_keys=False)
