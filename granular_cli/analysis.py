@@ -184,10 +184,23 @@ def profile_slope(offset: np.ndarray, h: np.ndarray, r_min: float, r_max: float,
     return -slope, se, len(xb)
 
 
+FRONT_THRESHOLD = 0.05  # the front: outermost bead with |v| >= this fraction of max |v|
+FRONT_WIDTH = 0.1  # its amplitude: max |v| within this fraction of n_f (>= 10 beads) inside
+
+
 def velocity_front(v: np.ndarray, n0: int) -> tuple[int, float]:
-    """(n_f, amplitude) of a velocity snapshot v over beads 0..N+1: the bead of largest |v|."""
-    i = int(np.argmax(np.abs(v)))
-    return abs(i - n0), float(np.abs(v[i]))
+    """(n_f, amplitude) of the leading pulse of a velocity snapshot v over beads 0..N+1.
+
+    n_f = |n - n0| of the outermost bead (either side) with |v_n| >= FRONT_THRESHOLD max|v|;
+    the amplitude is the largest |v| among the beads with |n - n0| >= n_f - w,
+    w = max(10, FRONT_WIDTH n_f): the height of the leading pulse, not of the core.
+    """
+    a = np.abs(v)
+    r = np.abs(np.arange(v.size) - n0)
+    big = np.flatnonzero(a >= FRONT_THRESHOLD * a.max())
+    nf = int(r[big].max())
+    w = max(10, int(FRONT_WIDTH * nf))
+    return nf, float(a[r >= nf - w].max())
 
 
 # -- the run-file analysis ----------------------------------------------------------------------
@@ -354,10 +367,12 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
                                                  "du_n/dt / max_n |du_n/dt|"})
         out["front_position"] = (("velocity_realization", "velocity_time"), nf,
                                  {"units": "1 (sites)", "long_name":
-                                  "front position n_f = |n - n0| of the largest |du_n/dt|"})
+                                  "front position n_f = |n - n0| of the outermost bead with "
+                                  f"|du_n/dt| >= {FRONT_THRESHOLD:g} max |du_n/dt|"})
         out["front_amplitude"] = (("velocity_realization", "velocity_time"), amp,
                                   {"units": "1 (normalized velocity)",
-                                   "long_name": "front amplitude max_n |du_n/dt|"})
+                                   "long_name": "front amplitude: max |du_n/dt| of the leading "
+                                                "pulse"})
         out["gamma"] = (("velocity_realization",), np.array(gam),
                         {"units": "1", "long_name": "exponent of amplitude ~ n_f^gamma (OLS)"})
         out["gamma_se"] = (("velocity_realization",), np.array(gse),
@@ -405,13 +420,15 @@ def summary_row(a: xr.Dataset) -> dict:
 
 
 def format_summary(rows: Sequence[dict]) -> str:
-    head = (f"{'run':28s} {'parameters':24s} {'R':>4s} {'t':>8s} {'beta':>6s} "
+    from pathlib import Path
+
+    head = (f"{'run':28s} {'parameters':28s} {'R':>4s} {'t':>8s} {'beta':>6s} "
             f"{'beta band':>15s} {'<P>*':>12s} {'max energy err':>14s}")
     lines = [head, "-" * len(head)]
     for r in rows:
         band = f"[{r['ci'][0]:.2f}, {r['ci'][1]:.2f}]" if np.isfinite(r["ci"][0]) else "-"
         pst = f"{r['P*']:.1f}±{r['P*_se']:.1f}" if np.isfinite(r["P*_se"]) else f"{r['P*']:.1f}"
-        lines.append(f"{str(r['run'])[-28:]:28s} {r['label'][:24]:24s} {r['R']:4d} "
+        lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} {r['R']:4d} "
                      f"{r['t']:8.3g} {r['beta']:6.2f} {band:>15s} {pst:>12s} "
                      f"{r['max_err']:14.2e}")
     return "\n".join(lines)

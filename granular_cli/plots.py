@@ -181,12 +181,14 @@ def plot_velocity(analyses):
         for j, t in enumerate(a["velocity_time"].values):
             ax.plot(off, v[j] * amp[j] / amp.max(), lw=0.8, label=f"t={t:g}")
         ok = nf > 0
-        if ok.any():
+        if ok.any():  # the n_f^-1/2 envelope through the first front
             ref = nf[ok][0]
-            r = np.linspace(max(1, nf[ok].min()), nf[ok].max() * 1.1, 200)
+            r = np.linspace(max(1, nf[ok].min() * 0.8), nf[ok].max() * 1.1, 200)
             env = (r / ref) ** -0.5 * amp[ok][0] / amp.max()
             ax.plot(r, env, "k--", lw=0.8, label=r"$\propto n_f^{-1/2}$")
             ax.plot(-r, env, "k--", lw=0.8)
+            ax.plot(nf[ok], amp[ok] / amp.max(), "ko", ms=3, label="fronts")
+            ax.set_xlim(-1.2 * nf.max(), 1.2 * nf.max())
         g = float(a["gamma"].values[0])
         ax.set_title(f"{_label(a)}  (fitted γ = {g:.2f})", fontsize=9)
         ax.set_ylabel(r"$\dot u_n / \max \dot u$")
@@ -218,6 +220,6 @@ def plot(analyses: Sequence[xr.Dataset], kind: str, output: str | Path) -> Path:
         raise PlotError(f"output '{out}' must end in .png or .pdf")
     fig = KINDS[kind](list(analyses))
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=120)
+    fig.savefig(out, dpi=80 if kind in ("spacetime", "gaps") else 110)
     _plt().close(fig)
     return out

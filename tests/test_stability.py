@@ -193,3 +193,12 @@ def test_strong_disorder_alpha_10_runs_below_its_limit(tmp_path):
                                         "integration.t_max": 100.0}))
     res = run(spec, output=tmp_path / "a10.nc", n_jobs=1, progress=False)
     assert res.max_energy_error < 1e-4 and not res.blown_up
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_tiny_time_steps_stay_at_rounding_level(method):
+    """dt = 1e-3 for 2e4 steps: the truncation error is ~dt^2..dt^4, rounding does not build up."""
+    spec = spec_from_dict(small_spec(**{"integration.method": method, "integration.dt": 1e-3,
+                                        "integration.t_max": 20.0}))
+    err = np.max(run_realization(spec, 0)["energy_error"])
+    assert err < (1e-6 if METHODS[method].order == 2 else 1e-10)
