@@ -58,8 +58,9 @@ class RunResult:
     def summary(self) -> str:
         if self.status == "skipped":
             return f"{self.path}: already complete for this spec, nothing to do"
-        s = (f"wrote {self.path}: {self.realizations} realizations "
-             f"({self.resumed} from the checkpoint) in {self.wall_s:.1f} s, "
+        resumed = f" ({self.resumed} from the checkpoint)" if self.resumed else ""
+        s = (f"wrote {self.path}: {self.realizations} realizations{resumed} "
+             f"in {self.wall_s:.1f} s, "
              f"dt {self.dt:g}{' (auto)' if self.dt_auto else ''}, "
              f"largest energy_error {self.max_energy_error:.2e}")
         if self.tolerance is not None:
