@@ -1,4 +1,4 @@
-"""One realization end to end, and the ensemble over a joblib pool.
+"""One realization end to end, and the ensemble over a joblib pool or a Dask cluster.
 
 The driver owns the time grid: it integrates from one observation step to the next (the
 integrator synchronizes there) and records what the spec asks for.  Realization i depends only
@@ -209,6 +209,7 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
         out["velocity"] = np.zeros((sched.velocities.size, N + 2))
         idx["velocity"] = {s: j for j, s in enumerate(sched.velocities)}
     sample_index = {s: j for j, s in enumerate(sched.samples)}
+    observed = set(int(s) for s in sched.all_steps)
 
     E = np.zeros(N + 2)
     step = 0
@@ -226,9 +227,7 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
             out["blow_up_error"] = np.array(err)
             out["dt_to_try"] = np.array(suggest_dt(sched.dt, err, 1e-4, stepper.method.order))
             break
-        if step not in sample_index and step not in idx.get("energy_profile", ()) and \
-                step not in idx.get("spacetime_energy", ()) and step not in idx.get(
-                    "gap_open", ()) and step not in idx.get("velocity", ()):
+        if step not in observed:  # only a blow-up check
             continue
         energies(chain, u, p, E)
         if step in sample_index:
