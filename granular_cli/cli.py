@@ -71,7 +71,10 @@ def main() -> None:
               help="Where realizations run (default: ensemble.backend, loky = local pool).")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Dask scheduler address for --backend dask, e.g. tcp://host:8786.")
-def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, scheduler):
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+              help="Override a spec key, e.g. --set chain.N=2000 (repeatable).")
+def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, scheduler,
+            overrides):
     """Run the ensemble (or every point of the sweep) of the YAML file SPEC.
 
     Finished realizations are checkpointed; after a kill or Ctrl-C the same command resumes,
@@ -80,10 +83,10 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
     from .api import Interrupted, RunFailure, run_plan
     from .checkpoint import OutputBusy
     from .spec import SpecError
-    from .sweep import load_plan
+    from .sweep import load_plan, parse_overrides
 
     try:
-        plan = load_plan(spec_file, output)
+        plan = load_plan(spec_file, output, parse_overrides(overrides))
         results = run_plan(plan, n_jobs=n_jobs, progress=not quiet, force=force, strict=strict,
                            wait=wait, backend=backend, scheduler=scheduler)
     except SpecError as exc:
@@ -122,13 +125,16 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
 @click.argument("spec_file", metavar="SPEC", type=str)
 @click.option("-o", "--output", type=click.Path(), default=None,
               help="Output file or sweep folder, if not output.path.")
-def status_cmd(spec_file, output):
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+              help="The same overrides as given to granchain run.")
+def status_cmd(spec_file, output, overrides):
     """List each point of SPEC (a spec or a sweep) with its realizations done/total."""
     from .api import status
     from .spec import SpecError
+    from .sweep import load_plan, parse_overrides
 
     try:
-        rows = status(spec_file, output)
+        rows = status(load_plan(spec_file, output, parse_overrides(overrides)))
     except SpecError as exc:
         raise BadInput(str(exc)) from None
     width = max(len(str(r[2])) for r in rows)

@@ -25,7 +25,7 @@ from typing import Any, Optional
 
 import yaml
 
-from .spec import RunSpec, SpecError, read_yaml, spec_from_dict
+from .spec import RunSpec, SpecError, _Loader, read_yaml, spec_from_dict
 
 MODES = ("product", "zip")
 
@@ -115,9 +115,28 @@ def point_names(keys: list[str], params: list[dict]) -> list[str]:
     return names
 
 
-def load_plan(path: str | Path, output: Optional[str | Path] = None) -> Plan:
-    """Read a spec or sweep file, validate every point, resolve every output path."""
+def parse_overrides(items) -> dict:
+    """["chain.N=2000", ...] -> {"chain.N": 2000, ...}, values parsed as YAML scalars."""
+    out = {}
+    for item in items or ():
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise SpecError(f"--set: expected KEY=VALUE with a dotted key (got {item!r})")
+        out[key.strip()] = yaml.load(value, Loader=_Loader) if value.strip() else None
+    return out
+
+
+def load_plan(path: str | Path, output: Optional[str | Path] = None,
+              overrides: Optional[dict] = None) -> Plan:
+    """Read a spec or sweep file, apply ``overrides`` (dotted key -> value, as ``--set``),
+    validate every point, resolve every output path."""
     data = read_yaml(path)
+    if isinstance(data, dict) or data is None:
+        data = dict(data or {})
+        for key, value in (overrides or {}).items():
+            if key.split(".")[0] == "sweep":
+                raise SpecError(f"--set {key}: the sweep itself cannot be overridden")
+            _set(data, key, value)
     if not isinstance(data, dict) or "sweep" not in data:
         spec = spec_from_dict(data)
         out = Path(output if output is not None else spec.output.path)

@@ -209,3 +209,19 @@ def test_dask_backend_needs_a_scheduler(tmp_path):
     res = CliRunner().invoke(main, ["run", str(f), "--backend", "dask", "-o",
                                     str(tmp_path / "x.nc")])
     assert res.exit_code == 2 and "--scheduler" in res.output
+
+
+def test_set_overrides_spec_keys(tmp_path):
+    f = write(tmp_path, small_spec())
+    plan = load_plan(f, None, {"chain.N": 77, "ensemble.realizations": 2})
+    assert plan.points[0].spec.chain.N == 77 and plan.points[0].spec.ensemble.realizations == 2
+    r = CliRunner()
+    res = r.invoke(main, ["run", str(f), "-o", str(tmp_path / "o.nc"), "-q", "-j", "1",
+                          "--set", "chain.N=50", "--set", "integration.t_max=1e1"])
+    assert res.exit_code == 0, res.output
+    with xr.open_dataset(tmp_path / "o.nc") as ds:
+        assert ds.attrs["N"] == 50 and ds.attrs["t_max"] == 10.0
+    res = r.invoke(main, ["run", str(f), "--set", "chain.N"])
+    assert res.exit_code == 2 and "KEY=VALUE" in res.output
+    res = r.invoke(main, ["run", str(f), "--set", "chain.N=0", "-o", str(tmp_path / "z.nc")])
+    assert res.exit_code == 2 and "chain.N" in res.output

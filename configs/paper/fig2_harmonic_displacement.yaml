@@ -1,0 +1,14 @@
+# Achilleos, Theocharis & Skokos: Fig. 2, harmonic chain, displacement excitation, alpha = 1.1 ... 3.
+# Paper scale: N = 2e4, 200 realizations, t <= 1e4, alpha = 2 unless swept; energy error kept
+# <= 1e-4 (integration.energy_tolerance flags any realization above it); dt per regime from
+# docs/ACCURACY.md.  Run by scripts/reproduce_paper.sh.
+model: harmonic
+chain: {N: 20000, alpha: 2.0, precompression: true}
+excitation: {kind: displacement, amplitude: 1.0}
+ensemble: {realizations: 200, seed: 1}
+integration: {method: SABA2C, dt: 0.1, t_max: 10000, energy_tolerance: 1.0e-4}
+output: {path: results/paper/fig2_harmonic_displacement, points_per_decade: 50}
+observe:
+  profiles: {times: [1500, 5000, 10000]}
+sweep:
+  chain.alpha: [1.1, 1.5, 2.0, 3.0]

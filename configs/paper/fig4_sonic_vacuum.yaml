@@ -1,0 +1,15 @@
+# Achilleos, Theocharis & Skokos: Figs. 4, 8, 11: sonic vacuum (F = 0), displacement u = 1.
+# Paper scale: N = 2e4, 200 realizations, t <= 1e4, alpha = 2 unless swept; energy error kept
+# <= 1e-4 (integration.energy_tolerance flags any realization above it); dt per regime from
+# docs/ACCURACY.md.  Run by scripts/reproduce_paper.sh.
+model: hertz
+chain: {N: 20000, alpha: 2.0, precompression: false}
+excitation: {kind: displacement, amplitude: 1.0}
+ensemble: {realizations: 200, seed: 1}
+integration: {method: SABA2C, dt: 0.025, t_max: 10000, energy_tolerance: 1.0e-4}
+output: {path: results/paper/fig4_sonic_vacuum, points_per_decade: 50}
+observe:
+  profiles: {times: [1500, 5000, 10000]}
+  velocities: {times: [500, 1000, 2000, 4000, 8000], realizations: [0]}
+sweep:
+  excitation.amplitude: [1.0]

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Reproduce every figure (2-11) of Achilleos, Theocharis & Skokos from configs/paper/.
+#
+#   scripts/reproduce_paper.sh           # paper scale: results/paper/, figures in docs/paper/
+#   scripts/reproduce_paper.sh --quick   # N = 4000, 16 realizations, t <= 2000 (< 10 minutes):
+#                                        # results/paper_quick/, figures in docs/paper_quick/
+#
+# Resumable: rerun after an interruption and it continues (finished realizations and points are
+# kept, see README "Sweeps from cron"); run it in the background with nohup for the full scale.
+# Extra arguments are passed to every `granchain run` (e.g. -j 2).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+quick=0
+if [[ "${1:-}" == "--quick" ]]; then quick=1; shift; fi
+if (( quick )); then
+  RES=results/paper_quick; FIG=docs/paper_quick
+  SET=(--set chain.N=4000 --set ensemble.realizations=16 --set integration.t_max=2000
+       --set "observe.profiles.times=[500, 1000, 2000]"
+       --set "observe.velocities={times: [100, 200, 400, 800, 1600], realizations: [0]}")
+else
+  RES=results/paper; FIG=docs/paper; SET=()
+fi
+mkdir -p "$RES" "$FIG"
+start=$(date +%s)
+
+configs=(fig2_harmonic_displacement fig2_harmonic_momentum fig3_spacetime fig4_displacement
+         fig4_sonic_vacuum fig5_weakly_nonlinear fig9_momentum fig9_sonic_vacuum)
+for c in "${configs[@]}"; do
+  echo "== $c"
+  granchain run "configs/paper/$c.yaml" -o "$RES/$c" "${SET[@]}" "$@"
+done
+
+echo "== analyze"
+A="$RES/analysis"
+: > "$FIG/summary.txt"
+for c in "${configs[@]}"; do
+  granchain analyze "$RES/$c"/*.nc -o "$A/$c" | tee -a "$FIG/summary.txt"
+done
+# an: CONFIG POINT... -> the analysis files of those points
+an() { local c=$1; shift; for n in "$@"; do printf '%s/%s/%s_analysis.nc ' "$A" "$c" "$n"; done; }
+plot() { local kind=$1 out=$2; shift 2; granchain plot "$@" -k "$kind" -o "$FIG/$out"; }
+
+echo "== figures"
+H=$(an fig2_harmonic_displacement alpha=1.1 alpha=1.5 alpha=2 alpha=3)
+D=$(an fig4_displacement amplitude=0.01_dt=0.1 amplitude=0.1_dt=0.1 amplitude=1_dt=0.05 \
+    amplitude=10_dt=0.025 amplitude=100_dt=0.025)
+D0=$(an fig4_sonic_vacuum amplitude=1)
+W=$(an fig5_weakly_nonlinear amplitude=0.2 amplitude=0.4 amplitude=0.6)
+M=$(an fig9_momentum amplitude=0.01_dt=0.1 amplitude=0.1_dt=0.1 amplitude=1_dt=0.05 \
+    amplitude=10_dt=0.025 amplitude=100_dt=0.01)
+M0=$(an fig9_sonic_vacuum amplitude=1)
+plot m2 fig2a_m2.png $H
+plot beta fig2b_beta.png $H
+plot participation fig2c_participation.png $H
+plot pstar fig2d_pstar.png $H
+plot beta fig2_momentum_beta.png $(an fig2_harmonic_momentum amplitude=1)
+plot spacetime fig3_spacetime.png $(an fig3_spacetime amplitude=0.01_dt=0.1 amplitude=1_dt=0.05 \
+  amplitude=10_dt=0.025)
+plot profile fig3_profiles_t2000.png $(an fig3_spacetime amplitude=0.01_dt=0.1 \
+  amplitude=1_dt=0.05 amplitude=10_dt=0.025)
+plot m2 fig4a_m2.png $D $D0
+plot beta fig4b_beta.png $D $D0
+plot participation fig4c_participation.png $D $D0
+plot beta fig5a_beta.png $W
+plot participation fig5b_participation.png $W
+plot center fig6_center_energy.png $(an fig4_displacement amplitude=0.1_dt=0.1) \
+  $(an fig5_weakly_nonlinear amplitude=0.6) $(an fig4_displacement amplitude=1_dt=0.05 \
+  amplitude=10_dt=0.025 amplitude=100_dt=0.025)
+plot gaps fig7_gaps.png $(an fig4_displacement amplitude=10_dt=0.025 amplitude=100_dt=0.025)
+plot velocity fig8_velocity.png $D0 $(an fig4_displacement amplitude=100_dt=0.025 \
+  amplitude=10_dt=0.025)
+plot m2 fig9a_m2.png $M $M0
+plot beta fig9b_beta.png $M $M0
+plot participation fig9c_participation.png $M $M0
+plot participation fig10_participation.png $(an fig9_momentum amplitude=0.1_dt=0.1 \
+  amplitude=0.2_dt=0.05 amplitude=0.4_dt=0.05)
+plot profile fig11a_profiles_displacement.png $(an fig4_displacement amplitude=0.01_dt=0.1 \
+  amplitude=1_dt=0.05 amplitude=10_dt=0.025) $D0
+plot profile fig11b_profiles_momentum.png $(an fig9_momentum amplitude=0.01_dt=0.1 \
+  amplitude=1_dt=0.05 amplitude=10_dt=0.025) $M0
+echo "== done in $(( $(date +%s) - start )) s; figures in $FIG, summary in $FIG/summary.txt"
