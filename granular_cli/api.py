@@ -81,14 +81,17 @@ class RunResult:
 
 
 def prepare_output(spec: RunSpec, output: Optional[Union[str, Path]] = None,
-                   force: bool = False) -> tuple[Path, bool]:
+                   force: bool = False, create: bool = True) -> tuple[Path, bool]:
     """Resolve and check the output path before any work.  Returns (path, already_complete).
 
     An existing file made from the same spec (same spec_hash) is complete; any other existing
-    file is refused unless ``force``.  Raises SpecError with a one-line message.
+    file is refused unless ``force``.  ``create``: make the folder and check it is writable.
+    Raises SpecError with a one-line message.
     """
     path = Path(output if output is not None else spec.output.path)
-    if path.exists() and not path.is_dir():
+    if path.is_dir():
+        raise SpecError(f"output '{path}' is a folder; give a file name such as {path / 'run.nc'}")
+    if path.exists():
         h = read_spec_hash(path)
         if h == spec.physics_hash() and not force:
             return path, True
@@ -96,6 +99,8 @@ def prepare_output(spec: RunSpec, output: Optional[Union[str, Path]] = None,
             what = "a run of a different spec" if h else "not a granchain run file"
             raise SpecError(f"output '{path}' exists and is {what}; "
                             f"choose another -o PATH or pass --force to overwrite it")
+    if not create:
+        return path, False
     try:
         check_writable(path)
     except OSError as exc:
@@ -154,10 +159,11 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
         raise SpecError(f"--backend: must be one of {', '.join(BACKENDS)} (got '{backend}')")
     if backend == "dask" and scheduler is None:
         raise SpecError("--backend dask needs --scheduler ADDRESS (or ensemble.scheduler)")
-    path, complete = prepare_output(spec, output, force)
+    path, complete = prepare_output(spec, output, force, create=False)
     if complete:
         return _skipped(spec, path)
-    warnings = check_time_step(spec)
+    warnings = check_time_step(spec)  # refuses before anything is created
+    path, _ = prepare_output(spec, output, force)
     with OutputLock(path, wait=wait):
         path, complete = prepare_output(spec, output, force)  # another process may have won
         if complete:

@@ -175,3 +175,9 @@ def test_a_write_that_dies_leaves_no_file_under_the_output_name(tmp_path, monkey
     left = sorted(os.listdir(tmp_path))
     assert "out.nc" not in left and not any(f.endswith(".tmp") for f in left)
     assert left == [".out.nc.lock", ".out.nc.parts"]  # the finished realization is kept
+
+
+def test_output_that_is_a_folder_is_refused(tmp_path):
+    spec = write_spec(tmp_path, small_spec())
+    res = CliRunner().invoke(main, ["run", str(spec), "-o", str(tmp_path), "-q"])
+    assert_one_line_error(res, "is a folder")

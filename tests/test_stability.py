@@ -48,10 +48,10 @@ def test_frequency_bounds_bracket_the_homogeneous_cutoff():
 def test_time_step_beyond_the_linear_limit_is_refused_before_the_run(tmp_path, method):
     """alpha = 10: w_max ~ 7.4, so even dt = 0.6 is beyond every method's limit."""
     d = small_spec(**{"chain.alpha": 10.0, "integration.method": method, "integration.dt": 0.6})
-    out = tmp_path / "o.nc"
+    out = tmp_path / "new" / "o.nc"
     res = CliRunner().invoke(main, ["run", str(write(tmp_path, d)), "-o", str(out), "-q"])
     assert res.exit_code == 2 and "stability limit" in res.output and "use dt <" in res.output
-    assert len(res.output.strip().splitlines()) == 1 and not out.exists()
+    assert len(res.output.strip().splitlines()) == 1 and not out.parent.exists()
 
 
 def test_blow_up_stops_the_realization_names_it_and_keeps_the_others(tmp_path):
