@@ -213,7 +213,7 @@ def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler)
                  "dt_pilot_tried": "; ".join(f"dt={d:g}: {e:.2e}" for d, e in choice.tried)}
     R = spec.ensemble.realizations
     try:
-        ckpt = Checkpoint(path, spec.physics_hash()).open(force)
+        ckpt = Checkpoint(path, spec.physics_hash()).open(force, ran.to_yaml())
     except CheckpointMismatch as exc:
         raise SpecError(str(exc)) from None
     done = ckpt.done() & set(range(R))
@@ -300,9 +300,35 @@ def run_plan(plan: Plan, **kwargs) -> list[RunResult]:
     return results
 
 
+def load_partial(path: Union[str, Path]) -> "xr.Dataset":
+    """The run Dataset of the realizations finished so far, from the checkpoint beside
+    ``path`` (attribute ``partial`` = 1, ``realizations_done``).  Raises AnalysisError."""
+    import yaml
+
+    from .spec import spec_from_dict
+
+    path = Path(path)
+    folder = Checkpoint(path, "").folder
+    try:
+        spec_text = (folder / "spec.yaml").read_text()
+        h = (folder / "spec_hash").read_text().strip()
+    except OSError:
+        raise AnalysisError(f"run file '{path}' does not exist, nor a checkpoint of it") from None
+    ran = spec_from_dict(yaml.safe_load(spec_text))
+    ck = Checkpoint(path, h)
+    done = sorted(ck.done() & set(range(ran.ensemble.realizations)))
+    if not done:
+        raise AnalysisError(f"the checkpoint of '{path}' holds no finished realization yet")
+    ds = build_dataset(ran, {i: ck.load(i) for i in done})
+    ds.attrs.update(spec_hash=h, partial=1, realizations_done=len(done))
+    return ds
+
+
 def _open_run(path: Path, kind: str = "run") -> "xr.Dataset":
     import xarray as xr
 
+    if kind == "run" and not path.exists():
+        return load_partial(path)
     if not path.is_file():
         raise AnalysisError(f"{kind} file '{path}' does not exist")
     try:

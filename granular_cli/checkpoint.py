@@ -52,8 +52,12 @@ class Checkpoint:
         except OSError:
             return None
 
-    def open(self, force: bool = False) -> "Checkpoint":
-        """Create the folder, or check an existing one is of this spec (``force``: wipe it)."""
+    def open(self, force: bool = False, spec_yaml: Optional[str] = None) -> "Checkpoint":
+        """Create the folder, or check an existing one is of this spec (``force``: wipe it).
+
+        ``spec_yaml``: the resolved spec that runs, kept beside the parts so that a partial
+        ensemble can be analyzed before the run is complete (``granchain analyze``).
+        """
         if self.folder.exists():
             h = self.stored_hash()
             if h != self.spec_hash:
@@ -64,6 +68,8 @@ class Checkpoint:
                 shutil.rmtree(self.folder)
         self.folder.mkdir(parents=True, exist_ok=True)
         (self.folder / "spec_hash").write_text(self.spec_hash + "\n")
+        if spec_yaml is not None:
+            (self.folder / "spec.yaml").write_text(spec_yaml)
         return self
 
     def _part(self, i: int) -> Path:

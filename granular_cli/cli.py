@@ -160,7 +160,11 @@ def status_cmd(spec_file, output, overrides):
 @click.option("-q", "--quiet", is_flag=True, help="No summary table.")
 def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta_max_fraction,
                 quiet):
-    """Derive beta, <P>, <P>*, <h_n0>, profiles, gap maps and fronts from run files."""
+    """Derive beta, <P>, <P>*, <h_n0>, profiles, gap maps and fronts from run files.
+
+    A run still in progress (or interrupted) is analyzed from the realizations in its
+    checkpoint.
+    """
     from .analysis import AnalysisError, AnalysisParams
     from .api import analyze_files, summary_table
 
@@ -174,7 +178,9 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
         click.echo(summary_table([a for _, a in done]))
         for path, a in done:
             ex = a.attrs.get("realizations_excluded", "none")
-            click.echo(f"wrote {path} (from {a.attrs['realizations_used']} realizations"
+            part = (f" of {a.attrs.get('realizations_total')}, a partial ensemble from the "
+                    f"checkpoint" if int(a.attrs.get("partial", 0)) else "")
+            click.echo(f"wrote {path} (from {a.attrs['realizations_used']} realizations{part}"
                        + (f"; excluded as blown up: {ex}" if ex != "none" else "") + ")")
 
 

@@ -225,3 +225,21 @@ def test_set_overrides_spec_keys(tmp_path):
     assert res.exit_code == 2 and "KEY=VALUE" in res.output
     res = r.invoke(main, ["run", str(f), "--set", "chain.N=0", "-o", str(tmp_path / "z.nc")])
     assert res.exit_code == 2 and "chain.N" in res.output
+
+
+def test_a_partial_ensemble_is_analyzed_from_its_checkpoint(tmp_path):
+    from granular_cli.checkpoint import Checkpoint
+    from granular_cli.ensemble import run_realization
+    spec = spec_from_dict(small_spec(**{"ensemble.realizations": 8}))
+    out = tmp_path / "r.nc"
+    ck = Checkpoint(out, spec.physics_hash()).open(spec_yaml=spec.to_yaml())
+    for i in (0, 2, 3, 5, 7):
+        ck.save(i, run_realization(spec, i))
+    res = CliRunner().invoke(main, ["analyze", str(out), "--bootstrap", "20"])
+    assert res.exit_code == 0, res.output
+    assert "from 5 realizations of 8, a partial ensemble" in res.output
+    with xr.open_dataset(tmp_path / "r_analysis.nc") as a:
+        assert a.attrs["realizations_used"] == 5 and list(a["realization"].values) == [0, 2, 3,
+                                                                                        5, 7]
+    res = CliRunner().invoke(main, ["analyze", str(tmp_path / "none.nc")])
+    assert res.exit_code == 2 and "nor a checkpoint" in res.output
