@@ -355,11 +355,8 @@ def analyze_files(runs, output: Optional[Union[str, Path]] = None,
         raise AnalysisError("give at least one run file")
     if output is not None and len(runs) > 1 and Path(output).suffix == ".nc":
         raise AnalysisError("with several run files, -o must name a folder, not a .nc file")
-    done = []
+    dests = []
     for r in runs:
-        done.append((r, analyze(_open_run(r), params, name=str(r))))
-    out = []
-    for r, a in done:
         if output is None:
             dest = default_analysis_path(r)
         elif len(runs) == 1 and Path(output).suffix == ".nc":
@@ -368,9 +365,14 @@ def analyze_files(runs, output: Optional[Union[str, Path]] = None,
             dest = Path(output) / default_analysis_path(r).name
         if dest.resolve() == r.resolve():
             raise AnalysisError(f"analysis output '{dest}' would overwrite its run file")
+        if dest in dests:
+            raise AnalysisError(f"two runs would write the same analysis file '{dest}'; "
+                                f"analyze them into different -o folders")
+        dests.append(dest)
+    done = [analyze(_open_run(r), params, name=str(r)) for r in runs]
+    for dest, a in zip(dests, done):
         write_atomic(a, dest)
-        out.append((dest, a))
-    return out
+    return list(zip(dests, done))
 
 
 def summary_table(analyses) -> str:
