@@ -7,12 +7,21 @@
 #
 # Resumable: rerun after an interruption and it continues (finished realizations and points are
 # kept, see README "Sweeps from cron"); run it in the background with nohup for the full scale.
+#   --figures-only   no runs: analyze what exists (complete points, and points in progress from
+#                    their checkpoints) and draw every figure whose points are there
 # Extra arguments are passed to every `granchain run` (e.g. -j 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-quick=0
-if [[ "${1:-}" == "--quick" ]]; then quick=1; shift; fi
+quick=0 runs=1
+while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do
+  case "$1" in
+    --quick) quick=1 ;;
+    --figures-only) runs=0 ;;
+    *) break ;;
+  esac
+  shift
+done
 if (( quick )); then
   RES=results/paper_quick; FIG=docs/paper_quick
   SET=(--set chain.N=4000 --set ensemble.realizations=16 --set integration.t_max=2000
@@ -26,20 +35,35 @@ start=$(date +%s)
 
 configs=(fig2_harmonic_displacement fig2_harmonic_momentum fig3_spacetime fig4_displacement
          fig4_sonic_vacuum fig5_weakly_nonlinear fig9_momentum fig9_sonic_vacuum)
-for c in "${configs[@]}"; do
-  echo "== $c"
-  granchain run "configs/paper/$c.yaml" -o "$RES/$c" "${SET[@]}" "$@"
-done
+if (( runs )); then
+  for c in "${configs[@]}"; do
+    echo "== $c"
+    granchain run "configs/paper/$c.yaml" -o "$RES/$c" "${SET[@]}" "$@"
+  done
+fi
 
 echo "== analyze"
 A="$RES/analysis"
 : > "$FIG/summary.txt"
+shopt -s nullglob
 for c in "${configs[@]}"; do
-  granchain analyze "$RES/$c"/*.nc -o "$A/$c" | tee -a "$FIG/summary.txt"
+  points=("$RES/$c"/*.nc)
+  for parts in "$RES/$c"/.*.nc.parts; do  # points still in progress: their checkpoints
+    name=$(basename "$parts"); name=${name#.}; name=${name%.parts}
+    [[ -e "$RES/$c/$name" ]] || points+=("$RES/$c/$name")
+  done
+  (( ${#points[@]} )) || continue
+  granchain analyze "${points[@]}" -o "$A/$c" | tee -a "$FIG/summary.txt" || true
 done
 # an: CONFIG POINT... -> the analysis files of those points
 an() { local c=$1; shift; for n in "$@"; do printf '%s/%s/%s_analysis.nc ' "$A" "$c" "$n"; done; }
-plot() { local kind=$1 out=$2; shift 2; granchain plot "$@" -k "$kind" -o "$FIG/$out"; }
+plot() {  # plot KIND OUT FILES...: draw it if every file is there, else say what is missing
+  local kind=$1 out=$2; shift 2
+  for f in "$@"; do
+    if [[ ! -e "$f" ]]; then echo "skip $out (no $f yet)"; return 0; fi
+  done
+  granchain plot "$@" -k "$kind" -o "$FIG/$out"
+}
 
 echo "== figures"
 H=$(an fig2_harmonic_displacement alpha=1.1 alpha=1.5 alpha=2 alpha=3)
