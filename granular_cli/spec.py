@@ -16,7 +16,8 @@ from pathlib import Path
 from typing import Annotated, Any, List, Literal, Optional, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (BaseModel, ConfigDict, Field, ValidationError, field_validator,
+                      model_validator)
 
 
 class SpecError(ValueError):
@@ -43,11 +44,12 @@ class ExcitationSpec(_Section):
     amplitude: float = Field(1.0, description="u (displacement) or du/dt (momentum), normalized")
     site: Optional[int] = Field(None, description="excited bead n0; default N//2 (1 if N = 1)")
 
-    @model_validator(mode="after")
-    def _finite_nonzero(self) -> "ExcitationSpec":
-        if not math.isfinite(self.amplitude) or self.amplitude == 0.0:
-            raise ValueError(f"amplitude must be a finite non-zero number (got {self.amplitude})")
-        return self
+    @field_validator("amplitude")
+    @classmethod
+    def _finite_nonzero(cls, v: float) -> float:
+        if not math.isfinite(v) or v == 0.0:
+            raise ValueError("must be a finite non-zero number")
+        return v
 
 
 class EnsembleSpec(_Section):
@@ -66,16 +68,19 @@ class IntegrationSpec(_Section):
     energy_tolerance: Optional[float] = Field(
         None, gt=0, lt=1, description="flag realizations whose energy error exceeds this")
 
+    @field_validator("t_max", "dt")
+    @classmethod
+    def _finite(cls, v):
+        if v != "auto" and not math.isfinite(v):
+            raise ValueError("must be finite")
+        return v
+
     @model_validator(mode="after")
     def _times(self) -> "IntegrationSpec":
-        if not math.isfinite(self.t_max):
-            raise ValueError("t_max must be finite")
         if self.dt == "auto":
             if self.energy_tolerance is None:
                 raise ValueError("dt: auto needs integration.energy_tolerance (e.g. 1e-4)")
             return self
-        if not math.isfinite(self.dt):
-            raise ValueError("dt must be finite")
         if self.t_max < self.dt:
             raise ValueError(f"t_max must be >= dt (got t_max={self.t_max}, dt={self.dt})")
         if self.t_max / self.dt > 1e9:
@@ -242,7 +247,7 @@ def format_validation_error(err: ValidationError, model: type[BaseModel] = None)
                 msgs.append(m)
     msg = "; or ".join(msgs)
     got = e.get("input")
-    got_s = "" if e["type"].startswith("value_error") or isinstance(got, dict) else f" (got {got!r})"
+    got_s = "" if isinstance(got, dict) else f" (got {got!r})"
     return f"{key}: {msg}{got_s}" if key else f"{msg}{got_s}"
 
 
