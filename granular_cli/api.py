@@ -13,9 +13,12 @@ import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional, Union
+from typing import TYPE_CHECKING, Optional, Union
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 from .analysis import AnalysisError, AnalysisParams, analyze, format_summary, summary_row
 from .checkpoint import Checkpoint, CheckpointMismatch, OutputBusy, OutputLock  # noqa: F401

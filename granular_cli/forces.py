@@ -19,7 +19,7 @@ import math
 
 from numba import njit
 
-from .chain import HARMONIC, HERTZ, HERTZ_F0
+from .chain import HERTZ, HERTZ_F0
 
 _SIXTH = 1.0 / 6.0
 

@@ -16,7 +16,6 @@ import argparse
 import numpy as np
 
 import granular_cli as gc
-from granular_cli.ensemble import initial_state
 from granular_cli.stability import dt_limit, stability_limit
 
 from bench_kernel import machine

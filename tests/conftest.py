@@ -1,4 +1,3 @@
-import numpy as np
 import pytest
 
 from granular_cli import spec_from_dict

@@ -8,7 +8,7 @@ from click.testing import CliRunner
 
 from conftest import small_spec
 from granular_cli import analyze, build_dataset, make_schedule, run, spec_from_dict
-from granular_cli.analysis import (AnalysisError, AnalysisParams, FD8, derivative_fd8,
+from granular_cli.analysis import (AnalysisParams, FD8, derivative_fd8,
                                    participation_star, profile_slope, velocity_front)
 from granular_cli.cli import main
 from granular_cli.plots import KINDS

@@ -10,8 +10,7 @@ import yaml
 from click.testing import CliRunner
 
 from conftest import small_spec
-from granular_cli import METHODS, Stepper, analyze, make_chain, run, run_realization, spec_from_dict
-from granular_cli.analysis import AnalysisParams
+from granular_cli import METHODS, Stepper, make_chain, run, run_realization, spec_from_dict
 from granular_cli.chain import HARMONIC, build_chain
 from granular_cli.cli import main
 from granular_cli.ensemble import initial_state

@@ -1,12 +1,9 @@
 """Sweeps, checkpoints and resume, locks, signals, and the Dask backend."""
 
-import os
 import signal
 import subprocess
 import sys
-import threading
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
