@@ -164,7 +164,8 @@ def profile_slope(offset: np.ndarray, h: np.ndarray, r_min: float, r_max: float,
     """Tail slope eta of <h> ~ |n - n0|^-eta fitted on r_min <= |n - n0| <= r_max.
 
     The symmetrized profile is averaged (geometric means) in log-spaced bins
-    (bins_per_decade) so that every decade weighs the same, then fitted by OLS in log-log.  Returns (eta, its standard error,
+    (bins_per_decade) so that every decade weighs the same, then fitted by OLS in log-log.
+    Returns (eta, its standard error,
     number of bins used).
     """
     r, hr = symmetrized_profile(offset, h)

@@ -237,7 +237,8 @@ def format_validation_error(err: ValidationError, model: type[BaseModel] = None)
     key = ".".join(str(p) for p in loc)
     if e["type"] == "extra_forbidden":
         allowed = _fields_of(model, loc)
-        return f"unknown key '{key}'" + (f" (allowed here: {', '.join(allowed)})" if allowed else "")
+        hint = f" (allowed here: {', '.join(allowed)})" if allowed else ""
+        return f"unknown key '{key}'{hint}"
     msgs = []
     for other in errors:  # a union reports one error per member: join them
         if _clean_loc(other["loc"]) == loc:

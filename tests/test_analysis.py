@@ -185,7 +185,8 @@ def test_analyze_then_plot_every_kind(tmp_path):
     spec_file.write_text(yaml.safe_dump(d))
     r = CliRunner()
     run_nc = tmp_path / "run.nc"
-    assert r.invoke(main, ["run", str(spec_file), "-o", str(run_nc), "-q", "-j", "1"]).exit_code == 0
+    res = r.invoke(main, ["run", str(spec_file), "-o", str(run_nc), "-q", "-j", "1"])
+    assert res.exit_code == 0
     res = r.invoke(main, ["analyze", str(run_nc), "--bootstrap", "20"])
     assert res.exit_code == 0, res.output
     assert "beta" in res.output and "<P>*" in res.output

@@ -90,7 +90,8 @@ def test_energy_reaching_a_wall_is_flagged(tmp_path):
         assert np.all(ds["wall_time"].values < 200) and np.all(ds["wall_energy_max"] > 1e-8)
     res = CliRunner().invoke(main, ["run", str(write(tmp_path, small_spec(
         **{"chain.N": 400, "integration.t_max": 50.0}))), "-o", str(tmp_path / "p.nc")])
-    assert "reached a wall" not in res.output  # the front (speed ~0.5) is 25 sites out, far from the walls
+    # the front (speed ~0.5) is 25 sites out, far from the walls
+    assert "reached a wall" not in res.output
 
 
 @pytest.mark.parametrize("N", [1, 2, 3])

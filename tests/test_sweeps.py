@@ -194,8 +194,9 @@ def test_dask_backend_on_a_local_cluster_equals_the_local_run(tmp_path):
     local = run(spec, output=tmp_path / "local.nc", n_jobs=1, progress=False)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   host="127.0.0.1", dashboard_address=None) as cluster:
+        f = write(tmp_path, spec.model_dump(mode="json"))
         res = CliRunner().invoke(main, ["run", "-q", "--backend", "dask", "--scheduler",
-                                        cluster.scheduler_address, str(write(tmp_path, spec.model_dump(mode="json"))),
+                                        cluster.scheduler_address, str(f),
                                         "-o", str(tmp_path / "dask.nc")])
         assert res.exit_code == 0, res.output
     assert_same_data(tmp_path / "dask.nc", local.path)
