@@ -165,8 +165,7 @@ def profile_slope(offset: np.ndarray, h: np.ndarray, r_min: float, r_max: float,
 
     The symmetrized profile is averaged (geometric means) in log-spaced bins
     (bins_per_decade) so that every decade weighs the same, then fitted by OLS in log-log.
-    Returns (eta, its standard error,
-    number of bins used).
+    Returns (eta, its standard error, number of bins used).
     """
     r, hr = symmetrized_profile(offset, h)
     sel = (r >= r_min) & (r <= r_max) & (hr > 0)
