@@ -361,24 +361,30 @@ def resolve_dt(spec: RunSpec) -> tuple[RunSpec, Optional[DtChoice]]:
     """For ``dt: auto``, pick the largest candidate dt whose pilot run stays under tolerance.
 
     Pilot: realization 0 of the spec up to min(t_max, PILOT_T_MAX), largest energy error over
-    the log-spaced samples must be <= PILOT_SAFETY * energy_tolerance.  Returns the spec with
-    the chosen dt (unchanged if dt is a number) and the choice.
+    the log-spaced samples must be <= PILOT_SAFETY * energy_tolerance (a pilot that blows up
+    fails).  Candidates beyond the method's linear stability limit for the chain are skipped.
+    Returns the spec with the chosen dt (unchanged if dt is a number) and the choice.
     """
     it = spec.integration
     if it.dt != "auto":
         return spec, None
+    from .stability import dt_limit
+
     tol = it.energy_tolerance
     t_pilot = min(it.t_max, PILOT_T_MAX)
+    chain = make_chain(spec, 0)
+    lim = dt_limit(chain, initial_state(spec, chain)[0], it.method)
     tried = []
     for dt in DT_CANDIDATES:
-        if dt > t_pilot:
+        if dt > t_pilot or (lim is not None and dt > lim.dt_unstable):
             continue
         pilot = spec.model_copy(deep=True)
         pilot.integration.dt = dt
         pilot.integration.t_max = t_pilot
         pilot.observe = type(spec.observe)()
         with np.errstate(all="ignore"):
-            err = float(np.nanmax(run_realization(pilot, 0)["energy_error"]))
+            r = run_realization(pilot, 0)
+        err = float(np.nanmax(r["energy_error"])) if np.isnan(r["blow_up_time"]) else np.inf
         tried.append((dt, err))
         if np.isfinite(err) and err <= PILOT_SAFETY * tol:
             break

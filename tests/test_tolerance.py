@@ -67,3 +67,14 @@ def test_dt_auto_picks_the_largest_candidate_whose_pilot_passes(tmp_path):
 def test_dt_auto_needs_a_tolerance():
     with pytest.raises(Exception, match="energy_tolerance"):
         spec_from_dict(small_spec(**{"integration.dt": "auto"}))
+
+
+def test_dt_auto_skips_unstable_candidates_and_blown_up_pilots():
+    """alpha = 10: w_max ~ 7.4, every candidate above ~0.38 is beyond SABA2C's limit."""
+    spec = spec_from_dict(small_spec(**{"chain.alpha": 10.0, "integration.dt": "auto",
+                                        "integration.energy_tolerance": 1e-4,
+                                        "integration.t_max": 100.0}))
+    ran, choice = resolve_dt(spec)
+    assert all(d <= 0.4 for d, _ in choice.tried)
+    assert choice.dt <= 0.3 and choice.pilot_error <= 0.5e-4
+    assert np.isnan(run_realization(ran, 0)["blow_up_time"])
