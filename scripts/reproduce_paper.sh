@@ -53,7 +53,9 @@ for c in "${configs[@]}"; do
     [[ -e "$RES/$c/$name" ]] || points+=("$RES/$c/$name")
   done
   (( ${#points[@]} )) || continue
-  granchain analyze "${points[@]}" -o "$A/$c" | tee -a "$FIG/summary.txt" || true
+  extra=()
+  [[ $c == fig3_spacetime ]] && extra=(--bootstrap 0)  # one realization: no bootstrap band
+  granchain analyze "${points[@]}" -o "$A/$c" "${extra[@]}" | tee -a "$FIG/summary.txt" || true
 done
 # an: CONFIG POINT... -> the analysis files of those points
 an() { local c=$1; shift; for n in "$@"; do printf '%s/%s/%s_analysis.nc ' "$A" "$c" "$n"; done; }
