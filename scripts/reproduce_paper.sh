@@ -74,7 +74,7 @@ D=$(an fig4_displacement amplitude=0.01_dt=0.1 amplitude=0.1_dt=0.1 amplitude=1_
 D0=$(an fig4_sonic_vacuum amplitude=1)
 W=$(an fig5_weakly_nonlinear amplitude=0.2 amplitude=0.4 amplitude=0.6)
 M=$(an fig9_momentum amplitude=0.01_dt=0.1 amplitude=0.1_dt=0.1 amplitude=1_dt=0.05 \
-    amplitude=10_dt=0.025 amplitude=100_dt=0.01)
+    amplitude=10_dt=0.025 amplitude=100_dt=0.02)
 M0=$(an fig9_sonic_vacuum amplitude=1)
 plot m2 fig2a_m2.png $H
 plot beta fig2b_beta.png $H

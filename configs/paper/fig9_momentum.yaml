@@ -13,4 +13,4 @@ observe:
 sweep:
   mode: zip
   excitation.amplitude: [0.01, 0.1, 0.2, 0.4, 1.0, 10.0, 100.0]
-  integration.dt: [0.1, 0.1, 0.05, 0.05, 0.05, 0.025, 0.01]
+  integration.dt: [0.1, 0.1, 0.05, 0.05, 0.05, 0.025, 0.02]
