@@ -24,7 +24,7 @@ from .analysis import AnalysisError, AnalysisParams, analyze, format_summary, su
 from .checkpoint import Checkpoint, CheckpointMismatch, OutputBusy, OutputLock  # noqa: F401
 from .ensemble import (BACKENDS, EnergyToleranceError, initial_state, iter_realizations,
                        make_chain, progress_bar, resolve_dt, resolve_n_jobs)
-from .stability import dt_limit
+from .stability import dt_limit, gershgorin_omega
 from .spec import RunSpec, SpecError, load_spec
 from .store import build_dataset, check_writable, read_spec_hash, write_atomic
 from .sweep import Plan, load_plan, write_index
@@ -176,13 +176,30 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     return result
 
 
+STABILITY_CHECK_REALIZATIONS = 1000  # realizations screened for the stiffest chain
+
+
+def stiffest_realization(spec: RunSpec) -> int:
+    """The realization (of the first STABILITY_CHECK_REALIZATIONS) with the largest Gershgorin
+    bound on its highest frequency at the initial state: the one that limits dt."""
+    best, worst = 0, -1.0
+    for i in range(min(spec.ensemble.realizations, STABILITY_CHECK_REALIZATIONS)):
+        chain = make_chain(spec, i)
+        w = gershgorin_omega(chain, initial_state(spec, chain)[0])
+        if w > worst:
+            best, worst = i, w
+    return best
+
+
 def check_time_step(spec: RunSpec) -> list[str]:
-    """Refuse (SpecError) a dt beyond the method's linear stability limit on realization 0 of
-    the chain at its initial state; return a warning if dt is past the guaranteed-stable bound.
+    """Refuse (SpecError) a dt beyond the method's linear stability limit for the stiffest
+    realization of the chain at its initial state; warn if dt is past the guaranteed-stable
+    bound.
     """
     if spec.integration.dt == "auto":
         return []
-    chain = make_chain(spec, 0)
+    i = stiffest_realization(spec)
+    chain = make_chain(spec, i)
     u, _ = initial_state(spec, chain)
     lim = dt_limit(chain, u, spec.integration.method)
     if lim is None:
@@ -190,7 +207,7 @@ def check_time_step(spec: RunSpec) -> list[str]:
     dt = spec.integration.dt
     if dt > lim.dt_unstable:
         raise SpecError(f"integration.dt: {dt:g} is beyond the linear stability limit of "
-                        f"{lim.method} for this chain (unstable above dt = "
+                        f"{lim.method} for this chain (realization {i} unstable above dt = "
                         f"{lim.dt_unstable:.3g}: {lim.describe()}); use dt < {lim.dt_safe:.3g}, "
                         f"and well below it for accuracy")
     if dt > lim.dt_safe:

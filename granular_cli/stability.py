@@ -17,8 +17,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .chain import HERTZ_F0, Chain
-from .forces import contact_stiffness
+from .chain import HERTZ, HERTZ_F0, Chain
 from .integrators import CORRECTOR, DRIFT, Method, get_method
 
 
@@ -55,26 +54,41 @@ def stability_limit(name: str) -> float:
 
 
 def _stiffnesses(chain: Chain, u: np.ndarray) -> np.ndarray:
+    """Contact stiffnesses k_c at state u, c = 1..N+1 (index 0 unused): the vectorized
+    counterpart of forces.contact_stiffness."""
     k = np.zeros(chain.N + 2)
-    for c in range(1, chain.N + 2):
-        k[c] = contact_stiffness(chain.model, u[c - 1] - u[c], chain.A[c], chain.invdelta[c],
-                                 chain.K[c])
+    x = u[:-1] - u[1:]
+    if chain.model == HERTZ:
+        inv = chain.invdelta[1:]
+        k[1:] = 0.25 * np.sqrt(np.maximum(1.0 + x * inv, 0.0)) * inv
+    elif chain.model == HERTZ_F0:
+        k[1:] = 1.5 * chain.A[1:] * np.sqrt(np.maximum(x, 0.0))
+    else:
+        k[1:] = chain.K[1:]
     return k
+
+
+def _tridiagonal(chain: Chain, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Diagonal d and off-diagonal e of S = M^-1/2 K(u) M^-1/2 (symmetric, tridiagonal)."""
+    k = _stiffnesses(chain, u)
+    m = 1.0 / chain.invm[1:-1]
+    s = 1.0 / np.sqrt(m)
+    return (k[1:-1] + k[2:]) / m, -k[2:-1] * s[:-1] * s[1:]
+
+
+def gershgorin_omega(chain: Chain, u: np.ndarray) -> float:
+    """Upper bound on the largest frequency of the chain linearized at u (Gershgorin)."""
+    d, e = _tridiagonal(chain, u)
+    gersh = d.copy()
+    gersh[:-1] += np.abs(e)
+    gersh[1:] += np.abs(e)
+    return math.sqrt(max(float(gersh.max()), 0.0))
 
 
 def omega_max_bounds(chain: Chain, u: np.ndarray, iterations: int = 300) -> tuple[float, float]:
     """(lower, upper) bounds on the largest frequency of the chain linearized at state u."""
-    k = _stiffnesses(chain, u)
-    m = 1.0 / chain.invm[1:-1]
-    kl, kr = k[1:-1], k[2:]
-    s = 1.0 / np.sqrt(m)
-    # symmetric tridiagonal S = M^-1/2 K M^-1/2: diagonal d, off-diagonal e (n, n+1)
-    d = (kl + kr) / m
-    e = -k[2:-1] * s[:-1] * s[1:]
-    gersh = d.copy()
-    gersh[:-1] += np.abs(e)
-    gersh[1:] += np.abs(e)
-    upper = math.sqrt(max(float(gersh.max()), 0.0))
+    d, e = _tridiagonal(chain, u)
+    upper = gershgorin_omega(chain, u)
     if upper == 0.0:
         return 0.0, 0.0
     v = np.random.default_rng(0).standard_normal(d.size)

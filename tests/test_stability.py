@@ -202,3 +202,19 @@ def test_tiny_time_steps_stay_at_rounding_level(method):
                                         "integration.t_max": 20.0}))
     err = np.max(run_realization(spec, 0)["energy_error"])
     assert err < (1e-6 if METHODS[method].order == 2 else 1e-10)
+
+
+@pytest.mark.parametrize("model,precompression", [("hertz", True), ("hertz", False),
+                                                  ("harmonic", True)])
+def test_vectorized_stiffnesses_match_the_kernel(model, precompression):
+    from granular_cli.forces import contact_stiffness
+    from granular_cli.stability import _stiffnesses
+
+    spec = spec_from_dict(small_spec(**{"model": model, "chain.precompression": precompression}))
+    chain = make_chain(spec, 0)
+    u = np.random.default_rng(0).normal(0, 0.8, chain.N + 2)
+    u[[0, -1]] = 0.0
+    k = _stiffnesses(chain, u)
+    for c in range(1, chain.N + 2):
+        assert k[c] == pytest.approx(contact_stiffness(chain.model, u[c - 1] - u[c], chain.A[c],
+                                                       chain.invdelta[c], chain.K[c]), rel=1e-14)
