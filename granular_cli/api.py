@@ -367,10 +367,20 @@ def analyze_files(runs, output: Optional[Union[str, Path]] = None,
     """Analyze run files; write one analysis file per run.  Returns [(path, analysis)].
 
     One run: ``output`` is the analysis file (default RUN_analysis.nc beside the run).  Several
-    runs: ``output`` is a folder (default: beside each run).  All inputs are checked before
+    runs (or a sweep folder, standing for its run files): ``output`` is a folder (default:
+    beside each run).  All inputs are checked before
     anything is written.  Raises AnalysisError (one line) on bad input.
     """
-    runs = [Path(r) for r in runs]
+    expanded = []
+    for r in map(Path, runs):  # a sweep folder stands for its run files
+        if r.is_dir():
+            found = sorted(p for p in r.glob("*.nc") if not p.stem.endswith("_analysis"))
+            if not found:
+                raise AnalysisError(f"folder '{r}' holds no run files (*.nc)")
+            expanded += found
+        else:
+            expanded.append(r)
+    runs = expanded
     if not runs:
         raise AnalysisError("give at least one run file")
     if output is not None and len(runs) > 1 and Path(output).suffix == ".nc":

@@ -145,7 +145,7 @@ def status_cmd(spec_file, output, overrides):
 
 
 @main.command("analyze")
-@click.argument("runs", metavar="RUN.nc...", nargs=-1, required=True)
+@click.argument("runs", metavar="RUN.nc|SWEEP_FOLDER...", nargs=-1, required=True)
 @click.option("-o", "--output", type=click.Path(), default=None,
               help="Analysis file (one run) or folder (several); default RUN_analysis.nc.")
 @click.option("--smoothing-decades", type=click.FloatRange(min=0, min_open=True), default=0.5,

@@ -56,6 +56,11 @@ def test_sweep_product_expansion_naming_and_index(tmp_path):
         with xr.open_dataset(p.path) as ds:
             assert ds.attrs["amplitude"] == p.spec.excitation.amplitude
             assert ds.attrs["alpha"] == p.spec.chain.alpha
+    res = CliRunner().invoke(main, ["analyze", str(tmp_path / "sw"), "-o", str(tmp_path / "an"),
+                                    "--bootstrap", "0", "-q"])
+    assert res.exit_code == 0, res.output
+    assert sorted(p.name for p in (tmp_path / "an").iterdir()) == sorted(
+        f"{p.name}_analysis.nc" for p in plan.points)
     # a cron rerun: nothing to do, quickly
     t0 = time.perf_counter()
     res = CliRunner().invoke(main, ["run", str(tmp_path / "spec.yaml"), "-o",
