@@ -52,7 +52,9 @@ class Plan:
         return self.folder / "index.csv" if self.folder else None
 
 
-def _set(d: dict, dotted: str, value: Any) -> None:
+def set_dotted(d: dict, dotted: str, value: Any) -> None:
+    """d["a"]["b"]["c"] = value for dotted = "a.b.c", creating sections (SpecError if a part
+    is not a section)."""
     parts = dotted.split(".")
     for p in parts[:-1]:
         nxt = d.setdefault(p, {})
@@ -97,7 +99,7 @@ def expand(data: dict) -> tuple[list[dict], list[dict]]:
     for combo in combos:
         d = yaml.safe_load(yaml.safe_dump(base))  # deep copy of plain data
         for k, v in zip(keys, combo):
-            _set(d, k, v)
+            set_dotted(d, k, v)
         dicts.append(d)
         params.append(dict(zip(keys, combo)))
     return dicts, params
@@ -136,7 +138,7 @@ def load_plan(path: str | Path, output: Optional[str | Path] = None,
         for key, value in (overrides or {}).items():
             if key.split(".")[0] == "sweep":
                 raise SpecError(f"--set {key}: the sweep itself cannot be overridden")
-            _set(data, key, value)
+            set_dotted(data, key, value)
     if not isinstance(data, dict) or "sweep" not in data:
         spec = spec_from_dict(data)
         out = Path(output if output is not None else spec.output.path)

@@ -14,6 +14,7 @@ import argparse
 from pathlib import Path
 
 import granular_cli as gc
+from granular_cli.sweep import set_dotted
 
 BASE = {
     "model": "hertz",
@@ -28,8 +29,7 @@ BASE = {
 def point(name, **over):
     d = {k: (dict(v) if isinstance(v, dict) else v) for k, v in BASE.items()}
     for key, val in over.items():
-        sec, _, leaf = key.rpartition(".")
-        (d.setdefault(sec, {}) if sec else d)[leaf] = val
+        set_dotted(d, key, val)
     return name, d
 
 

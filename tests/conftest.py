@@ -1,6 +1,7 @@
 import pytest
 
 from granular_cli import spec_from_dict
+from granular_cli.sweep import set_dotted
 
 
 def small_spec(**over):
@@ -14,11 +15,7 @@ def small_spec(**over):
         "output": {"path": "run.nc", "points_per_decade": 20},
     }
     for key, val in over.items():
-        sec = d
-        parts = key.split(".")
-        for p in parts[:-1]:
-            sec = sec.setdefault(p, {})
-        sec[parts[-1]] = val
+        set_dotted(d, key, val)
     return d
 
 
