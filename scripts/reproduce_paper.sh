@@ -34,7 +34,7 @@ mkdir -p "$RES" "$FIG"
 start=$(date +%s)
 
 configs=(fig2_harmonic_displacement fig2_harmonic_momentum fig3_spacetime fig4_displacement
-         fig4_sonic_vacuum fig5_weakly_nonlinear fig9_momentum fig9_sonic_vacuum)
+         fig4_sonic_vacuum fig5_weakly_nonlinear fig9_sonic_vacuum fig9_momentum)
 if (( runs )); then
   for c in "${configs[@]}"; do
     echo "== $c"

@@ -6,7 +6,7 @@ model: hertz
 chain: {N: 20000, alpha: 2.0, precompression: true}
 excitation: {kind: displacement, amplitude: 0.2}
 ensemble: {realizations: 200, seed: 1}
-integration: {method: SABA2C, dt: 0.05, t_max: 10000, energy_tolerance: 1.0e-4}
+integration: {method: ABA864, dt: 0.15, t_max: 10000, energy_tolerance: 1.0e-4}
 output: {path: results/paper/fig5_weakly_nonlinear, points_per_decade: 50}
 sweep:
   excitation.amplitude: [0.2, 0.4, 0.6]
