@@ -1,0 +1,123 @@
+#!/usr/bin/env python
+"""Markdown tables of the reproduction, read from the analysis files of scripts/reproduce_paper.sh.
+
+    python scripts/paper_tables.py [ANALYSIS_DIR]      # default docs/paper/analysis
+
+One table per config folder (fig2_harmonic_displacement, fig4_displacement, ...), one row per
+analysis file, with what docs/REPRODUCTION.md compares against the paper (SPEC §7):
+
+  R          realizations used (of the total)
+  beta       beta at t_max with its 95% bootstrap band
+  beta min   the smallest beta for 10^2 <= t <= 10^3 and where it is (Fig. 5's local minimum)
+  <P> 1e2-1e3  <P> time-averaged over 10^2 <= t <= 10^3 (the plateau of Figs. 5 and 10), with
+             its min-max over that range
+  <P>*       <P> time-averaged over t_max/2 <= t <= t_max, with its standard error
+  h_n0       <h_{N/2}> at t = 10, 10^3 and t_max
+  eta        profile tail slopes at the profile times
+  gaps       the largest gap probability near the centre; in brackets the largest mean over
+             the last tenth of the run
+  gamma      front exponent (amplitude ~ n_f^gamma) of the first velocity realization
+  max err    the largest |dE/E| of any realization, and how many exceeded the tolerance 1e-4
+
+Numbers only: the comparison with the paper is written in docs/REPRODUCTION.md.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from granular_cli.analysis import time_average
+
+
+def _at(t, y, t0):
+    """y at the sample nearest to t0 (nan when t0 lies outside the run)."""
+    if t0 > t[-1] * 1.0001 or t0 < t[0] * 0.9999:
+        return float("nan")
+    return float(y[np.argmin(abs(np.log(t) - np.log(t0)))])
+
+
+def _g(x, fmt=".2g"):
+    return "–" if not np.isfinite(x) else format(x, fmt)
+
+
+def row(a: xr.Dataset) -> list[str]:
+    t = a["time"].values
+    tmax = float(t[-1])
+    used, total = int(a.attrs["realizations_used"]), int(a.attrs["realizations_total"])
+    R = f"{used}" if used == total else f"{used} of {total}"
+    band = (f" [{a.attrs['beta_last_ci_low']:.2f}, {a.attrs['beta_last_ci_high']:.2f}]"
+            if "beta_last_ci_low" in a.attrs else "")
+    beta = f"{a.attrs['beta_last']:.2f}{band}"
+    bt, b = a["beta_time"].values, a["beta"].values
+    sel = (bt >= 100) & (bt <= 1000)
+    if sel.any() and tmax >= 1000:
+        i = np.argmin(np.where(sel, b, np.inf))
+        bmin = f"{b[i]:.2f} at {bt[i]:.0f}"
+    else:
+        bmin = "–"
+    P = a["participation_mean"].values
+    if tmax >= 1000:
+        inside = (t >= 100) & (t <= 1000)
+        plateau = (f"{float(time_average(t, P, 100.0, 1000.0)[0]):.1f} "
+                   f"({P[inside].min():.1f}–{P[inside].max():.1f})")
+    else:
+        plateau = "–"
+    ps = a["participation_star"]
+    se = ps.attrs.get("standard_error", float("nan"))
+    pstar = f"{float(ps):.1f} ± {se:.1f}" if np.isfinite(se) else f"{float(ps):.1f}"
+    h = a["center_energy_mean"].values
+    h_n0 = " / ".join(_g(_at(t, h, t0)) for t0 in (10.0, 1000.0, tmax))
+    eta = ", ".join(f"{x:.2f}" for x in a["eta"].values) if "eta" in a else "–"
+    if "gap_probability" in a:
+        g = a["gap_probability"]
+        gt = a["gap_time"].values
+        late = g.values[gt >= 0.9 * tmax].mean(axis=0).max() if (gt >= 0.9 * tmax).any() else 0
+        gaps = f"{float(g.max()):.2f} ({late:.3f})"
+    else:
+        gaps = "–"
+    gamma = f"{float(a['gamma'][0]):.2f}" if "gamma" in a else "–"
+    err = a["energy_error_max"].values
+    over = int((err > 1e-4).sum())
+    maxerr = f"{np.nanmax(err):.1e}" + (f" ({over} > 1e-4)" if over else "")
+    return [a.attrs.get("label", "?"), f"{a.attrs['method']} {a.attrs['dt']:g}", R, beta,
+            bmin, plateau, pstar, h_n0, eta, gaps, gamma, maxerr]
+
+
+HEAD = ["run", "method dt", "R", "β(t_max) [95%]", "β min 10²–10³", "⟨P⟩ 10²–10³ (range)",
+        "⟨P⟩*", "⟨h_{N/2}⟩ 10 / 10³ / t_max", "η", "gaps max (late)", "γ", "max \\|ΔE/E\\|"]
+
+
+def table(files: list[Path]) -> str:
+    lines = ["| " + " | ".join(HEAD) + " |", "|" + "---|" * len(HEAD)]
+    for f in files:
+        with xr.open_dataset(f) as a:
+            lines.append("| " + " | ".join(row(a)) + " |")
+    return "\n".join(lines)
+
+
+def _amplitude_key(f: Path):
+    with xr.open_dataset(f) as a:
+        return (a.attrs.get("model", ""), float(a.attrs.get("alpha", 0)),
+                float(a.attrs.get("amplitude", 0)))
+
+
+def main(argv: list[str]) -> int:
+    root = Path(argv[1]) if len(argv) > 1 else Path("docs/paper/analysis")
+    folders = sorted(p for p in root.iterdir() if p.is_dir()) if root.is_dir() else []
+    if not folders:
+        print(f"paper_tables: no analysis folders under {root} "
+              "(run scripts/reproduce_paper.sh first)", file=sys.stderr)
+        return 2
+    for d in folders:
+        files = sorted(d.glob("*_analysis.nc"), key=_amplitude_key)
+        if files:
+            print(f"### {d.name}\n\n{table(files)}\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
