@@ -17,6 +17,8 @@ analysis file, with what docs/REPRODUCTION.md compares against the paper (SPEC �
   gaps       the largest gap probability near the centre; in brackets the largest mean over
              the last tenth of the run
   gamma      front exponent (amplitude ~ n_f^gamma) of the first velocity realization
+  pulse      at the last velocity snapshot: front position n_f and the full width at half
+             maximum (beads) of the leading pulse (Fig. 8's "~100 beads")
   max err    the largest |dE/E| of any realization, and how many exceeded the tolerance 1e-4
 
 Numbers only: the comparison with the paper is written in docs/REPRODUCTION.md.
@@ -38,6 +40,25 @@ def _at(t, y, t0):
     if t0 > t[-1] * 1.0001 or t0 < t[0] * 0.9999:
         return float("nan")
     return float(y[np.argmin(abs(np.log(t) - np.log(t0)))])
+
+
+def pulse(v: np.ndarray, offset: np.ndarray) -> tuple[int, int]:
+    """(n_f, FWHM in beads) of the leading pulse of a normalized velocity snapshot."""
+    from granular_cli.analysis import FRONT_THRESHOLD, FRONT_WIDTH
+
+    a = np.abs(v)
+    r = np.abs(offset)
+    nf = int(r[a >= FRONT_THRESHOLD * a.max()].max())
+    w = max(10, int(FRONT_WIDTH * nf))
+    lead = np.flatnonzero(r >= nf - w)
+    k = lead[np.argmax(a[lead])]  # the peak of the leading pulse
+    half = 0.5 * a[k]
+    lo = hi = k
+    while lo > 0 and a[lo - 1] >= half:
+        lo -= 1
+    while hi < a.size - 1 and a[hi + 1] >= half:
+        hi += 1
+    return nf, hi - lo + 1
 
 
 def _g(x, fmt=".2g"):
@@ -80,6 +101,9 @@ def row(a: xr.Dataset) -> list[str]:
     else:
         gaps = "–"
     gamma = f"{float(a['gamma'][0]):.2f}" if "gamma" in a else "–"
+    if "velocity_normalized" in a:
+        nf, width = pulse(a["velocity_normalized"].values[0, -1], a["offset"].values)
+        gamma += f"; n_f {nf}, FWHM {width}"
     err = a["energy_error_max"].values
     over = int((err > 1e-4).sum())
     maxerr = f"{np.nanmax(err):.1e}" + (f" ({over} > 1e-4)" if over else "")
@@ -88,7 +112,7 @@ def row(a: xr.Dataset) -> list[str]:
 
 
 HEAD = ["run", "method dt", "R", "β(t_max) [95%]", "β min 10²–10³", "⟨P⟩ 10²–10³ (range)",
-        "⟨P⟩*", "⟨h_{N/2}⟩ 10 / 10³ / t_max", "η", "gaps max (late)", "γ", "max \\|ΔE/E\\|"]
+        "⟨P⟩*", "⟨h_{N/2}⟩ 10 / 10³ / t_max", "η", "gaps max (late)", "γ; pulse", "max \\|ΔE/E\\|"]
 
 
 def table(files: list[Path]) -> str:
