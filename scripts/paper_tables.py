@@ -8,12 +8,14 @@ analysis file, with what docs/REPRODUCTION.md compares against the paper (SPEC �
 
   R          realizations used (of the total)
   beta       beta at t_max with its 95% bootstrap band
-  beta min   the smallest beta for 10^2 <= t <= 10^3 and where it is (Fig. 5's local minimum)
+  beta min   the smallest beta for t >= 10^2 and where it is (Fig. 5's local minimum)
   <P> 1e2-1e3  <P> time-averaged over 10^2 <= t <= 10^3 (the plateau of Figs. 5 and 10), with
              its min-max over that range
   <P>*       <P> time-averaged over t_max/2 <= t <= t_max, with its standard error
   h_n0       <h_{N/2}> at t = 10, 10^3 and t_max
-  eta        profile tail slopes at the profile times
+  eta        profile tail slopes at the profile times (the analysis' fit range,
+             10 <= |n - n0| <= t/4); in brackets the same fitted on 100 <= |n - n0| <= t/4, the
+             tail beyond a core of ~10^2 beads (Fig. 11, u = 10)
   gaps       the largest gap probability near the centre; in brackets the largest mean over
              the last tenth of the run
   gamma      front exponent (amplitude ~ n_f^gamma) of the first velocity realization
@@ -32,7 +34,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from granular_cli.analysis import time_average
+from granular_cli.analysis import profile_slope, time_average
 
 
 def _at(t, y, t0):
@@ -74,7 +76,7 @@ def row(a: xr.Dataset) -> list[str]:
             if "beta_last_ci_low" in a.attrs else "")
     beta = f"{a.attrs['beta_last']:.2f}{band}"
     bt, b = a["beta_time"].values, a["beta"].values
-    sel = (bt >= 100) & (bt <= 1000)
+    sel = bt >= 100
     if sel.any() and tmax >= 1000:
         i = np.argmin(np.where(sel, b, np.inf))
         bmin = f"{b[i]:.2f} at {bt[i]:.0f}"
@@ -92,7 +94,14 @@ def row(a: xr.Dataset) -> list[str]:
     pstar = f"{float(ps):.1f} ± {se:.1f}" if np.isfinite(se) else f"{float(ps):.1f}"
     h = a["center_energy_mean"].values
     h_n0 = " / ".join(_g(_at(t, h, t0)) for t0 in (10.0, 1000.0, tmax))
-    eta = ", ".join(f"{x:.2f}" for x in a["eta"].values) if "eta" in a else "–"
+    if "eta" in a:
+        off = a["offset"].values
+        tail = [profile_slope(off, hp, 100.0, max(101.0, rm))[0] for hp, rm in
+                zip(a["energy_profile_mean"].values, a["eta_r_max"].values)]
+        eta = (", ".join(f"{x:.2f}" for x in a["eta"].values)
+               + " (" + ", ".join(f"{x:.2f}" for x in tail) + ")")
+    else:
+        eta = "–"
     if "gap_probability" in a:
         g = a["gap_probability"]
         gt = a["gap_time"].values
@@ -111,7 +120,7 @@ def row(a: xr.Dataset) -> list[str]:
             bmin, plateau, pstar, h_n0, eta, gaps, gamma, maxerr]
 
 
-HEAD = ["run", "method dt", "R", "β(t_max) [95%]", "β min 10²–10³", "⟨P⟩ 10²–10³ (range)",
+HEAD = ["run", "method dt", "R", "β(t_max) [95%]", "β min (t ≥ 10²)", "⟨P⟩ 10²–10³ (range)",
         "⟨P⟩*", "⟨h_{N/2}⟩ 10 / 10³ / t_max", "η", "gaps max (late)", "γ; pulse", "max \\|ΔE/E\\|"]
 
 
