@@ -99,10 +99,19 @@ plot velocity fig8_velocity.png $D0 $(an fig4_displacement amplitude=100_dt=0.02
 plot m2 fig9a_m2.png $M $M0
 plot beta fig9b_beta.png $M $M0
 plot participation fig9c_participation.png $M $M0
-plot participation fig10_participation.png $(an fig9_momentum amplitude=0.1_dt=0.1 \
-  amplitude=0.2_dt=0.05 amplitude=0.4_dt=0.05)
+F10=$(an fig9_momentum amplitude=0.1_dt=0.1 amplitude=0.2_dt=0.05 amplitude=0.4_dt=0.05)
+plot beta fig10a_beta.png $F10
+plot participation fig10b_participation.png $F10
 plot profile fig11a_profiles_displacement.png $(an fig4_displacement amplitude=0.01_dt=0.1 \
   amplitude=1_dt=0.05 amplitude=10_dt=0.025) $D0
 plot profile fig11b_profiles_momentum.png $(an fig9_momentum amplitude=0.01_dt=0.1 \
   amplitude=1_dt=0.05 amplitude=10_dt=0.025) $M0
-echo "== done in $(( $(date +%s) - start )) s; figures in $FIG, summary in $FIG/summary.txt"
+echo "== tables"
+# the analysis files next to the figures (each < 5 MB), and the tables of docs/REPRODUCTION.md
+for f in "$A"/*/*_analysis.nc; do
+  d="$FIG/analysis/$(basename "$(dirname "$f")")"
+  mkdir -p "$d" && cp "$f" "$d/"
+done
+python scripts/paper_tables.py "$FIG/analysis" > "$FIG/tables.md"
+echo "== done in $(( $(date +%s) - start )) s; figures in $FIG, summary in $FIG/summary.txt," \
+  "tables in $FIG/tables.md"
