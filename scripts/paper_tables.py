@@ -8,7 +8,8 @@ analysis file, with what docs/REPRODUCTION.md compares against the paper (SPEC �
 
   R          realizations used (of the total)
   beta       beta at t_max with its 95% bootstrap band
-  beta min   the smallest beta for t >= 10^2 and where it is (Fig. 5's local minimum)
+  beta >= 1e2  the smallest beta for t >= 10^2 and where it is (Fig. 5's local minimum),
+             and the largest (how flat beta is after 10^2: Fig. 4's saturation)
   <P> 1e2-1e3  <P> time-averaged over 10^2 <= t <= 10^3 (the plateau of Figs. 5 and 10), with
              its min-max over that range
   <P>*       <P> time-averaged over t_max/2 <= t <= t_max, with its standard error
@@ -79,7 +80,7 @@ def row(a: xr.Dataset) -> list[str]:
     sel = bt >= 100
     if sel.any() and tmax >= 1000:
         i = np.argmin(np.where(sel, b, np.inf))
-        bmin = f"{b[i]:.2f} at {bt[i]:.0f}"
+        bmin = f"{b[i]:.2f} at {bt[i]:.0f}; max {np.max(b[sel]):.2f}"
     else:
         bmin = "–"
     P = a["participation_mean"].values
@@ -120,7 +121,7 @@ def row(a: xr.Dataset) -> list[str]:
             bmin, plateau, pstar, h_n0, eta, gaps, gamma, maxerr]
 
 
-HEAD = ["run", "method dt", "R", "β(t_max) [95%]", "β min (t ≥ 10²)", "⟨P⟩ 10²–10³ (range)",
+HEAD = ["run", "method dt", "R", "β(t_max) [95%]", "β for t ≥ 10²: min at t; max", "⟨P⟩ 10²–10³ (range)",
         "⟨P⟩*", "⟨h_{N/2}⟩ 10 / 10³ / t_max", "η", "gaps max (late)", "γ; pulse", "max \\|ΔE/E\\|"]
 
 
