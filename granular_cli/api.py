@@ -56,6 +56,7 @@ class RunResult:
     resumed: int = 0  # realizations taken from a checkpoint
     blown_up: tuple = ()  # (realization, time, error, dt to try) of realizations that blew up
     reached_wall: tuple = ()  # realizations whose energy reached a wall
+    retried: tuple = ()  # realizations rerun with a smaller dt (integration.retries)
     warnings: tuple = ()
 
     def summary(self) -> str:
@@ -70,6 +71,9 @@ class RunResult:
             s += (f"; {len(self.exceeded)} realization(s) over energy_tolerance "
                   f"{self.tolerance:g}" + (f": {list(self.exceeded)[:10]}" if self.exceeded
                                            else ""))
+        if self.retried:
+            s += (f"; {len(self.retried)} realization(s) rerun with a smaller dt: "
+                  f"{list(self.retried)[:10]}")
         if self.reached_wall:
             s += (f"; energy reached a wall in {len(self.reached_wall)} realization(s): "
                   f"{list(self.reached_wall)[:10]}")
@@ -272,9 +276,11 @@ def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler)
                    float(results[int(i)].get("dt_to_try", np.nan)))
                   for k, i in enumerate(real) if np.isfinite(bt[k]))
     walls = tuple(int(i) for k, i in enumerate(real) if np.isfinite(ds["wall_time"].values[k]))
+    retried = tuple(int(i) for k, i in enumerate(real)
+                    if ds["dt_used"].values[k] < ran.integration.dt)
     return RunResult(path, "written", R, time.perf_counter() - t0,
                      float(np.max(ds["energy_error_max"].values)), ran.integration.dt,
-                     choice is not None, exceeded, tol, resumed, blown, walls)
+                     choice is not None, exceeded, tol, resumed, blown, walls, retried)
 
 
 # -- sweeps and status -----------------------------------------------------------------------

@@ -43,6 +43,13 @@ class Schedule:
         return np.unique(np.concatenate([self.samples, self.profiles, self.gaps,
                                          self.spacetime, self.velocities]))
 
+    def halved(self) -> "Schedule":
+        """The same observation times with dt / 2 (every step index doubled; exact in binary
+        floating point, so step * dt is the same number)."""
+        return Schedule(dt=self.dt / 2, n_steps=2 * self.n_steps, samples=2 * self.samples,
+                        profiles=2 * self.profiles, gaps=2 * self.gaps,
+                        spacetime=2 * self.spacetime, velocities=2 * self.velocities)
+
 
 def log_sample_steps(n_steps: int, points_per_decade: int) -> np.ndarray:
     """Steps log-spaced from 1 to n_steps, points_per_decade per decade, rounded, unique."""
@@ -167,10 +174,29 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
                     strict: bool = False) -> dict:
     """Integrate realization ``realization`` of ``spec``; return its observables as arrays.
 
-    With ``strict`` and an ``integration.energy_tolerance``, raise EnergyToleranceError at the
-    first sample whose energy error exceeds the tolerance.
+    With an ``integration.energy_tolerance`` and ``integration.retries`` = k > 0, an attempt
+    whose energy error passes the tolerance (or that blows up) is abandoned at that point and
+    the realization starts again with dt halved, at most k times; the observation times stay
+    the same, and ``dt_used`` in the result is the step of the attempt kept.  With ``strict``,
+    raise EnergyToleranceError at the first sample of the last attempt over the tolerance.
     """
     sched = schedule or make_schedule(spec)
+    it = spec.integration
+    retries = it.retries if it.energy_tolerance is not None else 0
+    for attempt in range(retries + 1):
+        last = attempt == retries
+        out = _attempt(spec, realization, sched, strict and last, abandon=not last)
+        if not out.pop("abandoned"):
+            break
+        sched = sched.halved()
+    out["dt_used"] = np.array(sched.dt)
+    return out
+
+
+def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
+             abandon: bool) -> dict:
+    """One integration of a realization with the schedule's dt.  ``abandon``: stop at the first
+    energy check over the tolerance and return with ``abandoned`` True."""
     chain = make_chain(spec, realization)
     N, n0 = chain.N, spec.site
     u, p = initial_state(spec, chain)
@@ -186,7 +212,7 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
         "energy_error": np.full(ns, np.nan), "radii": chain.radii,
         "blow_up_time": np.array(np.nan), "blow_up_error": np.array(np.nan),
         "dt_to_try": np.array(np.nan), "wall_energy_max": np.array(0.0),
-        "wall_time": np.array(np.nan),
+        "wall_time": np.array(np.nan), "abandoned": False,
     }
     ws = min(WALL_SITES, N)
     walls = np.unique(np.r_[np.arange(1, ws + 1), np.arange(N - ws + 1, N + 1)])
@@ -226,6 +252,10 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
             out["blow_up_time"] = np.array(t)
             out["blow_up_error"] = np.array(err)
             out["dt_to_try"] = np.array(suggest_dt(sched.dt, err, 1e-4, stepper.method.order))
+            out["abandoned"] = abandon
+            break
+        if abandon and not err <= tol:
+            out["abandoned"] = True
             break
         if step not in observed:  # only a blow-up check
             continue

@@ -67,6 +67,9 @@ class IntegrationSpec(_Section):
     window: bool = Field(True, description="integrate only the active region (same numbers)")
     energy_tolerance: Optional[float] = Field(
         None, gt=0, lt=1, description="flag realizations whose energy error exceeds this")
+    retries: int = Field(
+        0, ge=0, le=6, description="rerun a realization over energy_tolerance (or blown up) "
+                                   "with dt halved, up to this many times")
 
     @field_validator("t_max", "dt")
     @classmethod
@@ -77,6 +80,9 @@ class IntegrationSpec(_Section):
 
     @model_validator(mode="after")
     def _times(self) -> "IntegrationSpec":
+        if self.retries and self.energy_tolerance is None:
+            raise ValueError(f"retries: {self.retries} needs integration.energy_tolerance "
+                             "(e.g. 1e-4): it reruns realizations over the tolerance")
         if self.dt == "auto":
             if self.energy_tolerance is None:
                 raise ValueError("dt: auto needs integration.energy_tolerance (e.g. 1e-4)")
@@ -192,6 +198,8 @@ class RunSpec(_Section):
         d = self.model_dump(mode="json")
         d["output"].pop("path", None)
         d["integration"].pop("window", None)  # bit-identical output either way
+        if not d["integration"].get("retries"):  # specs from before retries keep their hash
+            d["integration"].pop("retries", None)
         d["ensemble"].pop("backend", None)  # so is where the realizations ran
         d["ensemble"].pop("scheduler", None)
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()

@@ -48,6 +48,8 @@ VARIABLES = {
     "wall_time": (("realization",), NORMALIZED_TIME,
                   "first sample time with more than 1e-8 of the energy within 5 beads of a "
                   "wall, NaN if never"),
+    "dt_used": (("realization",), NORMALIZED_TIME,
+                "time step of the realization: integration.dt, or dt / 2^k after k retries"),
     "energy_tolerance_exceeded": (("realization",), "1",
                                   "1 where energy_error_max > integration.energy_tolerance"),
     "energy_profile": (("realization", "profile_time", "bead"), "1",
@@ -99,6 +101,7 @@ def build_dataset(spec: RunSpec, results: Mapping[int, dict], source_spec: RunSp
     emax = np.where(np.isnan(data["blow_up_time"][1]), emax,
                     [float(results[i].get("blow_up_error", np.nan)) for i in real])
     put("energy_error_max", emax)
+    put("dt_used", np.array([float(results[i].get("dt_used", dt)) for i in real]))
     tol = spec.integration.energy_tolerance
     if tol is not None:
         put("energy_tolerance_exceeded", (~(emax <= tol)).astype(np.uint8))

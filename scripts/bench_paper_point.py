@@ -10,8 +10,13 @@ ABA864 dt = 0.15 (--method/--dt to change; SABA2C needs dt = 0.05, at dt = 0.1 t
 realizations reach 2e-4).  Reduced: the same with --reduced-realizations realizations,
 run three ways in this one invocation: (a) the default (active window on), (b) the window off,
 (c) ABA2 at the dt that gives the same largest energy error as (a) (calibrated on the
-realization where (a) has its largest error, error ~ dt^q fitted through two probes).  Prints the
-machine, wall times, largest energy errors and the ratios to (a).  Nothing is written to disk.
+realization where (a) has its largest error, error ~ dt^q fitted through two probes), and
+(d) SABA2C at dt = 0.1 with energy_tolerance 1e-4 and one retry (a realization over the
+tolerance is rerun at dt = 0.05; the full point's realizations over 1e-4 at dt = 0.1 are 146
+and 181, so the reduced run also integrates those two).  Prints the machine, wall times,
+largest energy errors, retried realizations and the ratios to (a).  Nothing is written to disk.
+--retries K (with --tolerance) applies the same to the main runs, e.g. the full point with
+--method SABA2C --dt 0.1 --retries 1.
 """
 
 from __future__ import annotations
@@ -45,11 +50,15 @@ def spec(realizations=None, **integration):
     return gc.spec_from_dict(d)
 
 
-def timed(s, n_jobs):
+def timed(s, n_jobs, realizations=None):
     t0 = time.perf_counter()
-    res = gc.run_realizations(s, n_jobs=n_jobs, progress=False)
+    res = gc.run_realizations(s, realizations, n_jobs=n_jobs, progress=False)
     wall = time.perf_counter() - t0
     return wall, max(float(r["energy_error"].max()) for r in res.values()), res
+
+
+def retried(res, dt):
+    return sorted(i for i, r in res.items() if float(r["dt_used"]) < dt)
 
 
 def main():
@@ -59,8 +68,12 @@ def main():
     ap.add_argument("-j", "--n-jobs", type=int, default=-1)
     ap.add_argument("--method", default=POINT["integration"]["method"])
     ap.add_argument("--dt", type=float, default=POINT["integration"]["dt"])
+    ap.add_argument("--retries", type=int, default=0)
+    ap.add_argument("--tolerance", type=float, default=1e-4)
     a = ap.parse_args()
     POINT["integration"].update(method=a.method, dt=a.dt)
+    if a.retries:
+        POINT["integration"].update(retries=a.retries, energy_tolerance=a.tolerance)
     print(f"machine: {machine()}")
     # compile everything once (not timed)
     gc.run_realizations(spec(2, t_max=1.0), n_jobs=a.n_jobs, progress=False)
@@ -69,7 +82,7 @@ def main():
     R = a.reduced_realizations
     rows = []
     w_a, e_a, res_a = timed(spec(R), a.n_jobs)
-    tag = f"{a.method} dt={a.dt:g}"
+    tag = f"{a.method} dt={a.dt:g}" + (f" retries {a.retries}" if a.retries else "")
     rows.append((f"reduced, {tag}, window on", w_a, e_a))
     w_b, e_b, res_b = timed(spec(R, window=False), a.n_jobs)
     same = all(np.array_equal(res_a[i][k], res_b[i][k]) for i in res_a for k in res_a[i])
@@ -85,13 +98,23 @@ def main():
     dt_eq = float(f"{probes[1] * (e0 / ep[1]) ** (1 / q):.2g}")
     w_c, e_c, _ = timed(spec(R, method="ABA2", dt=dt_eq), a.n_jobs)
     rows.append((f"reduced, ABA2 dt={dt_eq:g} (equal energy error), window on", w_c, e_c))
+    hard = (146, 181)  # over 1e-4 with SABA2C dt = 0.1 in the full point
+    w_d, e_d, res_d = timed(spec(None, method="SABA2C", dt=0.1, energy_tolerance=1e-4,
+                                 retries=1), a.n_jobs, list(range(R - len(hard))) + list(hard))
+    rows.append((f"reduced + {hard}, SABA2C dt=0.1 retries 1, window on "
+                 f"(retried {retried(res_d, 0.1)})", w_d, e_d))
+    w_e, e_e, _ = timed(spec(None), a.n_jobs, list(range(R - len(hard))) + list(hard))
+    rows.append((f"reduced + {hard}, {tag}, window on", w_e, e_e))
     if a.full:
-        w_f, e_f, _ = timed(spec(), a.n_jobs)
-        rows.append((f"FULL point, 200 realizations, {tag}, window on", w_f, e_f))
+        w_f, e_f, res_f = timed(spec(), a.n_jobs)
+        more = f" (retried {retried(res_f, a.dt)})" if a.retries else ""
+        rows.append((f"FULL point, 200 realizations, {tag}, window on{more}", w_f, e_f))
     print(f"N = 2e4, t_max = 1e4, reduced = {R} realizations, n_jobs = {a.n_jobs}")
-    print(f"{'run':60s} {'wall s':>8s} {'max dE/E':>9s} {'ratio':>6s}")
+    print(f"{'run':72s} {'wall s':>8s} {'max dE/E':>9s} {'ratio':>6s}")
     for name, w, e in rows:
-        print(f"{name:60s} {w:8.1f} {e:9.2e} {w / w_a:6.2f}")
+        print(f"{name:72s} {w:8.1f} {e:9.2e} {w / w_a:6.2f}")
+    print(f"(d) / (e), SABA2C dt 0.1 with a retry against {tag} on the same realizations: "
+          f"{w_d / w_e:.2f}")
     print(f"window on/off outputs bit-identical: {same}")
 
 

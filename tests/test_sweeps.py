@@ -37,7 +37,7 @@ def assert_same_data(a_path, b_path):
 
 # -- sweeps -------------------------------------------------------------------------------------
 
-def test_sweep_product_expansion_naming_and_index(tmp_path):
+def test_sweep_product_expansion_naming_and_index(tmp_path, monkeypatch):
     d = small_spec(**{"ensemble.realizations": 2, "integration.t_max": 10.0})
     d["sweep"] = {"excitation.amplitude": [0.1, 1.0, 10.0], "chain.alpha": [1.5, 2]}
     plan = load_plan(write(tmp_path, d), tmp_path / "sw")
@@ -61,12 +61,17 @@ def test_sweep_product_expansion_naming_and_index(tmp_path):
     assert res.exit_code == 0, res.output
     assert sorted(p.name for p in (tmp_path / "an").iterdir()) == sorted(
         f"{p.name}_analysis.nc" for p in plan.points)
-    # a cron rerun: nothing to do, quickly
-    t0 = time.perf_counter()
+    # a cron rerun: nothing is integrated and no file is rewritten
+    mtimes = {p.path: p.path.stat().st_mtime_ns for p in plan.points}
+
+    def no_integration(*args, **kwargs):
+        raise AssertionError("a complete point was integrated again")
+
+    monkeypatch.setattr("granular_cli.ensemble._attempt", no_integration)
     res = CliRunner().invoke(main, ["run", str(tmp_path / "spec.yaml"), "-o",
-                                    str(tmp_path / "sw")])
-    assert res.exit_code == 0 and res.output.count("already complete") == 6
-    assert time.perf_counter() - t0 < 5
+                                    str(tmp_path / "sw"), "-j", "1"])
+    assert res.exit_code == 0 and res.output.count("already complete") == 6, res.output
+    assert {p.path: p.path.stat().st_mtime_ns for p in plan.points} == mtimes
 
 
 def test_sweep_zip_mode_and_bad_sweeps(tmp_path):
@@ -174,11 +179,9 @@ def test_checkpoint_or_output_of_another_spec_is_refused_unless_force(tmp_path):
 def test_second_invocation_on_the_same_output_exits_at_once_or_waits(tmp_path):
     f = write(tmp_path, small_spec(**{"ensemble.realizations": 1}))
     out = tmp_path / "r.nc"
-    with OutputLock(out):
-        t0 = time.perf_counter()
+    with OutputLock(out):  # held here: a run that waited for it would never return
         res = CliRunner().invoke(main, ["run", str(f), "-o", str(out), "-q"])
         assert res.exit_code == 4 and "--wait" in res.output
-        assert time.perf_counter() - t0 < 5
         assert not out.exists()
         proc = subprocess.Popen([*GRANCHAIN, "run", str(f), "-o", str(out), "-q", "--wait"],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
