@@ -85,7 +85,8 @@ def main():
     tag = f"{a.method} dt={a.dt:g}" + (f" retries {a.retries}" if a.retries else "")
     rows.append((f"reduced, {tag}, window on", w_a, e_a))
     w_b, e_b, res_b = timed(spec(R, window=False), a.n_jobs)
-    same = all(np.array_equal(res_a[i][k], res_b[i][k]) for i in res_a for k in res_a[i])
+    same = all(np.array_equal(res_a[i][k], res_b[i][k], equal_nan=True)  # NaN: "never"
+               for i in res_a for k in res_a[i])
     rows.append((f"reduced, {tag}, window off", w_b, e_b))
     # ABA2 at equal energy error: on the realization with the largest SABA2C error, fit
     # error = C dt^q through two ABA2 probes and solve for that error
