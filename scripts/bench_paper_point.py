@@ -15,8 +15,9 @@ realization where (a) has its largest error, error ~ dt^q fitted through two pro
 tolerance is rerun at dt = 0.05; the full point's realizations over 1e-4 at dt = 0.1 are 146
 and 181, so the reduced run also integrates those two).  Prints the machine, wall times,
 largest energy errors, retried realizations and the ratios to (a).  Nothing is written to disk.
---retries K (with --tolerance) applies the same to the main runs, e.g. the full point with
---method SABA2C --dt 0.1 --retries 1.
+--retries K (with --tolerance) applies the same to the main runs; --full-retry adds the full
+point at SABA2C dt = 0.1 with one retry (ratio to --full's); --skip-reduced runs the full
+point(s) only.
 """
 
 from __future__ import annotations
@@ -64,6 +65,10 @@ def retried(res, dt):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="also run the 200-realization point")
+    ap.add_argument("--full-retry", action="store_true",
+                    help="also the 200-realization point with SABA2C dt 0.1, tolerance 1e-4 and "
+                         "one retry, in the same invocation (ratio to --full)")
+    ap.add_argument("--skip-reduced", action="store_true", help="only the full point(s)")
     ap.add_argument("--reduced-realizations", type=int, default=8)
     ap.add_argument("-j", "--n-jobs", type=int, default=-1)
     ap.add_argument("--method", default=POINT["integration"]["method"])
@@ -81,6 +86,8 @@ def main():
                         progress=False)
     R = a.reduced_realizations
     rows = []
+    if a.skip_reduced:
+        return full_points(a, rows, None)
     w_a, e_a, res_a = timed(spec(R), a.n_jobs)
     tag = f"{a.method} dt={a.dt:g}" + (f" retries {a.retries}" if a.retries else "")
     rows.append((f"reduced, {tag}, window on", w_a, e_a))
@@ -106,17 +113,31 @@ def main():
                  f"(retried {retried(res_d, 0.1)})", w_d, e_d))
     w_e, e_e, _ = timed(spec(None), a.n_jobs, list(range(R - len(hard))) + list(hard))
     rows.append((f"reduced + {hard}, {tag}, window on", w_e, e_e))
+    print(f"(d) / (e), SABA2C dt 0.1 with a retry against {tag} on the same realizations: "
+          f"{w_d / w_e:.2f}")
+    print(f"window on/off outputs bit-identical: {same}")
+    full_points(a, rows, w_a)
+
+
+def full_points(a, rows, w_ref):
+    """The 200-realization point(s) of --full / --full-retry, then the table of all rows."""
+    tag = f"{a.method} dt={a.dt:g}" + (f" retries {a.retries}" if a.retries else "")
     if a.full:
         w_f, e_f, res_f = timed(spec(), a.n_jobs)
         more = f" (retried {retried(res_f, a.dt)})" if a.retries else ""
         rows.append((f"FULL point, 200 realizations, {tag}, window on{more}", w_f, e_f))
-    print(f"N = 2e4, t_max = 1e4, reduced = {R} realizations, n_jobs = {a.n_jobs}")
+        w_ref = w_ref or w_f
+    if a.full_retry:
+        w_g, e_g, res_g = timed(spec(None, method="SABA2C", dt=0.1, energy_tolerance=1e-4,
+                                     retries=1), a.n_jobs)
+        rows.append((f"FULL point, SABA2C dt=0.1 retries 1 (retried {retried(res_g, 0.1)})",
+                     w_g, e_g))
+        w_ref = w_ref or w_g
+    print(f"N = 2e4, t_max = 1e4, reduced = {a.reduced_realizations} realizations, "
+          f"n_jobs = {a.n_jobs}")
     print(f"{'run':72s} {'wall s':>8s} {'max dE/E':>9s} {'ratio':>6s}")
     for name, w, e in rows:
-        print(f"{name:72s} {w:8.1f} {e:9.2e} {w / w_a:6.2f}")
-    print(f"(d) / (e), SABA2C dt 0.1 with a retry against {tag} on the same realizations: "
-          f"{w_d / w_e:.2f}")
-    print(f"window on/off outputs bit-identical: {same}")
+        print(f"{name:72s} {w:8.1f} {e:9.2e} {w / w_ref:6.2f}")
 
 
 if __name__ == "__main__":
