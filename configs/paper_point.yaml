@@ -1,8 +1,9 @@
 # One paper-scale ensemble point (Achilleos, Theocharis & Skokos, Figs. 4 and 6): the Hertz chain
 # with precompression, alpha = 2, displacement u = 1 of the central bead, N = 2e4 beads,
 # 200 disorder realizations, t up to 1e4, every realization's energy error <= 1e-4.
-# ABA864 at dt = 0.15 is the cheapest way there (docs/ACCURACY.md); the paper's SABA2C needs
-# dt = 0.05 (at dt = 0.1 two of the 200 realizations reach 2e-4).  About 7 minutes on 2 cores.
+# The cheapest way there (docs/ACCURACY.md): the paper's SABA2C at dt = 0.1, rerunning the few
+# realizations that pass 1e-4 (4 of 200) at dt = 0.05 (retries: 1).  About 5 minutes on
+# 2 cores; without retries ABA864 dt = 0.15 (6.5 minutes) or SABA2C dt = 0.05.
 model: hertz
 chain:
   N: 20000
@@ -15,10 +16,11 @@ ensemble:
   realizations: 200
   seed: 1
 integration:
-  method: ABA864
-  dt: 0.15
+  method: SABA2C
+  dt: 0.1
   t_max: 10000
   energy_tolerance: 1.0e-4
+  retries: 1
 output:
   path: results/paper_point.nc
   points_per_decade: 50

@@ -107,11 +107,14 @@ plot profile fig11a_profiles_displacement.png $(an fig4_displacement amplitude=0
 plot profile fig11b_profiles_momentum.png $(an fig9_momentum amplitude=0.01_dt=0.1 \
   amplitude=1_dt=0.05 amplitude=10_dt=0.025) $M0
 echo "== tables"
-# the analysis files next to the figures (each < 5 MB), and the tables of docs/REPRODUCTION.md
-for f in "$A"/*/*_analysis.nc; do
-  d="$FIG/analysis/$(basename "$(dirname "$f")")"
-  mkdir -p "$d" && cp "$f" "$d/"
-done
-python scripts/paper_tables.py "$FIG/analysis" > "$FIG/tables.md"
+# the tables of docs/REPRODUCTION.md; at paper scale also the analysis files (each < 5 MB)
+# next to the figures
+python scripts/paper_tables.py "$A" > "$FIG/tables.md"
+if (( ! quick )); then
+  for f in "$A"/*/*_analysis.nc; do
+    d="$FIG/analysis/$(basename "$(dirname "$f")")"
+    mkdir -p "$d" && cp "$f" "$d/"
+  done
+fi
 echo "== done in $(( $(date +%s) - start )) s; figures in $FIG, summary in $FIG/summary.txt," \
   "tables in $FIG/tables.md"
