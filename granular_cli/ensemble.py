@@ -411,6 +411,7 @@ def resolve_dt(spec: RunSpec) -> tuple[RunSpec, Optional[DtChoice]]:
         pilot = spec.model_copy(deep=True)
         pilot.integration.dt = dt
         pilot.integration.t_max = t_pilot
+        pilot.integration.retries = 0  # the pilot judges this dt, not a halved one
         pilot.observe = type(spec.observe)()
         with np.errstate(all="ignore"):
             r = run_realization(pilot, 0)

@@ -62,6 +62,9 @@ def test_dt_auto_picks_the_largest_candidate_whose_pilot_passes(tmp_path):
         assert "dt_pilot_tried" in ds.attrs
     again = run(spec, output=tmp_path / "a.nc", n_jobs=1, progress=False)
     assert again.status == "skipped"
+    with_retries = spec.model_copy(deep=True)
+    with_retries.integration.retries = 2  # retries must not rescue a pilot
+    assert resolve_dt(with_retries)[1].tried == choice.tried
 
 
 def test_dt_auto_needs_a_tolerance():
