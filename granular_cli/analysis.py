@@ -188,19 +188,36 @@ FRONT_THRESHOLD = 0.05  # the front: outermost bead with |v| >= this fraction of
 FRONT_WIDTH = 0.1  # its amplitude: max |v| within this fraction of n_f (>= 10 beads) inside
 
 
-def velocity_front(v: np.ndarray, n0: int) -> tuple[int, float]:
-    """(n_f, amplitude) of the leading pulse of a velocity snapshot v over beads 0..N+1.
+def leading_pulse(v: np.ndarray, n0: int) -> tuple[int, int]:
+    """(n_f, index of the peak) of the leading pulse of a velocity snapshot v over beads.
 
     n_f = |n - n0| of the outermost bead (either side) with |v_n| >= FRONT_THRESHOLD max|v|;
-    the amplitude is the largest |v| among the beads with |n - n0| >= n_f - w,
-    w = max(10, FRONT_WIDTH n_f): the height of the leading pulse, not of the core.
+    the peak is the largest |v| among the beads with |n - n0| >= n_f - w,
+    w = max(10, FRONT_WIDTH n_f): the leading pulse, not the core.
     """
     a = np.abs(v)
     r = np.abs(np.arange(v.size) - n0)
-    big = np.flatnonzero(a >= FRONT_THRESHOLD * a.max())
-    nf = int(r[big].max())
-    w = max(10, int(FRONT_WIDTH * nf))
-    return nf, float(a[r >= nf - w].max())
+    nf = int(r[a >= FRONT_THRESHOLD * a.max()].max())
+    lead = np.flatnonzero(r >= nf - max(10, int(FRONT_WIDTH * nf)))
+    return nf, int(lead[np.argmax(a[lead])])
+
+
+def velocity_front(v: np.ndarray, n0: int) -> tuple[int, float]:
+    """(n_f, amplitude) of the leading pulse (see leading_pulse) of a velocity snapshot v."""
+    nf, k = leading_pulse(v, n0)
+    return nf, float(abs(v[k]))
+
+
+def pulse_width(v: np.ndarray, n0: int) -> int:
+    """Full width at half maximum (beads) of the leading pulse of a velocity snapshot v."""
+    a = np.abs(v)
+    k = leading_pulse(v, n0)[1]
+    lo = hi = k
+    while lo > 0 and a[lo - 1] >= 0.5 * a[k]:
+        lo -= 1
+    while hi < a.size - 1 and a[hi + 1] >= 0.5 * a[k]:
+        hi += 1
+    return hi - lo + 1
 
 
 # -- the run-file analysis ----------------------------------------------------------------------

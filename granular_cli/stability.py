@@ -78,7 +78,10 @@ def _tridiagonal(chain: Chain, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def gershgorin_omega(chain: Chain, u: np.ndarray) -> float:
     """Upper bound on the largest frequency of the chain linearized at u (Gershgorin)."""
-    d, e = _tridiagonal(chain, u)
+    return _gershgorin(*_tridiagonal(chain, u))
+
+
+def _gershgorin(d: np.ndarray, e: np.ndarray) -> float:
     gersh = d.copy()
     gersh[:-1] += np.abs(e)
     gersh[1:] += np.abs(e)
@@ -88,7 +91,7 @@ def gershgorin_omega(chain: Chain, u: np.ndarray) -> float:
 def omega_max_bounds(chain: Chain, u: np.ndarray, iterations: int = 300) -> tuple[float, float]:
     """(lower, upper) bounds on the largest frequency of the chain linearized at state u."""
     d, e = _tridiagonal(chain, u)
-    upper = gershgorin_omega(chain, u)
+    upper = _gershgorin(d, e)
     if upper == 0.0:
         return 0.0, 0.0
     v = np.random.default_rng(0).standard_normal(d.size)

@@ -58,6 +58,10 @@ def timed(s, n_jobs, realizations=None):
     return wall, max(float(r["energy_error"].max()) for r in res.values()), res
 
 
+def run_tag(a) -> str:
+    return f"{a.method} dt={a.dt:g}" + (f" retries {a.retries}" if a.retries else "")
+
+
 def retried(res, dt):
     return sorted(i for i, r in res.items() if float(r["dt_used"]) < dt)
 
@@ -89,7 +93,7 @@ def main():
     if a.skip_reduced:
         return full_points(a, rows, None)
     w_a, e_a, res_a = timed(spec(R), a.n_jobs)
-    tag = f"{a.method} dt={a.dt:g}" + (f" retries {a.retries}" if a.retries else "")
+    tag = run_tag(a)
     rows.append((f"reduced, {tag}, window on", w_a, e_a))
     w_b, e_b, res_b = timed(spec(R, window=False), a.n_jobs)
     same = all(np.array_equal(res_a[i][k], res_b[i][k], equal_nan=True)  # NaN: "never"
@@ -121,7 +125,7 @@ def main():
 
 def full_points(a, rows, w_ref):
     """The 200-realization point(s) of --full / --full-retry, then the table of all rows."""
-    tag = f"{a.method} dt={a.dt:g}" + (f" retries {a.retries}" if a.retries else "")
+    tag = run_tag(a)
     if a.full:
         w_f, e_f, res_f = timed(spec(), a.n_jobs)
         more = f" (retried {retried(res_f, a.dt)})" if a.retries else ""

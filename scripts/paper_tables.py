@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from granular_cli.analysis import profile_slope, time_average
+from granular_cli.analysis import leading_pulse, profile_slope, pulse_width, time_average
 
 
 def _at(t, y, t0):
@@ -43,25 +43,6 @@ def _at(t, y, t0):
     if t0 > t[-1] * 1.0001 or t0 < t[0] * 0.9999:
         return float("nan")
     return float(y[np.argmin(abs(np.log(t) - np.log(t0)))])
-
-
-def pulse(v: np.ndarray, offset: np.ndarray) -> tuple[int, int]:
-    """(n_f, FWHM in beads) of the leading pulse of a normalized velocity snapshot."""
-    from granular_cli.analysis import FRONT_THRESHOLD, FRONT_WIDTH
-
-    a = np.abs(v)
-    r = np.abs(offset)
-    nf = int(r[a >= FRONT_THRESHOLD * a.max()].max())
-    w = max(10, int(FRONT_WIDTH * nf))
-    lead = np.flatnonzero(r >= nf - w)
-    k = lead[np.argmax(a[lead])]  # the peak of the leading pulse
-    half = 0.5 * a[k]
-    lo = hi = k
-    while lo > 0 and a[lo - 1] >= half:
-        lo -= 1
-    while hi < a.size - 1 and a[hi + 1] >= half:
-        hi += 1
-    return nf, hi - lo + 1
 
 
 def _g(x, fmt=".2g"):
@@ -112,8 +93,9 @@ def row(a: xr.Dataset) -> list[str]:
         gaps = "–"
     gamma = f"{float(a['gamma'][0]):.2f}" if "gamma" in a else "–"
     if "velocity_normalized" in a:
-        nf, width = pulse(a["velocity_normalized"].values[0, -1], a["offset"].values)
-        gamma += f"; n_f {nf}, FWHM {width}"
+        v = a["velocity_normalized"].values[0, -1]
+        n0 = int(np.flatnonzero(a["offset"].values == 0)[0])
+        gamma += f"; n_f {leading_pulse(v, n0)[0]}, FWHM {pulse_width(v, n0)}"
     err = a["energy_error_max"].values
     over = int((err > 1e-4).sum())
     maxerr = f"{np.nanmax(err):.1e}" + (f" ({over} > 1e-4)" if over else "")

@@ -202,3 +202,15 @@ def test_analyze_then_plot_every_kind(tmp_path):
         res = r.invoke(main, ["plot", str(an), "-k", kind, "-o", str(out)])
         assert res.exit_code == 0, (kind, res.output)
         assert out.stat().st_size > 5000
+
+
+def test_pulse_width_is_the_full_width_at_half_maximum_of_the_leading_pulse():
+    from granular_cli.analysis import leading_pulse, pulse_width
+
+    n0, x = 500, np.arange(1001)
+    core = np.exp(-0.5 * ((x - n0) / 3.0) ** 2)  # a narrow core, twice as high
+    lead = 0.5 * (np.abs(x - 800) <= 20)  # a flat-topped leading pulse of 41 beads
+    v = 2 * core + lead
+    assert leading_pulse(v, n0) == (320, 788)  # first bead of its top within n_f - 32
+    assert pulse_width(v, n0) == 41
+    assert pulse_width(-v, n0) == 41  # sign does not matter
