@@ -222,6 +222,29 @@ def pulse_width(v: np.ndarray, n0: int) -> int:
 
 # -- the run-file analysis ----------------------------------------------------------------------
 
+#: bytes of a variable read at once when reducing over realizations (bounded memory)
+REDUCE_BLOCK_BYTES = 64 * 1024 ** 2
+
+
+def mean_over_realizations(var: xr.DataArray) -> np.ndarray:
+    """Mean over the leading ``realization`` axis of a (lazily read) variable, reading blocks
+    of at most REDUCE_BLOCK_BYTES and adding realizations one after another: the same numbers
+    as ``var.values.mean(axis=0)`` (numpy adds the rows of an outer axis in order), in bounded
+    memory whatever the number of realizations."""
+    R = var.sizes["realization"]
+    row = max(1, int(np.prod(var.shape[1:])) * 8)
+    block = max(1, REDUCE_BLOCK_BYTES // row)
+    acc = None
+    for k in range(0, R, block):
+        part = np.asarray(var.isel(realization=slice(k, k + block)).values, dtype=np.float64)
+        for r in part:
+            if acc is None:
+                acc = r.copy()
+            else:
+                acc += r
+    return acc / R
+
+
 def check_run(ds: xr.Dataset, name: str = "run") -> None:
     missing = [v for v in REQUIRED_RUN_VARIABLES if v not in ds]
     if "spec" not in ds.attrs or missing:
@@ -317,7 +340,7 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
                               "long_name": "disorder realization index"})
 
     if "energy_profile" in ds:
-        prof = ds["energy_profile"].values.mean(axis=0)  # (profile_time, bead)
+        prof = mean_over_realizations(ds["energy_profile"])  # (profile_time, bead)
         offset = ds["bead"].values - n0
         inner = (ds["bead"].values >= 1) & (ds["bead"].values <= ds.sizes["bead"] - 2)
         tp = ds["profile_time"].values
@@ -349,7 +372,7 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
         coords["contact_offset"] = ("contact", ds["contact"].values - n0 - 0.5,
                                     {"units": "1", "long_name": "contact position n - 1/2 - n0"})
         out["gap_probability"] = (("gap_time", "contact"),
-                                  ds["gap_open"].values.astype(np.float64).mean(axis=0),
+                                  mean_over_realizations(ds["gap_open"]),
                                   {"units": "1", "long_name":
                                    "fraction of realizations whose contact n is open"})
     if "spacetime_energy" in ds and ds.sizes.get("map_realization", 0) > 0:

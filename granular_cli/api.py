@@ -8,12 +8,13 @@
 
 from __future__ import annotations
 
+import errno
 import signal
 import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Optional, Union
+from typing import TYPE_CHECKING, Callable, Optional, Union
 
 import numpy as np
 
@@ -21,12 +22,14 @@ if TYPE_CHECKING:
     import xarray as xr
 
 from .analysis import AnalysisError, AnalysisParams, analyze, format_summary, summary_row
-from .checkpoint import Checkpoint, CheckpointMismatch, OutputBusy, OutputLock  # noqa: F401
+from .checkpoint import (BadPart, Checkpoint, CheckpointMismatch, OutputBusy,  # noqa: F401
+                         OutputLock, StateStore, VersionMismatch, parts_folder,
+                         remove_stale_temps)
 from .ensemble import (BACKENDS, EnergyToleranceError, initial_state, iter_realizations,
                        make_chain, progress_bar, resolve_dt, resolve_n_jobs)
 from .stability import dt_limit, gershgorin_omega
 from .spec import RunSpec, SpecError, load_spec
-from .store import build_dataset, check_writable, read_spec_hash, write_atomic
+from .store import PartsSource, build_dataset, check_writable, read_spec_hash, write_atomic
 from .sweep import Plan, load_plan, write_index
 
 
@@ -116,18 +119,39 @@ def prepare_output(spec: RunSpec, output: Optional[Union[str, Path]] = None,
     return path, False
 
 
-class _StopOnSignals:
-    """While active, SIGINT/SIGTERM set ``requested`` instead of killing the process
-    (a second SIGINT raises KeyboardInterrupt as usual)."""
+class StorageFailure(RuntimeError):
+    """A file could not be written or read (disk full, I/O or permission error): one line
+    naming the path and the cause; finished realizations are kept, a rerun resumes."""
 
-    def __init__(self):
+    exit_code = 6
+
+
+def storage_failure(exc: BaseException, path, folder=None) -> StorageFailure:
+    where = getattr(exc, "filename", None) or path
+    cause = getattr(exc, "strerror", None) or str(exc) or type(exc).__name__
+    if getattr(exc, "errno", None) == errno.ENOSPC:
+        cause = "no space left on device"
+    kept = f"; finished realizations are kept in '{folder}'" if folder else ""
+    return StorageFailure(f"cannot write '{where}': {cause}{kept}; fix it and run the same "
+                          f"command again to resume")
+
+
+class _StopOnSignals:
+    """While active, SIGINT/SIGTERM set ``requested`` and call ``on_stop`` (which tells the
+    workers: they save their states and return) instead of killing the process; a second
+    SIGINT raises KeyboardInterrupt as usual."""
+
+    def __init__(self, on_stop=None):
         self.requested = None
+        self.on_stop = on_stop
         self._old = {}
 
     def _handler(self, signum, frame):
         if self.requested is not None and signum == signal.SIGINT:
             raise KeyboardInterrupt
         self.requested = signal.Signals(signum).name
+        if self.on_stop is not None:
+            self.on_stop()
 
     def __enter__(self):
         if threading.current_thread() is threading.main_thread():
@@ -143,7 +167,7 @@ class _StopOnSignals:
 def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = None,
         n_jobs: Optional[int] = -1, progress: bool = True, force: bool = False,
         strict: bool = False, wait: bool = False, backend: Optional[str] = None,
-        scheduler=None) -> RunResult:
+        scheduler=None, warn: Optional[Callable[[str], None]] = None) -> RunResult:
     """Run the ensemble of ``spec`` (a RunSpec or a YAML path) and write its netCDF file.
 
     Finished realizations are checkpointed beside the output as they arrive; running again
@@ -152,7 +176,12 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     (RunFailure, nothing written); otherwise such realizations are flagged in the output.
     ``wait``: wait for another process working on the same output instead of OutputBusy.
     ``backend``/``scheduler`` override ensemble.backend/scheduler ("loky" or "dask").
-    SIGINT/SIGTERM stop handing out realizations and raise Interrupted (progress kept).
+    SIGINT/SIGTERM: every running realization saves its state, the run raises Interrupted
+    (exit 5); the rerun continues each from its state, bit-identical to a run that went
+    through.  Bad checkpoint files are reported through ``warn`` (one line each; default:
+    collected in the result's ``warnings``), set aside and recomputed.  Disk full, I/O and
+    permission errors raise StorageFailure (one line); a resource estimate over what is
+    available raises SpecError before any work.
     """
     if not isinstance(spec, RunSpec):
         spec = load_spec(spec)
@@ -170,13 +199,26 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     if complete:
         return _skipped(spec, path)
     warnings = check_time_step(spec)  # refuses before anything is created
+    from .resources import check_resources
+    check_resources(spec, path, resolve_n_jobs(n_jobs, spec.ensemble.realizations)
+                    if backend == "loky" else 1)
+    collected = []
+    warn = warn or collected.append
+    for w in warnings:
+        warn(w)
     path, _ = prepare_output(spec, output, force)
-    with OutputLock(path, wait=wait):
-        path, complete = prepare_output(spec, output, force)  # another process may have won
-        if complete:
-            return _skipped(spec, path)
-        result = _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler)
-    result.warnings = tuple(warnings)
+    try:
+        with OutputLock(path, wait=wait):
+            path, complete = prepare_output(spec, output, force)  # another process may have won
+            if complete:
+                return _skipped(spec, path)
+            remove_stale_temps(path.parent, path.name)  # of a write that was killed
+            result = _run_locked(spec, path, n_jobs, progress, force, strict, backend,
+                                 scheduler, warn)
+    except OSError as exc:
+        raise storage_failure(exc, path, parts_folder(path) if parts_folder(path).exists()
+                              else None) from None
+    result.warnings = tuple(collected)
     return result
 
 
@@ -224,7 +266,8 @@ def _skipped(spec: RunSpec, path: Path) -> RunResult:
     return RunResult(path, "skipped", spec.ensemble.realizations, 0.0, float("nan"))
 
 
-def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler) -> RunResult:
+def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler,
+                warn) -> RunResult:
     t0 = time.perf_counter()
     try:
         ran, choice = resolve_dt(spec)
@@ -237,67 +280,105 @@ def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler)
                  "dt_pilot_tried": "; ".join(f"dt={d:g}: {e:.2e}" for d, e in choice.tried)}
     R = spec.ensemble.realizations
     try:
-        ckpt = Checkpoint(path, spec.physics_hash()).open(force, ran.to_yaml())
-    except CheckpointMismatch as exc:
+        ckpt = Checkpoint(path, spec.physics_hash(), discard_other_versions=force)
+        ckpt.open(force, ran.to_yaml())
+        done = ckpt.scan() & set(range(R))
+    except (CheckpointMismatch, VersionMismatch) as exc:
         raise SpecError(str(exc)) from None
-    done = ckpt.done() & set(range(R))
+    for bad, why in ckpt.bad:
+        warn(f"checkpoint file '{bad.name.split('.')[0]}.npz' of '{path}' is bad ({why}); "
+             f"moved to '{bad}', recomputing it")
     resumed = len(done)
-    todo = [i for i in range(R) if i not in done]
-    with _StopOnSignals() as stop, progress_bar(R, resumed, progress) as bar:
-        gen = iter_realizations(ran, todo, n_jobs, strict, backend, scheduler)
+    states = StateStore(str(ckpt.folder), spec.physics_hash(), spec.checkpoint.interval)
+    for attempt in range(2):  # a second pass only if a part went bad during assembly
+        todo = [i for i in range(R) if i not in done]
+        _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend, scheduler)
         try:
-            for i, res in gen:
-                ckpt.save(i, res)
-                done.add(i)
-                bar.update(1)
-                if stop.requested:
-                    break
-        except EnergyToleranceError as exc:
-            raise RunFailure(str(exc)) from None
-        except Exception:
-            if not stop.requested:  # a worker hit by the same signal: treat as the stop
-                raise
-        finally:
-            gen.close()
-    if len(done) < R:
-        raise Interrupted(f"stopped by {stop.requested or 'an interruption'} after {len(done)} "
-                          f"of {R} realizations (kept in {ckpt.folder}); run the same command "
-                          f"again to resume")
-    results = {i: ckpt.load(i) for i in range(R)}
-    ds = build_dataset(ran, results, source_spec=spec, extra_attrs=extra)
-    write_atomic(ds, path)
-    ckpt.remove()
+            ds = build_dataset(ran, PartsSource(ckpt, range(R)), source_spec=spec,
+                               extra_attrs=extra)
+            write_atomic(ds, path)
+            break
+        except BadPart as exc:
+            if attempt:
+                raise RunFailure(f"the checkpoint of '{path}' keeps going bad ({exc}); check the "
+                                 f"disk") from None
+            done = ckpt.scan() & set(range(R))
+            for bad, why in ckpt.bad:
+                warn(f"checkpoint file '{bad.name.split('.')[0]}.npz' of '{path}' went bad "
+                     f"({why}); moved to '{bad}', recomputing it")
     tol = ran.integration.energy_tolerance
     exceeded = tuple(int(i) for i in ds["realization"].values[
         ds["energy_tolerance_exceeded"].values.astype(bool)]) if tol is not None else ()
     real = ds["realization"].values
     bt = ds["blow_up_time"].values
     blown = tuple((int(i), float(bt[k]), float(ds["energy_error_max"].values[k]),
-                   float(results[int(i)].get("dt_to_try", np.nan)))
+                   float(ckpt.member(int(i), "dt_to_try")))
                   for k, i in enumerate(real) if np.isfinite(bt[k]))
     walls = tuple(int(i) for k, i in enumerate(real) if np.isfinite(ds["wall_time"].values[k]))
     retried = tuple(int(i) for k, i in enumerate(real)
                     if ds["dt_used"].values[k] < ran.integration.dt)
-    return RunResult(path, "written", R, time.perf_counter() - t0,
-                     float(np.max(ds["energy_error_max"].values)), ran.integration.dt,
+    max_err = float(np.max(ds["energy_error_max"].values))
+    ckpt.remove()
+    return RunResult(path, "written", R, time.perf_counter() - t0, max_err, ran.integration.dt,
                      choice is not None, exceeded, tol, resumed, blown, walls, retried)
+
+
+def _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend, scheduler):
+    """Run the realizations ``todo``, saving each part as it arrives (adds to ``done``)."""
+    if not todo:
+        return
+    with _StopOnSignals(on_stop=ckpt.request_stop) as stop, \
+            progress_bar(R, len(done), progress) as bar:
+        gen = iter_realizations(ran, todo, n_jobs, strict, backend, scheduler, states)
+        try:
+            for i, res in gen:  # after a stop request the rest return (i, None) at once
+                if res is None:
+                    continue
+                ckpt.save(i, res)
+                done.add(i)
+                bar.update(1)
+        except EnergyToleranceError as exc:
+            raise RunFailure(str(exc)) from None
+        except OSError:
+            raise
+        except Exception:
+            if not stop.requested:  # a worker hit by the same signal: treat as the stop
+                raise
+        finally:
+            gen.close()
+            if stop.requested:
+                ckpt.clear_stop()
+    if len(done) < R:
+        saved = len(ckpt.states())
+        mid = f", {saved} unfinished one(s) saved mid-way" if saved else ""
+        raise Interrupted(f"stopped by {stop.requested or 'an interruption'} after {len(done)} "
+                          f"of {R} realizations{mid} (kept in {ckpt.folder}); run the same "
+                          f"command again to resume")
 
 
 # -- sweeps and status -----------------------------------------------------------------------
 
 def point_status(spec: RunSpec, path: Path) -> tuple[str, int, int]:
     """(status, realizations done, total) of one run output: complete, partial, pending,
-    different spec (an output or checkpoint of another spec is in the way)."""
+    different spec (an output or checkpoint of another spec is in the way); ", N bad" is added
+    where checkpoint parts fail their verification (they will be recomputed).  Reads only."""
     R = spec.ensemble.realizations
     h = spec.physics_hash()
     if path.exists():
         return ("complete", R, R) if read_spec_hash(path) == h else ("different spec", 0, R)
-    ck = Checkpoint(path, h)
+    ck = Checkpoint(path, h, discard_other_versions=True)
     if ck.folder.exists():
         if ck.stored_hash() != h:
             return "different spec", 0, R
-        n = len(ck.done() & set(range(R)))
-        return ("partial" if n else "pending"), n, R
+        good = ck.scan(move_bad=False) & set(range(R))
+        n = len(good)
+        st = "partial" if n else "pending"
+        if ck.bad:
+            st += f", {len(ck.bad)} bad"
+        mid = len(ck.states() - good)
+        if mid:
+            st += f", {mid} saved mid-way"
+        return st, n, R
     return "pending", 0, R
 
 
@@ -328,7 +409,8 @@ def run_plan(plan: Plan, **kwargs) -> list[RunResult]:
 
 def load_partial(path: Union[str, Path]) -> "xr.Dataset":
     """The run Dataset of the realizations finished so far, from the checkpoint beside
-    ``path`` (attribute ``partial`` = 1, ``realizations_done``).  Raises AnalysisError."""
+    ``path`` (attribute ``partial`` = 1, ``realizations_done``), read lazily (bounded memory);
+    parts that fail their verification are left out.  Raises AnalysisError."""
     import yaml
 
     from .spec import spec_from_dict
@@ -341,16 +423,17 @@ def load_partial(path: Union[str, Path]) -> "xr.Dataset":
     except OSError:
         raise AnalysisError(f"run file '{path}' does not exist, nor a checkpoint of it") from None
     ran = spec_from_dict(yaml.safe_load(spec_text))
-    ck = Checkpoint(path, h)
-    done = sorted(ck.done() & set(range(ran.ensemble.realizations)))
+    ck = Checkpoint(path, h, discard_other_versions=True)
+    done = sorted(ck.scan(move_bad=False) & set(range(ran.ensemble.realizations)))
     if not done:
         raise AnalysisError(f"the checkpoint of '{path}' holds no finished realization yet")
-    ds = build_dataset(ran, {i: ck.load(i) for i in done})
+    ds = build_dataset(ran, PartsSource(ck, done))
     ds.attrs.update(spec_hash=h, partial=1, realizations_done=len(done))
     return ds
 
 
 def _open_run(path: Path, kind: str = "run") -> "xr.Dataset":
+    """Open a run (or analysis) file lazily: arrays are read when reduced."""
     import xarray as xr
 
     if kind == "run" and not path.exists():
@@ -358,7 +441,7 @@ def _open_run(path: Path, kind: str = "run") -> "xr.Dataset":
     if not path.is_file():
         raise AnalysisError(f"{kind} file '{path}' does not exist")
     try:
-        return xr.load_dataset(path)
+        return xr.open_dataset(path) if kind == "run" else xr.load_dataset(path)
     except Exception as exc:
         raise AnalysisError(f"'{path}' is not a netCDF file ({type(exc).__name__})") from None
 
@@ -405,7 +488,13 @@ def analyze_files(runs, output: Optional[Union[str, Path]] = None,
             raise AnalysisError(f"two runs would write the same analysis file '{dest}'; "
                                 f"analyze them into different -o folders")
         dests.append(dest)
-    done = [analyze(_open_run(r), params, name=str(r)) for r in runs]
+    done = []
+    for r in runs:
+        ds = _open_run(r)
+        try:
+            done.append(analyze(ds, params, name=str(r)))
+        finally:
+            ds.close()
     for dest, a in zip(dests, done):
         write_atomic(a, dest)
     return list(zip(dests, done))

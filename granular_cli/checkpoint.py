@@ -1,10 +1,19 @@
-"""Checkpoints and locks beside a run file: nothing finished is lost, nothing is redone.
+"""Checkpoints and locks beside a run file: nothing finished is lost, nothing is redone, nothing
+unverified is used.
 
 For an output ``DIR/run.nc``:
-- ``DIR/.run.nc.parts/``: one ``rNNNNNN.npz`` per finished realization (written to a temp
-  file and renamed, so a killed process leaves only whole parts), and ``spec_hash`` naming the
-  spec they belong to.  When every realization is there, the run file is assembled from them
-  (atomically) and the folder removed.
+- ``DIR/.run.nc.parts/``: one ``rNNNNNN.npz`` per finished realization, ``sNNNNNN.npz`` the
+  saved integrator state of an unfinished one (see ensemble.run_realization), ``spec_hash``
+  naming the spec they belong to, ``spec.yaml`` the resolved spec that runs.  Every file is
+  written to a temp file, fsynced and renamed (a killed process leaves only whole files) and
+  carries ``_meta``: its realization, the spec hash, the granchain version and a sha256 of its
+  arrays.  A file that is unreadable, fails its checksum, or names another realization or spec
+  is *bad*: reported, moved to ``bad/`` and recomputed, never used.  A file written by another
+  granchain version is refused (``VersionMismatch``) unless forced: mixing two codes'
+  realizations in one ensemble would be silent corruption.  When every realization is there,
+  the run file is assembled from the parts and the folder removed.
+- ``DIR/.run.nc.parts/STOP``: present while a stop was requested (SIGINT/SIGTERM): workers
+  save their state and return.
 - ``DIR/.run.nc.lock``: an advisory lock (``flock``) held while a process works on the run;
   a second process finds it taken and stops (or waits).
 """
@@ -13,21 +22,36 @@ from __future__ import annotations
 
 import errno
 import fcntl
+import hashlib
+import json
 import os
 import shutil
 import tempfile
+import time
+import zipfile
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional
+from typing import Callable, Optional
 
 import numpy as np
+
+from ._version import __version__
 
 
 class CheckpointMismatch(RuntimeError):
     """The checkpoint beside an output belongs to a different spec."""
 
 
+class VersionMismatch(RuntimeError):
+    """A checkpoint file was written by another granchain version."""
+
+
 class OutputBusy(RuntimeError):
     """Another process holds the lock of this output."""
+
+
+class BadPart(ValueError):
+    """A checkpoint file that cannot be used; ``str`` says why (one line)."""
 
 
 def parts_folder(output: Path) -> Path:
@@ -38,13 +62,144 @@ def lock_path(output: Path) -> Path:
     return output.parent / f".{output.name}.lock"
 
 
-class Checkpoint:
-    """The finished realizations of one run, saved one file each."""
+def _fsync_dir(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
 
-    def __init__(self, output: str | Path, spec_hash: str):
+
+def atomic_write(path: str | Path, write: Callable[[str], None], mode: Optional[int] = None
+                 ) -> Path:
+    """Write a file atomically: ``write(tmp)`` fills a temp file in the same folder, which is
+    fsynced, given ``mode`` (default: 0666 less the umask, as any other output) and renamed
+    onto ``path``.  A killed writer leaves only ``.NAME.*.tmp``, removed by
+    ``remove_stale_temps``; an error removes the temp file and propagates."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(tmp)
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        if mode is None:
+            umask = os.umask(0)
+            os.umask(umask)
+            mode = 0o666 & ~umask
+        os.chmod(tmp, mode)
+        os.replace(tmp, p)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    _fsync_dir(p.parent)
+    return p
+
+
+def remove_stale_temps(folder: Path, stem: str = "") -> list[Path]:
+    """Remove the temp files (``.STEM*.tmp``) that killed writers left in ``folder``.  Call it
+    only while holding the output's lock (no live writer then)."""
+    gone = []
+    if not folder.is_dir():
+        return gone
+    for t in folder.glob(f".{stem}*.tmp"):
+        try:
+            t.unlink()
+            gone.append(t)
+        except OSError:
+            pass
+    return gone
+
+
+def array_checksum(arrays: dict) -> str:
+    """sha256 over the arrays in key order: name, dtype, shape and bytes of each."""
+    h = hashlib.sha256()
+    for k in sorted(arrays):
+        a = np.ascontiguousarray(arrays[k])
+        h.update(k.encode())
+        h.update(a.dtype.str.encode())
+        h.update(repr(a.shape).encode())
+        h.update(memoryview(a).cast("B") if a.size else b"")
+    return h.hexdigest()
+
+
+@dataclass(frozen=True)
+class Meta:
+    kind: str  # "part" (a finished realization) or "state" (an unfinished one)
+    realization: int
+    spec_hash: str
+    version: str
+    checksum: str
+
+
+def _read_meta(z) -> Meta:
+    if "_meta" not in z.files:
+        raise BadPart("no verification record (written before granchain 0.2)")
+    try:
+        d = json.loads(str(z["_meta"][()]))
+        return Meta(d["kind"], int(d["realization"]), d["spec_hash"], d["version"],
+                    d["checksum"])
+    except (ValueError, KeyError, TypeError) as exc:
+        raise BadPart(f"unreadable verification record ({exc})") from None
+
+
+def save_verified(path: Path, kind: str, realization: int, spec_hash: str,
+                  arrays: dict) -> None:
+    """Write ``arrays`` with their verification record (atomic, 0600)."""
+    meta = {"kind": kind, "realization": int(realization), "spec_hash": spec_hash,
+            "version": __version__, "checksum": array_checksum(arrays)}
+
+    def write(tmp):
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays, _meta=np.array(json.dumps(meta)))
+    atomic_write(path, write, mode=0o600)
+
+
+def load_verified(path: Path, kind: str, realization: int, spec_hash: str) -> dict:
+    """The arrays of a checkpoint file, verified.  Raises BadPart (one line: why) or
+    VersionMismatch."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            meta = _read_meta(z)
+            arrays = {k: z[k] for k in z.files if k != "_meta"}
+    except BadPart:
+        raise
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+        why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise BadPart(f"unreadable ({type(exc).__name__}: {why})") from None
+    if meta.kind != kind or meta.realization != realization:
+        raise BadPart(f"holds {meta.kind} {meta.realization}, not {kind} {realization}")
+    if meta.spec_hash != spec_hash:
+        raise BadPart("belongs to another spec")
+    if array_checksum(arrays) != meta.checksum:
+        raise BadPart("fails its checksum")
+    if meta.version != __version__:
+        raise VersionMismatch(
+            f"checkpoint file '{path}' was written by granchain {meta.version}, this is "
+            f"granchain {__version__}; mixing two versions' realizations in one ensemble is "
+            f"refused: pass --force to discard the checkpoint, or use granchain {meta.version}")
+    return arrays
+
+
+class Checkpoint:
+    """The finished realizations of one run (one verified file each) and the saved states of
+    unfinished ones."""
+
+    STOP = "STOP"
+
+    def __init__(self, output: str | Path, spec_hash: str, discard_other_versions: bool = False):
         self.output = Path(output)
         self.folder = parts_folder(self.output)
         self.spec_hash = spec_hash
+        self.discard_other_versions = discard_other_versions
+        self.bad: list[tuple[Path, str]] = []  # (file moved aside, why), from scan()
 
     def stored_hash(self) -> Optional[str]:
         try:
@@ -57,6 +212,7 @@ class Checkpoint:
 
         ``spec_yaml``: the resolved spec that runs, kept beside the parts so that a partial
         ensemble can be analyzed before the run is complete (``granchain analyze``).
+        Leftover temp files of killed writers are removed (the caller holds the lock).
         """
         if self.folder.exists():
             h = self.stored_hash()
@@ -67,39 +223,241 @@ class Checkpoint:
                         f"pass --force to discard it, or choose another -o PATH")
                 shutil.rmtree(self.folder)
         self.folder.mkdir(parents=True, exist_ok=True)
-        (self.folder / "spec_hash").write_text(self.spec_hash + "\n")
+        remove_stale_temps(self.folder)
+        self.clear_stop()
+        atomic_write(self.folder / "spec_hash", lambda t: Path(t).write_text(self.spec_hash + "\n"))
         if spec_yaml is not None:
-            (self.folder / "spec.yaml").write_text(spec_yaml)
+            atomic_write(self.folder / "spec.yaml", lambda t: Path(t).write_text(spec_yaml))
         return self
 
     def _part(self, i: int) -> Path:
         return self.folder / f"r{i:06d}.npz"
 
+    def state_path(self, i: int) -> Path:
+        return self.folder / f"s{i:06d}.npz"
+
+    def _indices(self, prefix: str) -> set[int]:
+        out = set()
+        for p in self.folder.glob(f"{prefix}*.npz"):
+            try:
+                out.add(int(p.stem[1:]))
+            except ValueError:
+                pass
+        return out
+
     def done(self) -> set[int]:
-        """Indices of the saved realizations (of this spec; none if the hash differs)."""
+        """Indices of the saved parts (of this spec; none if the hash differs), unverified."""
         if not self.folder.is_dir() or self.stored_hash() != self.spec_hash:
             return set()
-        return {int(p.stem[1:]) for p in self.folder.glob("r*.npz")}
+        return self._indices("r")
+
+    def scan(self, move_bad: bool = True) -> set[int]:
+        """Verify every part and saved state (one file at a time: bounded memory); return the
+        indices of the good parts.
+
+        Bad files are moved to ``bad/`` (``move_bad``; else left where they are) and listed in
+        ``self.bad`` as (path, why).  A file
+        of another granchain version raises VersionMismatch, or (``discard_other_versions``,
+        i.e. --force) is set aside like a bad one.
+        """
+        good = set()
+        self.bad = []
+        if not self.folder.is_dir() or self.stored_hash() != self.spec_hash:
+            return good
+        for kind, prefix, where in (("part", "r", self._part), ("state", "s", self.state_path)):
+            for i in sorted(self._indices(prefix)):
+                try:
+                    load_verified(where(i), kind, i, self.spec_hash)
+                except VersionMismatch:
+                    if not self.discard_other_versions:
+                        raise
+                    self.bad.append((self._aside(where(i), move_bad),
+                                     "written by another granchain version (--force)"))
+                except BadPart as exc:
+                    self.bad.append((self._aside(where(i), move_bad), str(exc)))
+                else:
+                    if kind == "part":
+                        good.add(i)
+        return good
+
+    def _aside(self, path: Path, move: bool) -> Path:
+        return self.set_aside(path) if move else path
+
+    def set_aside(self, path: Path) -> Path:
+        """Move a bad file to ``bad/`` (never deleted: it may help to see what went wrong)."""
+        dest_dir = self.folder / "bad"
+        dest_dir.mkdir(exist_ok=True)
+        dest = dest_dir / f"{path.name}.{time.strftime('%Y%m%dT%H%M%S')}.{os.getpid()}"
+        try:
+            os.replace(path, dest)
+        except FileNotFoundError:
+            return path
+        return dest
 
     def save(self, i: int, result: dict) -> None:
-        fd, tmp = tempfile.mkstemp(dir=self.folder, prefix=f".r{i:06d}.", suffix=".tmp")
+        """Save realization i's result, then drop its saved state (no longer needed)."""
+        save_verified(self._part(i), "part", i, self.spec_hash, result)
         try:
-            with os.fdopen(fd, "wb") as f:
-                np.savez(f, **result)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, self._part(i))
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+            self.state_path(i).unlink()
+        except FileNotFoundError:
+            pass
 
     def load(self, i: int) -> dict:
-        with np.load(self._part(i)) as z:
-            return {k: z[k] for k in z.files}
+        """Realization i's result, verified (BadPart, VersionMismatch)."""
+        return load_verified(self._part(i), "part", i, self.spec_hash)
+
+    def member(self, i: int, name: str) -> np.ndarray:
+        """One array of realization i's part (read alone: the zip CRC guards it)."""
+        try:
+            with np.load(self._part(i), allow_pickle=False) as z:
+                return z[name]
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            raise BadPart(f"'{self._part(i)}' became unreadable ({type(exc).__name__})") from None
+
+    def states(self) -> set[int]:
+        return self._indices("s") if self.folder.is_dir() else set()
+
+    # -- stop requests (SIGINT/SIGTERM): a file, seen by every worker, local or on Dask ------
+    @property
+    def stop_file(self) -> Path:
+        return self.folder / self.STOP
+
+    def request_stop(self) -> None:
+        try:
+            self.stop_file.touch()
+        except OSError:
+            pass
+
+    def clear_stop(self) -> None:
+        try:
+            self.stop_file.unlink()
+        except FileNotFoundError:
+            pass
 
     def remove(self) -> None:
         shutil.rmtree(self.folder, ignore_errors=True)
+
+
+# -- saved states of unfinished realizations, stop requests, the parent -------------------------
+
+_signalled = False  # set by the worker's SIGINT/SIGTERM handler (StateStore.worker)
+_watching = None  # the parent pid the watchdog thread of this worker process watches
+
+
+def _on_signal(signum, frame):
+    global _signalled
+    _signalled = True
+
+
+def _watch_parent(parent_pid: int, every: float = 0.5) -> None:
+    """In a worker process: exit at once when the parent granchain process is gone (kill -9
+    leaves no worker computing).  Polls os.getppid() in a daemon thread; the driver also checks
+    between two advances, which covers a kernel holding the GIL."""
+    global _watching
+    if _watching == parent_pid:
+        return
+    _watching = parent_pid
+
+    def loop():
+        while True:
+            if os.getppid() != parent_pid:
+                os._exit(70)
+            time.sleep(every)
+
+    import threading
+    threading.Thread(target=loop, name="granchain-parent-watch", daemon=True).start()
+
+
+@dataclass(frozen=True)
+class StateStore:
+    """Where workers save the states of unfinished realizations (the checkpoint folder: on a
+    file system all workers share, with Dask), how often (``interval`` seconds of wall time;
+    0: only on a stop request), and what a worker watches: the stop file, its own SIGINT /
+    SIGTERM (``signals``), its parent process (``parent_pid``)."""
+
+    folder: str
+    spec_hash: str
+    interval: float
+    parent_pid: Optional[int] = None
+    signals: bool = False
+
+    def in_process(self) -> "StateStore":
+        return StateStore(self.folder, self.spec_hash, self.interval)
+
+    def in_workers(self, parent_pid: Optional[int]) -> "StateStore":
+        return StateStore(self.folder, self.spec_hash, self.interval, parent_pid, True)
+
+    def path(self, i: int) -> Path:
+        return Path(self.folder) / f"s{i:06d}.npz"
+
+    def worker(self):
+        """Context for one task in a worker: signal handlers and the parent watchdog."""
+        import contextlib
+        import signal
+        import threading
+
+        @contextlib.contextmanager
+        def ctx():
+            global _signalled
+            old = {}
+            if self.signals and threading.current_thread() is threading.main_thread():
+                _signalled = False
+                for s in (signal.SIGINT, signal.SIGTERM):
+                    old[s] = signal.signal(s, _on_signal)
+            if self.parent_pid is not None:
+                if os.getppid() != self.parent_pid:
+                    os._exit(70)
+                _watch_parent(self.parent_pid)
+            try:
+                yield self
+            finally:
+                for s, h in old.items():
+                    signal.signal(s, h)
+        return ctx()
+
+    def stop_requested(self) -> bool:
+        if self.parent_pid is not None and os.getppid() != self.parent_pid:
+            os._exit(70)  # the parent is gone: nobody will collect this realization
+        return _signalled or os.path.exists(os.path.join(self.folder, Checkpoint.STOP))
+
+    def realization(self, i: int) -> "RealizationState":
+        return RealizationState(self, i)
+
+
+class RealizationState:
+    """ensemble.Resumable for realization i: its saved state file, the save clock, stops."""
+
+    CHECK_STOP_EVERY = 0.2  # seconds between two looks at the stop file
+
+    def __init__(self, store: StateStore, i: int):
+        self.store, self.i = store, i
+        self._last_save = time.monotonic()
+        self._last_look = 0.0
+        self._stop = False
+
+    def restore(self) -> Optional[dict]:
+        p = self.store.path(self.i)
+        if not p.exists():
+            return None
+        try:  # verified by the main process before dispatch; a failure now: start afresh
+            return load_verified(p, "state", self.i, self.store.spec_hash)
+        except (BadPart, VersionMismatch):
+            return None
+
+    def stop_requested(self) -> bool:
+        now = time.monotonic()
+        if not self._stop and now - self._last_look >= self.CHECK_STOP_EVERY:
+            self._last_look = now
+            self._stop = self.store.stop_requested()
+        return self._stop or _signalled
+
+    def save_due(self) -> bool:
+        iv = self.store.interval
+        return iv > 0 and time.monotonic() - self._last_save >= iv
+
+    def save(self, state: dict) -> None:
+        save_verified(self.store.path(self.i), "state", self.i, self.store.spec_hash, state)
+        self._last_save = time.monotonic()
 
 
 class OutputLock:

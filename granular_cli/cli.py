@@ -13,6 +13,7 @@ EXIT_BAD_INPUT = 2
 EXIT_RUN_FAILED = 3
 EXIT_BUSY = 4
 EXIT_INTERRUPTED = 5
+EXIT_STORAGE = 6
 
 
 class BadInput(click.ClickException):
@@ -31,6 +32,10 @@ class Stopped(click.ClickException):
     exit_code = EXIT_INTERRUPTED
 
 
+class StorageFailed(click.ClickException):
+    exit_code = EXIT_STORAGE
+
+
 class OneLineErrors(click.Group):
     """A click group whose errors (bad options included) are one line on stderr, no usage."""
 
@@ -41,9 +46,10 @@ class OneLineErrors(click.Group):
         except click.ClickException as exc:
             click.echo(f"error: {exc.format_message()}", err=True)
             sys.exit(EXIT_BAD_INPUT if isinstance(exc, click.UsageError) else exc.exit_code)
-        except click.exceptions.Abort:
-            click.echo("error: aborted", err=True)
-            sys.exit(130)
+        except (click.exceptions.Abort, KeyboardInterrupt):
+            click.echo("error: interrupted; finished realizations and saved states are kept: "
+                       "run the same command again to resume", err=True)
+            sys.exit(EXIT_INTERRUPTED)
         sys.exit(rv if isinstance(rv, int) else 0)
 
 
@@ -80,15 +86,20 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
     Finished realizations are checkpointed; after a kill or Ctrl-C the same command resumes,
     and points already complete are skipped.
     """
-    from .api import Interrupted, RunFailure, run_plan
+    from .api import Interrupted, RunFailure, StorageFailure, run_plan
     from .checkpoint import OutputBusy
     from .spec import SpecError
     from .sweep import load_plan, parse_overrides
 
+    def warn(line):
+        click.echo(f"warning: {line}", err=True)
+
     try:
         plan = load_plan(spec_file, output, parse_overrides(overrides))
         results = run_plan(plan, n_jobs=n_jobs, progress=not quiet, force=force, strict=strict,
-                           wait=wait, backend=backend, scheduler=scheduler)
+                           wait=wait, backend=backend, scheduler=scheduler, warn=warn)
+    except StorageFailure as exc:
+        raise StorageFailed(str(exc)) from None
     except SpecError as exc:
         raise BadInput(str(exc)) from None
     except RunFailure as exc:
@@ -98,8 +109,6 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
     except Interrupted as exc:
         raise Stopped(str(exc)) from None
     for r in results:
-        for w in r.warnings:
-            click.echo(f"warning: {w}", err=True)
         if r.reached_wall:
             click.echo(f"warning: {r.path}: energy reached a wall in realization(s) "
                        f"{list(r.reached_wall)[:10]} (wall_time in the output); the chain is too "
@@ -127,14 +136,20 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
               help="Output file or sweep folder, if not output.path.")
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
               help="The same overrides as given to granchain run.")
-def status_cmd(spec_file, output, overrides):
-    """List each point of SPEC (a spec or a sweep) with its realizations done/total."""
+@click.option("-j", "--n-jobs", type=int, default=-1, show_default=True,
+              help="Workers the estimate assumes; -1: all cores.")
+@click.option("--no-calibrate", is_flag=True,
+              help="Skip the compute-time estimate (a short timed run of realization 0).")
+def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate):
+    """List each point of SPEC (a spec or a sweep) with its realizations done/total, and what
+    a run needs: memory, disk and (from a short calibration) compute time."""
     from .api import status
     from .spec import SpecError
     from .sweep import load_plan, parse_overrides
 
     try:
-        rows = status(load_plan(spec_file, output, parse_overrides(overrides)))
+        plan = load_plan(spec_file, output, parse_overrides(overrides))
+        rows = status(plan)
     except SpecError as exc:
         raise BadInput(str(exc)) from None
     width = max(len(str(r[2])) for r in rows)
@@ -142,6 +157,18 @@ def status_cmd(spec_file, output, overrides):
         click.echo(f"{str(path):{width}s}  {done:6d}/{total:<6d} {st}")
     n_done = sum(1 for r in rows if r[3] == "complete")
     click.echo(f"{n_done} of {len(rows)} point(s) complete")
+    from .ensemble import resolve_n_jobs
+    from .resources import calibrate, estimate
+
+    pending = [pt for pt, r in zip(plan.points, rows) if r[3] != "complete"]
+    for pt in pending[:1] if plan.is_sweep else pending:
+        jobs = resolve_n_jobs(n_jobs, pt.spec.ensemble.realizations)
+        label = f" (first pending point, {pt.name})" if plan.is_sweep else ""
+        click.echo(f"estimate{label}:")
+        for line in estimate(pt.spec, jobs).lines():
+            click.echo(f"  {line}")
+        if not no_calibrate:
+            click.echo(f"  {calibrate(pt.spec, jobs).line(jobs)}")
 
 
 @main.command("analyze")

@@ -11,7 +11,7 @@ from __future__ import annotations
 import os
 import sys
 from dataclasses import dataclass, field
-from typing import Iterable, Iterator, Optional, Union
+from typing import Iterable, Iterator, Optional, Protocol, Union
 
 import numpy as np
 
@@ -170,8 +170,25 @@ def suggest_dt(dt: float, error: float, tolerance: float, order: int) -> float:
     return float(f"{x:.2g}")
 
 
+class StopRequested(Exception):
+    """Raised inside a realization when a stop was requested; its state has been saved."""
+
+
+class Resumable(Protocol):
+    """What the driver needs to save and restore one realization mid-way (checkpoint.py's
+    RealizationState implements it with files; None: never save)."""
+
+    def restore(self) -> Optional[dict]: ...
+    def stop_requested(self) -> bool: ...
+    def save_due(self) -> bool: ...
+    def save(self, state: dict) -> None: ...
+
+
+_STATE_KEYS = ("_u", "_p", "_window", "_step", "_attempt", "_E0")
+
+
 def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule] = None,
-                    strict: bool = False) -> dict:
+                    strict: bool = False, resumable: Optional[Resumable] = None) -> dict:
     """Integrate realization ``realization`` of ``spec``; return its observables as arrays.
 
     With an ``integration.energy_tolerance`` and ``integration.retries`` = k > 0, an attempt
@@ -179,13 +196,24 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
     the realization starts again with dt halved, at most k times; the observation times stay
     the same, and ``dt_used`` in the result is the step of the attempt kept.  With ``strict``,
     raise EnergyToleranceError at the first sample of the last attempt over the tolerance.
+
+    ``resumable``: the realization continues from its saved state (if any), saves its state
+    when ``save_due()`` and, when ``stop_requested()``, saves it and raises StopRequested.
+    States are saved between two advances of the integrator, so a resumed realization is
+    bit-identical to one that ran through.
     """
     sched = schedule or make_schedule(spec)
     it = spec.integration
     retries = it.retries if it.energy_tolerance is not None else 0
-    for attempt in range(retries + 1):
+    state = resumable.restore() if resumable is not None else None
+    first = int(state["_attempt"]) if state is not None else 0
+    for _ in range(first):
+        sched = sched.halved()
+    for attempt in range(first, retries + 1):
         last = attempt == retries
-        out = _attempt(spec, realization, sched, strict and last, abandon=not last)
+        out = _attempt(spec, realization, sched, strict and last, abandon=not last,
+                       attempt=attempt, resumable=resumable, state=state)
+        state = None
         if not out.pop("abandoned"):
             break
         sched = sched.halved()
@@ -194,9 +222,11 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
 
 
 def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
-             abandon: bool) -> dict:
+             abandon: bool, attempt: int = 0, resumable: Optional[Resumable] = None,
+             state: Optional[dict] = None) -> dict:
     """One integration of a realization with the schedule's dt.  ``abandon``: stop at the first
-    energy check over the tolerance and return with ``abandoned`` True."""
+    energy check over the tolerance and return with ``abandoned`` True.  ``state``: continue
+    from a saved state of this attempt."""
     chain = make_chain(spec, realization)
     N, n0 = chain.N, spec.site
     u, p = initial_state(spec, chain)
@@ -204,7 +234,6 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
                       start=n0)
     E0 = total_energy(chain, u, p)
     tol = spec.integration.energy_tolerance
-
     ns = sched.samples.size
     out = {
         "m2": np.full(ns, np.nan), "participation": np.full(ns, np.nan),
@@ -239,8 +268,24 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
 
     E = np.zeros(N + 2)
     step = 0
+    if state is not None:  # continue a saved attempt exactly where it stopped
+        u[:], p[:] = state["_u"], state["_p"]
+        stepper.window[:] = state["_window"]
+        step, E0 = int(state["_step"]), float(state["_E0"])
+        out.update({k: np.array(v) for k, v in state.items() if not k.startswith("_")})
     checks = np.arange(BLOWUP_CHECK_STEPS, sched.n_steps, BLOWUP_CHECK_STEPS)
     for target in np.union1d(sched.all_steps, checks):
+        if target <= step:
+            continue
+        if resumable is not None:
+            stop = resumable.stop_requested()
+            if stop or resumable.save_due():
+                saved = {k: v for k, v in out.items() if k not in ("abandoned", "radii")}
+                saved.update(_u=u, _p=p, _window=stepper.window.copy(), _step=np.array(step),
+                             _attempt=np.array(attempt), _E0=np.array(E0))
+                resumable.save(saved)
+                if stop:
+                    raise StopRequested(realization)
         with np.errstate(all="ignore"):
             stepper.advance(u, p, int(target - step))
         step = int(target)
@@ -287,8 +332,18 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
     return out
 
 
-def _task(spec: RunSpec, i: int, schedule: Schedule, strict: bool):
-    return i, run_realization(spec, i, schedule, strict)
+def _task(spec: RunSpec, i: int, schedule: Schedule, strict: bool, states=None):
+    """One realization in a worker: (i, observables), or (i, None) if it was stopped (its
+    state saved).  ``states``: a checkpoint.StateStore (saves, stop requests, the parent)."""
+    if states is None:
+        return i, run_realization(spec, i, schedule, strict)
+    with states.worker() as w:
+        if w.stop_requested():
+            return i, None
+        try:
+            return i, run_realization(spec, i, schedule, strict, w.realization(i))
+        except StopRequested:
+            return i, None
 
 
 def resolve_n_jobs(n_jobs: Optional[int], n_tasks: int) -> int:
@@ -305,8 +360,11 @@ BACKENDS = ("loky", "dask")
 
 def iter_realizations(spec: RunSpec, todo: Iterable[int], n_jobs: Optional[int] = -1,
                       strict: bool = False, backend: str = "loky",
-                      scheduler=None) -> Iterator[tuple[int, dict]]:
+                      scheduler=None, states=None) -> Iterator[tuple[int, Optional[dict]]]:
     """Yield (index, observables) of the realizations ``todo`` as they finish, in any order.
+
+    ``states`` (a checkpoint.StateStore): realizations resume from and save their states;
+    after a stop request the rest yield (index, None) at once.
 
     backend "loky": a local joblib pool of ``n_jobs`` processes (1: in this process).
     backend "dask": the workers of the Dask distributed cluster at ``scheduler`` (an address
@@ -318,30 +376,33 @@ def iter_realizations(spec: RunSpec, todo: Iterable[int], n_jobs: Optional[int] 
         return
     sched = make_schedule(spec)
     if backend == "dask":
-        yield from _iter_dask(spec, todo, sched, strict, scheduler)
+        yield from _iter_dask(spec, todo, sched, strict, scheduler, states)
         return
     if backend != "loky":
         raise ValueError(f"unknown backend '{backend}' (allowed: {', '.join(BACKENDS)})")
     jobs = resolve_n_jobs(n_jobs, len(todo))
     if jobs == 1:
+        local = states.in_process() if states is not None else None
         for i in todo:
-            yield _task(spec, i, sched, strict)
+            yield _task(spec, i, sched, strict, local)
         return
     from joblib import Parallel, delayed
 
+    remote = states.in_workers(parent_pid=os.getpid()) if states is not None else None
     yield from Parallel(n_jobs=jobs, return_as="generator_unordered")(
-        delayed(_task)(spec, i, sched, strict) for i in todo)
+        delayed(_task)(spec, i, sched, strict, remote) for i in todo)
 
 
-def _iter_dask(spec, todo, sched, strict, scheduler):
+def _iter_dask(spec, todo, sched, strict, scheduler, states=None):
     from distributed import Client, as_completed
 
     if scheduler is None:
         raise ValueError("backend dask needs a scheduler address (--scheduler tcp://HOST:PORT)")
     own = not isinstance(scheduler, Client)
     client = Client(scheduler) if own else scheduler
+    remote = states.in_workers(parent_pid=None) if states is not None else None
     futures = client.map(_task, [spec] * len(todo), todo, [sched] * len(todo),
-                         [strict] * len(todo), pure=False)
+                         [strict] * len(todo), [remote] * len(todo), pure=False)
     try:
         for fut in as_completed(futures):
             yield fut.result()

@@ -25,7 +25,23 @@ class SpecError(ValueError):
 
 
 class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_default=True)
+    """Strict types: a boolean is not a number, a string is not a number (``N: true`` and
+    ``t_max: "1e4"`` are errors); an integral float is accepted where an integer is asked
+    (YAML reads ``N: 2e4`` as 20000.0)."""
+
+    model_config = ConfigDict(extra="forbid", validate_default=True, strict=True)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _integral_floats(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        out = dict(data)
+        for name, f in cls.model_fields.items():
+            v = out.get(name)
+            if f.annotation is int and isinstance(v, float) and v.is_integer():
+                out[name] = int(v)
+        return out
 
 
 class ChainSpec(_Section):
@@ -105,6 +121,21 @@ class OutputSpec(_Section):
     points_per_decade: int = Field(50, ge=1, le=10000, description="log-spaced samples per decade")
 
 
+class CheckpointSpec(_Section):
+    """How often a worker saves the state of its unfinished realization (not in the hash)."""
+
+    interval: float = Field(300.0, ge=0, description="seconds of wall time between two saves "
+                                                     "of a running realization's state; 0: only "
+                                                     "on SIGINT/SIGTERM")
+
+    @field_validator("interval")
+    @classmethod
+    def _finite(cls, v):
+        if not math.isfinite(v):
+            raise ValueError("must be finite")
+        return v
+
+
 class ProfilesSpec(_Section):
     """Ensemble energy profiles: h_n of every bead at the given times, every realization."""
 
@@ -148,6 +179,7 @@ class RunSpec(_Section):
     integration: IntegrationSpec = IntegrationSpec()
     output: OutputSpec = OutputSpec()
     observe: ObserveSpec = ObserveSpec()
+    checkpoint: CheckpointSpec = CheckpointSpec()
 
     @model_validator(mode="after")
     def _cross_checks(self) -> "RunSpec":
@@ -202,13 +234,34 @@ class RunSpec(_Section):
             d["integration"].pop("retries", None)
         d["ensemble"].pop("backend", None)  # so is where the realizations ran
         d["ensemble"].pop("scheduler", None)
+        d.pop("checkpoint", None)  # when states are saved does not change the numbers
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
 
 
 # -- loading ----------------------------------------------------------------------------------
 
 class _Loader(yaml.SafeLoader):
-    """SafeLoader that also reads ``1e4`` (YAML 1.1 would give a string) as a float."""
+    """SafeLoader that also reads ``1e4`` (YAML 1.1 would give a string) as a float, and
+    refuses a key given twice in one mapping (PyYAML would keep the last one silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            try:
+                first = seen.get(key)
+            except TypeError:  # an unhashable key: let PyYAML report it
+                break
+            if first is not None:
+                raise DuplicateKey(key, first, key_node.start_mark.line + 1)
+            seen[key] = key_node.start_mark.line + 1
+        return super().construct_mapping(node, deep=deep)
+
+
+class DuplicateKey(yaml.YAMLError):
+    def __init__(self, key, first_line: int, line: int):
+        super().__init__(key, first_line, line)
+        self.key, self.first_line, self.line = key, first_line, line
 
 
 _Loader.add_implicit_resolver(
@@ -260,9 +313,14 @@ def format_validation_error(err: ValidationError, model: type[BaseModel] = None)
     return f"{key}: {msg}{got_s}" if key else f"{msg}{got_s}"
 
 
+EMPTY_SPEC = "the spec is empty; start from configs/quickstart.yaml"
+
+
 def spec_from_dict(data: Any) -> RunSpec:
+    """Validate a parsed spec (a mapping of sections).  ``{}`` is the all-defaults spec; None
+    (an empty, comment-only or ``null`` YAML file) is an error."""
     if data is None:
-        data = {}
+        raise SpecError(EMPTY_SPEC)
     if not isinstance(data, dict):
         raise SpecError(f"a spec must be a YAML mapping of sections (got {type(data).__name__})")
     try:
@@ -283,12 +341,18 @@ def read_yaml(path: str | Path) -> Any:
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecError(f"spec file '{p}' cannot be read: {exc}") from None
     try:
-        return yaml.load(text, Loader=_Loader)
+        data = yaml.load(text, Loader=_Loader)
+    except DuplicateKey as exc:
+        raise SpecError(f"spec file '{p}': key '{exc.key}' is given twice (lines "
+                        f"{exc.first_line} and {exc.line}); keep one") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or "invalid YAML"
         raise SpecError(f"spec file '{p}' is not valid YAML{where}: {problem}") from None
+    if data is None:
+        raise SpecError(f"spec file '{p}': {EMPTY_SPEC}")
+    return data
 
 
 def load_spec(path: str | Path) -> RunSpec:

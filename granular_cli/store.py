@@ -18,6 +18,7 @@ import xarray as xr
 
 from ._version import __version__
 from .chain import units
+from .checkpoint import atomic_write
 from .ensemble import gap_contacts, make_schedule, spacetime_beads
 from .spec import RunSpec
 
@@ -63,16 +64,69 @@ VARIABLES = {
 }
 
 
-def build_dataset(spec: RunSpec, results: Mapping[int, dict], source_spec: RunSpec = None,
-                  extra_attrs: Mapping = None) -> xr.Dataset:
-    """Assemble the per-realization observables of ``results`` ({index: dict}) into a Dataset.
+class PartsSource:
+    """The finished realizations of a checkpoint, read lazily, one array at a time: the run
+    file is assembled from it in bounded memory (``build_dataset`` makes dask arrays whose
+    chunks are single realizations, written to netCDF one chunk at a time)."""
 
+    def __init__(self, checkpoint, indices):
+        self.ckpt = checkpoint
+        self.indices = sorted(int(i) for i in indices)
+
+    def __iter__(self):
+        return iter(self.indices)
+
+    def __contains__(self, i) -> bool:
+        return i in set(self.indices)
+
+    def __len__(self) -> int:
+        return len(self.indices)
+
+    def member(self, i: int, name: str) -> np.ndarray:
+        return self.ckpt.member(i, name)
+
+    def get(self, i: int, name: str, default=None):
+        try:
+            return self.ckpt.member(i, name)
+        except KeyError:
+            return default
+
+
+class _MemorySource:
+    """{index: observables} held in memory (ensemble.run_realizations)."""
+
+    def __init__(self, results: Mapping[int, dict]):
+        self.results = results
+        self.indices = sorted(int(i) for i in results)
+
+    def __iter__(self):
+        return iter(self.indices)
+
+    def __contains__(self, i) -> bool:
+        return i in self.results
+
+    def member(self, i: int, name: str) -> np.ndarray:
+        return self.results[i][name]
+
+    def get(self, i: int, name: str, default=None):
+        return self.results[i].get(name, default)
+
+
+def build_dataset(spec: RunSpec, results, source_spec: RunSpec = None,
+                  extra_attrs: Mapping = None) -> xr.Dataset:
+    """Assemble the per-realization observables of ``results`` into a Dataset.
+
+    ``results``: {index: dict} in memory, or a PartsSource (a checkpoint): then every variable
+    with more than one dimension is a dask array of one-realization chunks, read from the parts
+    only when written or reduced; memory stays bounded whatever the number of realizations.
     ``spec`` is the spec that ran (dt resolved); ``source_spec`` the user's spec whose hash
     identifies the output (default: ``spec``).
     """
+    lazy = isinstance(results, PartsSource)
+    src = results if lazy else _MemorySource(results)
     sched = make_schedule(spec)
     u = units(spec.chain)
-    real = np.array(sorted(results), dtype=np.int64)
+    real = np.array(list(src), dtype=np.int64)
     N, dt = spec.chain.N, spec.integration.dt
     coords = {
         "realization": ("realization", real,
@@ -85,51 +139,80 @@ def build_dataset(spec: RunSpec, results: Mapping[int, dict], source_spec: RunSp
                  {"long_name": "bead index n (0 and N+1 are the walls)", "units": "1"}),
     }
     data = {}
+    o = spec.observe
+    ns = sched.samples.size
+    shapes = {  # one realization's array: shape, dtype
+        "m2": ((ns,), np.float64), "participation": ((ns,), np.float64),
+        "center_energy": ((ns,), np.float64), "energy": ((ns,), np.float64),
+        "energy_error": ((ns,), np.float64), "radii": ((N + 2,), np.float64),
+        "energy_profile": ((sched.profiles.size, N + 2), np.float64),
+        "gap_open": ((sched.gaps.size, gap_contacts(spec).size if o.gaps else 0), np.uint8),
+        "spacetime_energy": ((sched.spacetime.size,
+                              spacetime_beads(spec).size if o.spacetime else 0), np.float64),
+        "velocity": ((sched.velocities.size, N + 2), np.float64),
+    }
 
     def put(name, arr):
         dims, unit, long_name = VARIABLES[name]
         data[name] = (dims, arr, {"units": unit, "long_name": long_name})
 
+    def stack(name, which, empty_shape=None):
+        shape, dtype = shapes[name]
+        if not len(which):
+            put(name, np.zeros(empty_shape if empty_shape is not None else (0, *shape), dtype))
+        elif lazy:
+            import dask
+            import dask.array as da
+
+            load = dask.delayed(src.member, pure=False)
+            put(name, da.stack([da.from_delayed(load(i, name), shape, dtype) for i in which]))
+        else:
+            put(name, np.stack([src.member(i, name) for i in which]))
+
     for name in ("m2", "participation", "center_energy", "energy", "energy_error", "radii"):
-        put(name, np.stack([results[i][name] for i in real]))
-    with np.errstate(invalid="ignore"):
-        emax = np.nanmax(np.where(np.isnan(data["energy_error"][1]), -1.0,
-                                  data["energy_error"][1]), axis=1)
-    for name, default in (("blow_up_time", np.nan), ("wall_energy_max", 0.0),
-                          ("wall_time", np.nan)):
-        put(name, np.array([float(results[i].get(name, default)) for i in real]))
-    emax = np.where(np.isnan(data["blow_up_time"][1]), emax,
-                    [float(results[i].get("blow_up_error", np.nan)) for i in real])
+        stack(name, real)
+    # per-realization scalars: one small read of each part
+    scal = {k: [] for k in ("blow_up_time", "wall_energy_max", "wall_time", "blow_up_error",
+                            "dt_used", "err")}
+    defaults = {"blow_up_time": np.nan, "wall_energy_max": 0.0, "wall_time": np.nan,
+                "blow_up_error": np.nan, "dt_used": dt}
+    for i in real:
+        for k, d in defaults.items():
+            scal[k].append(float(src.get(i, k, d)))
+        e = np.asarray(src.member(i, "energy_error"))
+        with np.errstate(invalid="ignore"):
+            scal["err"].append(np.nanmax(np.where(np.isnan(e), -1.0, e)) if e.size else -1.0)
+    for name in ("blow_up_time", "wall_energy_max", "wall_time"):
+        put(name, np.array(scal[name], dtype=np.float64))
+    emax = np.where(np.isnan(data["blow_up_time"][1]), np.array(scal["err"], dtype=np.float64),
+                    np.array(scal["blow_up_error"], dtype=np.float64))
     put("energy_error_max", emax)
-    put("dt_used", np.array([float(results[i].get("dt_used", dt)) for i in real]))
+    put("dt_used", np.array(scal["dt_used"], dtype=np.float64))
     tol = spec.integration.energy_tolerance
     if tol is not None:
         put("energy_tolerance_exceeded", (~(emax <= tol)).astype(np.uint8))
         data["energy_tolerance_exceeded"][2]["energy_tolerance"] = tol
+
     def coord(name, values, long_name, unit="1", dim=None):
         coords[name] = (dim or name, values, {"long_name": long_name, "units": unit})
-
-    def stack(name, which, empty_shape):
-        arr = np.stack([results[i][name] for i in which]) if len(which) else np.zeros(empty_shape)
-        put(name, arr)
 
     o = spec.observe
     if o.profiles:
         coord("profile_time", sched.profiles * dt, "time of the energy profiles", NORMALIZED_TIME)
-        stack("energy_profile", real, ())
+        stack("energy_profile", real)
     if o.gaps:
         coord("gap_time", sched.gaps * dt, "time of the gap observations", NORMALIZED_TIME)
         coord("contact", gap_contacts(spec), "contact n, between beads n-1 and n")
-        stack("gap_open", real, ())
+        stack("gap_open", real)
     if o.spacetime:
-        mr = [i for i in o.spacetime.realizations if i in results]
+        mr = [i for i in o.spacetime.realizations if i in src]
         beads = spacetime_beads(spec)
         coord("map_realization", np.array(mr, np.int64), "realization of the space-time map")
         coord("map_time", sched.spacetime * dt, "time of the space-time map", NORMALIZED_TIME)
         coord("map_bead", beads, "bead index n of the space-time map")
         stack("spacetime_energy", mr, (0, sched.spacetime.size, beads.size))
     if o.velocities:
-        vr = [i for i in o.velocities.realizations if i in results]
+        vr = [i for i in o.velocities.realizations if i in src]
         coord("velocity_realization", np.array(vr, np.int64),
               "realization of the velocity snapshots")
         coord("velocity_time", sched.velocities * dt, "time of the velocity snapshots",
@@ -189,22 +272,19 @@ def check_writable(path: str | Path) -> Path:
 
 
 def write_atomic(ds: xr.Dataset, path: str | Path) -> Path:
-    """Write ``ds`` to a temp file in the same folder, then rename it onto ``path``."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file normal permissions
-        os.replace(tmp, p)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return p
+    """Write ``ds`` to a temp file in the same folder, then rename it onto ``path``
+    (checkpoint.atomic_write).  Dask-backed variables (a run assembled from its checkpoint)
+    are computed and written one chunk (one realization) at a time."""
+    import contextlib
+
+    def write(tmp):
+        ctx = contextlib.nullcontext()
+        if any(getattr(v.data, "dask", None) is not None for v in ds.variables.values()):
+            import dask
+            ctx = dask.config.set(scheduler="synchronous")  # one chunk in memory at a time
+        with ctx:
+            ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
+    return atomic_write(path, write)
 
 
 def read_spec_hash(path: str | Path) -> str | None:

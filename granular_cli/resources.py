@@ -1,0 +1,256 @@
+"""What a run will need, from its spec alone, before any work: memory per worker, peak memory of
+assembling the run file and of analyzing it, disk for the checkpoint parts and the output; and a
+compute-time estimate from a short calibration (``calibrate``).
+
+The figures are upper bounds built from the array sizes (float64 = 8 bytes): one realization's
+observables (the log-spaced series, the radii, the profiles, gap maps, space-time maps and
+velocity snapshots it records), the chain and integrator arrays (12 arrays of N + 2), and a fixed
+allowance per Python process for the interpreter, numpy, numba and xarray (``BASE_PROCESS``,
+measured by scripts/bench_scale.py).  ``run`` refuses (SpecError, exit 2) what cannot fit in the
+memory available or on the output's file system; ``granchain status SPEC`` prints them.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from .spec import RunSpec, SpecError
+
+GiB = 1024 ** 3
+MiB = 1024 ** 2
+#: resident memory of one granchain process before any array (interpreter, numpy, numba,
+#: xarray, netCDF4, dask): measured 150-260 MB by scripts/bench_scale.py; rounded up
+BASE_PROCESS = 300 * MiB
+#: bead arrays a worker holds: radii, invm, A, delta, invdelta, K, u, p, 3 scratch, E
+CHAIN_ARRAYS = 12
+#: the observables of a realization exist up to 3 times in a worker (recorded, pickled for the
+#: parent, saved as a state) and twice in the parent (received, saved as a part)
+WORKER_COPIES = 3
+PARENT_COPIES = 2
+#: the window front moves at about 1.4 times the long-wave sound speed (measured at the paper's
+#: point: 6607 beads per step on average over t <= 1e4, alpha = 2, sound speed 0.47 site per
+#: unit time)
+WINDOW_SPEED_FACTOR = 1.4
+
+
+def _human(b: float) -> str:
+    if b >= GiB:
+        return f"{b / GiB:.1f} GiB"
+    if b >= MiB:
+        return f"{b / MiB:.0f} MiB"
+    return f"{b / 1024:.0f} KiB"
+
+
+@dataclass(frozen=True)
+class Estimate:
+    realization_bytes: int  # one finished realization's observables (= one part on disk)
+    state_bytes: int  # one saved state of an unfinished realization
+    worker_bytes: int  # peak resident memory of one worker
+    main_bytes: int  # of the main process while realizations arrive
+    assembly_bytes: int  # of the main process while it writes the run file
+    analysis_bytes: int  # of granchain analyze on the run file
+    parts_bytes: int  # the checkpoint folder of the whole ensemble
+    output_bytes: int  # the run file, before compression (an upper bound)
+    n_jobs: int
+
+    @property
+    def run_memory(self) -> int:
+        return self.n_jobs * self.worker_bytes + self.main_bytes
+
+    @property
+    def disk_bytes(self) -> int:
+        return self.parts_bytes + self.output_bytes
+
+    def lines(self) -> list[str]:
+        return [
+            f"memory: {_human(self.worker_bytes)} per worker x {self.n_jobs} + "
+            f"{_human(self.main_bytes)} main = {_human(self.run_memory)} while running; "
+            f"{_human(self.assembly_bytes)} assembling the run file; "
+            f"{_human(self.analysis_bytes)} for granchain analyze",
+            f"disk: {_human(self.parts_bytes)} of checkpoint parts "
+            f"({_human(self.realization_bytes)} per realization) + up to "
+            f"{_human(self.output_bytes)} for the run file (compressed: usually much less)",
+        ]
+
+
+def estimate(spec: RunSpec, n_jobs: int = 1) -> Estimate:
+    """The resource estimate of ``spec`` run by ``n_jobs`` workers (a spec with dt: auto is
+    estimated with the smallest candidate's grid: an upper bound)."""
+    from .ensemble import (DT_CANDIDATES, gap_contacts, log_sample_steps, spacetime_beads)
+
+    N = spec.chain.N
+    R = spec.ensemble.realizations
+    it = spec.integration
+    dt = it.dt if it.dt != "auto" else DT_CANDIDATES[-1]
+    n_steps = max(1, int(round(it.t_max / dt)))
+    ns = log_sample_steps(n_steps, spec.output.points_per_decade).size
+    o = spec.observe
+    bead = 8 * (N + 2)
+    series = 6 * 8 * ns + bead  # m2, P, h_n0, H, error (+ slack) and the radii
+    profiles = len(o.profiles.times) * bead if o.profiles else 0
+    gaps = 0
+    if o.gaps:
+        n_gap = int(math.floor(it.t_max / o.gaps.interval + 1e-9))
+        gaps = n_gap * gap_contacts(spec).size
+    maps = vel = 0
+    if o.spacetime:
+        maps = int(math.floor(it.t_max / o.spacetime.interval + 1e-9)) * 8 * \
+            spacetime_beads(spec).size
+    if o.velocities:
+        vel = len(o.velocities.times) * bead
+    n_map = len(set(o.spacetime.realizations)) if o.spacetime else 0
+    n_vel = len(set(o.velocities.realizations)) if o.velocities else 0
+    per_real = series + profiles + gaps  # every realization
+    largest = per_real + (maps if n_map else 0) + (vel if n_vel else 0)  # the largest one
+    parts = R * per_real + n_map * maps + n_vel * vel
+    state = largest + 3 * bead
+    worker = BASE_PROCESS + CHAIN_ARRAYS * bead + WORKER_COPIES * largest
+    main = BASE_PROCESS + PARENT_COPIES * largest + 64 * R  # + a few numbers per realization
+    big = max(bead, profiles, gaps, maps, vel)  # the largest single variable of one part
+    assembly = BASE_PROCESS + 4 * big + 8 * 8 * R + 64 * MiB  # + netCDF chunk cache
+    analysis = BASE_PROCESS + 3 * big + 5 * 8 * ns * R + 64 * MiB
+    return Estimate(per_real, state, worker, main, assembly, analysis, parts,
+                    parts + 64 * 1024, max(1, n_jobs))
+
+
+def available_memory() -> Optional[int]:
+    """MemAvailable of /proc/meminfo (bytes), or None where it cannot be read."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def free_disk(path: Path) -> Optional[int]:
+    """Free bytes on the file system that holds ``path`` (its nearest existing ancestor)."""
+    p = Path(path).absolute()
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    try:
+        return shutil.disk_usage(p).free
+    except OSError:
+        return None
+
+
+def _existing_parts(output: Path) -> int:
+    from .checkpoint import parts_folder
+
+    folder = parts_folder(output)
+    if not folder.is_dir():
+        return 0
+    return sum(1 for _ in folder.glob("r*.npz"))
+
+
+def check_resources(spec: RunSpec, output: Path, n_jobs: int) -> Estimate:
+    """Refuse (SpecError, one line) a run whose estimate does not fit the available memory or
+    whose checkpoint parts do not fit the free space of the output's file system."""
+    e = estimate(spec, n_jobs)
+    mem = available_memory()
+    if mem is not None and e.run_memory > mem:
+        hint = ("reduce chain.N" + (" or observe.profiles.times" if spec.observe.profiles else "")
+                + (", or run with fewer -j workers" if n_jobs > 1 else ""))
+        raise SpecError(f"resources: the run needs about {_human(e.run_memory)} of memory "
+                        f"({n_jobs} worker(s) x {_human(e.worker_bytes)} + the main process) but "
+                        f"{_human(mem)} is available; {hint}")
+    free = free_disk(Path(output).parent)
+    remaining = max(0, spec.ensemble.realizations - _existing_parts(Path(output)))
+    need = remaining * e.realization_bytes + e.n_jobs * e.state_bytes
+    if free is not None and need > free:
+        raise SpecError(f"resources: the checkpoint parts need about {_human(need)} on the file "
+                        f"system of '{Path(output).parent}' but {_human(free)} is free; reduce "
+                        f"ensemble.realizations, observe.profiles.times or chain.N, or choose "
+                        f"another -o PATH")
+    return e
+
+
+@dataclass(frozen=True)
+class Calibration:
+    bead_steps_per_s: float
+    steps: int
+    beads: int
+    bead_steps: float  # of the whole ensemble (window: estimated)
+    seconds: float  # estimated compute time with n_jobs workers
+    windowed: bool
+
+    def line(self, n_jobs: int) -> str:
+        how = ("the window following the front at ~1.4x the linear sound speed" if self.windowed
+               else "the whole chain every step")
+        return (f"compute: about {_fmt_time(self.seconds)} on {n_jobs} worker(s) "
+                f"({self.bead_steps:.2g} bead-steps at {self.bead_steps_per_s:.3g} per second "
+                f"per worker, measured on {self.steps} steps of realization 0 over "
+                f"{self.beads} beads; {how})")
+
+
+def _fmt_time(s: float) -> str:
+    if s < 120:
+        return f"{s:.0f} s"
+    if s < 7200:
+        return f"{s / 60:.0f} min"
+    return f"{s / 3600:.1f} h"
+
+
+def sound_speed(spec: RunSpec) -> Optional[float]:
+    """Long-wave sound speed (sites per unit normalized time) of realization 0, from the
+    linearized chain: sqrt(k_eff / <m>), 1/k_eff = <1/K_n>; None for F = 0 (no linear sound)."""
+    from .ensemble import make_chain
+
+    if spec.model == "hertz" and not spec.chain.precompression:
+        return None
+    c = make_chain(spec, 0)
+    k = c.K[2:-1] if c.N > 1 else c.K[1:]
+    m = 1.0 / c.invm[1:-1]
+    return float(math.sqrt(1.0 / np.mean(1.0 / k) / np.mean(m)))
+
+
+def calibrate(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
+              max_beads: int = 20000) -> Calibration:
+    """Time a few hundred steps of realization 0 (over at most ``max_beads`` beads, the whole
+    chain every step) and extrapolate to the ensemble."""
+    from .ensemble import Stepper, initial_state, make_chain, resolve_dt
+
+    if spec.integration.dt == "auto":
+        spec = resolve_dt(spec)[0]
+    cal = spec.model_copy(deep=True)
+    cal.chain.N = min(spec.chain.N, max_beads)
+    cal.excitation.site = None
+    chain = make_chain(cal, 0)
+    u, p = initial_state(cal, chain)
+    st = Stepper(chain, spec.integration.method, spec.integration.dt, window=False)
+    st.advance(u, p, 2)  # compiled already in most cases; this loads the kernels
+    steps, elapsed = 0, 0.0
+    n = 50
+    while elapsed < min_seconds and steps < 100000:
+        t0 = time.perf_counter()
+        st.advance(u, p, n)
+        elapsed += time.perf_counter() - t0
+        steps += n
+        n *= 2
+    rate = steps * chain.N / max(elapsed, 1e-9)
+    N = spec.chain.N
+    dt = spec.integration.dt
+    n_steps = spec.integration.n_steps
+    c = sound_speed(spec) if spec.integration.window else None
+    if c is not None:  # sum over the steps of min(N, a t + b): the window, then the chain
+        a, b = 2 * WINDOW_SPEED_FACTOR * c, 200.0
+        k_sat = min(n_steps, max(0, int((N - b) / (a * dt))))  # steps before it fills the chain
+        per_real = b * k_sat + a * dt * k_sat * (k_sat + 1) / 2 + float(N) * (n_steps - k_sat)
+    else:
+        per_real = float(N) * n_steps
+    total = per_real * spec.ensemble.realizations
+    jobs = max(1, min(n_jobs, spec.ensemble.realizations))
+    return Calibration(rate, steps, chain.N, total, total / rate / jobs, c is not None)
