@@ -131,9 +131,9 @@ def storage_failure(exc: BaseException, path, folder=None) -> StorageFailure:
     cause = getattr(exc, "strerror", None) or str(exc) or type(exc).__name__
     if getattr(exc, "errno", None) == errno.ENOSPC:
         cause = "no space left on device"
-    kept = f"; finished realizations are kept in '{folder}'" if folder else ""
-    return StorageFailure(f"cannot write '{where}': {cause}{kept}; fix it and run the same "
-                          f"command again to resume")
+    kept = (f"; finished realizations are kept in '{folder}'; fix it and run the same command "
+            f"again to resume") if folder else "; fix it and run the same command again"
+    return StorageFailure(f"cannot write '{where}': {cause}{kept}")
 
 
 class _StopOnSignals:
@@ -395,7 +395,10 @@ def run_plan(plan: Plan, **kwargs) -> list[RunResult]:
     results = []
 
     def index():
-        write_index(plan, {pt.name: point_status(pt.spec, pt.path) for pt in plan.points})
+        try:
+            write_index(plan, {pt.name: point_status(pt.spec, pt.path) for pt in plan.points})
+        except OSError as exc:
+            raise storage_failure(exc, plan.index_path) from None
 
     index()
     try:

@@ -197,10 +197,14 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
 
     params = AnalysisParams(smoothing_decades=smoothing_decades, n_bootstrap=n_bootstrap,
                             seed=seed, eta_min=eta_min, eta_max_fraction=eta_max_fraction)
+    from .api import storage_failure
+
     try:
         done = analyze_files(runs, output, params)
     except AnalysisError as exc:
         raise BadInput(str(exc)) from None
+    except OSError as exc:
+        raise StorageFailed(str(storage_failure(exc, output or "the analysis file"))) from None
     if not quiet:
         click.echo(summary_table([a for _, a in done]))
         for path, a in done:
@@ -225,10 +229,14 @@ def plot_cmd(analyses, kind, output):
     from .api import plot_files
     from .plots import PlotError
 
+    from .api import storage_failure
+
     try:
         path = plot_files(analyses, kind, output)
     except (AnalysisError, PlotError) as exc:
         raise BadInput(str(exc)) from None
+    except OSError as exc:
+        raise StorageFailed(str(storage_failure(exc, output))) from None
     click.echo(f"wrote {path}")
 
 

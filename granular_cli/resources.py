@@ -46,7 +46,9 @@ def _human(b: float) -> str:
         return f"{b / GiB:.1f} GiB"
     if b >= MiB:
         return f"{b / MiB:.0f} MiB"
-    return f"{b / 1024:.0f} KiB"
+    if b >= 1024:
+        return f"{b / 1024:.0f} KiB"
+    return f"{b:.0f} B"
 
 
 @dataclass(frozen=True)

@@ -283,8 +283,27 @@ def write_atomic(ds: xr.Dataset, path: str | Path) -> Path:
             import dask
             ctx = dask.config.set(scheduler="synchronous")  # one chunk in memory at a time
         with ctx:
-            ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
+            try:
+                ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
+            except OSError:
+                raise
+            except RuntimeError as exc:  # the netCDF/HDF5 library says only "HDF error"
+                raise _library_write_error(exc, Path(tmp), Path(path)) from None
     return atomic_write(path, write)
+
+
+def _library_write_error(exc: Exception, tmp: Path, dest: Path) -> OSError:
+    """An OSError for a failed netCDF write: ENOSPC when the file system is (nearly) full."""
+    import errno
+    import shutil
+
+    try:
+        free = shutil.disk_usage(tmp.parent).free
+    except OSError:
+        free = None
+    if free is not None and free < 4 * 1024 ** 2:
+        return OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dest))
+    return OSError(errno.EIO, f"the netCDF library failed ({exc})", str(dest))
 
 
 def read_spec_hash(path: str | Path) -> str | None:
