@@ -198,10 +198,10 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     path, complete = prepare_output(spec, output, force, create=False)
     if complete:
         return _skipped(spec, path)
-    warnings = check_time_step(spec)  # refuses before anything is created
     from .resources import check_resources
     check_resources(spec, path, resolve_n_jobs(n_jobs, spec.ensemble.realizations)
-                    if backend == "loky" else 1)
+                    if backend == "loky" else 1)  # before anything large is allocated
+    warnings = check_time_step(spec)  # refuses before anything is created
     collected = []
     warn = warn or collected.append
     for w in warnings:

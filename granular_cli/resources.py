@@ -213,7 +213,10 @@ def sound_speed(spec: RunSpec) -> Optional[float]:
 
     if spec.model == "hertz" and not spec.chain.precompression:
         return None
-    c = make_chain(spec, 0)
+    sub = spec.model_copy(deep=True)  # an intensive property: 10^5 beads tell it
+    sub.chain.N = min(spec.chain.N, 100000)
+    sub.excitation.site = None
+    c = make_chain(sub, 0)
     k = c.K[2:-1] if c.N > 1 else c.K[1:]
     m = 1.0 / c.invm[1:-1]
     return float(math.sqrt(1.0 / np.mean(1.0 / k) / np.mean(m)))
