@@ -3,29 +3,84 @@
 Data path: spec (spec.py) -> chain realization (chain.py) -> integrator (integrators.py, over the
 kernels of forces.py) + observers (observers.py) -> ensemble (ensemble.py) -> netCDF store
 (store.py).  The CLI (cli.py) only parses, validates and calls the functions exported here.
+The model and the numerics are described in docs/MODEL.md.
+
+Nothing heavy is imported with the package itself: the names below are loaded on first use
+(a module ``__getattr__``), so that ``granchain --help`` answers at Python start-up speed.
+The numba kernel modules are always loaded inside ``kernel_cache()`` (their numba cache, keyed
+on their sources, see _numba_cache.py), however they are imported.
 """
 
-from ._numba_cache import kernel_cache
+import importlib
+import importlib.abc
+import importlib.machinery
+import sys
+
 from ._version import __version__
 
-with kernel_cache():  # the kernels' numba cache, keyed on their sources (see _numba_cache.py)
-    from . import chain, ensemble, forces, integrators, observers  # noqa: F401
+#: the modules that define numba kernels with cache=True
+_KERNEL_MODULES = frozenset(f"{__name__}.{m}" for m in
+                            ("chain", "forces", "integrators", "observers", "ensemble"))
 
-from .analysis import AnalysisError, AnalysisParams, analyze
-from .api import (Interrupted, RunFailure, RunResult, analyze_files, plot_files, prepare_output,
-                  run, run_plan, status, summary_table)
-from .sweep import Plan, load_plan
-from .chain import Chain, Units, build_chain, draw_radii, units
-from .ensemble import Stepper, make_chain, make_schedule, run_realization, run_realizations
-from .integrators import METHODS, Method, get_method
-from .spec import RunSpec, SpecError, load_spec, spec_from_dict
-from .store import build_dataset, write_atomic
 
-__all__ = [
-    "__version__", "run", "run_plan", "status", "load_plan", "Plan", "Interrupted", "RunFailure",
-    "analyze", "analyze_files", "plot_files", "summary_table",
-    "AnalysisParams", "AnalysisError", "RunResult", "prepare_output", "load_spec", "spec_from_dict",
-    "RunSpec", "SpecError", "Chain", "Units", "units", "build_chain", "draw_radii",
-    "make_chain", "make_schedule", "run_realization", "run_realizations", "Stepper",
-    "METHODS", "Method", "get_method", "build_dataset", "write_atomic",
-]
+class _KernelLoader(importlib.abc.Loader):
+    """Executes a kernel module inside kernel_cache(); everything else as its own loader."""
+
+    def __init__(self, loader):
+        self._loader = loader
+
+    def create_module(self, spec):
+        return self._loader.create_module(spec)
+
+    def exec_module(self, module):
+        from ._numba_cache import kernel_cache
+
+        with kernel_cache():
+            self._loader.exec_module(module)
+
+    def __getattr__(self, name):  # get_source, get_filename, ... of the file loader
+        return getattr(self._loader, name)
+
+
+class _KernelFinder(importlib.abc.MetaPathFinder):
+    def find_spec(self, fullname, path, target=None):
+        if fullname not in _KERNEL_MODULES:
+            return None
+        spec = importlib.machinery.PathFinder.find_spec(fullname, path)
+        if spec is not None and spec.loader is not None:
+            spec.loader = _KernelLoader(spec.loader)
+        return spec
+
+
+if not any(isinstance(f, _KernelFinder) for f in sys.meta_path):
+    sys.meta_path.insert(0, _KernelFinder())
+
+#: public name -> the submodule that defines it
+_EXPORTS = {
+    "analysis": ("AnalysisError", "AnalysisParams", "analyze"),
+    "api": ("Interrupted", "RunFailure", "RunResult", "analyze_files", "plot_files",
+            "prepare_output", "run", "run_plan", "status", "summary_table"),
+    "sweep": ("Plan", "load_plan"),
+    "chain": ("Chain", "Units", "build_chain", "draw_radii", "units"),
+    "ensemble": ("Stepper", "make_chain", "make_schedule", "run_realization",
+                 "run_realizations"),
+    "integrators": ("METHODS", "Method", "get_method"),
+    "spec": ("RunSpec", "SpecError", "load_spec", "spec_from_dict"),
+    "store": ("build_dataset", "write_atomic"),
+}
+_WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
+
+__all__ = ["__version__", *_WHERE]
+
+
+def __getattr__(name):
+    mod = _WHERE.get(name)
+    if mod is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{mod}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -35,6 +35,16 @@ def cache_root() -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "granchain" / "numba"
 
 
+def cache_is_cold() -> bool:
+    """True if no kernel of this granchain and numba version is cached yet (the first run
+    compiles them: ~20 s)."""
+    try:
+        d = cache_root() / kernel_source_hash()
+        return not any(d.rglob("*.nbi"))
+    except OSError:
+        return True
+
+
 @contextlib.contextmanager
 def kernel_cache():
     """Within this context, numba functions defined with cache=True cache under the hash dir."""
