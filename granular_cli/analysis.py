@@ -276,20 +276,23 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
     x, beta = beta_curve(t, mean_lm2, ppd, p.smoothing_decades)
     half = int(math.ceil(0.5 * p.smoothing_decades * (x.size - 1) / (x[-1] - x[0]))) \
         if x[-1] > x[0] else 0
-    T = "1 (normalized time, omega_c t)"
+    T = "1"  # normalized time omega_c t; UDUNITS units, the words are in long_name
+    IN_T = ", normalized time omega_c t (seconds: times time_unit_s)"
     out = {
-        "log10_m2_mean": (("time",), mean_lm2, {"units": "1 (log10 sites^2)",
-                                                "long_name": "<log10 m2> over realizations"}),
+        "log10_m2_mean": (("time",), mean_lm2, {"units": "1",
+                                                "long_name": "<log10 m2> over realizations "
+                                                             "(m2 in sites^2)"}),
         "log10_m2_std": (("time",), lm2.std(axis=0, ddof=1) if R > 1 else np.zeros_like(t),
-                         {"units": "1 (log10 sites^2)",
-                          "long_name": "standard deviation of log10 m2 over realizations"}),
+                         {"units": "1",
+                          "long_name": "standard deviation of log10 m2 over realizations "
+                                       "(m2 in sites^2)"}),
         "beta": (("beta_time",), beta, {"units": "1", "long_name":
                                         "beta = d<log10 m2>/d log10 t (LOWESS + FD8)"}),
     }
     coords = {
-        "time": ("time", t, {"units": T, "long_name": "time"}),
+        "time": ("time", t, {"units": T, "long_name": "time" + IN_T}),
         "beta_time": ("beta_time", 10 ** x, {"units": T, "long_name":
-                                             "time of the log10-uniform beta grid"}),
+                                             "time of the log10-uniform beta grid" + IN_T}),
     }
     if p.n_bootstrap > 0:
         lo, hi = bootstrap_beta(t, lm2, ppd, p)
@@ -298,14 +301,14 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
         out["beta_ci_high"] = (("beta_time",), hi, {"units": "1",
                                                     "long_name": f"beta, {band}, high"})
     P = ds["participation"].values
-    out["participation_mean"] = (("time",), P.mean(axis=0), {"units": "1 (sites)",
-                                                             "long_name": "<P>"})
+    out["participation_mean"] = (("time",), P.mean(axis=0), {"units": "1",
+                                                             "long_name": "<P>, in sites"})
     out["participation_sem"] = (("time",), P.std(axis=0, ddof=1) / math.sqrt(R) if R > 1
                                 else np.full(t.size, np.nan),
-                                {"units": "1 (sites)", "long_name": "standard error of <P>"})
+                                {"units": "1", "long_name": "standard error of <P>, in sites"})
     pstar, pstar_se, (ta, tb) = participation_star(t, P)
     out["participation_star"] = ((), pstar, {
-        "units": "1 (sites)", "long_name": f"<P>*: <P> time-averaged over {ta:g} <= t <= {tb:g}",
+        "units": "1", "long_name": f"<P>*: <P> time-averaged over {ta:g} <= t <= {tb:g}, in sites",
         "standard_error": pstar_se, "t_start": ta, "t_end": tb})
     out["center_energy_mean"] = (("time",), ds["center_energy"].values.mean(axis=0),
                                  {"units": "1", "long_name": "<h_n0>, energy share of bead n0"})
@@ -329,7 +332,7 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
             ses.append(se)
             rmax.append(r_hi)
         coords["profile_time"] = ("profile_time", tp, {"units": T, "long_name":
-                                                       "time of the energy profiles"})
+                                                       "time of the energy profiles" + IN_T})
         coords["offset"] = ("offset", offset, {"units": "1", "long_name": "n - n0"})
         out["energy_profile_mean"] = (("profile_time", "offset"), prof,
                                       {"units": "1", "long_name": "<h_n> over realizations"})
@@ -340,10 +343,10 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
         out["eta_se"] = (("profile_time",), np.array(ses),
                          {"units": "1", "long_name": "standard error of eta (OLS)"})
         out["eta_r_max"] = (("profile_time",), np.array(rmax),
-                            {"units": "1 (sites)", "long_name": "upper end of the eta fit range"})
+                            {"units": "1", "long_name": "upper end of the eta fit range, in sites"})
     if "gap_open" in ds:
         coords["gap_time"] = ("gap_time", ds["gap_time"].values, {"units": T,
-                                                                  "long_name": "time"})
+                                                                  "long_name": "time" + IN_T})
         coords["contact"] = ("contact", ds["contact"].values, {"units": "1",
                                                                "long_name": "contact n"})
         coords["contact_offset"] = ("contact", ds["contact"].values - n0 - 0.5,
@@ -361,7 +364,8 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
             out["log10_spacetime_energy"] = (
                 ("map_realization", "map_time", "map_bead"),
                 np.log10(ds["spacetime_energy"].values),
-                {"units": "1 (log10 normalized energy)", "long_name": "log10 E_n"})
+                {"units": "1", "long_name": "log10 E_n, E_n in normalized energy units "
+                                                  "(joules: times energy_unit_J)"})
     if "velocity" in ds and ds.sizes.get("velocity_realization", 0) > 0:
         v = ds["velocity"].values  # (vr, vt, bead)
         for c in ("velocity_realization", "velocity_time"):
@@ -383,13 +387,13 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
                                       v / vmax, {"units": "1", "long_name":
                                                  "du_n/dt / max_n |du_n/dt|"})
         out["front_position"] = (("velocity_realization", "velocity_time"), nf,
-                                 {"units": "1 (sites)", "long_name":
+                                 {"units": "1", "long_name":
                                   "front position n_f = |n - n0| of the outermost bead with "
-                                  f"|du_n/dt| >= {FRONT_THRESHOLD:g} max |du_n/dt|"})
+                                  f"|du_n/dt| >= {FRONT_THRESHOLD:g} max |du_n/dt|, in sites"})
         out["front_amplitude"] = (("velocity_realization", "velocity_time"), amp,
-                                  {"units": "1 (normalized velocity)",
+                                  {"units": "1",
                                    "long_name": "front amplitude: max |du_n/dt| of the leading "
-                                                "pulse"})
+                                                "pulse, normalized velocity delta~ omega_c"})
         out["gamma"] = (("velocity_realization",), np.array(gam),
                         {"units": "1", "long_name": "exponent of amplitude ~ n_f^gamma (OLS)"})
         out["gamma_se"] = (("velocity_realization",), np.array(gse),

@@ -21,35 +21,41 @@ from .chain import units
 from .ensemble import gap_contacts, make_schedule, spacetime_beads
 from .spec import RunSpec
 
-NORMALIZED_TIME = "1 (normalized time, omega_c t; see time_unit_s)"
-NORMALIZED_ENERGY = "1 (normalized energy; see energy_unit_J)"
-NORMALIZED_LENGTH = "1 (normalized length, u / delta~; see length_unit_m)"
-NORMALIZED_VELOCITY = "1 (normalized velocity, delta~ omega_c; see length_unit_m, time_unit_s)"
+# CF/UDUNITS units: every normalized quantity is dimensionless ("1"); what it is normalized by
+# is said in its long_name (the conversions to SI are global attributes, see docs/MODEL.md §2).
+NORMALIZED_TIME = "1"
+NORMALIZED_ENERGY = "1"
+NORMALIZED_LENGTH = "1"
+NORMALIZED_VELOCITY = "1"
+#: appended to the long_name of a variable in normalized units
+IN_TIME = ", normalized time omega_c t (seconds: times time_unit_s)"
+IN_ENERGY = ", normalized energy (joules: times energy_unit_J)"
+IN_VELOCITY = ", normalized velocity in delta~ omega_c (m/s: times length_unit_m / time_unit_s)"
 
 #: name -> (dims, units, long_name) of the per-realization variables
 VARIABLES = {
-    "m2": (("realization", "time"), "1 (sites^2)",
-           "second moment of the energy distribution, sum_n (n - n0)^2 h_n"),
-    "participation": (("realization", "time"), "1 (sites)",
-                      "participation number P = 1 / sum_n h_n^2"),
+    "m2": (("realization", "time"), "1",
+           "second moment of the energy distribution, sum_n (n - n0)^2 h_n, in sites^2"),
+    "participation": (("realization", "time"), "1",
+                      "participation number P = 1 / sum_n h_n^2, in sites"),
     "center_energy": (("realization", "time"), "1",
                       "energy fraction h_n0 = E_n0 / E at the excited bead"),
     "energy": (("realization", "time"), NORMALIZED_ENERGY,
-               "total energy H (the conserved Hamiltonian)"),
+               "total energy H (the conserved Hamiltonian)" + IN_ENERGY),
     "energy_error": (("realization", "time"), "1",
                      "relative energy error |H(t) - H(0)| / H(0)"),
-    "radii": (("realization", "bead"), "1 (units of R = chain.radius_m)", "bead radius R_n / R"),
+    "radii": (("realization", "bead"), "1", "bead radius R_n / R (R = chain.radius_m)"),
     "energy_error_max": (("realization",), "1", "largest energy_error of the realization"),
     "blow_up_time": (("realization",), NORMALIZED_TIME,
                      "time the realization blew up (energy error > 0.1 or non-finite; its later "
-                     "samples are NaN), NaN if it did not"),
+                     "samples are NaN), NaN if it did not" + IN_TIME),
     "wall_energy_max": (("realization",), "1",
                         "largest share of the energy within 5 beads of either wall"),
     "wall_time": (("realization",), NORMALIZED_TIME,
                   "first sample time with more than 1e-8 of the energy within 5 beads of a "
-                  "wall, NaN if never"),
+                  "wall, NaN if never" + IN_TIME),
     "dt_used": (("realization",), NORMALIZED_TIME,
-                "time step of the realization: integration.dt, or dt / 2^k after k retries"),
+                "time step of the realization: integration.dt, or dt / 2^k after k retries" + IN_TIME),
     "energy_tolerance_exceeded": (("realization",), "1",
                                   "1 where energy_error_max > integration.energy_tolerance"),
     "energy_profile": (("realization", "profile_time", "bead"), "1",
@@ -57,9 +63,9 @@ VARIABLES = {
     "gap_open": (("realization", "gap_time", "contact"), "1",
                  "1 where contact n is open: delta_n + u_{n-1} - u_n < 0"),
     "spacetime_energy": (("map_realization", "map_time", "map_bead"), NORMALIZED_ENERGY,
-                         "bead energy E_n"),
+                         "bead energy E_n" + IN_ENERGY),
     "velocity": (("velocity_realization", "velocity_time", "bead"), NORMALIZED_VELOCITY,
-                 "bead velocity du_n/dt"),
+                 "bead velocity du_n/dt" + IN_VELOCITY),
 }
 
 
@@ -79,7 +85,7 @@ def build_dataset(spec: RunSpec, results: Mapping[int, dict], source_spec: RunSp
                         {"standard_name": "realization", "long_name": "disorder realization index",
                          "units": "1"}),
         "time": ("time", sched.samples * dt,
-                 {"long_name": "time (log-spaced samples)", "units": NORMALIZED_TIME,
+                 {"long_name": "time (log-spaced samples)" + IN_TIME, "units": NORMALIZED_TIME,
                   "seconds_per_unit": u.time_s}),
         "bead": ("bead", np.arange(N + 2),
                  {"long_name": "bead index n (0 and N+1 are the walls)", "units": "1"}),
@@ -115,24 +121,24 @@ def build_dataset(spec: RunSpec, results: Mapping[int, dict], source_spec: RunSp
 
     o = spec.observe
     if o.profiles:
-        coord("profile_time", sched.profiles * dt, "time of the energy profiles", NORMALIZED_TIME)
+        coord("profile_time", sched.profiles * dt, "time of the energy profiles" + IN_TIME, NORMALIZED_TIME)
         stack("energy_profile", real, ())
     if o.gaps:
-        coord("gap_time", sched.gaps * dt, "time of the gap observations", NORMALIZED_TIME)
+        coord("gap_time", sched.gaps * dt, "time of the gap observations" + IN_TIME, NORMALIZED_TIME)
         coord("contact", gap_contacts(spec), "contact n, between beads n-1 and n")
         stack("gap_open", real, ())
     if o.spacetime:
         mr = [i for i in o.spacetime.realizations if i in results]
         beads = spacetime_beads(spec)
         coord("map_realization", np.array(mr, np.int64), "realization of the space-time map")
-        coord("map_time", sched.spacetime * dt, "time of the space-time map", NORMALIZED_TIME)
+        coord("map_time", sched.spacetime * dt, "time of the space-time map" + IN_TIME, NORMALIZED_TIME)
         coord("map_bead", beads, "bead index n of the space-time map")
         stack("spacetime_energy", mr, (0, sched.spacetime.size, beads.size))
     if o.velocities:
         vr = [i for i in o.velocities.realizations if i in results]
         coord("velocity_realization", np.array(vr, np.int64),
               "realization of the velocity snapshots")
-        coord("velocity_time", sched.velocities * dt, "time of the velocity snapshots",
+        coord("velocity_time", sched.velocities * dt, "time of the velocity snapshots" + IN_TIME,
               NORMALIZED_TIME)
         stack("velocity", vr, (0, sched.velocities.size, N + 2))
 
