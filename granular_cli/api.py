@@ -27,7 +27,17 @@ from .ensemble import (BACKENDS, EnergyToleranceError, initial_state, iter_reali
 from .stability import dt_limit, gershgorin_omega
 from .spec import RunSpec, SpecError, load_spec
 from .store import build_dataset, check_writable, read_spec_hash, write_atomic
-from .sweep import Plan, load_plan, write_index
+from .sweep import Plan, load_plan, natural_key, write_index
+
+
+class AnalysisIncomplete(AnalysisError):
+    """Some run files of a sweep folder could not be analyzed; the others were (``done``,
+    as analyze_files returns it).  ``failures``: one line per file that was left out."""
+
+    def __init__(self, done: list, failures: list[str]):
+        self.done, self.failures = done, failures
+        super().__init__(f"{len(failures)} of {len(done) + len(failures)} run file(s) not "
+                         f"analyzed: {failures[-1]}")
 
 
 class RunFailure(RuntimeError):
@@ -40,6 +50,11 @@ class Interrupted(RuntimeError):
     """SIGINT/SIGTERM: finished realizations are kept; rerunning the command resumes."""
 
     exit_code = 5
+
+
+def plural(n: int, word: str) -> str:
+    """'1 realization', '3 realizations'."""
+    return f"{n} {word}{'' if n == 1 else 's'}"
 
 
 @dataclass
@@ -63,7 +78,7 @@ class RunResult:
         if self.status == "skipped":
             return f"{self.path}: already complete for this spec, nothing to do"
         resumed = f" ({self.resumed} from the checkpoint)" if self.resumed else ""
-        s = (f"wrote {self.path}: {self.realizations} realizations{resumed} "
+        s = (f"wrote {self.path}: {plural(self.realizations, 'realization')}{resumed} "
              f"in {self.wall_s:.1f} s, "
              f"dt {self.dt:g}{' (auto)' if self.dt_auto else ''}, "
              f"largest energy_error {self.max_energy_error:.2e}")
@@ -377,13 +392,15 @@ def analyze_files(runs, output: Optional[Union[str, Path]] = None,
     beside each run).  All inputs are checked before
     anything is written.  Raises AnalysisError (one line) on bad input.
     """
-    expanded = []
-    for r in map(Path, runs):  # a sweep folder stands for its run files
+    expanded, from_folder = [], set()
+    for r in map(Path, runs):  # a sweep folder stands for its run files, in numeric order
         if r.is_dir():
-            found = sorted(p for p in r.glob("*.nc") if not p.stem.endswith("_analysis"))
+            found = sorted((p for p in r.glob("*.nc") if not p.stem.endswith("_analysis")),
+                           key=natural_key)
             if not found:
                 raise AnalysisError(f"folder '{r}' holds no run files (*.nc)")
             expanded += found
+            from_folder.update(found)
         else:
             expanded.append(r)
     runs = expanded
@@ -405,10 +422,19 @@ def analyze_files(runs, output: Optional[Union[str, Path]] = None,
             raise AnalysisError(f"two runs would write the same analysis file '{dest}'; "
                                 f"analyze them into different -o folders")
         dests.append(dest)
-    done = [analyze(_open_run(r), params, name=str(r)) for r in runs]
-    for dest, a in zip(dests, done):
+    done, failures = [], []
+    for r, dest in zip(runs, dests):
+        try:
+            done.append((dest, analyze(_open_run(r), params, name=str(r))))
+        except AnalysisError as exc:
+            if r not in from_folder:  # a file named on the command line: nothing is written
+                raise
+            failures.append(f"{r}: {exc}" if str(r) not in str(exc) else str(exc))
+    for dest, a in done:
         write_atomic(a, dest)
-    return list(zip(dests, done))
+    if failures:
+        raise AnalysisIncomplete(done, failures)
+    return done
 
 
 def summary_table(analyses) -> str:
@@ -419,8 +445,18 @@ def plot_files(analysis_files, kind: str, output: Union[str, Path]) -> Path:
     """Draw plot ``kind`` of the analysis files into ``output`` (.png or .pdf)."""
     from .plots import plot
 
+    files = []
+    for f in map(Path, analysis_files):  # an analyzed sweep folder stands for its analyses
+        if f.is_dir():
+            found = sorted(f.glob("*_analysis.nc"), key=natural_key)
+            if not found:
+                raise AnalysisError(f"folder '{f}' holds no analysis files (*_analysis.nc); "
+                                    f"make them with granchain analyze {f}")
+            files += found
+        else:
+            files.append(f)
     analyses = []
-    for f in analysis_files:
+    for f in files:
         a = _open_run(Path(f), "analysis")
         if "beta" not in a or "log10_m2_mean" not in a:
             raise AnalysisError(f"'{f}' is not a granchain analysis file "

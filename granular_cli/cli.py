@@ -31,6 +31,14 @@ class Stopped(click.ClickException):
     exit_code = EXIT_INTERRUPTED
 
 
+def _stderr_is_terminal() -> bool:
+    return sys.stderr.isatty()
+
+
+#: raised by click >= 8.2 for a group called without arguments (click 8.1 prints the help)
+_NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
+
+
 class OneLineErrors(click.Group):
     """A click group whose errors (bad options included) are one line on stderr, no usage."""
 
@@ -38,6 +46,9 @@ class OneLineErrors(click.Group):
         kwargs["standalone_mode"] = False
         try:
             rv = super().main(*args, **kwargs)
+        except _NO_ARGS_IS_HELP as exc:  # a bare `granchain` (click >= 8.2): usage, no error
+            click.echo(exc.format_message())
+            sys.exit(0)
         except click.ClickException as exc:
             click.echo(f"error: {exc.format_message()}", err=True)
             sys.exit(EXIT_BAD_INPUT if isinstance(exc, click.UsageError) else exc.exit_code)
@@ -54,7 +65,7 @@ def main() -> None:
 
 
 @main.command("run")
-@click.argument("spec_file", metavar="SPEC", type=str)
+@click.argument("spec_file", metavar="CONFIG.yaml", type=str)
 @click.option("-o", "--output", type=click.Path(), default=None,
               help="netCDF output file, or folder for a sweep (overrides output.path).")
 @click.option("-j", "--n-jobs", type=int, default=-1, show_default=True,
@@ -75,11 +86,12 @@ def main() -> None:
               help="Override a spec key, e.g. --set chain.N=2000 (repeatable).")
 def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, scheduler,
             overrides):
-    """Run the ensemble (or every point of the sweep) of the YAML file SPEC.
+    """Run the ensemble (or every point of the sweep) of the YAML spec file CONFIG.yaml.
 
     Finished realizations are checkpointed; after a kill or Ctrl-C the same command resumes,
     and points already complete are skipped.
     """
+    from ._numba_cache import cache_is_cold
     from .api import Interrupted, RunFailure, run_plan
     from .checkpoint import OutputBusy
     from .spec import SpecError
@@ -87,6 +99,8 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
 
     try:
         plan = load_plan(spec_file, output, parse_overrides(overrides))
+        if not quiet and _stderr_is_terminal() and cache_is_cold():
+            click.echo("compiling kernels (once per install) ...", err=True)
         results = run_plan(plan, n_jobs=n_jobs, progress=not quiet, force=force, strict=strict,
                            wait=wait, backend=backend, scheduler=scheduler)
     except SpecError as exc:
@@ -122,13 +136,16 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
 
 
 @main.command("status")
-@click.argument("spec_file", metavar="SPEC", type=str)
+@click.argument("spec_file", metavar="CONFIG.yaml", type=str)
 @click.option("-o", "--output", type=click.Path(), default=None,
               help="Output file or sweep folder, if not output.path.")
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
               help="The same overrides as given to granchain run.")
 def status_cmd(spec_file, output, overrides):
-    """List each point of SPEC (a spec or a sweep) with its realizations done/total."""
+    """List each point of CONFIG.yaml (a spec or a sweep) with its realizations done/total.
+
+    It takes the YAML spec the outputs are made from, not a run file.
+    """
     from .api import status
     from .spec import SpecError
     from .sweep import load_plan, parse_overrides
@@ -166,26 +183,35 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
     checkpoint.
     """
     from .analysis import AnalysisError, AnalysisParams
-    from .api import analyze_files, summary_table
+    from .api import AnalysisIncomplete, analyze_files, plural, summary_table
 
     params = AnalysisParams(smoothing_decades=smoothing_decades, n_bootstrap=n_bootstrap,
                             seed=seed, eta_min=eta_min, eta_max_fraction=eta_max_fraction)
+    failures = []
     try:
         done = analyze_files(runs, output, params)
+    except AnalysisIncomplete as exc:  # a sweep folder with foreign or broken files
+        done, failures = exc.done, exc.failures
     except AnalysisError as exc:
         raise BadInput(str(exc)) from None
-    if not quiet:
+    if not quiet and done:
         click.echo(summary_table([a for _, a in done]))
         for path, a in done:
             ex = a.attrs.get("realizations_excluded", "none")
             part = (f" of {a.attrs.get('realizations_total')}, a partial ensemble from the "
                     f"checkpoint" if int(a.attrs.get("partial", 0)) else "")
-            click.echo(f"wrote {path} (from {a.attrs['realizations_used']} realizations{part}"
+            used = plural(int(a.attrs["realizations_used"]), "realization")
+            click.echo(f"wrote {path} (from {used}{part}"
                        + (f"; excluded as blown up: {ex}" if ex != "none" else "") + ")")
+    for line in failures[:-1]:
+        click.echo(f"error: {line}", err=True)
+    if failures:
+        raise BadInput(f"{failures[-1]} (left out; {plural(len(done), 'other run file')} "
+                       f"analyzed)")
 
 
 @main.command("plot")
-@click.argument("analyses", metavar="ANALYSIS.nc...", nargs=-1, required=True)
+@click.argument("analyses", metavar="ANALYSIS.nc|SWEEP_FOLDER...", nargs=-1, required=True)
 @click.option("-k", "--kind", required=True,
               type=click.Choice(["m2", "beta", "participation", "pstar", "center", "profile",
                                  "gaps", "spacetime", "velocity"]),
@@ -193,7 +219,8 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
 @click.option("-o", "--output", required=True, type=click.Path(),
               help="Figure file, .png or .pdf.")
 def plot_cmd(analyses, kind, output):
-    """Draw one figure of the paper's kinds from analysis files."""
+    """Draw one figure of the paper's kinds from analysis files (or the analysis files of
+    an analyzed sweep folder)."""
     from .analysis import AnalysisError
     from .api import plot_files
     from .plots import PlotError

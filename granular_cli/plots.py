@@ -1,7 +1,10 @@
-"""Figures of the paper's kinds (SPEC §7) from analysis Datasets; matplotlib, headless (Agg).
+"""Figures of the paper's kinds (docs/MODEL.md §6) from analysis Datasets; matplotlib, headless
+(Agg).
 
 One function per kind; each takes a list of analysis Datasets (several runs in one figure are
-told apart by their parameters in the legend) and returns a matplotlib Figure.
+told apart by their parameters in the legend) and returns a matplotlib Figure.  Figures use
+matplotlib's constrained layout, so that tick labels and axis labels (log axes included) fit.
+Positions along the chain are measured from the excited bead n0 (``n - n0``).
 """
 
 from __future__ import annotations
@@ -40,7 +43,7 @@ def _need(analyses, var, kind, hint):
 def _timeseries(analyses, x, y, lo=None, hi=None, ylabel="", logy=False, refs=()):
     """One line per analysis of y against log10 x, with an optional band lo..hi."""
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = plt.subplots(figsize=(6, 4.2), layout="constrained")
     for a in analyses:
         lx = np.log10(a[x].values)
         (line,) = ax.plot(lx, a[y].values, label=_label(a))
@@ -84,22 +87,72 @@ def plot_participation(analyses):
 
 def plot_center(analyses):
     return _timeseries(analyses, "time", "center_energy_mean",
-                       ylabel=r"$\langle h_{N/2} \rangle$", logy=True)[0]
+                       ylabel=r"$\langle h_{n_0} \rangle$", logy=True)[0]
+
+
+#: spec keys that never tell runs apart in a figure (where and how they ran, what they observe)
+_NOT_PARAMETERS = ("output.", "observe.", "ensemble.backend", "ensemble.scheduler",
+                   "integration.window")
+
+
+def _flat(d, prefix=""):
+    out = {}
+    for k, v in (d or {}).items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def _run_parameters(a: xr.Dataset) -> dict:
+    """The run's spec as dotted key -> value (from the 'spec' attribute the run file carries)."""
+    import yaml
+
+    try:
+        spec = yaml.safe_load(a.attrs.get("spec", "")) or {}
+    except yaml.YAMLError:
+        spec = {}
+    flat = _flat(spec) if isinstance(spec, dict) else {}
+    return {k: v for k, v in flat.items() if not k.startswith(_NOT_PARAMETERS)}
+
+
+def _fmt(v) -> str:
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def pstar_groups(analyses, across: str = "chain.alpha") -> list[tuple[str, list]]:
+    """Group analyses into lines of <P>* against ``across``: one group per combination of the
+    other parameters that differ between the runs (e.g. the amplitudes of a sweep), labelled
+    ``leaf=value`` in sweep-file style; [("", all)] when nothing else differs."""
+    params = [_run_parameters(a) for a in analyses]
+    keys = sorted({k for p in params for k in p})
+    varying = [k for k in keys if k != across
+               and len({repr(p.get(k)) for p in params}) > 1]
+    groups: dict = {}
+    for a, p in zip(analyses, params):
+        label = ", ".join(f"{k.split('.')[-1]}={_fmt(p.get(k))}" for k in varying)
+        groups.setdefault(tuple(repr(p.get(k)) for k in varying), (label, []))[1].append(a)
+    return list(groups.values())
 
 
 def plot_pstar(analyses):
-    """<P>* against alpha (Fig. 2d), one point per run."""
+    """<P>* against alpha (Fig. 2d): one line per combination of the other parameters."""
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(5, 4))
-    al = np.array([float(a.attrs.get("alpha", np.nan)) for a in analyses])
-    ps = np.array([float(a["participation_star"]) for a in analyses])
-    se = np.array([float(a["participation_star"].attrs.get("standard_error", np.nan))
-                   for a in analyses])
-    o = np.argsort(al)
-    ax.errorbar(al[o], ps[o], yerr=se[o], marker="o", capsize=3)
+    fig, ax = plt.subplots(figsize=(5, 4), layout="constrained")
+    groups = pstar_groups(analyses)
+    for label, group in groups:
+        al = np.array([float(a.attrs.get("alpha", np.nan)) for a in group])
+        ps = np.array([float(a["participation_star"]) for a in group])
+        se = np.array([float(a["participation_star"].attrs.get("standard_error", np.nan))
+                       for a in group])
+        o = np.argsort(al)
+        ax.errorbar(al[o], ps[o], yerr=se[o], marker="o", capsize=3, label=label or None)
     ax.set_yscale("log")
     ax.set_xlabel(r"$\alpha$")
     ax.set_ylabel(r"$\langle P \rangle^*$")
+    if len(groups) > 1:
+        ax.legend(fontsize=8)
     return fig
 
 
@@ -108,7 +161,7 @@ def plot_profile(analyses):
 
     plt = _plt()
     have = _need(analyses, "energy_profile_mean", "profile", "run with observe.profiles")
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = plt.subplots(figsize=(6, 4.2), layout="constrained")
     top, anchor, rmax = 0.0, None, 10.0
     for a in have:
         off = a["offset"].values
@@ -126,7 +179,7 @@ def plot_profile(analyses):
         ax.loglog(r, (anchor or top * 1e-2) * (r / 10) ** -slope, ls, color="k", lw=0.8,
                   label=f"slope −{slope}")
     ax.set_ylim(top * 1e-14, top * 3)
-    ax.set_xlabel(r"$|n - N/2|$")
+    ax.set_xlabel(r"$|n - n_0|$")
     ax.set_ylabel(r"$\langle h_n \rangle$")
     ax.legend(fontsize=7, loc="lower left")
     return fig
@@ -154,7 +207,7 @@ def _maps(analyses, var, kind, hint, xcoord, ycoord, cbar, per_realization=False
         fig.colorbar(im, ax=ax, label=cbar)
         ax.set_title(title, fontsize=9)
         ax.set_ylabel("t")
-    axes[-1, 0].set_xlabel(r"$n - N/2$")
+    axes[-1, 0].set_xlabel(r"$n - n_0$")
     fig.tight_layout()
     return fig
 
@@ -193,7 +246,7 @@ def plot_velocity(analyses):
         ax.set_title(f"{_label(a)}  (fitted γ = {g:.2f})", fontsize=9)
         ax.set_ylabel(r"$\dot u_n / \max \dot u$")
         ax.legend(fontsize=7, ncol=3)
-    axes[-1, 0].set_xlabel(r"$n - N/2$")
+    axes[-1, 0].set_xlabel(r"$n - n_0$")
     fig.tight_layout()
     return fig
 
@@ -220,6 +273,6 @@ def plot(analyses: Sequence[xr.Dataset], kind: str, output: str | Path) -> Path:
         raise PlotError(f"output '{out}' must end in .png or .pdf")
     fig = KINDS[kind](list(analyses))
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=80 if kind in ("spacetime", "gaps") else 110)
+    fig.savefig(out, dpi=80 if kind in ("spacetime", "gaps") else 110, bbox_inches="tight")
     _plt().close(fig)
     return out

@@ -18,6 +18,7 @@ import csv
 import io
 import itertools
 import os
+import re
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -117,6 +118,34 @@ def point_names(keys: list[str], params: list[dict]) -> list[str]:
     return names
 
 
+_NUMBER = re.compile(r"(-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?)")
+
+
+def natural_key(path: str | Path) -> tuple:
+    """Sort key of a point file name with its numbers compared as numbers:
+    amplitude=1_... before amplitude=10_..., 0.01 before 0.1 before 1 before 10."""
+    parts = _NUMBER.split(Path(path).name)
+    return tuple((0, float(x), "") if i % 2 else (1, 0.0, x) for i, x in enumerate(parts)
+                 if x != "")
+
+
+_NETCDF_MAGIC = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF\r\n\x1a\n")
+
+
+def _refuse_netcdf(path: str | Path) -> None:
+    """A run file given where a spec is expected: say what is expected instead."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(8)
+    except OSError:
+        return  # read_yaml says what is wrong with the path
+    if head.startswith(_NETCDF_MAGIC):
+        raise SpecError(f"'{path}' is a netCDF file, not a YAML spec: run and status take the "
+                        f"spec (or sweep) the output is made from, e.g. "
+                        f"configs/quickstart.yaml (a run file keeps its spec in the attribute "
+                        f"'spec')")
+
+
 def parse_overrides(items) -> dict:
     """["chain.N=2000", ...] -> {"chain.N": 2000, ...}, values parsed as YAML scalars."""
     out = {}
@@ -132,6 +161,7 @@ def load_plan(path: str | Path, output: Optional[str | Path] = None,
               overrides: Optional[dict] = None) -> Plan:
     """Read a spec or sweep file, apply ``overrides`` (dotted key -> value, as ``--set``),
     validate every point, resolve every output path."""
+    _refuse_netcdf(path)
     data = read_yaml(path)
     if isinstance(data, dict) or data is None:
         data = dict(data or {})
@@ -149,7 +179,9 @@ def load_plan(path: str | Path, output: Optional[str | Path] = None,
     folder = Path(output if output is not None else
                   (data.get("output") or {}).get("path", "results/sweep"))
     if folder.suffix == ".nc":
-        raise SpecError(f"output.path: a sweep writes a folder, not a file (got '{folder}')")
+        where = "-o" if output is not None else "output.path"
+        raise SpecError(f"{where}: a sweep writes a folder of point files, not one file (got "
+                        f"'{folder}'); give a folder such as {folder.with_suffix('')}")
     points = []
     for name, d, prm in zip(names, dicts, params):
         try:
