@@ -1,4 +1,4 @@
-"""Analysis of ensemble runs (SPEC §6): beta, <P>, <P>*, energy profiles and their slopes,
+"""Analysis of ensemble runs (docs/MODEL.md §6): beta, <P>, <P>*, energy profiles and their slopes,
 gap probabilities, velocity fronts.  Pure functions over arrays and xarray Datasets; no files.
 
 beta(t) = d<log10 m2>/d log10 t is computed as in the paper (§III): <log10 m2> (the mean over
@@ -23,7 +23,7 @@ from typing import Optional, Sequence
 import numpy as np
 import xarray as xr
 
-#: 8th-order central first-derivative stencil (offsets -4..4), SPEC §6
+#: 8th-order central first-derivative stencil (offsets -4..4), docs/MODEL.md §6
 FD8 = np.array([1 / 280, -4 / 105, 1 / 5, -4 / 5, 0.0, 4 / 5, -1 / 5, 4 / 105, -1 / 280])
 _CENTRAL = {  # lower-order central stencils for the grid ends: half-width -> weights
     4: FD8,

@@ -1,6 +1,6 @@
 """Chain realizations: radii -> normalized masses, contact coefficients A, overlaps delta, K.
 
-SPEC §1-§2.  Beads n = 0 .. N+1 (0 and N+1 are fixed walls with radii of their own); contact
+docs/MODEL.md §1-§2.  Beads n = 0 .. N+1 (0 and N+1 are fixed walls with radii of their own); contact
 n joins beads n-1 and n, n = 1 .. N+1.  Per-contact arrays have length N+2 with index 0 unused,
 so that contact n is at index n.
 
@@ -20,14 +20,14 @@ import numpy as np
 from .spec import ChainSpec
 
 #: model codes shared with the numba kernels (forces.py)
-HERTZ = 0  # Hertz contacts with precompression F > 0 (exact-rest form, SPEC §3)
+HERTZ = 0  # Hertz contacts with precompression F > 0 (exact-rest form, docs/MODEL.md §3)
 HERTZ_F0 = 1  # Hertz contacts without precompression: the sonic vacuum, delta = 0
 HARMONIC = 2  # linearized chain, Eq. 5
 
 
 @dataclass(frozen=True)
 class Units:
-    """Conversions from normalized to SI units for one chain spec (SPEC §2)."""
+    """Conversions from normalized to SI units for one chain spec (docs/MODEL.md §2)."""
 
     mean_radius_m: float  # R~
     A_tilde: float  # A~ [N / m^(3/2)]
@@ -60,7 +60,7 @@ class Units:
 
 
 def units(chain: ChainSpec) -> Units:
-    """Normalization of SPEC §2.  F = 0 runs keep the units computed with force_N."""
+    """Normalization of docs/MODEL.md §2.  F = 0 runs keep the units computed with force_N."""
     E, nu, rho, F = chain.youngs_modulus_Pa, chain.poisson_ratio, chain.density_kg_m3, chain.force_N
     Rt = 0.5 * (chain.alpha + 1.0) * chain.radius_m
     A_t = (2.0 / 3.0) * E * math.sqrt(Rt / 2.0) / (1.0 - nu**2)
@@ -109,7 +109,7 @@ def model_code(model: str, precompression: bool) -> int:
 
 
 def build_chain(radii: np.ndarray, alpha: float, model: int) -> Chain:
-    """Normalized chain arrays from radii in units of R (SPEC §2)."""
+    """Normalized chain arrays from radii in units of R (docs/MODEL.md §2)."""
     r = np.asarray(radii, dtype=np.float64) / (0.5 * (alpha + 1.0))  # R_n / R~
     n = r.size
     a = np.zeros(n)

@@ -1,11 +1,11 @@
 """Contact forces, stiffnesses and energies: plain numba kernels over flat float64 arrays.
 
-All quantities are in normalized units (SPEC §2).  Array layout (see chain.py): beads
+All quantities are in normalized units (docs/MODEL.md §2).  Array layout (see chain.py): beads
 n = 0..N+1 with walls u[0] = u[N+1] = 0; contact c joins beads c-1 and c, c = 1..N+1, and its
 compression relative to rest is x_c = u[c-1] - u[c].  Kernels act on the beads lo..hi
 (1 <= lo <= hi <= N) and read u at lo-1 and hi+1, which are either walls or at rest.
 
-Hertz with F > 0 uses the exact-rest form of SPEC §3: with y = x/delta' and s = sqrt(1+y)
+Hertz with F > 0 uses the exact-rest form of docs/MODEL.md §3: with y = x/delta' and s = sqrt(1+y)
 the contact force is (1/6)[1 + y]_+^(3/2), and only its change
     g(y) = [1+y]_+^(3/2) - 1 = y (2 + y + s) / (1 + s)    (g = -1 in a gap, y <= -1)
 (computed division-free, see g_hertz)
@@ -80,7 +80,7 @@ def contact_stiffness(model, x, A, invdelta, K):
 
 @njit(inline="always")
 def contact_energy(model, x, A, delta, invdelta, K):
-    """Potential V of one contact (Eq. 4), zero at rest, cancellation-free (SPEC §3)."""
+    """Potential V of one contact (Eq. 4), zero at rest, cancellation-free (docs/MODEL.md §3)."""
     if model == HERTZ:
         y = x * invdelta
         if y > -1.0:
@@ -178,7 +178,7 @@ def drift(h, u, p, invm, lo, hi):
 
 @njit(**_JIT)
 def corrector(model, h3, u, p, invm, A, invdelta, K, c, k, w, lo, hi, hd=0.0):
-    """SABA corrector kick p <- p - h3 * H(u) M^-1 f(u) (SPEC §4), then the drift hd.
+    """SABA corrector kick p <- p - h3 * H(u) M^-1 f(u) (docs/MODEL.md §4), then the drift hd.
 
     H is the tridiagonal Hessian of V: (H w)_n = k_n (w_n - w_{n-1}) + k_{n+1} (w_n - w_{n+1})
     with w = M^-1 f and w = 0 at the walls (or at the rest sites just outside lo..hi).

@@ -1,4 +1,4 @@
-"""Observables: small functions over the state (u, p) of one chain (SPEC §3).
+"""Observables: small functions over the state (u, p) of one chain (docs/MODEL.md §3, §6).
 
     h_n = E_n / sum_n E_n,   m2 = sum_n (n - n0)^2 h_n,   P = 1 / sum_n h_n^2
 The conserved total energy ("energy") is the Hamiltonian H = sum_n p_n^2/(2 m_n) + sum_c V_c

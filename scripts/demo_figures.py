@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Small real runs of every figure kind of the paper (SPEC §7), drawn into docs/figures/.
+"""Small real runs of every figure kind of the paper (docs/MODEL.md §6), drawn into docs/figures/.
 
     python scripts/demo_figures.py [--out docs/figures] [--runs results/demo] [-j -1]
 

@@ -4,7 +4,7 @@
     python scripts/paper_tables.py [ANALYSIS_DIR]      # default docs/paper/analysis
 
 One table per config folder (fig2_harmonic_displacement, fig4_displacement, ...), one row per
-analysis file, with what docs/REPRODUCTION.md compares against the paper (SPEC §7):
+analysis file, with what docs/REPRODUCTION.md compares against the paper (docs/REPRODUCTION.md):
 
   R          realizations used (of the total)
   beta       beta at t_max with its 95% bootstrap band

@@ -1,4 +1,4 @@
-"""SPEC §6: beta, <P>*, profile slopes and fronts on synthetic data with known answers, and
+"""docs/MODEL.md §6: beta, <P>*, profile slopes and fronts on synthetic data with known answers, and
 the analyze -> plot round trip."""
 
 import numpy as np

@@ -96,7 +96,7 @@ def test_version_and_help():
     r = CliRunner()
     assert __version__ in r.invoke(main, ["--version"]).output
     assert "run" in r.invoke(main, ["--help"]).output
-    assert "SPEC" in r.invoke(main, ["run", "--help"]).output
+    assert "CONFIG.yaml" in r.invoke(main, ["run", "--help"]).output
 
 
 def test_run_writes_self_describing_netcdf_and_skips_a_complete_rerun(tmp_path):

@@ -1,4 +1,4 @@
-"""SPEC §3: contact laws, energies and the exact-rest form of the Hertz force."""
+"""docs/MODEL.md §3: contact laws, energies and the exact-rest form of the Hertz force."""
 
 import numpy as np
 import pytest

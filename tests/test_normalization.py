@@ -1,4 +1,4 @@
-"""SPEC §2: the normalization numbers and the normalized chain coefficients."""
+"""docs/MODEL.md §2: the normalization numbers and the normalized chain coefficients."""
 
 import math
 

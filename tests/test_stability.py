@@ -39,7 +39,7 @@ def test_linear_stability_limits_of_the_methods():
 def test_frequency_bounds_bracket_the_homogeneous_cutoff():
     c = build_chain(np.ones(402), 1.0, HARMONIC)
     lo, hi = omega_max_bounds(c, np.zeros(402))
-    assert lo <= 1.0 + 1e-12 and hi == pytest.approx(1.0)  # omega_c = 1 (SPEC §2)
+    assert lo <= 1.0 + 1e-12 and hi == pytest.approx(1.0)  # omega_c = 1 (docs/MODEL.md §2)
     assert lo > 0.99
 
 
@@ -173,7 +173,7 @@ def test_extreme_amplitudes_run_to_a_stated_energy_error(kind, amplitude, dt, to
 
 @pytest.mark.parametrize("kind", ["displacement", "momentum"])
 def test_sonic_vacuum_scaling_symmetry_is_exact(kind):
-    """F = 0: u -> lam u, t -> lam^-1/4 t is an exact symmetry (SPEC §4); with dt scaled the
+    """F = 0: u -> lam u, t -> lam^-1/4 t is an exact symmetry (docs/MODEL.md §4); with dt scaled the
     same, the discrete trajectories scale too, so m2(t) and P(t) coincide."""
     lam = 16.0
     vel = kind == "momentum"
