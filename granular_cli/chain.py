@@ -1,8 +1,8 @@
 """Chain realizations: radii -> normalized masses, contact coefficients A, overlaps delta, K.
 
-docs/MODEL.md §1-§2.  Beads n = 0 .. N+1 (0 and N+1 are fixed walls with radii of their own); contact
-n joins beads n-1 and n, n = 1 .. N+1.  Per-contact arrays have length N+2 with index 0 unused,
-so that contact n is at index n.
+docs/MODEL.md §1-§2.  Beads n = 0 .. N+1 (0 and N+1 are fixed walls with radii of their own);
+contact n joins beads n-1 and n, n = 1 .. N+1.  Per-contact arrays have length N+2 with index 0
+unused, so that contact n is at index n.
 
 Normalized units (Eq. 2): every tilde quantity is that of two beads of the mean radius
 R~ = (alpha+1) R / 2.  With a_n = A_n / A~:

@@ -1,4 +1,5 @@
-"""Symplectic splitting integrators as tables of coefficients over shared kernels (docs/MODEL.md §4).
+"""Symplectic splitting integrators as tables of coefficients over shared kernels
+(docs/MODEL.md §4).
 
 A method is one row: a palindromic sequence of stages, each a (kind, coefficient) pair:
     DRIFT      u += c tau p / m

@@ -2,8 +2,9 @@
 
 A spec is validated completely before any work starts.  Every key, its meaning, default and
 allowed values is documented in the README ("Run spec keys").  Amplitudes, times and lengths in
-``excitation`` / ``integration`` / ``observe`` are in the paper's normalized units (docs/MODEL.md §2):
-time in 1/omega_c, displacement in delta~ (the static overlap of two mean-radius beads).
+``excitation`` / ``integration`` / ``observe`` are in the paper's normalized units
+(docs/MODEL.md §2): time in 1/omega_c, displacement in delta~ (the static overlap of two
+mean-radius beads).
 """
 
 from __future__ import annotations

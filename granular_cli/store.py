@@ -55,7 +55,8 @@ VARIABLES = {
                   "first sample time with more than 1e-8 of the energy within 5 beads of a "
                   "wall, NaN if never" + IN_TIME),
     "dt_used": (("realization",), NORMALIZED_TIME,
-                "time step of the realization: integration.dt, or dt / 2^k after k retries" + IN_TIME),
+                "time step of the realization: integration.dt, or dt / 2^k after k retries"
+                + IN_TIME),
     "energy_tolerance_exceeded": (("realization",), "1",
                                   "1 where energy_error_max > integration.energy_tolerance"),
     "energy_profile": (("realization", "profile_time", "bead"), "1",
@@ -121,17 +122,20 @@ def build_dataset(spec: RunSpec, results: Mapping[int, dict], source_spec: RunSp
 
     o = spec.observe
     if o.profiles:
-        coord("profile_time", sched.profiles * dt, "time of the energy profiles" + IN_TIME, NORMALIZED_TIME)
+        coord("profile_time", sched.profiles * dt, "time of the energy profiles" + IN_TIME,
+              NORMALIZED_TIME)
         stack("energy_profile", real, ())
     if o.gaps:
-        coord("gap_time", sched.gaps * dt, "time of the gap observations" + IN_TIME, NORMALIZED_TIME)
+        coord("gap_time", sched.gaps * dt, "time of the gap observations" + IN_TIME,
+              NORMALIZED_TIME)
         coord("contact", gap_contacts(spec), "contact n, between beads n-1 and n")
         stack("gap_open", real, ())
     if o.spacetime:
         mr = [i for i in o.spacetime.realizations if i in results]
         beads = spacetime_beads(spec)
         coord("map_realization", np.array(mr, np.int64), "realization of the space-time map")
-        coord("map_time", sched.spacetime * dt, "time of the space-time map" + IN_TIME, NORMALIZED_TIME)
+        coord("map_time", sched.spacetime * dt, "time of the space-time map" + IN_TIME,
+              NORMALIZED_TIME)
         coord("map_bead", beads, "bead index n of the space-time map")
         stack("spacetime_energy", mr, (0, sched.spacetime.size, beads.size))
     if o.velocities:

@@ -1,5 +1,5 @@
-"""docs/MODEL.md §6: beta, <P>*, profile slopes and fronts on synthetic data with known answers, and
-the analyze -> plot round trip."""
+"""docs/MODEL.md §6: beta, <P>*, profile slopes and fronts on synthetic data with known answers,
+and the analyze -> plot round trip."""
 
 import numpy as np
 import pytest

@@ -190,9 +190,10 @@ def test_figures_keep_tick_labels_and_axis_labels_inside(sweep, kind):
         texts = [ax.yaxis.label, ax.xaxis.label]
         for axis, k in ((ax.xaxis, 0), (ax.yaxis, 1)):  # the tick labels inside the view
             lo, hi = sorted(axis.get_view_interval())
+            eps = 1e-9 * abs(hi - lo)
             texts += [t for t in axis.get_ticklabels(which="both")
                       if t.get_visible() and t.get_text()
-                      and lo - 1e-9 * abs(hi - lo) <= t.get_position()[k] <= hi + 1e-9 * abs(hi - lo)]
+                      and lo - eps <= t.get_position()[k] <= hi + eps]
         for t in texts:
             b = t.get_window_extent(r)
             assert b.x0 >= -0.5 and b.x1 <= W + 0.5 and b.y0 >= -0.5 and b.y1 <= H + 0.5, \

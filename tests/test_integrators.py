@@ -66,7 +66,8 @@ def test_energy_error_convergence_order_on_gap_free_hertz_chain(name, order):
 
 
 def test_saba2c_corrector_sign_reduces_the_error():
-    """The opposite corrector sign is far worse (docs/MODEL.md §4): the sign of p -= g tau^3 H M^-1 f."""
+    """The opposite corrector sign is far worse (docs/MODEL.md §4): the sign of
+    p -= g tau^3 H M^-1 f."""
     m = METHODS["SABA2C"]
     flipped = Method("SABA2C-flipped", 2, m.kinds,
                      tuple(-c if k == CORRECTOR else c for k, c in zip(m.kinds, m.coefs)), "")

@@ -173,8 +173,8 @@ def test_extreme_amplitudes_run_to_a_stated_energy_error(kind, amplitude, dt, to
 
 @pytest.mark.parametrize("kind", ["displacement", "momentum"])
 def test_sonic_vacuum_scaling_symmetry_is_exact(kind):
-    """F = 0: u -> lam u, t -> lam^-1/4 t is an exact symmetry (docs/MODEL.md §4); with dt scaled the
-    same, the discrete trajectories scale too, so m2(t) and P(t) coincide."""
+    """F = 0: u -> lam u, t -> lam^-1/4 t is an exact symmetry (docs/MODEL.md §4); with dt scaled
+    the same, the discrete trajectories scale too, so m2(t) and P(t) coincide."""
     lam = 16.0
     vel = kind == "momentum"
     a1, a2 = 1.0, lam * (lam ** 0.25 if vel else 1.0)  # du/dt scales as lam^(5/4)
