@@ -188,12 +188,11 @@ def test_figures_keep_tick_labels_and_axis_labels_inside(sweep, kind):
     W, H = fig.bbox.width, fig.bbox.height
     for ax in fig.axes:
         texts = [ax.yaxis.label, ax.xaxis.label]
+        to_axes = ax.transScale + ax.transLimits  # data -> axes fraction (log axes included)
         for axis, k in ((ax.xaxis, 0), (ax.yaxis, 1)):  # the tick labels inside the view
-            lo, hi = sorted(axis.get_view_interval())
-            eps = 1e-9 * abs(hi - lo)
             texts += [t for t in axis.get_ticklabels(which="both")
-                      if t.get_visible() and t.get_text()
-                      and lo - eps <= t.get_position()[k] <= hi + eps]
+                      if t.get_visible() and t.get_text() and -1e-6 <= to_axes.transform(
+                          (t.get_position()[k],) * 2)[k] <= 1 + 1e-6]
         for t in texts:
             b = t.get_window_extent(r)
             assert b.x0 >= -0.5 and b.x1 <= W + 0.5 and b.y0 >= -0.5 and b.y1 <= H + 0.5, \
