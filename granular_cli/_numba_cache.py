@@ -36,11 +36,16 @@ def cache_root() -> Path:
 
 
 def cache_is_cold() -> bool:
-    """True if no kernel of this granchain and numba version is cached yet (the first run
-    compiles them: ~20 s)."""
+    """True if no kernel of this granchain install (its sources, their folder and the numba
+    version) is cached yet: the first run compiles them (~20 s)."""
     try:
-        d = cache_root() / kernel_source_hash()
-        return not any(d.rglob("*.nbi"))
+        from . import forces
+
+        folder = Path(forces.kick._cache._cache_path)  # numba's cache folder of the kernels
+    except (ImportError, AttributeError):  # another numba layout: any cached kernel counts
+        folder = cache_root() / kernel_source_hash()
+    try:
+        return not any(folder.rglob("*.nbi"))
     except OSError:
         return True
 

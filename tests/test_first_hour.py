@@ -68,15 +68,20 @@ def test_kernel_modules_imported_directly_still_cache_under_the_source_hash(tmp_
     assert "UNDER True" in out and "RESTORED ''" in out, out
 
 
-def test_a_cache_without_compiled_kernels_is_cold(tmp_path, monkeypatch):
-    from granular_cli._numba_cache import cache_is_cold, kernel_source_hash
-
-    monkeypatch.setenv("GRANCHAIN_CACHE_DIR", str(tmp_path))
-    assert cache_is_cold()
-    d = tmp_path / kernel_source_hash() / "granular_cli_x"
-    d.mkdir(parents=True)
-    (d / "forces.kick-150.py311.nbi").write_bytes(b"")
-    assert not cache_is_cold()
+def test_a_cache_without_compiled_kernels_is_cold(tmp_path):
+    """A fresh cache folder is cold; once a kernel has been compiled into it, it is warm."""
+    code = ("from granular_cli._numba_cache import cache_is_cold\n"
+            "print('BEFORE', cache_is_cold())\n"
+            "from granular_cli import forces\n"
+            "import numpy as np\n"
+            "u = np.zeros(5); out = np.zeros(5); z = np.ones(5)\n"
+            "forces.forces(0, u, z, z, z, out)\n"
+            "print('AFTER', cache_is_cold())\n")
+    env = dict(os.environ, GRANCHAIN_CACHE_DIR=str(tmp_path))
+    env.pop("NUMBA_CACHE_DIR", None)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=ROOT, env=env, check=True).stdout
+    assert "BEFORE True" in out and "AFTER False" in out, out
 
 
 def test_first_run_with_a_cold_cache_says_it_compiles(tmp_path, monkeypatch):
