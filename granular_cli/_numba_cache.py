@@ -35,6 +35,21 @@ def cache_root() -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "granchain" / "numba"
 
 
+def cache_is_cold() -> bool:
+    """True if no kernel of this granchain install (its sources, their folder and the numba
+    version) is cached yet: the first run compiles them (~20 s)."""
+    try:
+        from . import forces
+
+        folder = Path(forces.kick._cache._cache_path)  # numba's cache folder of the kernels
+    except (ImportError, AttributeError):  # another numba layout: any cached kernel counts
+        folder = cache_root() / kernel_source_hash()
+    try:
+        return not any(folder.rglob("*.nbi"))
+    except OSError:
+        return True
+
+
 @contextlib.contextmanager
 def kernel_cache():
     """Within this context, numba functions defined with cache=True cache under the hash dir."""
