@@ -99,6 +99,27 @@ class PartsSource:
             return default
 
 
+class _PartsVariable:
+    """One variable of a PartsSource as an array-like (realization first) that reads only the
+    realizations it is sliced at: dask.array.from_array of it makes one-realization chunks
+    whose reads fuse with their writes (nothing accumulates)."""
+
+    def __init__(self, src: PartsSource, which, name: str, shape: tuple, dtype):
+        self.src, self.which, self.name = src, list(which), name
+        self.shape = (len(self.which), *shape)
+        self.dtype = np.dtype(dtype)
+        self.ndim = len(self.shape)
+
+    def __getitem__(self, key):
+        key = key if isinstance(key, tuple) else (key,)
+        rows = range(len(self.which))[key[0]]
+        rows = [rows] if isinstance(rows, int) else list(rows)
+        block = np.stack([np.asarray(self.src.member(self.which[k], self.name), self.dtype)
+                          for k in rows]) if rows else np.zeros((0, *self.shape[1:]), self.dtype)
+        block = block[(slice(None), *key[1:])]
+        return block[0] if isinstance(key[0], (int, np.integer)) else block
+
+
 class _MemorySource:
     """{index: observables} held in memory (ensemble.run_realizations)."""
 
@@ -168,11 +189,12 @@ def build_dataset(spec: RunSpec, results, source_spec: RunSpec = None,
         if not len(which):
             put(name, np.zeros(empty_shape if empty_shape is not None else (0, *shape), dtype))
         elif lazy:
-            import dask
             import dask.array as da
 
-            load = dask.delayed(src.member, pure=False)
-            put(name, da.stack([da.from_delayed(load(i, name), shape, dtype) for i in which]))
+            put(name, da.from_array(_PartsVariable(src, which, name, shape, dtype),
+                                    chunks=(1, *shape), asarray=False, lock=False,
+                                    inline_array=True, meta=np.empty((0,) * (1 + len(shape)),
+                                                                     dtype)))
         else:
             put(name, np.stack([src.member(i, name) for i in which]))
 
@@ -281,6 +303,9 @@ def check_writable(path: str | Path) -> Path:
     return p
 
 
+WRITE_CHUNK_CACHE = 4 * 1024 ** 2  # bytes of HDF5 chunk cache per variable while writing
+
+
 def write_atomic(ds: xr.Dataset, path: str | Path) -> Path:
     """Write ``ds`` to a temp file in the same folder, then rename it onto ``path``
     (checkpoint.atomic_write).  Dask-backed variables (a run assembled from its checkpoint)
@@ -292,6 +317,12 @@ def write_atomic(ds: xr.Dataset, path: str | Path) -> Path:
         if any(getattr(v.data, "dask", None) is not None for v in ds.variables.values()):
             import dask
             ctx = dask.config.set(scheduler="synchronous")  # one chunk in memory at a time
+        import netCDF4
+
+        cache = netCDF4.get_chunk_cache()
+        # each chunk (one realization) is written once, in order: a small chunk cache (HDF5's
+        # default holds 64 MiB per variable) keeps the writer's memory independent of R
+        netCDF4.set_chunk_cache(WRITE_CHUNK_CACHE, cache[1], cache[2])
         with ctx:
             try:
                 ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
@@ -299,6 +330,8 @@ def write_atomic(ds: xr.Dataset, path: str | Path) -> Path:
                 raise
             except RuntimeError as exc:  # the netCDF/HDF5 library says only "HDF error"
                 raise _library_write_error(exc, Path(tmp), Path(path)) from None
+            finally:
+                netCDF4.set_chunk_cache(*cache)
     return atomic_write(path, write)
 
 

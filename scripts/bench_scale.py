@@ -43,10 +43,11 @@ def spec(N: int, R: int) -> dict:
     }
 
 
-def peak_rss(cmd: list[str], env: dict) -> tuple[int, int, float, int]:
+def peak_rss(cmd: list[str], env: dict, cwd: Path) -> tuple[int, int, float, int]:
     """(peak RSS of the main process, of the largest worker, wall seconds, exit code)."""
     t0 = time.perf_counter()
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(cmd, env=env, cwd=cwd, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE)
     main = psutil.Process(proc.pid)
     peaks = {"main": 0, "worker": 0}
     done = threading.Event()
@@ -101,14 +102,14 @@ def main() -> int:
     ap.add_argument("--workdir", type=Path, default=None, help="scratch folder (default: tmp)")
     args = ap.parse_args()
     env = dict(os.environ)
-    if args.code is not None:
-        env["PYTHONPATH"] = str(args.code.resolve())
+    code = (args.code or ROOT).resolve()
+    env["PYTHONPATH"] = str(code)  # python -m puts the working folder first: run from there
     work = Path(tempfile.mkdtemp(prefix="granchain-scale-", dir=args.workdir))
     cli = [sys.executable, "-m", "granular_cli.cli"]
-    version = subprocess.run([*cli, "--version"], env=env, capture_output=True,
+    version = subprocess.run([*cli, "--version"], env=env, cwd=code, capture_output=True,
                              text=True).stdout.strip()
     print(f"machine: {machine()}")
-    print(f"code: {version} ({args.code or ROOT}); -j {args.n_jobs}; t_max 20, dt 0.1, "
+    print(f"code: {version} ({code}); -j {args.n_jobs}; t_max 20, dt 0.1, "
           f"profiles at t = 10, 20; {time.strftime('%Y-%m-%d')}")
     print()
     print("| N | R | run: main peak | run: largest worker | run wall | parts on disk | "
@@ -122,10 +123,10 @@ def main() -> int:
             sf.write_text(yaml.safe_dump(spec(N, R)))
             out = d / "run.nc"
             m, w, t, rc = peak_rss([*cli, "run", str(sf), "-o", str(out), "-q", "-j",
-                                    str(args.n_jobs)], env)
+                                    str(args.n_jobs)], env, code)
             size = out.stat().st_size if out.exists() else 0
             am, _, at, arc = peak_rss([*cli, "analyze", str(out), "-o", str(d / "a.nc"), "-q",
-                                       "--bootstrap", "0"], env)
+                                       "--bootstrap", "0"], env, code)
             per_part = 8 * (N + 2) * 3 + 6 * 8 * 60  # radii, 2 profiles, the series
             parts = R * per_part
             mib = 1024 ** 2
