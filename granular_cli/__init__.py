@@ -18,9 +18,10 @@ import sys
 
 from ._version import __version__
 
-#: the modules that define numba kernels with cache=True
+#: the modules that define numba kernels with cache=True (chain.py has none: it is part of the
+#: kernels' source hash, but imports without numba)
 _KERNEL_MODULES = frozenset(f"{__name__}.{m}" for m in
-                            ("chain", "forces", "integrators", "observers", "ensemble"))
+                            ("forces", "integrators", "observers", "ensemble"))
 
 
 class _KernelLoader(importlib.abc.Loader):

@@ -35,8 +35,7 @@ _CENTRAL = {  # lower-order central stencils for the grid ends: half-width -> we
 REQUIRED_RUN_VARIABLES = ("m2", "participation", "center_energy", "energy_error")
 
 
-class AnalysisError(ValueError):
-    """Input that cannot be analyzed; ``str(err)`` is one line."""
+from .errors import AnalysisError  # noqa: E402,F401 (raised here, defined without xarray)
 
 
 @dataclass(frozen=True)

@@ -21,15 +21,18 @@ import numpy as np
 if TYPE_CHECKING:
     import xarray as xr
 
-from .analysis import AnalysisError, AnalysisParams, analyze, format_summary, summary_row
+    from .analysis import AnalysisParams
+
+from .errors import AnalysisError
 from .checkpoint import (BadPart, Checkpoint, CheckpointMismatch, OutputBusy,  # noqa: F401
                          OutputLock, StateStore, VersionMismatch, parts_folder,
                          remove_stale_temps)
-from .ensemble import (BACKENDS, EnergyToleranceError, initial_state, iter_realizations,
-                       make_chain, progress_bar, resolve_dt, resolve_n_jobs)
-from .stability import dt_limit, gershgorin_omega
-from .spec import RunSpec, SpecError, load_spec
+from .spec import BACKENDS, RunSpec, SpecError, load_spec
 from .store import PartsSource, build_dataset, check_writable, read_spec_hash, write_atomic
+
+# numba (ensemble, stability), xarray and statsmodels (analysis) load on first use, so that
+# ``granchain status`` answers at Python start-up speed
+from .resources import resolve_n_jobs
 from .sweep import Plan, load_plan, natural_key, write_index
 
 
@@ -243,6 +246,9 @@ STABILITY_CHECK_REALIZATIONS = 1000  # realizations screened for the stiffest ch
 def stiffest_realization(spec: RunSpec) -> int:
     """The realization (of the first STABILITY_CHECK_REALIZATIONS) with the largest Gershgorin
     bound on its highest frequency at the initial state: the one that limits dt."""
+    from .ensemble import initial_state, make_chain
+    from .stability import gershgorin_omega
+
     best, worst = 0, -1.0
     for i in range(min(spec.ensemble.realizations, STABILITY_CHECK_REALIZATIONS)):
         chain = make_chain(spec, i)
@@ -257,6 +263,9 @@ def check_time_step(spec: RunSpec) -> list[str]:
     realization of the chain at its initial state; warn if dt is past the guaranteed-stable
     bound.
     """
+    from .ensemble import initial_state, make_chain
+    from .stability import dt_limit
+
     if spec.integration.dt == "auto":
         return []
     i = stiffest_realization(spec)
@@ -283,6 +292,8 @@ def _skipped(spec: RunSpec, path: Path) -> RunResult:
 
 def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler,
                 warn) -> RunResult:
+    from .ensemble import resolve_dt
+
     t0 = time.perf_counter()
     try:
         ran, choice = resolve_dt(spec)
@@ -340,6 +351,8 @@ def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler,
 
 def _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend, scheduler):
     """Run the realizations ``todo``, saving each part as it arrives (adds to ``done``)."""
+    from .ensemble import EnergyToleranceError, iter_realizations, progress_bar
+
     if not todo:
         return
     with _StopOnSignals(on_stop=ckpt.request_stop) as stop, \
@@ -470,7 +483,7 @@ def default_analysis_path(run_path: Union[str, Path]) -> Path:
 
 
 def analyze_files(runs, output: Optional[Union[str, Path]] = None,
-                  params: Optional[AnalysisParams] = None) -> list[tuple[Path, "xr.Dataset"]]:
+                  params: Optional["AnalysisParams"] = None) -> list[tuple[Path, "xr.Dataset"]]:
     """Analyze run files; write one analysis file per run.  Returns [(path, analysis)].
 
     One run: ``output`` is the analysis file (default RUN_analysis.nc beside the run).  Several
@@ -478,6 +491,8 @@ def analyze_files(runs, output: Optional[Union[str, Path]] = None,
     beside each run).  All inputs are checked before
     anything is written.  Raises AnalysisError (one line) on bad input.
     """
+    from .analysis import analyze
+
     expanded, from_folder = [], set()
     for r in map(Path, runs):  # a sweep folder stands for its run files, in numeric order
         if r.is_dir():
@@ -528,6 +543,8 @@ def analyze_files(runs, output: Optional[Union[str, Path]] = None,
 
 
 def summary_table(analyses) -> str:
+    from .analysis import format_summary, summary_row
+
     return format_summary([summary_row(a) for a in analyses])
 
 

@@ -41,6 +41,15 @@ PARENT_COPIES = 2
 WINDOW_SPEED_FACTOR = 1.4
 
 
+def resolve_n_jobs(n_jobs: Optional[int], n_tasks: int) -> int:
+    """-1 or None: all cores.  Never more workers than tasks."""
+    if n_jobs is None or n_jobs == -1:
+        n_jobs = os.cpu_count() or 1
+    if n_jobs < 1:
+        raise ValueError(f"n_jobs must be -1 (all cores) or >= 1 (got {n_jobs})")
+    return max(1, min(n_jobs, n_tasks))
+
+
 def _human(b: float) -> str:
     if b >= GiB:
         return f"{b / GiB:.1f} GiB"
@@ -86,12 +95,16 @@ class Estimate:
 def estimate(spec: RunSpec, n_jobs: int = 1) -> Estimate:
     """The resource estimate of ``spec`` run by ``n_jobs`` workers (a spec with dt: auto is
     estimated with the smallest candidate's grid: an upper bound)."""
-    from .ensemble import (DT_CANDIDATES, gap_contacts, log_sample_steps, spacetime_beads)
+    from .schedule import gap_contacts, log_sample_steps, spacetime_beads
 
     N = spec.chain.N
     R = spec.ensemble.realizations
     it = spec.integration
-    dt = it.dt if it.dt != "auto" else DT_CANDIDATES[-1]
+    if it.dt == "auto":
+        from .ensemble import DT_CANDIDATES
+        dt = DT_CANDIDATES[-1]
+    else:
+        dt = it.dt
     n_steps = max(1, int(round(it.t_max / dt)))
     ns = log_sample_steps(n_steps, spec.output.points_per_decade).size
     o = spec.observe

@@ -69,10 +69,14 @@ class ExcitationSpec(_Section):
         return v
 
 
+#: where realizations run: a local process pool, or a Dask distributed cluster
+BACKENDS = ("loky", "dask")
+
+
 class EnsembleSpec(_Section):
     realizations: int = Field(200, ge=1, description="number of disorder realizations")
     seed: int = Field(1, ge=0, description="base seed; realization i uses SeedSequence([seed, i])")
-    backend: Literal["loky", "dask"] = Field("loky", description="where realizations run")
+    backend: Literal[BACKENDS] = Field("loky", description="where realizations run")
     scheduler: Optional[str] = Field(None, description="Dask scheduler address, backend dask")
 
 

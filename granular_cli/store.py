@@ -11,15 +11,17 @@ import datetime as _dt
 import os
 import tempfile
 from pathlib import Path
-from typing import Mapping
+from typing import TYPE_CHECKING, Mapping
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 import numpy as np
-import xarray as xr
 
 from ._version import __version__
 from .chain import units
 from .checkpoint import atomic_write
-from .ensemble import gap_contacts, make_schedule, spacetime_beads
+from .schedule import gap_contacts, make_schedule, spacetime_beads
 from .spec import RunSpec
 
 # CF/UDUNITS units: every normalized quantity is dimensionless ("1"); what it is normalized by
@@ -276,6 +278,8 @@ def build_dataset(spec: RunSpec, results, source_spec: RunSpec = None,
         **u.as_attrs(),
         **(dict(extra_attrs) if extra_attrs else {}),
     }
+    import xarray as xr
+
     return xr.Dataset(data, coords={k: v for k, v in coords.items()}, attrs=attrs)
 
 
@@ -350,9 +354,13 @@ def _library_write_error(exc: Exception, tmp: Path, dest: Path) -> OSError:
 
 
 def read_spec_hash(path: str | Path) -> str | None:
-    """The spec_hash attribute of an existing run file, or None if it is not one."""
+    """The spec_hash attribute of an existing run file, or None if it is not one (read with
+    netCDF4 alone: ``status`` and the skip of a complete output need no xarray)."""
+    import netCDF4
+
     try:
-        with xr.open_dataset(path) as ds:
-            return ds.attrs.get("spec_hash")
+        with netCDF4.Dataset(path) as nc:
+            h = getattr(nc, "spec_hash", None)
     except Exception:
         return None
+    return str(h) if h is not None else None

@@ -32,7 +32,9 @@ def one_line_error(res, needle, code=2):
 
 # -- start-up ---------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("args", [["--help"], ["--version"], ["run", "--help"], []])
+@pytest.mark.parametrize("args", [["--help"], ["--version"], ["run", "--help"], [],
+                                  ["status", "configs/quickstart.yaml", "--no-calibrate",
+                                   "-o", "/nonexistent-dir/q.nc"]])
 def test_cli_help_and_version_import_no_numba_xarray_statsmodels_matplotlib(args):
     code = ("import sys\nfrom granular_cli.cli import main\n"
             f"try:\n    main({args!r})\nexcept SystemExit:\n    pass\n"
