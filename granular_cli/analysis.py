@@ -222,7 +222,7 @@ def pulse_width(v: np.ndarray, n0: int) -> int:
 # -- the run-file analysis ----------------------------------------------------------------------
 
 #: bytes of a variable read at once when reducing over realizations (bounded memory)
-REDUCE_BLOCK_BYTES = 64 * 1024 ** 2
+REDUCE_BLOCK_BYTES = 8 * 1024 ** 2
 
 
 def mean_over_realizations(var: xr.DataArray) -> np.ndarray:

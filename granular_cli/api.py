@@ -491,8 +491,6 @@ def analyze_files(runs, output: Optional[Union[str, Path]] = None,
     beside each run).  All inputs are checked before
     anything is written.  Raises AnalysisError (one line) on bad input.
     """
-    from .analysis import analyze
-
     expanded, from_folder = [], set()
     for r in map(Path, runs):  # a sweep folder stands for its run files, in numeric order
         if r.is_dir():
@@ -523,6 +521,26 @@ def analyze_files(runs, output: Optional[Union[str, Path]] = None,
             raise AnalysisError(f"two runs would write the same analysis file '{dest}'; "
                                 f"analyze them into different -o folders")
         dests.append(dest)
+    import netCDF4
+
+    from .store import CHUNK_CACHE
+
+    cache = netCDF4.get_chunk_cache()  # read in order, each chunk once: a small cache is enough
+    netCDF4.set_chunk_cache(CHUNK_CACHE, cache[1], cache[2])
+    try:
+        done, failures = _analyze_each(runs, dests, from_folder, params)
+    finally:
+        netCDF4.set_chunk_cache(*cache)
+    for dest, a in done:
+        write_atomic(a, dest)
+    if failures:
+        raise AnalysisIncomplete(done, failures)
+    return done
+
+
+def _analyze_each(runs, dests, from_folder, params):
+    from .analysis import analyze
+
     done, failures = [], []
     for r, dest in zip(runs, dests):
         try:
@@ -535,11 +553,7 @@ def analyze_files(runs, output: Optional[Union[str, Path]] = None,
             if r not in from_folder:  # a file named on the command line: nothing is written
                 raise
             failures.append(f"{r}: {exc}" if str(r) not in str(exc) else str(exc))
-    for dest, a in done:
-        write_atomic(a, dest)
-    if failures:
-        raise AnalysisIncomplete(done, failures)
-    return done
+    return done, failures
 
 
 def summary_table(analyses) -> str:

@@ -307,7 +307,8 @@ def check_writable(path: str | Path) -> Path:
     return p
 
 
-WRITE_CHUNK_CACHE = 4 * 1024 ** 2  # bytes of HDF5 chunk cache per variable while writing
+CHUNK_CACHE = 4 * 1024 ** 2  # bytes of HDF5 chunk cache per variable (run files are written
+#                              and reduced one realization chunk at a time: no reuse)
 
 
 def write_atomic(ds: xr.Dataset, path: str | Path) -> Path:
@@ -326,7 +327,7 @@ def write_atomic(ds: xr.Dataset, path: str | Path) -> Path:
         cache = netCDF4.get_chunk_cache()
         # each chunk (one realization) is written once, in order: a small chunk cache (HDF5's
         # default holds 64 MiB per variable) keeps the writer's memory independent of R
-        netCDF4.set_chunk_cache(WRITE_CHUNK_CACHE, cache[1], cache[2])
+        netCDF4.set_chunk_cache(CHUNK_CACHE, cache[1], cache[2])
         with ctx:
             try:
                 ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
