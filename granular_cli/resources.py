@@ -7,7 +7,7 @@ observables (the log-spaced series, the radii, the profiles, gap maps, space-tim
 velocity snapshots it records), the chain and integrator arrays (12 arrays of N + 2), and a fixed
 allowance per Python process for the interpreter, numpy, numba and xarray (``BASE_PROCESS``,
 measured by scripts/bench_scale.py).  ``run`` refuses (SpecError, exit 2) what cannot fit in the
-memory available or on the output's file system; ``granchain status SPEC`` prints them.
+memory available or on the output's file system; ``granchain status CONFIG.yaml`` prints them.
 """
 
 from __future__ import annotations
