@@ -152,14 +152,15 @@ def _read_meta(z) -> Meta:
 
 def save_verified(path: Path, kind: str, realization: int, spec_hash: str,
                   arrays: dict) -> None:
-    """Write ``arrays`` with their verification record (atomic, 0600)."""
+    """Write ``arrays`` with their verification record (atomic; the permissions of any other
+    output: 0666 less the umask)."""
     meta = {"kind": kind, "realization": int(realization), "spec_hash": spec_hash,
             "version": __version__, "checksum": array_checksum(arrays)}
 
     def write(tmp):
         with open(tmp, "wb") as f:
             np.savez(f, **arrays, _meta=np.array(json.dumps(meta)))
-    atomic_write(path, write, mode=0o600)
+    atomic_write(path, write)
 
 
 def load_verified(path: Path, kind: str, realization: int, spec_hash: str) -> dict:

@@ -191,6 +191,17 @@ def test_bad_parts_through_the_cli_are_one_warning_line_each(tmp_path, reference
     same_data(out, ref)
 
 
+def test_parts_have_the_permissions_of_every_other_output(tmp_path, reference):
+    spec, _ = reference
+    out = tmp_path / "run.nc"
+    ck = _checkpoint_of(spec, out, [0])
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (ck.folder / "r000000.npz").stat().st_mode & 0o777 == 0o666 & ~umask
+    run(spec, output=out, n_jobs=1, progress=False)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask
+
+
 def test_a_checkpoint_of_another_version_is_refused_unless_force(tmp_path, reference):
     spec, ref = reference
     out = tmp_path / "run.nc"
