@@ -17,7 +17,9 @@ import numpy as np
 
 from .chain import Chain, build_chain, draw_radii, model_code
 from .integrators import Method, get_method, integrate
-from .observers import energies, energy_moments, gap_open, total_energy, velocities
+from .observables import (BLOWUP_CHECK_STEPS, BLOWUP_ENERGY_ERROR,  # noqa: F401 (re-exported)
+                          ROWS, SUGGEST_DT_TOLERANCE, WALL_FRACTION, WALL_SITES, Observation)
+from .observers import total_energy
 from .schedule import (Schedule, gap_contacts, log_sample_steps,  # noqa: F401 (re-exported)
                        make_schedule, spacetime_beads)
 from .resources import resolve_n_jobs  # noqa: F401 (re-exported)
@@ -71,15 +73,6 @@ class Stepper:
         integrate(self._kinds, self._coefs, int(n_steps), float(self.dt), int(c.model), u, p,
                   c.invm, c.A, c.invdelta, c.K, self._c, self._k, self._w, self.window,
                   self._check, self._reach)
-
-
-#: a realization whose relative energy error passes this (or turns non-finite) has blown up:
-#: it stops at once; its later samples are NaN and blow_up_time says when
-BLOWUP_ENERGY_ERROR = 0.1
-BLOWUP_CHECK_STEPS = 1000  # the energy is checked at least this often (steps), besides samples
-#: energy within WALL_SITES beads of either wall above WALL_FRACTION of E: it reached a wall
-WALL_SITES = 5
-WALL_FRACTION = 1e-8
 
 
 class EnergyToleranceError(RuntimeError):
@@ -159,55 +152,34 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
 def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
              abandon: bool, attempt: int = 0, resumable: Optional[Resumable] = None,
              state: Optional[dict] = None) -> dict:
-    """One integration of a realization with the schedule's dt.  ``abandon``: stop at the first
-    energy check over the tolerance and return with ``abandoned`` True.  ``state``: continue
-    from a saved state of this attempt."""
+    """One integration of a realization with the schedule's dt: a loop over the observation
+    steps that calls the observable rows (observables.ROWS) due at each.  ``abandon``: stop at
+    the first energy check over the tolerance and return with ``abandoned`` True.  ``state``:
+    continue from a saved state of this attempt."""
     chain = make_chain(spec, realization)
-    N, n0 = chain.N, spec.site
     u, p = initial_state(spec, chain)
     stepper = Stepper(chain, spec.integration.method, sched.dt, window=spec.integration.window,
-                      start=n0)
+                      start=spec.site)
     E0 = total_energy(chain, u, p)
     tol = spec.integration.energy_tolerance
-    ns = sched.samples.size
-    out = {
-        "m2": np.full(ns, np.nan), "participation": np.full(ns, np.nan),
-        "center_energy": np.full(ns, np.nan), "energy": np.full(ns, np.nan),
-        "energy_error": np.full(ns, np.nan), "radii": chain.radii,
-        "blow_up_time": np.array(np.nan), "blow_up_error": np.array(np.nan),
-        "dt_to_try": np.array(np.nan), "wall_energy_max": np.array(0.0),
-        "wall_time": np.array(np.nan), "abandoned": False,
-    }
-    ws = min(WALL_SITES, N)
-    walls = np.unique(np.r_[np.arange(1, ws + 1), np.arange(N - ws + 1, N + 1)])
-    o = spec.observe
-    idx = {}
-    if o.profiles:
-        out["energy_profile"] = np.zeros((sched.profiles.size, N + 2))
-        idx["energy_profile"] = {s: j for j, s in enumerate(sched.profiles)}
-    if o.gaps:
-        contacts = gap_contacts(spec)
-        out["gap_open"] = np.zeros((sched.gaps.size, contacts.size), np.uint8)
-        idx["gap_open"] = {s: j for j, s in enumerate(sched.gaps)}
-    want_map = o.spacetime is not None and realization in o.spacetime.realizations
-    if want_map:
-        beads = spacetime_beads(spec)
-        out["spacetime_energy"] = np.zeros((sched.spacetime.size, beads.size))
-        idx["spacetime_energy"] = {s: j for j, s in enumerate(sched.spacetime)}
-    want_vel = o.velocities is not None and realization in o.velocities.realizations
-    if want_vel:
-        out["velocity"] = np.zeros((sched.velocities.size, N + 2))
-        idx["velocity"] = {s: j for j, s in enumerate(sched.velocities)}
-    sample_index = {s: j for j, s in enumerate(sched.samples)}
-    observed = set(int(s) for s in sched.all_steps)
-
-    E = np.zeros(N + 2)
+    rows = [r for r in ROWS if r.wanted(spec, realization)]
+    out = {"blow_up_time": np.array(np.nan), "blow_up_error": np.array(np.nan),
+           "dt_to_try": np.array(np.nan), "abandoned": False}
+    due = {}  # step -> [(row, index in its schedule)]
+    for r in rows:
+        out.update(r.allocate(spec, sched, chain))
+        for j, s in enumerate(r.steps(sched)):
+            due.setdefault(int(s), []).append((r, j))
+    samples = set(int(s) for s in sched.samples)
+    E = np.zeros(chain.N + 2)
     step = 0
     if state is not None:  # continue a saved attempt exactly where it stopped
         u[:], p[:] = state["_u"], state["_p"]
         stepper.window[:] = state["_window"]
         step, E0 = int(state["_step"]), float(state["_E0"])
         out.update({k: np.array(v) for k, v in state.items() if not k.startswith("_")})
+    # every realization stops at every step of the schedule (the same integrator calls, so the
+    # same numbers whatever it records) and at least every BLOWUP_CHECK_STEPS steps
     checks = np.arange(BLOWUP_CHECK_STEPS, sched.n_steps, BLOWUP_CHECK_STEPS)
     for target in np.union1d(sched.all_steps, checks):
         if target <= step:
@@ -231,39 +203,21 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
         if not err <= BLOWUP_ENERGY_ERROR:  # also NaN / inf: stop this realization at once
             out["blow_up_time"] = np.array(t)
             out["blow_up_error"] = np.array(err)
-            out["dt_to_try"] = np.array(suggest_dt(sched.dt, err, 1e-4, stepper.method.order))
+            out["dt_to_try"] = np.array(suggest_dt(sched.dt, err, SUGGEST_DT_TOLERANCE,
+                                                   stepper.method.order))
             out["abandoned"] = abandon
             break
         if abandon and not err <= tol:
             out["abandoned"] = True
             break
-        if step not in observed:  # only a blow-up check
+        if step not in due:  # a blow-up check, or a step only other realizations record
             continue
-        energies(chain, u, p, E)
-        if step in sample_index:
-            j = sample_index[step]
-            esum, m2, P = energy_moments(E, n0, 1, N)
-            out["m2"][j], out["participation"][j] = m2, P
-            out["center_energy"][j] = E[n0] / esum
-            out["energy"][j] = H
-            out["energy_error"][j] = err
-            wall = float(E[walls].sum() / esum)
-            if wall > out["wall_energy_max"]:
-                out["wall_energy_max"] = np.array(wall)
-            if wall > WALL_FRACTION and np.isnan(out["wall_time"]):
-                out["wall_time"] = np.array(t)
-            if strict and tol is not None and not err <= tol:
-                raise EnergyToleranceError(realization, t, err, tol, sched.dt,
-                                           suggest_dt(sched.dt, err, tol,
-                                                      stepper.method.order))
-        if step in idx.get("energy_profile", ()):
-            out["energy_profile"][idx["energy_profile"][step]] = E / E.sum()
-        if step in idx.get("gap_open", ()):
-            out["gap_open"][idx["gap_open"][step]] = gap_open(chain, u, contacts)
-        if step in idx.get("spacetime_energy", ()):
-            out["spacetime_energy"][idx["spacetime_energy"][step]] = E[beads]
-        if step in idx.get("velocity", ()):
-            out["velocity"][idx["velocity"][step]] = velocities(chain, p)
+        obs = Observation(spec, chain, u, p, H, err, t, E)
+        for r, j in due[step]:
+            r.record(obs, out, j)
+        if strict and tol is not None and step in samples and not err <= tol:
+            raise EnergyToleranceError(realization, t, err, tol, sched.dt,
+                                       suggest_dt(sched.dt, err, tol, stepper.method.order))
     return out
 
 

@@ -21,56 +21,15 @@ import numpy as np
 from ._version import __version__
 from .chain import units
 from .checkpoint import atomic_write
-from .schedule import gap_contacts, make_schedule, spacetime_beads
+from .observables import (IN_TIME, NORMALIZED_TIME, ROWS, Variable,  # noqa: F401
+                          all_variables)
+from .schedule import make_schedule
 from .spec import RunSpec
 
 # CF/UDUNITS units: every normalized quantity is dimensionless ("1"); what it is normalized by
 # is said in its long_name (the conversions to SI are global attributes, see docs/MODEL.md §2).
-NORMALIZED_TIME = "1"
-NORMALIZED_ENERGY = "1"
-NORMALIZED_LENGTH = "1"
-NORMALIZED_VELOCITY = "1"
-#: appended to the long_name of a variable in normalized units
-IN_TIME = ", normalized time omega_c t (seconds: times time_unit_s)"
-IN_ENERGY = ", normalized energy (joules: times energy_unit_J)"
-IN_VELOCITY = ", normalized velocity in delta~ omega_c (m/s: times length_unit_m / time_unit_s)"
-
-#: name -> (dims, units, long_name) of the per-realization variables
-VARIABLES = {
-    "m2": (("realization", "time"), "1",
-           "second moment of the energy distribution, sum_n (n - n0)^2 h_n, in sites^2"),
-    "participation": (("realization", "time"), "1",
-                      "participation number P = 1 / sum_n h_n^2, in sites"),
-    "center_energy": (("realization", "time"), "1",
-                      "energy fraction h_n0 = E_n0 / E at the excited bead"),
-    "energy": (("realization", "time"), NORMALIZED_ENERGY,
-               "total energy H (the conserved Hamiltonian)" + IN_ENERGY),
-    "energy_error": (("realization", "time"), "1",
-                     "relative energy error |H(t) - H(0)| / H(0)"),
-    "radii": (("realization", "bead"), "1", "bead radius R_n / R (R = chain.radius_m)"),
-    "energy_error_max": (("realization",), "1", "largest energy_error of the realization"),
-    "blow_up_time": (("realization",), NORMALIZED_TIME,
-                     "time the realization blew up (energy error > 0.1 or non-finite; its later "
-                     "samples are NaN), NaN if it did not" + IN_TIME),
-    "wall_energy_max": (("realization",), "1",
-                        "largest share of the energy within 5 beads of either wall"),
-    "wall_time": (("realization",), NORMALIZED_TIME,
-                  "first sample time with more than 1e-8 of the energy within 5 beads of a "
-                  "wall, NaN if never" + IN_TIME),
-    "dt_used": (("realization",), NORMALIZED_TIME,
-                "time step of the realization: integration.dt, or dt / 2^k after k retries"
-                + IN_TIME),
-    "energy_tolerance_exceeded": (("realization",), "1",
-                                  "1 where energy_error_max > integration.energy_tolerance"),
-    "energy_profile": (("realization", "profile_time", "bead"), "1",
-                       "energy fraction h_n = E_n / sum E_n"),
-    "gap_open": (("realization", "gap_time", "contact"), "1",
-                 "1 where contact n is open: delta_n + u_{n-1} - u_n < 0"),
-    "spacetime_energy": (("map_realization", "map_time", "map_bead"), NORMALIZED_ENERGY,
-                         "bead energy E_n" + IN_ENERGY),
-    "velocity": (("velocity_realization", "velocity_time", "bead"), NORMALIZED_VELOCITY,
-                 "bead velocity du_n/dt" + IN_VELOCITY),
-}
+#: name -> (dims, units, long_name) of every variable a run file can hold (from the rows)
+VARIABLES = {n: (v.dims, v.units, v.long_name) for n, v in all_variables().items()}
 
 
 class PartsSource:
@@ -169,89 +128,62 @@ def build_dataset(spec: RunSpec, results, source_spec: RunSpec = None,
                  {"long_name": "bead index n (0 and N+1 are the walls)", "units": "1"}),
     }
     data = {}
-    o = spec.observe
-    ns = sched.samples.size
-    shapes = {  # one realization's array: shape, dtype
-        "m2": ((ns,), np.float64), "participation": ((ns,), np.float64),
-        "center_energy": ((ns,), np.float64), "energy": ((ns,), np.float64),
-        "energy_error": ((ns,), np.float64), "radii": ((N + 2,), np.float64),
-        "energy_profile": ((sched.profiles.size, N + 2), np.float64),
-        "gap_open": ((sched.gaps.size, gap_contacts(spec).size if o.gaps else 0), np.uint8),
-        "spacetime_energy": ((sched.spacetime.size,
-                              spacetime_beads(spec).size if o.spacetime else 0), np.float64),
-        "velocity": ((sched.velocities.size, N + 2), np.float64),
-    }
+    declared = all_variables(spec)
 
     def put(name, arr):
-        dims, unit, long_name = VARIABLES[name]
-        data[name] = (dims, arr, {"units": unit, "long_name": long_name})
+        v = declared[name]
+        data[name] = (v.dims, arr, {"units": v.units, "long_name": v.long_name})
 
-    def stack(name, which, empty_shape=None):
-        shape, dtype = shapes[name]
+    def stack(v: Variable, which, shape):
         if not len(which):
-            put(name, np.zeros(empty_shape if empty_shape is not None else (0, *shape), dtype))
+            put(v.name, np.zeros((0, *shape), v.dtype))
         elif lazy:
             import dask.array as da
 
-            put(name, da.from_array(_PartsVariable(src, which, name, shape, dtype),
-                                    chunks=(1, *shape), asarray=False, lock=False,
-                                    inline_array=True, meta=np.empty((0,) * (1 + len(shape)),
-                                                                     dtype)))
+            put(v.name, da.from_array(_PartsVariable(src, which, v.name, shape, v.dtype),
+                                      chunks=(1, *shape), asarray=False, lock=False,
+                                      inline_array=True,
+                                      meta=np.empty((0,) * (1 + len(shape)), v.dtype)))
         else:
-            put(name, np.stack([src.member(i, name) for i in which]))
+            put(v.name, np.stack([src.member(i, v.name) for i in which]))
 
-    for name in ("m2", "participation", "center_energy", "energy", "energy_error", "radii"):
-        stack(name, real)
-    # per-realization scalars: one small read of each part
-    scal = {k: [] for k in ("blow_up_time", "wall_energy_max", "wall_time", "blow_up_error",
-                            "dt_used", "err")}
+    # what each row declares: arrays stacked over the realizations that record them
+    scalars = []
+    for row in ROWS:
+        if not row.active(spec):
+            continue
+        only = row.realizations(spec)
+        which = real if only is None else [i for i in only if i in src]
+        for name, (dim, values, long_name, unit) in row.coords(spec, sched, which).items():
+            coords[name] = (dim, values, {"long_name": long_name, "units": unit})
+        shapes = row.shapes(spec, sched)
+        for v in row.variables(spec):
+            if len(v.dims) == 1:
+                scalars.append(v)
+            else:
+                stack(v, which, shapes[v.name])
+    # per-realization scalars of the rows and of the run's record: one small read of each part
+    names = [v.name for v in scalars] + ["blow_up_time", "blow_up_error", "dt_used"]
     defaults = {"blow_up_time": np.nan, "wall_energy_max": 0.0, "wall_time": np.nan,
                 "blow_up_error": np.nan, "dt_used": dt}
+    scal = {k: [] for k in names + ["err"]}
     for i in real:
-        for k, d in defaults.items():
-            scal[k].append(float(src.get(i, k, d)))
+        for k in names:
+            scal[k].append(float(src.get(i, k, defaults.get(k, np.nan))))
         e = np.asarray(src.member(i, "energy_error"))
         with np.errstate(invalid="ignore"):
             scal["err"].append(np.nanmax(np.where(np.isnan(e), -1.0, e)) if e.size else -1.0)
-    for name in ("blow_up_time", "wall_energy_max", "wall_time"):
-        put(name, np.array(scal[name], dtype=np.float64))
-    emax = np.where(np.isnan(data["blow_up_time"][1]), np.array(scal["err"], dtype=np.float64),
-                    np.array(scal["blow_up_error"], dtype=np.float64))
+    col = {k: np.array(v, dtype=np.float64) for k, v in scal.items()}
+    put("blow_up_time", col["blow_up_time"])
+    for v in scalars:
+        put(v.name, col[v.name])
+    emax = np.where(np.isnan(col["blow_up_time"]), col["err"], col["blow_up_error"])
     put("energy_error_max", emax)
-    put("dt_used", np.array(scal["dt_used"], dtype=np.float64))
+    put("dt_used", col["dt_used"])
     tol = spec.integration.energy_tolerance
     if tol is not None:
         put("energy_tolerance_exceeded", (~(emax <= tol)).astype(np.uint8))
         data["energy_tolerance_exceeded"][2]["energy_tolerance"] = tol
-
-    def coord(name, values, long_name, unit="1", dim=None):
-        coords[name] = (dim or name, values, {"long_name": long_name, "units": unit})
-
-    o = spec.observe
-    if o.profiles:
-        coord("profile_time", sched.profiles * dt, "time of the energy profiles" + IN_TIME,
-              NORMALIZED_TIME)
-        stack("energy_profile", real)
-    if o.gaps:
-        coord("gap_time", sched.gaps * dt, "time of the gap observations" + IN_TIME,
-              NORMALIZED_TIME)
-        coord("contact", gap_contacts(spec), "contact n, between beads n-1 and n")
-        stack("gap_open", real)
-    if o.spacetime:
-        mr = [i for i in o.spacetime.realizations if i in src]
-        beads = spacetime_beads(spec)
-        coord("map_realization", np.array(mr, np.int64), "realization of the space-time map")
-        coord("map_time", sched.spacetime * dt, "time of the space-time map" + IN_TIME,
-              NORMALIZED_TIME)
-        coord("map_bead", beads, "bead index n of the space-time map")
-        stack("spacetime_energy", mr, (0, sched.spacetime.size, beads.size))
-    if o.velocities:
-        vr = [i for i in o.velocities.realizations if i in src]
-        coord("velocity_realization", np.array(vr, np.int64),
-              "realization of the velocity snapshots")
-        coord("velocity_time", sched.velocities * dt, "time of the velocity snapshots" + IN_TIME,
-              NORMALIZED_TIME)
-        stack("velocity", vr, (0, sched.velocities.size, N + 2))
 
     attrs = {
         "Conventions": "CF-1.10",
