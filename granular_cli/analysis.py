@@ -268,13 +268,23 @@ def run_label(attrs: dict) -> str:
     return " ".join(parts)
 
 
-def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
-            name: str = "run") -> xr.Dataset:
-    """Derive beta, <P>, <P>*, <h_n0>, profiles, gap maps and fronts from one run Dataset."""
-    import yaml
+@dataclass
+class Reduction:
+    """What the analysis functions share: the usable realizations of one run and the params."""
 
-    p = params or AnalysisParams()
-    check_run(ds, name)
+    ds: xr.Dataset
+    p: AnalysisParams
+    name: str
+    ppd: int  # points per decade of the run's log-spaced samples
+    n0: int
+    t: np.ndarray  # the sample times
+    R: int
+    T: str = "1"  # normalized time omega_c t; UDUNITS units, the words are in long_name
+    IN_T: str = ", normalized time omega_c t (seconds: times time_unit_s)"
+
+
+def _usable(ds: xr.Dataset, p: AnalysisParams, name: str) -> tuple[xr.Dataset, list]:
+    """The realizations that did not blow up (lazily selected), and those excluded."""
     ok = np.all(np.isfinite(ds["m2"].values), axis=1)
     if "blow_up_time" in ds:
         ok &= ~np.isfinite(ds["blow_up_time"].values)
@@ -286,10 +296,47 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
     if p.n_bootstrap > 0 and R < p.min_realizations_bootstrap:
         raise AnalysisError(f"{name} has {R} realization(s); a bootstrap band needs at least "
                             f"{p.min_realizations_bootstrap} (or use --bootstrap 0)")
+    return ds, excluded
+
+
+def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
+            name: str = "run") -> xr.Dataset:
+    """Derive beta, <P>, <P>*, <h_n0>, profiles, gap maps and fronts from one run Dataset:
+    the reducers that the observable rows name (observables.ROWS), one function each."""
+    import yaml
+
+    from .observables import ROWS
+
+    p = params or AnalysisParams()
+    check_run(ds, name)
+    ds, excluded = _usable(ds, p, name)
     spec = yaml.safe_load(ds.attrs["spec"])
-    ppd = int(spec.get("output", {}).get("points_per_decade", 50))
-    n0 = int(ds.attrs.get("n0", spec["chain"]["N"] // 2))
-    t = ds["time"].values.astype(np.float64)
+    ctx = Reduction(ds, p, name, int(spec.get("output", {}).get("points_per_decade", 50)),
+                    int(ds.attrs.get("n0", spec["chain"]["N"] // 2)),
+                    ds["time"].values.astype(np.float64), ds.sizes["realization"])
+    out, coords, attrs = {}, {}, {}
+    for row in ROWS:
+        for fn in row.reducers:
+            o, c, a = globals()[fn](ctx)
+            out.update(o)
+            coords.update(c)
+            attrs.update(a)
+    meta = {k: v for k, v in ds.attrs.items() if k not in ("history",)}
+    meta.update({
+        "title": "granchain analysis",
+        "source_run": name,
+        "label": run_label(ds.attrs),
+        "realizations_used": ctx.R,
+        "realizations_excluded": ", ".join(map(str, excluded)) or "none",
+    })
+    meta.update(attrs)
+    return xr.Dataset(out, coords=coords, attrs=meta)
+
+
+def reduce_beta(ctx: Reduction) -> tuple[dict, dict, dict]:
+    """<log10 m2> over realizations, beta on the log10-uniform grid and its bootstrap band."""
+    ds, p, name, ppd, t, R = ctx.ds, ctx.p, ctx.name, ctx.ppd, ctx.t, ctx.R
+    T, IN_T = ctx.T, ctx.IN_T
     m2 = ds["m2"].values
     if not np.all(np.isfinite(m2)) or np.any(m2 <= 0):
         raise AnalysisError(f"{name}: m2 has non-positive or non-finite values")
@@ -298,8 +345,6 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
     x, beta = beta_curve(t, mean_lm2, ppd, p.smoothing_decades)
     half = int(math.ceil(0.5 * p.smoothing_decades * (x.size - 1) / (x[-1] - x[0]))) \
         if x[-1] > x[0] else 0
-    T = "1"  # normalized time omega_c t; UDUNITS units, the words are in long_name
-    IN_T = ", normalized time omega_c t (seconds: times time_unit_s)"
     out = {
         "log10_m2_mean": (("time",), mean_lm2, {"units": "1",
                                                 "long_name": "<log10 m2> over realizations "
@@ -322,112 +367,7 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
         out["beta_ci_low"] = (("beta_time",), lo, {"units": "1", "long_name": f"beta, {band}, low"})
         out["beta_ci_high"] = (("beta_time",), hi, {"units": "1",
                                                     "long_name": f"beta, {band}, high"})
-    P = ds["participation"].values
-    out["participation_mean"] = (("time",), P.mean(axis=0), {"units": "1",
-                                                             "long_name": "<P>, in sites"})
-    out["participation_sem"] = (("time",), P.std(axis=0, ddof=1) / math.sqrt(R) if R > 1
-                                else np.full(t.size, np.nan),
-                                {"units": "1", "long_name": "standard error of <P>, in sites"})
-    pstar, pstar_se, (ta, tb) = participation_star(t, P)
-    out["participation_star"] = ((), pstar, {
-        "units": "1", "long_name": f"<P>*: <P> time-averaged over {ta:g} <= t <= {tb:g}, in sites",
-        "standard_error": pstar_se, "t_start": ta, "t_end": tb})
-    out["center_energy_mean"] = (("time",), ds["center_energy"].values.mean(axis=0),
-                                 {"units": "1", "long_name": "<h_n0>, energy share of bead n0"})
-    out["energy_error_max"] = (("realization",), ds["energy_error"].values.max(axis=1),
-                               {"units": "1", "long_name": "largest |H(t)-H(0)|/H(0) of each "
-                                                           "realization"})
-    coords["realization"] = ("realization", ds["realization"].values,
-                             {"standard_name": "realization", "units": "1",
-                              "long_name": "disorder realization index"})
-
-    if "energy_profile" in ds:
-        prof = mean_over_realizations(ds["energy_profile"])  # (profile_time, bead)
-        offset = ds["bead"].values - n0
-        inner = (ds["bead"].values >= 1) & (ds["bead"].values <= ds.sizes["bead"] - 2)
-        tp = ds["profile_time"].values
-        etas, ses, rmax = [], [], []
-        for j, tj in enumerate(tp):
-            r_hi = p.eta_max_fraction * tj
-            eta, se, _ = profile_slope(offset[inner], prof[j, inner], p.eta_min, r_hi)
-            etas.append(eta)
-            ses.append(se)
-            rmax.append(r_hi)
-        coords["profile_time"] = ("profile_time", tp, {"units": T, "long_name":
-                                                       "time of the energy profiles" + IN_T})
-        coords["offset"] = ("offset", offset, {"units": "1", "long_name": "n - n0"})
-        out["energy_profile_mean"] = (("profile_time", "offset"), prof,
-                                      {"units": "1", "long_name": "<h_n> over realizations"})
-        out["eta"] = (("profile_time",), np.array(etas), {
-            "units": "1", "long_name": "tail slope eta of <h> ~ |n-n0|^-eta",
-            "fit_range": f"{p.eta_min:g} <= |n-n0| <= {p.eta_max_fraction:g} t, "
-                         f"log-binned (20 bins/decade, geometric means), OLS in log-log"})
-        out["eta_se"] = (("profile_time",), np.array(ses),
-                         {"units": "1", "long_name": "standard error of eta (OLS)"})
-        out["eta_r_max"] = (("profile_time",), np.array(rmax),
-                            {"units": "1", "long_name": "upper end of the eta fit range, in sites"})
-    if "gap_open" in ds:
-        coords["gap_time"] = ("gap_time", ds["gap_time"].values, {"units": T,
-                                                                  "long_name": "time" + IN_T})
-        coords["contact"] = ("contact", ds["contact"].values, {"units": "1",
-                                                               "long_name": "contact n"})
-        coords["contact_offset"] = ("contact", ds["contact"].values - n0 - 0.5,
-                                    {"units": "1", "long_name": "contact position n - 1/2 - n0"})
-        out["gap_probability"] = (("gap_time", "contact"),
-                                  mean_over_realizations(ds["gap_open"]),
-                                  {"units": "1", "long_name":
-                                   "fraction of realizations whose contact n is open"})
-    if "spacetime_energy" in ds and ds.sizes.get("map_realization", 0) > 0:
-        for c in ("map_realization", "map_time", "map_bead"):
-            coords[c] = (c, ds[c].values, dict(ds[c].attrs))
-        coords["map_offset"] = ("map_bead", ds["map_bead"].values - n0,
-                                {"units": "1", "long_name": "n - n0 of the space-time map"})
-        with np.errstate(divide="ignore"):
-            out["log10_spacetime_energy"] = (
-                ("map_realization", "map_time", "map_bead"),
-                np.log10(ds["spacetime_energy"].values),
-                {"units": "1", "long_name": "log10 E_n, E_n in normalized energy units "
-                                                  "(joules: times energy_unit_J)"})
-    if "velocity" in ds and ds.sizes.get("velocity_realization", 0) > 0:
-        v = ds["velocity"].values  # (vr, vt, bead)
-        for c in ("velocity_realization", "velocity_time"):
-            coords[c] = (c, ds[c].values, dict(ds[c].attrs))
-        coords["offset"] = ("offset", ds["bead"].values - n0,
-                            {"units": "1", "long_name": "n - n0"})
-        vmax = np.abs(v).max(axis=2, keepdims=True)
-        vmax[vmax == 0] = 1.0
-        nf = np.zeros(v.shape[:2])
-        amp = np.zeros(v.shape[:2])
-        gam, gse = [], []
-        for a in range(v.shape[0]):
-            for b in range(v.shape[1]):
-                nf[a, b], amp[a, b] = velocity_front(v[a, b], n0)
-            g, s, _ = fit_power_law(nf[a], amp[a])
-            gam.append(g)
-            gse.append(s)
-        out["velocity_normalized"] = (("velocity_realization", "velocity_time", "offset"),
-                                      v / vmax, {"units": "1", "long_name":
-                                                 "du_n/dt / max_n |du_n/dt|"})
-        out["front_position"] = (("velocity_realization", "velocity_time"), nf,
-                                 {"units": "1", "long_name":
-                                  "front position n_f = |n - n0| of the outermost bead with "
-                                  f"|du_n/dt| >= {FRONT_THRESHOLD:g} max |du_n/dt|, in sites"})
-        out["front_amplitude"] = (("velocity_realization", "velocity_time"), amp,
-                                  {"units": "1",
-                                   "long_name": "front amplitude: max |du_n/dt| of the leading "
-                                                "pulse, normalized velocity delta~ omega_c"})
-        out["gamma"] = (("velocity_realization",), np.array(gam),
-                        {"units": "1", "long_name": "exponent of amplitude ~ n_f^gamma (OLS)"})
-        out["gamma_se"] = (("velocity_realization",), np.array(gse),
-                           {"units": "1", "long_name": "standard error of gamma"})
-
-    attrs = {k: v for k, v in ds.attrs.items() if k not in ("history",)}
-    attrs.update({
-        "title": "granchain analysis",
-        "source_run": name,
-        "label": run_label(ds.attrs),
-        "realizations_used": R,
-        "realizations_excluded": ", ".join(map(str, excluded)) or "none",
+    attrs = {
         "smoothing": "LOWESS (statsmodels, locally linear, it=0) on a log10 t grid",
         "smoothing_decades": p.smoothing_decades,
         "beta_grid_points_per_decade": ppd,
@@ -438,12 +378,160 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
         "bootstrap_seed": p.seed,
         "beta_last": float(beta[-1]),
         "beta_last_time": float(10 ** x[-1]),
-        "energy_error_max": float(np.max(ds["energy_error"].values)),
-    })
+    }
     if p.n_bootstrap > 0:
         attrs["beta_last_ci_low"] = float(out["beta_ci_low"][1][-1])
         attrs["beta_last_ci_high"] = float(out["beta_ci_high"][1][-1])
-    return xr.Dataset(out, coords=coords, attrs=attrs)
+    return out, coords, attrs
+
+
+def reduce_participation(ctx: Reduction) -> tuple[dict, dict, dict]:
+    """<P>, its standard error and <P>* (the time average over the run's last half-decade)."""
+    ds, t, R = ctx.ds, ctx.t, ctx.R
+    out = {}
+    P = ds["participation"].values
+    out["participation_mean"] = (("time",), P.mean(axis=0), {"units": "1",
+                                                             "long_name": "<P>, in sites"})
+    out["participation_sem"] = (("time",), P.std(axis=0, ddof=1) / math.sqrt(R) if R > 1
+                                else np.full(t.size, np.nan),
+                                {"units": "1", "long_name": "standard error of <P>, in sites"})
+    pstar, pstar_se, (ta, tb) = participation_star(t, P)
+    out["participation_star"] = ((), pstar, {
+        "units": "1", "long_name": f"<P>*: <P> time-averaged over {ta:g} <= t <= {tb:g}, in sites",
+        "standard_error": pstar_se, "t_start": ta, "t_end": tb})
+    return out, {}, {}
+
+
+def reduce_center_energy(ctx: Reduction) -> tuple[dict, dict, dict]:
+    """<h_n0>: the mean energy share of the excited bead."""
+    out = {}
+    out["center_energy_mean"] = (("time",), ctx.ds["center_energy"].values.mean(axis=0),
+                                 {"units": "1", "long_name": "<h_n0>, energy share of bead n0"})
+    return out, {}, {}
+
+
+def reduce_energy_error(ctx: Reduction) -> tuple[dict, dict, dict]:
+    """The largest energy error of each realization and of the run."""
+    ds, out, coords = ctx.ds, {}, {}
+    out["energy_error_max"] = (("realization",), ds["energy_error"].values.max(axis=1),
+                               {"units": "1", "long_name": "largest |H(t)-H(0)|/H(0) of each "
+                                                           "realization"})
+    coords["realization"] = ("realization", ds["realization"].values,
+                             {"standard_name": "realization", "units": "1",
+                              "long_name": "disorder realization index"})
+
+    return out, coords, {"energy_error_max": float(np.max(ds["energy_error"].values))}
+
+
+def reduce_profiles(ctx: Reduction) -> tuple[dict, dict, dict]:
+    """<h_n> over realizations and the tail slope eta of each profile."""
+    ds, p, n0, T, IN_T = ctx.ds, ctx.p, ctx.n0, ctx.T, ctx.IN_T
+    out, coords = {}, {}
+    if not ("energy_profile" in ds):
+        return out, coords, {}
+    prof = mean_over_realizations(ds["energy_profile"])  # (profile_time, bead)
+    offset = ds["bead"].values - n0
+    inner = (ds["bead"].values >= 1) & (ds["bead"].values <= ds.sizes["bead"] - 2)
+    tp = ds["profile_time"].values
+    etas, ses, rmax = [], [], []
+    for j, tj in enumerate(tp):
+        r_hi = p.eta_max_fraction * tj
+        eta, se, _ = profile_slope(offset[inner], prof[j, inner], p.eta_min, r_hi)
+        etas.append(eta)
+        ses.append(se)
+        rmax.append(r_hi)
+    coords["profile_time"] = ("profile_time", tp, {"units": T, "long_name":
+                                                   "time of the energy profiles" + IN_T})
+    coords["offset"] = ("offset", offset, {"units": "1", "long_name": "n - n0"})
+    out["energy_profile_mean"] = (("profile_time", "offset"), prof,
+                                  {"units": "1", "long_name": "<h_n> over realizations"})
+    out["eta"] = (("profile_time",), np.array(etas), {
+        "units": "1", "long_name": "tail slope eta of <h> ~ |n-n0|^-eta",
+        "fit_range": f"{p.eta_min:g} <= |n-n0| <= {p.eta_max_fraction:g} t, "
+                     f"log-binned (20 bins/decade, geometric means), OLS in log-log"})
+    out["eta_se"] = (("profile_time",), np.array(ses),
+                     {"units": "1", "long_name": "standard error of eta (OLS)"})
+    out["eta_r_max"] = (("profile_time",), np.array(rmax),
+                        {"units": "1", "long_name": "upper end of the eta fit range, in sites"})
+    return out, coords, {}
+
+
+def reduce_gaps(ctx: Reduction) -> tuple[dict, dict, dict]:
+    """The fraction of realizations whose contact n is open, at each gap time."""
+    ds, p, n0, T, IN_T = ctx.ds, ctx.p, ctx.n0, ctx.T, ctx.IN_T
+    out, coords = {}, {}
+    if not ("gap_open" in ds):
+        return out, coords, {}
+    coords["gap_time"] = ("gap_time", ds["gap_time"].values, {"units": T,
+                                                              "long_name": "time" + IN_T})
+    coords["contact"] = ("contact", ds["contact"].values, {"units": "1",
+                                                           "long_name": "contact n"})
+    coords["contact_offset"] = ("contact", ds["contact"].values - n0 - 0.5,
+                                {"units": "1", "long_name": "contact position n - 1/2 - n0"})
+    out["gap_probability"] = (("gap_time", "contact"),
+                              mean_over_realizations(ds["gap_open"]),
+                              {"units": "1", "long_name":
+                               "fraction of realizations whose contact n is open"})
+    return out, coords, {}
+
+
+def reduce_spacetime(ctx: Reduction) -> tuple[dict, dict, dict]:
+    """log10 E_n of the space-time maps."""
+    ds, p, n0, T, IN_T = ctx.ds, ctx.p, ctx.n0, ctx.T, ctx.IN_T
+    out, coords = {}, {}
+    if not ("spacetime_energy" in ds and ds.sizes.get("map_realization", 0) > 0):
+        return out, coords, {}
+    for c in ("map_realization", "map_time", "map_bead"):
+        coords[c] = (c, ds[c].values, dict(ds[c].attrs))
+    coords["map_offset"] = ("map_bead", ds["map_bead"].values - n0,
+                            {"units": "1", "long_name": "n - n0 of the space-time map"})
+    with np.errstate(divide="ignore"):
+        out["log10_spacetime_energy"] = (
+            ("map_realization", "map_time", "map_bead"),
+            np.log10(ds["spacetime_energy"].values),
+            {"units": "1", "long_name": "log10 E_n, E_n in normalized energy units "
+                                              "(joules: times energy_unit_J)"})
+    return out, coords, {}
+
+
+def reduce_velocities(ctx: Reduction) -> tuple[dict, dict, dict]:
+    """Normalized velocity snapshots, the leading pulse (front position, amplitude) and gamma."""
+    ds, p, n0, T, IN_T = ctx.ds, ctx.p, ctx.n0, ctx.T, ctx.IN_T
+    out, coords = {}, {}
+    if not ("velocity" in ds and ds.sizes.get("velocity_realization", 0) > 0):
+        return out, coords, {}
+    v = ds["velocity"].values  # (vr, vt, bead)
+    for c in ("velocity_realization", "velocity_time"):
+        coords[c] = (c, ds[c].values, dict(ds[c].attrs))
+    coords["offset"] = ("offset", ds["bead"].values - n0,
+                        {"units": "1", "long_name": "n - n0"})
+    vmax = np.abs(v).max(axis=2, keepdims=True)
+    vmax[vmax == 0] = 1.0
+    nf = np.zeros(v.shape[:2])
+    amp = np.zeros(v.shape[:2])
+    gam, gse = [], []
+    for a in range(v.shape[0]):
+        for b in range(v.shape[1]):
+            nf[a, b], amp[a, b] = velocity_front(v[a, b], n0)
+        g, s, _ = fit_power_law(nf[a], amp[a])
+        gam.append(g)
+        gse.append(s)
+    out["velocity_normalized"] = (("velocity_realization", "velocity_time", "offset"),
+                                  v / vmax, {"units": "1", "long_name":
+                                             "du_n/dt / max_n |du_n/dt|"})
+    out["front_position"] = (("velocity_realization", "velocity_time"), nf,
+                             {"units": "1", "long_name":
+                              "front position n_f = |n - n0| of the outermost bead with "
+                              f"|du_n/dt| >= {FRONT_THRESHOLD:g} max |du_n/dt|, in sites"})
+    out["front_amplitude"] = (("velocity_realization", "velocity_time"), amp,
+                              {"units": "1",
+                               "long_name": "front amplitude: max |du_n/dt| of the leading "
+                                            "pulse, normalized velocity delta~ omega_c"})
+    out["gamma"] = (("velocity_realization",), np.array(gam),
+                    {"units": "1", "long_name": "exponent of amplitude ~ n_f^gamma (OLS)"})
+    out["gamma_se"] = (("velocity_realization",), np.array(gse),
+                       {"units": "1", "long_name": "standard error of gamma"})
+    return out, coords, {}
 
 
 def summary_row(a: xr.Dataset) -> dict:

@@ -24,6 +24,7 @@ if TYPE_CHECKING:
     from .analysis import AnalysisParams
 
 from .errors import AnalysisError
+from .names import EXIT_INTERRUPTED, EXIT_RUN_FAILED, EXIT_STORAGE
 from .checkpoint import (BadPart, Checkpoint, CheckpointMismatch, OutputBusy,  # noqa: F401
                          OutputLock, StateStore, VersionMismatch, parts_folder,
                          remove_stale_temps)
@@ -49,13 +50,13 @@ class AnalysisIncomplete(AnalysisError):
 class RunFailure(RuntimeError):
     """The run stopped (e.g. --strict and an energy error over tolerance); one-line message."""
 
-    exit_code = 3
+    exit_code = EXIT_RUN_FAILED
 
 
 class Interrupted(RuntimeError):
     """SIGINT/SIGTERM: finished realizations are kept; rerunning the command resumes."""
 
-    exit_code = 5
+    exit_code = EXIT_INTERRUPTED
 
 
 def plural(n: int, word: str) -> str:
@@ -141,7 +142,7 @@ class StorageFailure(RuntimeError):
     """A file could not be written or read (disk full, I/O or permission error): one line
     naming the path and the cause; finished realizations are kept, a rerun resumes."""
 
-    exit_code = 6
+    exit_code = EXIT_STORAGE
 
 
 def storage_failure(exc: BaseException, path, folder=None) -> StorageFailure:

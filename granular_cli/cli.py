@@ -8,12 +8,8 @@ import click
 
 from ._version import __version__
 
-#: exit codes (documented in the README)
-EXIT_BAD_INPUT = 2
-EXIT_RUN_FAILED = 3
-EXIT_BUSY = 4
-EXIT_INTERRUPTED = 5
-EXIT_STORAGE = 6
+from .names import (BACKENDS, EXIT_BAD_INPUT, EXIT_BUSY, EXIT_INTERRUPTED,  # the README's
+                    EXIT_RUN_FAILED, EXIT_STORAGE, PLOT_KINDS)               # exit code table
 
 
 class BadInput(click.ClickException):
@@ -84,7 +80,7 @@ def main() -> None:
                    "integration.energy_tolerance.")
 @click.option("--wait", is_flag=True,
               help="Wait for another granchain process on the same output (default: exit 4).")
-@click.option("--backend", type=click.Choice(["loky", "dask"]), default=None,
+@click.option("--backend", type=click.Choice(list(BACKENDS)), default=None,
               help="Where realizations run (default: ensemble.backend, loky = local pool).")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Dask scheduler address for --backend dask, e.g. tcp://host:8786.")
@@ -241,8 +237,7 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
 @main.command("plot")
 @click.argument("analyses", metavar="ANALYSIS.nc|SWEEP_FOLDER...", nargs=-1, required=True)
 @click.option("-k", "--kind", required=True,
-              type=click.Choice(["m2", "beta", "participation", "pstar", "center", "profile",
-                                 "gaps", "spacetime", "velocity"]),
+              type=click.Choice(list(PLOT_KINDS)),
               help="Figure kind.")
 @click.option("-o", "--output", required=True, type=click.Path(),
               help="Figure file, .png or .pdf.")

@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit
 
 from .forces import corrector, drift, kick
+from .names import METHOD_NAMES
 
 DRIFT, KICK, CORRECTOR = 0, 1, 2
 _KIND_NAMES = {DRIFT: "drift", KICK: "kick", CORRECTOR: "corrector"}
@@ -91,7 +92,7 @@ def _palindrome(drifts, kicks):
     return tuple(kinds), tuple(coefs)
 
 
-METHODS = {
+_TABLE = {
     "ABA2": Method("ABA2", 2, (DRIFT, KICK, DRIFT), (0.5, 1.0, 0.5), "leapfrog / Stormer-Verlet"),
     "SABA2": Method("SABA2", 2, (DRIFT, KICK, DRIFT, KICK, DRIFT),
                     (_C1, 0.5, _C2, 0.5, _C1), "Laskar & Robutel 2001"),
@@ -102,6 +103,7 @@ METHODS = {
     "YOSHIDA4": Method("YOSHIDA4", 4, *_palindrome((_W1 / 2, (_W0 + _W1) / 2), (_W1, _W0)),
                        "Yoshida 1990 / Forest & Ruth 1990"),
 }
+METHODS = {name: _TABLE[name] for name in METHOD_NAMES}  # the names: names.py, defined once
 
 
 def get_method(name: str) -> Method:

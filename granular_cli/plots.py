@@ -13,6 +13,8 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
+
+from .names import PLOT_KINDS
 import xarray as xr
 
 
@@ -251,7 +253,7 @@ def plot_velocity(analyses):
     return fig
 
 
-KINDS: dict[str, Callable] = {
+_KINDS: dict[str, Callable] = {
     "m2": plot_m2,
     "beta": plot_beta,
     "participation": plot_participation,
@@ -262,6 +264,7 @@ KINDS: dict[str, Callable] = {
     "spacetime": plot_spacetime,
     "velocity": plot_velocity,
 }
+KINDS: dict[str, Callable] = {k: _KINDS[k] for k in PLOT_KINDS}  # names.py: defined once
 
 
 def plot(analyses: Sequence[xr.Dataset], kind: str, output: str | Path) -> Path:

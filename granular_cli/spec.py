@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Annotated, Any, List, Literal, Optional, Union
 
 import yaml
+from .names import BACKENDS, METHOD_NAMES  # noqa: F401 (BACKENDS re-exported)
 from pydantic import (BaseModel, ConfigDict, Field, ValidationError, field_validator,
                       model_validator)
 
@@ -69,10 +70,6 @@ class ExcitationSpec(_Section):
         return v
 
 
-#: where realizations run: a local process pool, or a Dask distributed cluster
-BACKENDS = ("loky", "dask")
-
-
 class EnsembleSpec(_Section):
     realizations: int = Field(200, ge=1, description="number of disorder realizations")
     seed: int = Field(1, ge=0, description="base seed; realization i uses SeedSequence([seed, i])")
@@ -81,7 +78,7 @@ class EnsembleSpec(_Section):
 
 
 class IntegrationSpec(_Section):
-    method: Literal["SABA2C", "SABA2", "ABA2", "ABA864", "YOSHIDA4"] = "SABA2C"
+    method: Literal[METHOD_NAMES] = "SABA2C"
     dt: Union[Annotated[float, Field(gt=0)], Literal["auto"]] = Field(
         0.1, description="time step tau, normalized; 'auto': chosen by a pilot run")
     t_max: float = Field(10000.0, gt=0, description="final time, normalized")

@@ -17,9 +17,7 @@ from __future__ import annotations
 import csv
 import io
 import itertools
-import os
 import re
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
@@ -203,9 +201,5 @@ def write_index(plan: Plan, statuses: dict) -> None:
     for k, pt in enumerate(plan.points):
         st, done, total = statuses.get(pt.name, ("pending", 0, pt.spec.ensemble.realizations))
         w.writerow([k, *[pt.params[x] for x in keys], pt.path.name, st, done, total])
-    plan.folder.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=plan.folder, prefix=".index.", suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(buf.getvalue())
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, plan.index_path)
+    from .checkpoint import atomic_write
+    atomic_write(plan.index_path, lambda tmp: Path(tmp).write_text(buf.getvalue()))
