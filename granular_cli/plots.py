@@ -13,9 +13,9 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
+import xarray as xr
 
 from .names import PLOT_KINDS
-import xarray as xr
 
 
 def _plt():
