@@ -458,7 +458,7 @@ def reduce_profiles(ctx: Reduction) -> tuple[dict, dict, dict]:
 
 def reduce_gaps(ctx: Reduction) -> tuple[dict, dict, dict]:
     """The fraction of realizations whose contact n is open, at each gap time."""
-    ds, p, n0, T, IN_T = ctx.ds, ctx.p, ctx.n0, ctx.T, ctx.IN_T
+    ds, n0, T, IN_T = ctx.ds, ctx.n0, ctx.T, ctx.IN_T
     out, coords = {}, {}
     if not ("gap_open" in ds):
         return out, coords, {}
@@ -477,7 +477,7 @@ def reduce_gaps(ctx: Reduction) -> tuple[dict, dict, dict]:
 
 def reduce_spacetime(ctx: Reduction) -> tuple[dict, dict, dict]:
     """log10 E_n of the space-time maps."""
-    ds, p, n0, T, IN_T = ctx.ds, ctx.p, ctx.n0, ctx.T, ctx.IN_T
+    ds, n0 = ctx.ds, ctx.n0
     out, coords = {}, {}
     if not ("spacetime_energy" in ds and ds.sizes.get("map_realization", 0) > 0):
         return out, coords, {}
@@ -496,7 +496,7 @@ def reduce_spacetime(ctx: Reduction) -> tuple[dict, dict, dict]:
 
 def reduce_velocities(ctx: Reduction) -> tuple[dict, dict, dict]:
     """Normalized velocity snapshots, the leading pulse (front position, amplitude) and gamma."""
-    ds, p, n0, T, IN_T = ctx.ds, ctx.p, ctx.n0, ctx.T, ctx.IN_T
+    ds, n0 = ctx.ds, ctx.n0
     out, coords = {}, {}
     if not ("velocity" in ds and ds.sizes.get("velocity_realization", 0) > 0):
         return out, coords, {}

@@ -10,18 +10,17 @@ from __future__ import annotations
 
 import os
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Iterable, Iterator, Optional, Protocol, Union
 
 import numpy as np
 
 from .chain import Chain, build_chain, draw_radii, model_code
 from .integrators import Method, get_method, integrate
-from .observables import (BLOWUP_CHECK_STEPS, BLOWUP_ENERGY_ERROR,  # noqa: F401 (re-exported)
-                          ROWS, SUGGEST_DT_TOLERANCE, WALL_FRACTION, WALL_SITES, Observation)
+from .observables import (BLOWUP_CHECK_STEPS, BLOWUP_ENERGY_ERROR, ROWS, SUGGEST_DT_TOLERANCE,
+                          Observation)
 from .observers import total_energy
-from .schedule import (Schedule, gap_contacts, log_sample_steps,  # noqa: F401 (re-exported)
-                       make_schedule, spacetime_beads)
+from .schedule import Schedule, make_schedule
 from .resources import resolve_n_jobs  # noqa: F401 (re-exported)
 from .spec import BACKENDS, RunSpec
 
