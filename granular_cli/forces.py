@@ -50,35 +50,6 @@ def g_and_root(y):
 
 
 @njit(inline="always")
-def _pow32(x):
-    """[x]_+^(3/2)."""
-    if x > 0.0:
-        return x * math.sqrt(x)
-    return 0.0
-
-
-@njit(inline="always")
-def contact_force(model, x, A, invdelta, K):
-    """Force of one contact, without the static 1/6 for HERTZ (it cancels on every bead)."""
-    if model == HERTZ:
-        return _SIXTH * g_hertz(x * invdelta)
-    elif model == HERTZ_F0:
-        return A * _pow32(x)
-    return K * x
-
-
-@njit(inline="always")
-def contact_stiffness(model, x, A, invdelta, K):
-    """k = dF/dx of one contact: (3/2) A [delta + x]_+^(1/2), or K for the harmonic chain."""
-    if model == HERTZ:
-        y = 1.0 + x * invdelta
-        return 0.25 * math.sqrt(y) * invdelta if y > 0.0 else 0.0
-    elif model == HERTZ_F0:
-        return 1.5 * A * math.sqrt(x) if x > 0.0 else 0.0
-    return K
-
-
-@njit(inline="always")
 def contact_energy(model, x, A, delta, invdelta, K):
     """Potential V of one contact (Eq. 4), zero at rest, cancellation-free (docs/MODEL.md §3)."""
     if model == HERTZ:
@@ -199,17 +170,6 @@ def corrector(model, h3, u, p, invm, A, invdelta, K, c, k, w, lo, hi, hd=0.0):
     else:
         for i in range(1, m - 1):
             pp[i] -= h3 * (kk[i] * (ww[i] - ww[i - 1]) + kk[i + 1] * (ww[i] - ww[i + 1]))
-
-
-@njit(**_JIT)
-def forces(model, u, A, invdelta, K, out):
-    """f_n for all beads n = 1..N into out (for tests and diagnostics)."""
-    N = u.size - 2
-    out[0] = 0.0
-    out[N + 1] = 0.0
-    for n in range(1, N + 1):
-        out[n] = (contact_force(model, u[n - 1] - u[n], A[n], invdelta[n], K[n])
-                  - contact_force(model, u[n] - u[n + 1], A[n + 1], invdelta[n + 1], K[n + 1]))
 
 
 @njit(**_JIT)

@@ -1,17 +1,31 @@
-"""docs/MODEL.md §3: contact laws, energies and the exact-rest form of the Hertz force."""
+"""docs/MODEL.md §3: contact laws, energies and the exact-rest form of the Hertz force.
+
+The force and the stiffness of a contact are evaluated by the loop kernel the integrator runs
+(forces._contact_forces_stiffness, here on a two-bead view: contact 1 between beads 0 and 1,
+x = u_0 - u_1), the potential by forces.contact_energy (the observers' kernel).
+"""
 
 import numpy as np
 import pytest
 from numba import njit
 
 from granular_cli.chain import HARMONIC, HERTZ, HERTZ_F0
-from granular_cli.forces import contact_energy, contact_force, contact_stiffness
+from granular_cli.forces import _contact_forces, _contact_forces_stiffness, contact_energy
 
 
 @njit(cache=True)
+def _energy(model, x, A, delta, invdelta, K):
+    return contact_energy(model, x, A, delta, invdelta, K)
+
+
 def _law(model, x, A, delta, invdelta, K):
-    return (contact_force(model, x, A, invdelta, K), contact_stiffness(model, x, A, invdelta, K),
-            contact_energy(model, x, A, delta, invdelta, K))
+    u = np.array([x, 0.0])
+    Aa, inv, Ka = np.array([0.0, A]), np.array([0.0, invdelta]), np.array([0.0, K])
+    c, k, c2 = np.zeros(2), np.zeros(2), np.zeros(2)
+    _contact_forces_stiffness(model, u, Aa, inv, Ka, c, k)
+    _contact_forces(model, u, Aa, inv, Ka, c2)
+    assert c2[1] == c[1]  # the kick's loop and the corrector's loop agree exactly
+    return c[1], k[1], _energy(model, x, A, delta, invdelta, K)
 
 
 DELTA = 0.8  # a normalized overlap; every contact carries A delta^3/2 = 1/6

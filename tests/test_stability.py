@@ -207,7 +207,8 @@ def test_tiny_time_steps_stay_at_rounding_level(method):
 @pytest.mark.parametrize("model,precompression", [("hertz", True), ("hertz", False),
                                                   ("harmonic", True)])
 def test_vectorized_stiffnesses_match_the_kernel(model, precompression):
-    from granular_cli.forces import contact_stiffness
+    """stability._stiffnesses against the corrector's loop kernel and the law of MODEL.md §3."""
+    from granular_cli.forces import _contact_forces_stiffness
     from granular_cli.stability import _stiffnesses
 
     spec = spec_from_dict(small_spec(**{"model": model, "chain.precompression": precompression}))
@@ -215,6 +216,13 @@ def test_vectorized_stiffnesses_match_the_kernel(model, precompression):
     u = np.random.default_rng(0).normal(0, 0.8, chain.N + 2)
     u[[0, -1]] = 0.0
     k = _stiffnesses(chain, u)
-    for c in range(1, chain.N + 2):
-        assert k[c] == pytest.approx(contact_stiffness(chain.model, u[c - 1] - u[c], chain.A[c],
-                                                       chain.invdelta[c], chain.K[c]), rel=1e-14)
+    kk, c = np.zeros(chain.N + 2), np.zeros(chain.N + 2)
+    _contact_forces_stiffness(chain.model, u, chain.A, chain.invdelta, chain.K, c, kk)
+    x = u[:-1] - u[1:]
+    if model == "harmonic":
+        law = chain.K[1:]
+    else:  # (3/2) A [delta + x]_+^(1/2)
+        law = 1.5 * chain.A[1:] * np.sqrt(np.maximum(chain.delta[1:] + x, 0.0))
+    assert (law == 0).any() == (model == "hertz")  # the random state opens gaps
+    np.testing.assert_allclose(k[1:], kk[1:], rtol=1e-14, atol=0)
+    np.testing.assert_allclose(k[1:], law, rtol=1e-12, atol=0)
