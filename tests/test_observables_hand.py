@@ -335,7 +335,8 @@ def test_kick_and_drift_touch_only_the_window(model):
 
 
 @pytest.mark.parametrize("model", MODELS)
-def test_corrector_is_minus_h3_hessian_times_acceleration(model):
+@pytest.mark.parametrize("hd", [0.0, 0.4])  # without and with the fused drift
+def test_corrector_is_minus_h3_hessian_times_acceleration(model, hd):
     """p <- p - g H(u) M^-1 f(u), (H w)_n = k_n (w_n - w_{n-1}) + k_{n+1} (w_n - w_{n+1}),
     w = 0 at the walls (docs/MODEL.md §4), then the fused drift."""
     c, h = code_chain(model), Hand(RADII, ALPHA, model)
@@ -343,7 +344,7 @@ def test_corrector_is_minus_h3_hessian_times_acceleration(model):
     u, p = np.array(U), np.array(P_STATE)
     invm, A, invdelta, K = _arrays(c)
     z = [np.zeros(7) for _ in range(3)]
-    corrector(model, 0.8, u, p, invm, A, invdelta, K, *z, 1, 5, 0.4)
+    corrector(model, 0.8, u, p, invm, A, invdelta, K, *z, 1, 5, hd)
     w = [0.0] + [h.force(U, n) / h.m[n] for n in range(1, 6)] + [0.0]
     k = [0.0] + [h.stiffness(U, n) for n in range(1, 7)]
     big = 0
@@ -352,7 +353,7 @@ def test_corrector_is_minus_h3_hessian_times_acceleration(model):
         pn = P_STATE[n] - 0.8 * Hw
         big += abs(Hw) > 1e-3
         assert p[n] == pytest.approx(pn, rel=REL)
-        assert u[n] == pytest.approx(U[n] + 0.4 * pn / h.m[n], rel=REL)
+        assert u[n] == pytest.approx(U[n] + hd * pn / h.m[n], rel=REL)
     assert big >= 4  # the corrections matter (F = 0: bead 4 sits between two open contacts)
 
 

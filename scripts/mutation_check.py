@@ -1,0 +1,287 @@
+#!/usr/bin/env python
+"""Mutation check of the observers, the force kernels and the normalization (issue 12).
+
+For each mutation below (a file, an old text that must occur exactly once, the new text, a
+description), copy the package ``granular_cli/``, ``tests/`` and ``pyproject.toml`` to a
+fresh temporary folder, apply that one mutation, and run the tests that pin the physics
+(``python -m pytest -q -x`` in the copy's folder, so that the copy's package is imported) with
+a per-mutation timeout and a fresh numba cache (``GRANCHAIN_CACHE_DIR``, see
+granular_cli/_numba_cache.py), so that no compiled kernel of another mutation is ever reused.
+A mutation is KILLED when the tests fail (or time out), SURVIVED when they pass.  The exit
+code is 1 if any mutation survived (or a mutation's old text is not found exactly once), else 0.
+
+    python scripts/mutation_check.py                 # every mutation, the default tests
+    python scripts/mutation_check.py -k center -j 2  # the mutations whose description has 'center'
+    python scripts/mutation_check.py --list
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import platform
+import shlex
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.py",
+                 "tests/test_forces.py", "tests/test_normalization.py")
+
+F, O, C, E, S = ("granular_cli/forces.py", "granular_cli/observers.py", "granular_cli/chain.py",
+                 "granular_cli/ensemble.py", "granular_cli/spec.py")
+
+#: (file, old text, new text, description)
+MUTATIONS = [
+    # -- the six of issue 12 ------------------------------------------------------------------
+    # NOTE (merge): the next two live in ensemble._attempt today; the lead developer moves
+    # that code into observer rows -- update their file and old/new text at the merge.
+    (E, "esum, m2, P = energy_moments(E, n0, 1, N)",
+        "esum, m2, P = energy_moments(E, n0 + 1, 1, N)", "issue: m2 about n0 + 1"),
+    (E, 'out["center_energy"][j] = E[n0] / esum',
+        'out["center_energy"][j] = E[n0 + 1] / esum', "issue: center_energy read at n0 + 1"),
+    (O, "(chain.delta[contacts] + x < 0.0)", "(x < 0.0)", "issue: gap criterion ignores delta"),
+    (F, "out[n] = 0.5 * p[n] * p[n] * invm[n] + 0.5 * (vl + vr)",
+        "out[n] = 0.5 * p[n] * p[n] * invm[n] + vl", "issue: E_n takes the whole left contact"),
+    (S, "return max(1, self.chain.N // 2)", "return max(1, self.chain.N // 3)",
+        "issue: default site N//3"),
+    (F, "k[i] = 1.5 * A[i] * s", "k[i] = 1.0 * A[i] * s",
+        "issue: F = 0 stiffness of the loop kernel x 2/3"),
+    # -- forces.py: the exact-rest Hertz force g(y) -------------------------------------------
+    (F, "y = max(y, -1.0)", "y = max(y, -0.9)", "g: gap clamp at -0.9 instead of -1"),
+    (F, "r = d * (d + 2.0) - y", "r = d * (d + 2.0) + y", "g: Newton residual sign"),
+    (F, "return d * ((d + 3.0) * d + 3.0), s", "return d * ((d + 3.0) * d + 2.0), s",
+        "g: (1+d)^3 - 1 factor 3 -> 2"),
+    (F, "return d * ((d + 3.0) * d + 3.0), s", "return d * ((d + 3.0) * d + 3.0), d",
+        "g_and_root returns d instead of s (stiffness factor)"),
+    # -- forces.py: the loop kernels -----------------------------------------------------------
+    (F, "c[i] = _SIXTH * g_hertz((u[i - 1] - u[i]) * invdelta[i])",
+        "c[i] = _SIXTH * g_hertz((u[i] - u[i - 1]) * invdelta[i])", "kick force F>0: sign of x"),
+    (F, "c[i] = _SIXTH * g_hertz((u[i - 1] - u[i]) * invdelta[i])",
+        "c[i] = 0.25 * g_hertz((u[i - 1] - u[i]) * invdelta[i])", "kick force F>0: 1/6 -> 1/4"),
+    (F, "c[i] = _SIXTH * g_hertz((u[i - 1] - u[i]) * invdelta[i])",
+        "c[i] = _SIXTH * g_hertz((u[i - 1] - u[i]))", "kick force F>0: forgotten 1/delta"),
+    (F, "c[i] = A[i] * x * math.sqrt(x)", "c[i] = A[i] * x", "kick force F=0: x^(3/2) -> x"),
+    (F, "x = max(u[i - 1] - u[i], 0.0)\n            c[i] = A[i] * x * math.sqrt(x)",
+        "x = abs(u[i - 1] - u[i])\n            c[i] = A[i] * x * math.sqrt(x)",
+        "kick force F=0: a gap pushes (no [x]_+)"),
+    (F, "c[i] = K[i] * (u[i - 1] - u[i])\n\n", "c[i] = K[i] * (u[i - 1] + u[i])\n\n",
+        "kick force harmonic: u_{n-1} + u_n"),
+    (F, "c[i] = _SIXTH * g\n", "c[i] = 0.25 * g\n", "corrector force F>0: 1/6 -> 1/4"),
+    (F, "k[i] = 0.25 * s * invdelta[i]", "k[i] = 0.25 * s", "stiffness F>0: forgotten 1/delta"),
+    (F, "k[i] = 0.25 * s * invdelta[i]", "k[i] = 0.25 * invdelta[i]",
+        "stiffness F>0: sqrt(1+y) dropped (gaps stiff)"),
+    (F, "k[i] = 0.25 * s * invdelta[i]", "k[i] = (1.0 / 6.0) * s * invdelta[i]",
+        "stiffness F>0 x 2/3"),
+    (F, "c[i] = A[i] * x * s\n", "c[i] = A[i] * x\n", "corrector force F=0: x^(3/2) -> x"),
+    (F, "c[i] = K[i] * (u[i - 1] - u[i])\n            k[i] = K[i]",
+        "c[i] = K[i] * (u[i - 1] - u[i])\n            k[i] = 1.5 * K[i]",
+        "stiffness harmonic x 3/2"),
+    (F, "pi = pp[i] + h * (cc[i] - cc[i + 1])", "pi = pp[i] - h * (cc[i] - cc[i + 1])",
+        "kick (fused): sign"),
+    (F, "pp[i] += h * (cc[i] - cc[i + 1])", "pp[i] += h * (cc[i - 1] - cc[i])",
+        "kick (unfused): contacts shifted by one"),
+    (F, "uu[i] += hd * pi * mm[i]\n    else:\n        for i in range(1, uu.size - 1):",
+        "uu[i] += hd * pi\n    else:\n        for i in range(1, uu.size - 1):",
+        "kick's fused drift: p instead of p/m"),
+    (F, "uu[i] += h * pp[i] * mm[i]", "uu[i] += h * pp[i]", "drift: p instead of p/m"),
+    (F, "w[i] = (c[i] - c[i + 1]) * invm[i]", "w[i] = (c[i] - c[i + 1])",
+        "corrector: w = f instead of M^-1 f"),
+    (F, "pi = pp[i] - h3 * (", "pi = pp[i] + h3 * (", "corrector (fused): sign"),
+    (F, "pp[i] -= h3 * (kk[i] * (ww[i] - ww[i - 1]) + kk[i + 1] * (ww[i] - ww[i + 1]))",
+        "pp[i] -= h3 * (kk[i] * (ww[i] - ww[i - 1]) + kk[i] * (ww[i] - ww[i + 1]))",
+        "corrector (unfused): k_n for k_{n+1}"),
+    (F, "pi = pp[i] - h3 * (kk[i] * (ww[i] - ww[i - 1]) + kk[i + 1] * (ww[i] - ww[i + 1]))",
+        "pi = pp[i] - h3 * (kk[i] * (ww[i] - ww[i - 1]) + kk[i + 1] * (ww[i] + ww[i + 1]))",
+        "corrector (fused): w_n + w_{n+1}"),
+    # -- forces.py: the contact energy and the bead energies (Eq. 3, 4) ------------------------
+    (F, "(((s + 2.0) * s + 3.0) * s + 1.5)", "(((s + 2.0) * s + 3.0) * s + 1.0)",
+        "V F>0: 3/2 -> 1"),
+    (F, "return delta / 15.0 * sm1", "return delta / 10.0 * sm1", "V F>0: delta/15 -> delta/10"),
+    (F, "return -delta / 15.0 - x * _SIXTH", "return -delta / 15.0 + x * _SIXTH",
+        "V F>0 in a gap: sign of x/6"),
+    (F, "return 0.4 * A * x * x * math.sqrt(x)", "return 0.6 * A * x * x * math.sqrt(x)",
+        "V F=0: 2/5 -> 3/5"),
+    (F, "return 0.5 * K * x * x", "return K * x * x", "V harmonic: missing 1/2"),
+    (F, "out[n] = 0.5 * p[n] * p[n] * invm[n] + 0.5 * (vl + vr)",
+        "out[n] = p[n] * p[n] * invm[n] + 0.5 * (vl + vr)", "E_n: kinetic energy without 1/2"),
+    (F, "vl = contact_energy(model, u[lo - 1] - u[lo], A[lo]",
+        "vl = contact_energy(model, u[lo] - u[lo - 1], A[lo]", "E_n: sign of x of contact lo"),
+    (F, "vr = contact_energy(model, u[n] - u[n + 1], A[n + 1]",
+        "vr = contact_energy(model, u[n] - u[n + 1], A[n]", "E_n: A of contact n for n + 1"),
+    # -- observers.py ----------------------------------------------------------------------------
+    (O, "d = n - n0\n", "d = n - n0 - 1\n", "energy_moments: m2 about n0 + 1"),
+    (O, "sx += d * d * e", "sx += abs(d) * e", "energy_moments: |n - n0| for (n - n0)^2"),
+    (O, "s2 += e * e", "s2 += e", "energy_moments: sum h instead of sum h^2"),
+    (O, "return s, sx / s, s * s / s2", "return s, sx / s, s / s2",
+        "energy_moments: P without the normalization"),
+    (O, "h += 0.5 * p[n] * p[n] * invm[n]", "h += p[n] * p[n] * invm[n]",
+        "hamiltonian: kinetic energy without 1/2"),
+    (O, "for c in range(lo, hi + 2):", "for c in range(lo, hi + 1):",
+        "hamiltonian: right wall contact left out"),
+    (O, "x = u[contacts - 1] - u[contacts]", "x = u[contacts] - u[contacts - 1]",
+        "gap_open: sign of x"),
+    (O, "(chain.delta[contacts] + x < 0.0)", "(chain.delta[contacts] + x <= 0.0)",
+        "gap_open: touching counts as open"),
+    (O, "(chain.delta[contacts] + x < 0.0)", "(chain.delta[contacts - 1] + x < 0.0)",
+        "gap_open: delta of the contact to the left"),
+    (O, "return p * chain.invm", "return p", "velocities: p instead of p/m"),
+    (O, "out, 1, chain.N)", "out, 1, chain.N - 1)", "energies: last bead left out"),
+    # -- chain.py: the normalization (docs/MODEL.md §2) ------------------------------------------
+    (C, "/ (0.5 * (alpha + 1.0))  # R_n / R~", "/ (alpha + 1.0)  # R_n / R~",
+        "chain: R~ = (alpha+1) R instead of (alpha+1) R / 2"),
+    (C, "np.sqrt(2.0 * r[:-1] * r[1:] / (r[:-1] + r[1:]))",
+        "np.sqrt(r[:-1] * r[1:] / (r[:-1] + r[1:]))", "chain: a_n without the 2 (R~/2)"),
+    (C, "A = a / 6.0", "A = a / 4.0", "chain: A' = a/4"),
+    (C, "K[1:] = a[1:] ** (2.0 / 3.0) / 4.0", "K[1:] = a[1:] ** (2.0 / 3.0) / 6.0",
+        "chain: K' = a^(2/3)/6 (x 2/3)"),
+    (C, "delta[1:] = a[1:] ** (-2.0 / 3.0)", "delta[1:] = a[1:] ** (-1.0 / 3.0)",
+        "chain: delta' = a^(-1/3)"),
+    (C, "invdelta[1:] = a[1:] ** (2.0 / 3.0)", "invdelta[1:] = a[1:] ** (1.0 / 3.0)",
+        "chain: 1/delta' = a^(1/3)"),
+    (C, "invm = 1.0 / r**3", "invm = 1.0 / r**2", "chain: m' = r^2"),
+    (C, "if model == HERTZ or model == HARMONIC:", "if model == HERTZ:",
+        "chain: harmonic chain without delta"),
+    # -- ensemble.py: the initial state and the profiles -----------------------------------------
+    (E, "p[n0] = a / chain.invm[n0]", "p[n0] = a", "initial state: momentum p = u-dot"),
+    (E, 'out["energy_profile"][idx["energy_profile"][step]] = E / E.sum()',
+        'out["energy_profile"][idx["energy_profile"][step]] = E',
+        "energy profile not normalized"),
+]
+
+
+def apply(src: str, old: str, new: str) -> str:
+    n = src.count(old)
+    if n != 1:
+        raise ValueError(f"old text occurs {n} times (must be once): {old!r}")
+    return src.replace(old, new)
+
+
+def check_texts() -> list[str]:
+    """Mutations whose old text does not occur exactly once in the sources."""
+    bad = []
+    for f, old, new, desc in MUTATIONS:
+        try:
+            apply((ROOT / f).read_text(), old, new)
+        except ValueError as e:
+            bad.append(f"{desc}: {f}: {e}")
+    return bad
+
+
+def copy_tree(dst: Path) -> None:
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc", ".pytest_cache")
+    shutil.copytree(ROOT / "granular_cli", dst / "granular_cli", ignore=ignore)
+    shutil.copytree(ROOT / "tests", dst / "tests", ignore=ignore)
+    shutil.copy2(ROOT / "pyproject.toml", dst / "pyproject.toml")
+
+
+def run_tests(folder: Path, tests, timeout: float, cache: Path) -> tuple[int | None, str]:
+    env = dict(os.environ, GRANCHAIN_CACHE_DIR=str(cache), PYTHONDONTWRITEBYTECODE="1")
+    env.pop("NUMBA_CACHE_DIR", None)
+    env.pop("PYTHONPATH", None)
+    cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *tests]
+    try:
+        r = subprocess.run(cmd, cwd=folder, env=env, capture_output=True, text=True,
+                           timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return None, "timeout"
+    lines = [ln for ln in (r.stdout + r.stderr).splitlines() if ln.strip()]
+    return r.returncode, lines[-1] if lines else ""
+
+
+def imported_from(folder: Path, cache: Path) -> str:
+    env = dict(os.environ, GRANCHAIN_CACHE_DIR=str(cache))
+    env.pop("PYTHONPATH", None)
+    return subprocess.run([sys.executable, "-c", "import granular_cli; print(granular_cli.__file__)"],
+                          cwd=folder, env=env, capture_output=True, text=True,
+                          check=True).stdout.strip()
+
+
+def one(i: int, mutation, tests, timeout: float, base: Path) -> dict:
+    f, old, new, desc = mutation
+    folder = base / f"m{i:02d}"
+    copy_tree(folder)
+    p = folder / f
+    p.write_text(apply(p.read_text(), old, new))
+    cache = base / f"cache{i:02d}"  # fresh: nothing compiled for another mutation
+    cache.mkdir()
+    t0 = time.time()
+    rc, last = run_tests(folder, tests, timeout, cache)
+    dt = time.time() - t0
+    status = "SURVIVED" if rc == 0 else "KILLED"
+    how = "timeout" if rc is None else ("tests pass" if rc == 0 else last)
+    shutil.rmtree(folder, ignore_errors=True)
+    shutil.rmtree(cache, ignore_errors=True)
+    return dict(i=i, file=f, desc=desc, status=status, seconds=dt, how=how)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("-k", default=None, help="only mutations whose description contains this")
+    ap.add_argument("-j", "--jobs", type=int, default=1, help="mutations run in parallel")
+    ap.add_argument("--timeout", type=float, default=600.0, help="seconds per mutation")
+    ap.add_argument("--tests", nargs="+", default=list(DEFAULT_TESTS))
+    ap.add_argument("--list", action="store_true", help="list the mutations and exit")
+    ap.add_argument("--no-baseline", action="store_true",
+                    help="skip the run of the unmutated copy (which must pass)")
+    args = ap.parse_args(argv)
+
+    bad = check_texts()
+    if bad:
+        print("mutations whose old text is not found exactly once:", *bad, sep="\n  ")
+        return 2
+    todo = [(i, m) for i, m in enumerate(MUTATIONS, 1) if args.k is None or args.k in m[3]]
+    if args.list:
+        for i, (f, _, _, desc) in todo:
+            print(f"{i:3d}  {f:28s} {desc}")
+        return 0
+
+    started = datetime.datetime.now().astimezone()
+    print(f"granchain mutation check, {started:%Y-%m-%d %H:%M %Z}, {platform.node()} "
+          f"({platform.machine()}, {os.cpu_count()} cores), Python {platform.python_version()}")
+    print("command: " + shlex.join(["python", "scripts/mutation_check.py",
+                                    *(sys.argv[1:] if argv is None else argv)]))
+    print("tests: " + " ".join(args.tests))
+    print(f"{len(todo)} mutations, fresh GRANCHAIN_CACHE_DIR each, timeout {args.timeout:g} s",
+          flush=True)
+    with tempfile.TemporaryDirectory(prefix="granchain-mutants-") as tmp:
+        base = Path(tmp)
+        if not args.no_baseline:
+            copy_tree(base / "baseline")
+            (base / "cache00").mkdir()
+            where = imported_from(base / "baseline", base / "cache00")
+            if not where.startswith(str(base / "baseline")):
+                print(f"the copy imports granular_cli from {where}, not from the copy")
+                return 2
+            rc, last = run_tests(base / "baseline", args.tests, args.timeout, base / "cache00")
+            print(f"baseline (no mutation): {'pass' if rc == 0 else 'FAIL'}: {last}", flush=True)
+            if rc != 0:
+                return 2
+            shutil.rmtree(base / "baseline")
+        rows = []
+        print(f"{'#':>3}  {'result':8s} {'s':>5}  {'file':28s} mutation  (how)")
+        with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+            futs = [pool.submit(one, i, m, args.tests, args.timeout, base) for i, m in todo]
+            for fut in futs:
+                r = fut.result()
+                rows.append(r)
+                print(f"{r['i']:3d}  {r['status']:8s} {r['seconds']:5.0f}  {r['file']:28s} "
+                      f"{r['desc']}  ({r['how']})", flush=True)
+    survived = [r for r in rows if r["status"] == "SURVIVED"]
+    minutes = (datetime.datetime.now().astimezone() - started).total_seconds() / 60
+    print(f"summary: {len(rows) - len(survived)} killed, {len(survived)} survived of {len(rows)}"
+          f" ({minutes:.0f} min)")
+    for r in survived:
+        print(f"  SURVIVED: {r['file']}: {r['desc']}")
+    return 1 if survived else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
