@@ -169,12 +169,14 @@ def _peak_passages(amp, beads, dt=0.05):
     stepper = Stepper(chain, "SABA2C", dt, window=True, start=1)
     rec = [[] for _ in beads]
     last = beads[-1]
-    while True:
+    for _ in range(int(2000.0 / dt)):  # the slower pulse (amp 0.5) passes bead 310 at t ~ 870
         stepper.advance(u, p, 1)
         for r, b in zip(rec, beads):
             r.append(p[b])
         if p[last + 10] != 0.0 and p[last] < 0.25 * max(rec[-1]):
             break
+    else:
+        pytest.fail(f"no pulse passed bead {last} by t = 2000")
     snapshot = p[1:-1].copy()
     out = []
     for r in rec:
