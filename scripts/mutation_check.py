@@ -37,16 +37,16 @@ DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.
 
 F, O, C, E, S = ("granular_cli/forces.py", "granular_cli/observers.py", "granular_cli/chain.py",
                  "granular_cli/ensemble.py", "granular_cli/spec.py")
+R = "granular_cli/observables.py"  # the observable rows
 
 #: (file, old text, new text, description)
 MUTATIONS = [
     # -- the six of issue 12 ------------------------------------------------------------------
-    # NOTE (merge): the next two live in ensemble._attempt today; the lead developer moves
-    # that code into observer rows -- update their file and old/new text at the merge.
-    (E, "esum, m2, P = energy_moments(E, n0, 1, N)",
-        "esum, m2, P = energy_moments(E, n0 + 1, 1, N)", "issue: m2 about n0 + 1"),
-    (E, 'out["center_energy"][j] = E[n0] / esum',
-        'out["center_energy"][j] = E[n0 + 1] / esum', "issue: center_energy read at n0 + 1"),
+    (R, "energy_moments(self.E, self.n0, 1, self.chain.N)",
+        "energy_moments(self.E, self.n0 + 1, 1, self.chain.N)", "issue: m2 about n0 + 1"),
+    (R, 'out["center_energy"][j] = obs.E[obs.n0] / esum',
+        'out["center_energy"][j] = obs.E[obs.n0 + 1] / esum',
+        "issue: center_energy read at n0 + 1"),
     (O, "(chain.delta[contacts] + x < 0.0)", "(x < 0.0)", "issue: gap criterion ignores delta"),
     (F, "out[n] = 0.5 * p[n] * p[n] * invm[n] + 0.5 * (vl + vr)",
         "out[n] = 0.5 * p[n] * p[n] * invm[n] + vl", "issue: E_n takes the whole left contact"),
@@ -149,10 +149,9 @@ MUTATIONS = [
     (C, "invm = 1.0 / r**3", "invm = 1.0 / r**2", "chain: m' = r^2"),
     (C, "if model == HERTZ or model == HARMONIC:", "if model == HERTZ:",
         "chain: harmonic chain without delta"),
-    # -- ensemble.py: the initial state and the profiles -----------------------------------------
+    # -- ensemble.py and observables.py: the initial state and the profiles -----------------------------------------
     (E, "p[n0] = a / chain.invm[n0]", "p[n0] = a", "initial state: momentum p = u-dot"),
-    (E, 'out["energy_profile"][idx["energy_profile"][step]] = E / E.sum()',
-        'out["energy_profile"][idx["energy_profile"][step]] = E',
+    (R, 'out["energy_profile"][j] = obs.E / obs.E.sum()', 'out["energy_profile"][j] = obs.E',
         "energy profile not normalized"),
 ]
 
