@@ -41,7 +41,7 @@ class _Section(BaseModel):
         out = dict(data)
         for name, f in cls.model_fields.items():
             v = out.get(name)
-            if f.annotation is int and isinstance(v, float) and v.is_integer():
+            if f.annotation in (int, Optional[int]) and isinstance(v, float) and v.is_integer():
                 out[name] = int(v)
         return out
 

@@ -91,8 +91,9 @@ def test_booleans_are_not_integers_and_strings_are_not_numbers(key, value):
 
 def test_integral_floats_are_integers_and_integers_are_floats():
     s = spec_from_dict(small_spec(**{"chain.N": 2e2, "integration.t_max": 50,
-                                     "ensemble.realizations": 3.0}))
+                                     "ensemble.realizations": 3.0, "excitation.site": 7.0}))
     assert s.chain.N == 200 and isinstance(s.chain.N, int)
+    assert s.excitation.site == 7 and isinstance(s.excitation.site, int)
     assert s.integration.t_max == 50.0 and s.ensemble.realizations == 3
 
 
