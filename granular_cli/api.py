@@ -183,6 +183,30 @@ class _StopOnSignals:
             signal.signal(s, h)
 
 
+class _RaiseOnSignals:
+    """Outside the computation (dt pilots, scanning, assembly): SIGINT/SIGTERM raise
+    Interrupted at once (a half-written file is removed; parts are kept), so the exit code is
+    5 there too.  _compute installs its own handlers while realizations run."""
+
+    def __init__(self, path):
+        self.path = path
+        self._old = {}
+
+    def _handler(self, signum, frame):
+        raise Interrupted(f"stopped by {signal.Signals(signum).name} (finished realizations are "
+                          f"kept); run the same command again to resume")
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for s in (signal.SIGINT, signal.SIGTERM):
+                self._old[s] = signal.signal(s, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        for s, h in self._old.items():
+            signal.signal(s, h)
+
+
 def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = None,
         n_jobs: Optional[int] = -1, progress: bool = True, force: bool = False,
         strict: bool = False, wait: bool = False, backend: Optional[str] = None,
@@ -218,16 +242,16 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     if complete:
         return _skipped(spec, path)
     from .resources import check_resources
-    check_resources(spec, path, resolve_n_jobs(n_jobs, spec.ensemble.realizations)
-                    if backend == "loky" else 1)  # before anything large is allocated
-    warnings = check_time_step(spec)  # refuses before anything is created
+    warnings = check_resources(spec, path, resolve_n_jobs(n_jobs, spec.ensemble.realizations),
+                               local_workers=backend == "loky")  # before anything large exists
+    warnings += check_time_step(spec)  # refuses before anything is created
     collected = []
     warn = warn or collected.append
     for w in warnings:
         warn(w)
     path, _ = prepare_output(spec, output, force)
     try:
-        with OutputLock(path, wait=wait):
+        with OutputLock(path, wait=wait), _RaiseOnSignals(path):
             path, complete = prepare_output(spec, output, force)  # another process may have won
             if complete:
                 return _skipped(spec, path)
@@ -316,7 +340,8 @@ def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler,
         warn(f"checkpoint file '{bad.name.split('.')[0]}.npz' of '{path}' is bad ({why}); "
              f"moved to '{bad}', recomputing it")
     resumed = len(done)
-    states = StateStore(str(ckpt.folder), spec.physics_hash(), spec.checkpoint.interval)
+    states = StateStore(str(ckpt.folder), spec.physics_hash(), spec.checkpoint.interval,
+                        started=time.time())
     for attempt in range(2):  # a second pass only if a part went bad during assembly
         todo = [i for i in range(R) if i not in done]
         _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend, scheduler)
@@ -404,7 +429,7 @@ def point_status(spec: RunSpec, path: Path) -> tuple[str, int, int]:
         st = "partial" if n else "pending"
         if ck.bad:
             st += f", {len(ck.bad)} bad"
-        mid = len(ck.states() - good)
+        mid = len(ck.states() - good - ck.bad_states)
         if mid:
             st += f", {mid} saved mid-way"
         return st, n, R
@@ -543,13 +568,19 @@ def _analyze_each(runs, dests, from_folder, params):
     from .analysis import analyze
 
     done, failures = [], []
+    import yaml
+
     for r, dest in zip(runs, dests):
         try:
-            ds = _open_run(r)
             try:
-                done.append((dest, analyze(ds, params, name=str(r))))
-            finally:
-                ds.close()
+                ds = _open_run(r)
+                try:
+                    done.append((dest, analyze(ds, params, name=str(r))))
+                finally:
+                    ds.close()
+            except (BadPart, SpecError, yaml.YAMLError) as exc:  # a checkpoint read as it moves
+                raise AnalysisError(f"the checkpoint of '{r}' changed while it was read ({exc}); "
+                                    f"the run may have finished: analyze it again") from None
         except AnalysisError as exc:
             if r not in from_folder:  # a file named on the command line: nothing is written
                 raise

@@ -75,6 +75,15 @@ def _fsync_dir(folder: Path) -> None:
         os.close(fd)
 
 
+def _read_umask() -> int:
+    umask = os.umask(0)  # read once, at import: os.umask is process-wide, not thread-safe
+    os.umask(umask)
+    return umask
+
+
+_UMASK = _read_umask()
+
+
 def atomic_write(path: str | Path, write: Callable[[str], None], mode: Optional[int] = None
                  ) -> Path:
     """Write a file atomically: ``write(tmp)`` fills a temp file in the same folder, which is
@@ -90,9 +99,7 @@ def atomic_write(path: str | Path, write: Callable[[str], None], mode: Optional[
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
         if mode is None:
-            umask = os.umask(0)
-            os.umask(umask)
-            mode = 0o666 & ~umask
+            mode = 0o666 & ~_UMASK
         os.chmod(tmp, mode)
         os.replace(tmp, p)
     except BaseException:
@@ -106,10 +113,18 @@ def atomic_write(path: str | Path, write: Callable[[str], None], mode: Optional[
 def remove_stale_temps(folder: Path, stem: str = "") -> list[Path]:
     """Remove the temp files (``.STEM*.tmp``) that killed writers left in ``folder``.  Call it
     only while holding the output's lock (no live writer then)."""
+    import re
+
     gone = []
     if not folder.is_dir():
         return gone
-    for t in folder.glob(f".{stem}*.tmp"):
+    # exactly what atomic_write's mkstemp makes: .STEM.<8 characters>.tmp (with a stem: not the
+    # temps of another output whose name starts with this one)
+    pattern = re.compile(rf"^\.{re.escape(stem)}\.[A-Za-z0-9_]{{8}}\.tmp$" if stem
+                         else r"^\..+\.tmp$")
+    for t in folder.iterdir():
+        if not pattern.match(t.name):
+            continue
         try:
             t.unlink()
             gone.append(t)
@@ -263,6 +278,7 @@ class Checkpoint:
         """
         good = set()
         self.bad = []
+        self.bad_states: set[int] = set()
         if not self.folder.is_dir() or self.stored_hash() != self.spec_hash:
             return good
         for kind, prefix, where in (("part", "r", self._part), ("state", "s", self.state_path)):
@@ -274,8 +290,12 @@ class Checkpoint:
                         raise
                     self.bad.append((self._aside(where(i), move_bad),
                                      "written by another granchain version (--force)"))
+                    if kind == "state":
+                        self.bad_states.add(i)
                 except BadPart as exc:
                     self.bad.append((self._aside(where(i), move_bad), str(exc)))
+                    if kind == "state":
+                        self.bad_states.add(i)
                 else:
                     if kind == "part":
                         good.add(i)
@@ -341,13 +361,15 @@ class Checkpoint:
 
 # -- saved states of unfinished realizations, stop requests, the parent -------------------------
 
-_signalled = False  # set by the worker's SIGINT/SIGTERM handler (StateStore.worker)
+_signalled_at = 0.0  # when this worker last got SIGINT/SIGTERM (StateStore.worker's handler)
+_handlers = False  # the handler is installed in this worker process (for good: an idle worker
+#                    hit by a process-group signal must not die and break the pool)
 _watching = None  # the parent pid the watchdog thread of this worker process watches
 
 
 def _on_signal(signum, frame):
-    global _signalled
-    _signalled = True
+    global _signalled_at
+    _signalled_at = time.time()
 
 
 def _watch_parent(parent_pid: int, every: float = 0.5) -> None:
@@ -381,12 +403,14 @@ class StateStore:
     interval: float
     parent_pid: Optional[int] = None
     signals: bool = False
+    started: float = 0.0  # the run's start (time.time()): older signals are of another run
 
     def in_process(self) -> "StateStore":
-        return StateStore(self.folder, self.spec_hash, self.interval)
+        return StateStore(self.folder, self.spec_hash, self.interval, started=self.started)
 
     def in_workers(self, parent_pid: Optional[int]) -> "StateStore":
-        return StateStore(self.folder, self.spec_hash, self.interval, parent_pid, True)
+        return StateStore(self.folder, self.spec_hash, self.interval, parent_pid, True,
+                          self.started)
 
     def path(self, i: int) -> Path:
         return Path(self.folder) / f"s{i:06d}.npz"
@@ -399,27 +423,26 @@ class StateStore:
 
         @contextlib.contextmanager
         def ctx():
-            global _signalled
-            old = {}
-            if self.signals and threading.current_thread() is threading.main_thread():
-                _signalled = False
-                for s in (signal.SIGINT, signal.SIGTERM):
-                    old[s] = signal.signal(s, _on_signal)
+            global _handlers
+            if (self.signals and not _handlers
+                    and threading.current_thread() is threading.main_thread()):
+                for s in (signal.SIGINT, signal.SIGTERM):  # kept after the task (loky kills its
+                    signal.signal(s, _on_signal)           # workers with SIGKILL)
+                _handlers = True
             if self.parent_pid is not None:
                 if os.getppid() != self.parent_pid:
                     os._exit(70)
                 _watch_parent(self.parent_pid)
-            try:
-                yield self
-            finally:
-                for s, h in old.items():
-                    signal.signal(s, h)
+            yield self
         return ctx()
+
+    def signalled(self) -> bool:
+        return _signalled_at >= self.started
 
     def stop_requested(self) -> bool:
         if self.parent_pid is not None and os.getppid() != self.parent_pid:
             os._exit(70)  # the parent is gone: nobody will collect this realization
-        return _signalled or os.path.exists(os.path.join(self.folder, Checkpoint.STOP))
+        return self.signalled() or os.path.exists(os.path.join(self.folder, Checkpoint.STOP))
 
     def realization(self, i: int) -> "RealizationState":
         return RealizationState(self, i)
@@ -450,7 +473,7 @@ class RealizationState:
         if not self._stop and now - self._last_look >= self.CHECK_STOP_EVERY:
             self._last_look = now
             self._stop = self.store.stop_requested()
-        return self._stop or _signalled
+        return self._stop or self.store.signalled()
 
     def save_due(self) -> bool:
         iv = self.store.interval

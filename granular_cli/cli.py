@@ -180,7 +180,10 @@ def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate):
         for line in estimate(pt.spec, jobs).lines():
             click.echo(f"  {line}")
         if not no_calibrate:
-            click.echo(f"  {calibrate(pt.spec, jobs).line(jobs)}")
+            try:
+                click.echo(f"  {calibrate(pt.spec, jobs).line(jobs)}")
+            except ValueError as exc:  # dt: auto found no dt
+                click.echo(f"  compute: unknown ({exc})")
 
 
 @main.command("analyze")

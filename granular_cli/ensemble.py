@@ -174,7 +174,9 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
     step = 0
     if state is not None:  # continue a saved attempt exactly where it stopped
         u[:], p[:] = state["_u"], state["_p"]
-        stepper.window[:] = state["_window"]
+        # the union: a state saved with the window, resumed without one, keeps [1, N]
+        w = state["_window"]
+        stepper.window[:] = (min(w[0], stepper.window[0]), max(w[1], stepper.window[1]))
         step, E0 = int(state["_step"]), float(state["_E0"])
         out.update({k: np.array(v) for k, v in state.items() if not k.startswith("_")})
     # every realization stops at every step of the schedule (the same integrator calls, so the

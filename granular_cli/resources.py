@@ -171,12 +171,20 @@ def _existing_parts(output: Path) -> int:
     return sum(1 for _ in folder.glob("r*.npz"))
 
 
-def check_resources(spec: RunSpec, output: Path, n_jobs: int) -> Estimate:
+def check_resources(spec: RunSpec, output: Path, n_jobs: int,
+                    local_workers: bool = True) -> list[str]:
     """Refuse (SpecError, one line) a run whose estimate does not fit the available memory or
-    whose checkpoint parts do not fit the free space of the output's file system."""
+    whose checkpoint parts do not fit the free space of the output's file system; return
+    warnings (the run file may not fit beside the parts).  ``local_workers``: False for Dask,
+    whose workers' memory is not this machine's (only the main process is checked here)."""
     e = estimate(spec, n_jobs)
     mem = available_memory()
-    if mem is not None and e.run_memory > mem:
+    warnings = []
+    if mem is not None and not local_workers and max(e.main_bytes, e.assembly_bytes) > mem:
+        raise SpecError(f"resources: the main process needs about "
+                        f"{_human(max(e.main_bytes, e.assembly_bytes))} of memory but "
+                        f"{_human(mem)} is available; reduce chain.N or observe.profiles.times")
+    if mem is not None and local_workers and e.run_memory > mem:
         hint = ("reduce chain.N" + (" or observe.profiles.times" if spec.observe.profiles else "")
                 + (", or run with fewer -j workers" if n_jobs > 1 else ""))
         raise SpecError(f"resources: the run needs about {_human(e.run_memory)} of memory "
@@ -190,7 +198,11 @@ def check_resources(spec: RunSpec, output: Path, n_jobs: int) -> Estimate:
                         f"system of '{Path(output).parent}' but {_human(free)} is free; reduce "
                         f"ensemble.realizations, observe.profiles.times or chain.N, or choose "
                         f"another -o PATH")
-    return e
+    if free is not None and need + e.output_bytes > free:
+        warnings.append(f"resources: the run file (up to {_human(e.output_bytes)} before "
+                        f"compression) may not fit beside the parts on '{Path(output).parent}' "
+                        f"({_human(free)} free): the final write could fail (exit 6, parts kept)")
+    return warnings
 
 
 @dataclass(frozen=True)
@@ -241,11 +253,13 @@ def calibrate(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
     chain every step) and extrapolate to the ensemble."""
     from .ensemble import Stepper, initial_state, make_chain, resolve_dt
 
-    if spec.integration.dt == "auto":
-        spec = resolve_dt(spec)[0]
     cal = spec.model_copy(deep=True)
     cal.chain.N = min(spec.chain.N, max_beads)
     cal.excitation.site = None
+    if spec.integration.dt == "auto":  # the pilots on the capped chain choose dt (ValueError)
+        cal = resolve_dt(cal)[0]
+        spec = spec.model_copy(deep=True)
+        spec.integration.dt = cal.integration.dt
     chain = make_chain(cal, 0)
     u, p = initial_state(cal, chain)
     st = Stepper(chain, spec.integration.method, spec.integration.dt, window=False)

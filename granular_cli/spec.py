@@ -249,6 +249,8 @@ class _Loader(yaml.SafeLoader):
     def construct_mapping(self, node, deep=False):
         seen = {}
         for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":  # <<: *anchor, merged by PyYAML
+                continue
             key = self.construct_object(key_node, deep=deep)
             try:
                 first = seen.get(key)

@@ -411,13 +411,15 @@ def test_workers_die_with_their_parent(tmp_path):
 def test_a_killed_write_leaves_a_temp_file_that_the_next_run_removes(tmp_path, reference):
     spec, ref = reference
     out = tmp_path / "run.nc"
-    stale = tmp_path / ".run.nc.abc123.tmp"
+    stale = tmp_path / ".run.nc.abc12_89.tmp"  # as mkstemp names them
+    other = tmp_path / ".run.nc.x.nc.abcdefgh.tmp"  # another output's (run.nc.x.nc): kept
+    other.write_bytes(b"another run's write")
     stale.write_bytes(b"half a netCDF file")
     _checkpoint_of(spec, out)
     (parts_folder(out) / ".r000001.npz.x.tmp").write_bytes(b"half a part")
     run(spec, output=out, n_jobs=1, progress=False)
     assert not stale.exists()
-    assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []
+    assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == [other.name]
     same_data(out, ref)
 
 
@@ -483,7 +485,9 @@ def test_disk_full_on_a_real_small_file_system(tmp_path, small_tmpfs):
     r = subprocess.run([*GRANCHAIN, "run", str(spec_file), "-o", str(out), "-q"],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 6, r.stderr
-    line = one_error_line(r.stderr)
+    warning, error = r.stderr.strip().splitlines()  # warned up front, then the failure
+    assert warning.startswith("warning: resources: the run file") and "may not fit" in warning
+    line = one_error_line(error)
     assert "no space left on device" in line and str(out) in line
     assert len(list(parts_folder(out).glob("r*.npz"))) == 8
     assert not [p for p in small_tmpfs.iterdir() if p.name.endswith(".tmp")]
@@ -510,3 +514,106 @@ def test_analyze_on_a_full_disk_is_one_line_exit_6_and_keeps_the_run(tmp_path, r
     line = one_error_line(res.output)
     assert "no space left on device" in line and "run_analysis.nc" in line
     same_data(run_file, ref)
+
+
+# -- review fixes -------------------------------------------------------------------------------
+
+class _StopAt:
+    """An in-memory Resumable that stops at the k-th look (saving the state), or restores one."""
+
+    def __init__(self, k=None, state=None):
+        self.k, self.state, self.looks = k, state, 0
+
+    def restore(self):
+        return self.state
+
+    def stop_requested(self):
+        self.looks += 1
+        return self.k is not None and self.looks >= self.k
+
+    def save_due(self):
+        return False
+
+    def save(self, state):
+        self.state = {k: np.array(v, copy=True) for k, v in state.items()}
+
+
+def test_a_state_saved_with_the_window_resumes_without_it(tmp_path):
+    from granular_cli.ensemble import StopRequested
+    base = {"chain.N": 400, "integration.t_max": 2000.0, "ensemble.realizations": 1}
+    with_window = spec_from_dict(small_spec(**base))
+    without = spec_from_dict(small_spec(**{**base, "integration.window": False}))
+    ref = run_realization(without, 0)
+    stop = _StopAt(k=8)
+    with pytest.raises(StopRequested):
+        run_realization(with_window, 0, resumable=stop)
+    w = stop.state["_window"]
+    assert 1 < w[0] and w[1] < 400  # saved mid-way with a window narrower than the chain
+    for spec in (without, with_window):  # window off or on after the resume: the same numbers
+        out = run_realization(spec, 0, resumable=_StopAt(state=stop.state))
+        for k in ("m2", "participation", "energy", "wall_time", "wall_energy_max"):
+            np.testing.assert_array_equal(out[k], ref[k], err_msg=k)
+
+
+def test_a_signal_to_the_whole_process_group_with_an_idle_worker_saves_the_running_one(
+        tmp_path):
+    spec = {**LONG, "ensemble.realizations": 3}
+    spec_file = write(tmp_path, small_spec(**spec))
+    out = tmp_path / "run.nc"
+    proc = subprocess.Popen([*GRANCHAIN, "run", str(spec_file), "-o", str(out), "-j", "2", "-q"],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            start_new_session=True)
+    t0 = time.time()
+    folder = parts_folder(out)
+    while time.time() - t0 < 120:  # two realizations done, the third running, a worker idle
+        if len(list(folder.glob("r*.npz"))) >= 2 and (folder / "s000002.npz").exists():
+            break
+        if proc.poll() is not None:
+            pytest.fail(f"the run ended early: {proc.communicate()}")
+        time.sleep(0.02)
+    else:
+        pytest.fail("never reached two parts and a saved third realization")
+    os.killpg(proc.pid, signal.SIGTERM)  # as a batch scheduler does
+    output, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 5, output
+    assert "1 unfinished one(s) saved mid-way" in one_error_line(output)
+    with np.load(folder / "s000002.npz") as z:
+        assert int(z["_step"]) > 0
+    res = CliRunner().invoke(main, ["run", str(spec_file), "-o", str(out), "-j", "1", "-q"])
+    assert res.exit_code == 0, res.output
+    ref = run(spec_from_dict(small_spec(**spec)), output=tmp_path / "ref.nc", n_jobs=1,
+              progress=False).path
+    same_data(out, ref)
+
+
+def test_yaml_merge_keys_are_not_duplicates(tmp_path):
+    p = tmp_path / "merge.yaml"
+    p.write_text("chain:\n  <<: {N: 200, alpha: 3.0}\n  alpha: 1.5\n")
+    s = load_spec(p)
+    assert s.chain.N == 200 and s.chain.alpha == 1.5  # a local key overrides a merged one
+
+
+def test_analyzing_a_checkpoint_that_moves_is_one_line(tmp_path, reference, monkeypatch):
+    spec, _ = reference
+    out = tmp_path / "run.nc"
+    ck = _checkpoint_of(spec, out, range(4))
+    from granular_cli import analysis
+    real = analysis.analyze
+
+    def finishing(ds, params=None, name="run"):
+        ck.remove()  # the run finished (and removed its checkpoint) while we read it
+        return real(ds, params, name)
+
+    monkeypatch.setattr(analysis, "analyze", finishing)
+    res = CliRunner().invoke(main, ["analyze", str(out), "--bootstrap", "0", "-q"])
+    assert res.exit_code == 2
+    assert "changed while it was read" in one_error_line(res.output)
+
+
+def test_status_says_when_dt_auto_finds_no_dt(tmp_path):
+    spec_file = write(tmp_path, small_spec(**{"integration.dt": "auto",
+                                              "integration.energy_tolerance": 1e-14,
+                                              "integration.t_max": 20.0}))
+    res = CliRunner().invoke(main, ["status", str(spec_file), "-o", str(tmp_path / "x.nc")])
+    assert res.exit_code == 0, res.output
+    assert "compute: unknown (dt: auto found no dt" in res.output
