@@ -484,8 +484,14 @@ def test_disk_full_on_a_real_small_file_system(tmp_path, small_tmpfs):
     out = small_tmpfs / "q.nc"
     r = subprocess.run([*GRANCHAIN, "run", str(spec_file), "-o", str(out), "-q"],
                        capture_output=True, text=True, timeout=300)
+    if r.returncode == -signal.SIGSEGV:  # seen with netCDF4 1.7.1 (the floor), not 1.7.5
+        import netCDF4
+        pytest.xfail(f"netCDF4 {netCDF4.__version__}: HDF5 crashes at interpreter exit after a "
+                     f"disk-full write, after the one-line error (README, development notes)")
     assert r.returncode == 6, r.stderr
-    warning, error = r.stderr.strip().splitlines()  # warned up front, then the failure
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 2, r.stderr
+    warning, error = lines  # warned up front, then the failure
     assert warning.startswith("warning: resources: the run file") and "may not fit" in warning
     line = one_error_line(error)
     assert "no space left on device" in line and str(out) in line
