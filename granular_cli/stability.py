@@ -55,7 +55,7 @@ def stability_limit(name: str) -> float:
 
 def _stiffnesses(chain: Chain, u: np.ndarray) -> np.ndarray:
     """Contact stiffnesses k_c at state u, c = 1..N+1 (index 0 unused): the vectorized
-    counterpart of forces.contact_stiffness."""
+    counterpart of the stiffness loop of forces._contact_forces_stiffness."""
     k = np.zeros(chain.N + 2)
     x = u[:-1] - u[1:]
     if chain.model == HERTZ:
