@@ -85,6 +85,13 @@ def smooth_lowess(x: np.ndarray, y: np.ndarray, window: float) -> np.ndarray:
     return lowess(y, x, frac=frac, it=0, delta=0.0, is_sorted=True, return_sorted=False)
 
 
+def centred_index(n: int, end_points: int) -> int:
+    """The last point of a beta grid of n points where both the LOWESS window (``end_points``
+    = half a window, in points) and the 8th-order stencil (4 points) are centred: beyond it,
+    beta comes from one-sided fits and stencils and trails a beta that still changes."""
+    return max(0, n - 1 - max(4, int(end_points)))
+
+
 def beta_curve(t: np.ndarray, mean_log10_m2: np.ndarray, points_per_decade: int,
                smoothing_decades: float) -> tuple[np.ndarray, np.ndarray]:
     """(grid log10 t, beta on the grid) from <log10 m2>(t)."""
@@ -378,10 +385,17 @@ def reduce_beta(ctx: Reduction) -> tuple[dict, dict, dict]:
         "bootstrap_seed": p.seed,
         "beta_last": float(beta[-1]),
         "beta_last_time": float(10 ** x[-1]),
+        "beta_last_note": "beta at t_max from one-sided LOWESS and stencils: it trails a beta "
+                          "that still changes; beta_centered is the last centred value",
     }
+    kc = centred_index(x.size, half)
+    attrs["beta_centered"] = float(beta[kc])
+    attrs["beta_centered_time"] = float(10 ** x[kc])
     if p.n_bootstrap > 0:
         attrs["beta_last_ci_low"] = float(out["beta_ci_low"][1][-1])
         attrs["beta_last_ci_high"] = float(out["beta_ci_high"][1][-1])
+        attrs["beta_centered_ci_low"] = float(out["beta_ci_low"][1][kc])
+        attrs["beta_centered_ci_high"] = float(out["beta_ci_high"][1][kc])
     return out, coords, attrs
 
 
@@ -544,6 +558,8 @@ def summary_row(a: xr.Dataset) -> dict:
         "beta": a.attrs.get("beta_last", float("nan")),
         "ci": (a.attrs.get("beta_last_ci_low", float("nan")),
                a.attrs.get("beta_last_ci_high", float("nan"))),
+        "beta_c": a.attrs.get("beta_centered", float("nan")),
+        "t_c": a.attrs.get("beta_centered_time", float("nan")),
         "P*": float(a["participation_star"]),
         "P*_se": float(a["participation_star"].attrs.get("standard_error", float("nan"))),
         "max_err": a.attrs.get("energy_error_max", float("nan")),
@@ -551,15 +567,21 @@ def summary_row(a: xr.Dataset) -> dict:
 
 
 def format_summary(rows: Sequence[dict]) -> str:
+    """The summary table: beta at t_max (``beta*``: one-sided, it trails a beta that still
+    changes) with its band, and beta where the centred stencil last applies (``beta_c`` at
+    ``t_c``)."""
     from pathlib import Path
 
-    head = (f"{'run':28s} {'parameters':28s} {'R':>4s} {'t':>8s} {'beta':>6s} "
-            f"{'beta band':>15s} {'<P>*':>12s} {'max energy err':>14s}")
+    head = (f"{'run':28s} {'parameters':28s} {'R':>4s} {'t':>8s} {'beta*':>6s} "
+            f"{'beta* band':>15s} {'t_c':>8s} {'beta_c':>6s} {'<P>*':>12s} "
+            f"{'max energy err':>14s}")
     lines = [head, "-" * len(head)]
     for r in rows:
         band = f"[{r['ci'][0]:.2f}, {r['ci'][1]:.2f}]" if np.isfinite(r["ci"][0]) else "-"
         pst = f"{r['P*']:.1f}±{r['P*_se']:.1f}" if np.isfinite(r["P*_se"]) else f"{r['P*']:.1f}"
         lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} {r['R']:4d} "
-                     f"{r['t']:8.3g} {r['beta']:6.2f} {band:>15s} {pst:>12s} "
-                     f"{r['max_err']:14.2e}")
+                     f"{r['t']:8.3g} {r['beta']:6.2f} {band:>15s} {r.get('t_c', np.nan):8.3g} "
+                     f"{r.get('beta_c', np.nan):6.2f} {pst:>12s} {r['max_err']:14.2e}")
+    lines.append("beta* at t_max comes from one-sided LOWESS and stencils and trails a beta that "
+                 "still changes; beta_c is beta where the centred ones last apply (t_c)")
     return "\n".join(lines)

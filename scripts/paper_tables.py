@@ -7,7 +7,9 @@ One table per config folder (fig2_harmonic_displacement, fig4_displacement, ...)
 analysis file, with what docs/REPRODUCTION.md compares against the paper (docs/REPRODUCTION.md):
 
   R          realizations used (of the total)
-  beta       beta at t_max with its 95% bootstrap band
+  beta       beta at t_max with its 95% bootstrap band (one-sided LOWESS and stencils at the
+             end of the run: it trails a beta that still changes)
+  beta_c     beta where the centred LOWESS window and stencil last apply, at t_c, with its band
   beta >= 1e2  the smallest beta for t >= 10^2 and where it is (Fig. 5's local minimum),
              and the largest (how flat beta is after 10^2: Fig. 4's saturation)
   <P> 1e2-1e3  <P> time-averaged over 10^2 <= t <= 10^3 (the plateau of Figs. 5 and 10), with
@@ -35,7 +37,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from granular_cli.analysis import leading_pulse, profile_slope, pulse_width, time_average
+from granular_cli.analysis import (centred_index, leading_pulse, profile_slope, pulse_width,
+                                   time_average)
 
 
 def _at(t, y, t0):
@@ -58,6 +61,10 @@ def row(a: xr.Dataset) -> list[str]:
             if "beta_last_ci_low" in a.attrs else "")
     beta = f"{a.attrs['beta_last']:.2f}{band}"
     bt, b = a["beta_time"].values, a["beta"].values
+    kc = centred_index(b.size, int(a.attrs.get("beta_end_points", 0)))
+    band_c = (f" [{a['beta_ci_low'].values[kc]:.2f}, {a['beta_ci_high'].values[kc]:.2f}]"
+              if "beta_ci_low" in a else "")
+    beta_c = f"{b[kc]:.2f}{band_c} at {bt[kc]:.3g}"
     sel = bt >= 100
     if sel.any() and tmax >= 1000:
         i = np.argmin(np.where(sel, b, np.inf))
@@ -100,10 +107,11 @@ def row(a: xr.Dataset) -> list[str]:
     over = int((err > 1e-4).sum())
     maxerr = f"{np.nanmax(err):.1e}" + (f" ({over} > 1e-4)" if over else "")
     return [a.attrs.get("label", "?"), f"{a.attrs['method']} {a.attrs['dt']:g}", R, beta,
-            bmin, plateau, pstar, h_n0, eta, gaps, gamma, maxerr]
+            beta_c, bmin, plateau, pstar, h_n0, eta, gaps, gamma, maxerr]
 
 
-HEAD = ["run", "method dt", "R", "β(t_max) [95%]", "β for t ≥ 10²: min at t; max", "⟨P⟩ 10²–10³ (range)",
+HEAD = ["run", "method dt", "R", "β(t_max) [95%], one-sided", "β_c [95%] at t_c, centred",
+        "β for t ≥ 10²: min at t; max", "⟨P⟩ 10²–10³ (range)",
         "⟨P⟩*", "⟨h_{N/2}⟩ 10 / 10³ / t_max", "η", "gaps max (late)", "γ; pulse", "max \\|ΔE/E\\|"]
 
 

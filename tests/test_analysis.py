@@ -51,6 +51,24 @@ def test_beta_of_a_power_law_is_its_exponent(b):
     assert a.attrs["beta_last"] == pytest.approx(b, abs=0.02)
 
 
+def test_beta_is_also_reported_where_the_centred_stencil_last_applies():
+    # samples from dt = 0.1 to t_max = 1e4 at 50 per decade: a log10 t grid of 5 * 50 + 1 = 251
+    # points; half a 0.5-decade LOWESS window = ceil(0.25 * 50) = 13 points > the 4 of FD8, so
+    # the last centred point is 250 - 13 = 237, at log10 t = -1 + 237 / 50 = 3.74
+    m2 = lambda t: np.where(t < 100.0, t ** 2, 1e4 * (t / 100.0) ** 0.5)
+    a = analyze(synthetic_run(m2), AnalysisParams(n_bootstrap=20))
+    assert a.attrs["beta_end_points"] == 13
+    assert a["beta"].size == 251
+    assert a.attrs["beta_centered_time"] == pytest.approx(10 ** 3.74, rel=1e-9)
+    assert a.attrs["beta_centered"] == a["beta"].values[237]
+    assert a.attrs["beta_centered"] == pytest.approx(0.5, abs=0.01)  # two decades past the kink
+    assert a.attrs["beta_centered_ci_low"] <= a.attrs["beta_centered"] <= \
+        a.attrs["beta_centered_ci_high"]
+    from granular_cli.analysis import format_summary, summary_row
+    text = format_summary([summary_row(a)])
+    assert "beta_c" in text and "one-sided" in text and " 0.50 " in text.splitlines()[2]
+
+
 def test_beta_follows_a_piecewise_change_of_slope():
     tc = 100.0
     m2 = lambda t: np.where(t < tc, t ** 2, tc ** 2 * (t / tc) ** 0.5)
