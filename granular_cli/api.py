@@ -155,15 +155,33 @@ def storage_failure(exc: BaseException, path, folder=None) -> StorageFailure:
     return StorageFailure(f"cannot write '{where}': {cause}{kept}")
 
 
-class _StopOnSignals:
-    """While active, SIGINT/SIGTERM set ``requested`` and call ``on_stop`` (which tells the
-    workers: they save their states and return) instead of killing the process; a second
-    SIGINT raises KeyboardInterrupt as usual."""
+class _OnSignals:
+    """While active (in the main thread), SIGINT and SIGTERM call ``_handler`` instead of
+    killing the process; the previous handlers come back on exit, so these nest."""
+
+    def __enter__(self):
+        self._old = {}
+        if threading.current_thread() is threading.main_thread():
+            for s in (signal.SIGINT, signal.SIGTERM):
+                self._old[s] = signal.signal(s, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        for s, h in self._old.items():
+            signal.signal(s, h)
+
+    def _handler(self, signum, frame):
+        raise NotImplementedError
+
+
+class _StopOnSignals(_OnSignals):
+    """While realizations run: a signal sets ``requested`` and calls ``on_stop`` (which tells
+    the workers: they save their states and return); a second SIGINT raises KeyboardInterrupt
+    as usual."""
 
     def __init__(self, on_stop=None):
         self.requested = None
         self.on_stop = on_stop
-        self._old = {}
 
     def _handler(self, signum, frame):
         if self.requested is not None and signum == signal.SIGINT:
@@ -172,39 +190,15 @@ class _StopOnSignals:
         if self.on_stop is not None:
             self.on_stop()
 
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread():
-            for s in (signal.SIGINT, signal.SIGTERM):
-                self._old[s] = signal.signal(s, self._handler)
-        return self
 
-    def __exit__(self, *exc):
-        for s, h in self._old.items():
-            signal.signal(s, h)
-
-
-class _RaiseOnSignals:
-    """Outside the computation (dt pilots, scanning, assembly): SIGINT/SIGTERM raise
-    Interrupted at once (a half-written file is removed; parts are kept), so the exit code is
-    5 there too.  _compute installs its own handlers while realizations run."""
-
-    def __init__(self, path):
-        self.path = path
-        self._old = {}
+class _RaiseOnSignals(_OnSignals):
+    """Outside the computation (dt pilots, scanning, assembly): a signal raises Interrupted at
+    once (a half-written file is removed; parts are kept), so the exit code is 5 there too.
+    _compute's _StopOnSignals takes over while realizations run."""
 
     def _handler(self, signum, frame):
         raise Interrupted(f"stopped by {signal.Signals(signum).name} (finished realizations are "
                           f"kept); run the same command again to resume")
-
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread():
-            for s in (signal.SIGINT, signal.SIGTERM):
-                self._old[s] = signal.signal(s, self._handler)
-        return self
-
-    def __exit__(self, *exc):
-        for s, h in self._old.items():
-            signal.signal(s, h)
 
 
 def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = None,
@@ -251,7 +245,7 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
         warn(w)
     path, _ = prepare_output(spec, output, force)
     try:
-        with OutputLock(path, wait=wait), _RaiseOnSignals(path):
+        with OutputLock(path, wait=wait), _RaiseOnSignals():
             path, complete = prepare_output(spec, output, force)  # another process may have won
             if complete:
                 return _skipped(spec, path)

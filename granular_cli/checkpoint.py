@@ -327,13 +327,18 @@ class Checkpoint:
         """Realization i's result, verified (BadPart, VersionMismatch)."""
         return load_verified(self._part(i), "part", i, self.spec_hash)
 
-    def member(self, i: int, name: str) -> np.ndarray:
-        """One array of realization i's part (read alone: the zip CRC guards it)."""
+    def members(self, i: int, names) -> dict:
+        """The arrays ``names`` of realization i's part that it holds, in one opening (each
+        read alone: the zip CRC guards it)."""
         try:
             with np.load(self._part(i), allow_pickle=False) as z:
-                return z[name]
+                return {n: z[n] for n in names if n in z.files}
         except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
             raise BadPart(f"'{self._part(i)}' became unreadable ({type(exc).__name__})") from None
+
+    def member(self, i: int, name: str) -> np.ndarray:
+        """One array of realization i's part (KeyError if it has none of that name)."""
+        return self.members(i, [name])[name]
 
     def states(self) -> set[int]:
         return self._indices("s") if self.folder.is_dir() else set()

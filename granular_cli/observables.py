@@ -90,15 +90,17 @@ class Observable:
     section: Optional[str] = None  # spec.observe.<section> that asks for it; None: always
     schedule: Optional[str] = None  # the Schedule field of its steps; None: records nothing
     reducers: tuple = ()  # analysis.py functions that reduce it
-    realization_dim = "realization"
 
     def active(self, spec: RunSpec) -> bool:
         """Does the spec ask for this row at all?"""
         return self.section is None or getattr(spec.observe, self.section) is not None
 
     def realizations(self, spec: RunSpec) -> Optional[list]:
-        """The realizations that record it (None: every one)."""
-        return None
+        """The realizations that record it: those its section lists (``realizations``), or
+        None (every one)."""
+        sec = getattr(spec.observe, self.section, None) if self.section else None
+        which = getattr(sec, "realizations", None)
+        return None if which is None else list(which)
 
     def wanted(self, spec: RunSpec, realization: int) -> bool:
         which = self.realizations(spec)
@@ -268,10 +270,6 @@ class Spacetime(Observable):
     section = "spacetime"
     schedule = "spacetime"
     reducers = ("reduce_spacetime",)
-    realization_dim = "map_realization"
-
-    def realizations(self, spec):
-        return list(spec.observe.spacetime.realizations) if spec.observe.spacetime else []
 
     def variables(self, spec):
         return (Variable("spacetime_energy", ("map_realization", "map_time", "map_bead"),
@@ -299,10 +297,6 @@ class Velocities(Observable):
     section = "velocities"
     schedule = "velocities"
     reducers = ("reduce_velocities",)
-    realization_dim = "velocity_realization"
-
-    def realizations(self, spec):
-        return list(spec.observe.velocities.realizations) if spec.observe.velocities else []
 
     def variables(self, spec):
         return (Variable("velocity", ("velocity_realization", "velocity_time", "bead"),

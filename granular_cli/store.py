@@ -53,11 +53,8 @@ class PartsSource:
     def member(self, i: int, name: str) -> np.ndarray:
         return self.ckpt.member(i, name)
 
-    def get(self, i: int, name: str, default=None):
-        try:
-            return self.ckpt.member(i, name)
-        except KeyError:
-            return default
+    def members(self, i: int, names) -> dict:
+        return self.ckpt.members(i, names)
 
 
 class _PartsVariable:
@@ -97,8 +94,8 @@ class _MemorySource:
     def member(self, i: int, name: str) -> np.ndarray:
         return self.results[i][name]
 
-    def get(self, i: int, name: str, default=None):
-        return self.results[i].get(name, default)
+    def members(self, i: int, names) -> dict:
+        return {n: self.results[i][n] for n in names if n in self.results[i]}
 
 
 def build_dataset(spec: RunSpec, results, source_spec: RunSpec = None,
@@ -167,10 +164,11 @@ def build_dataset(spec: RunSpec, results, source_spec: RunSpec = None,
     defaults = {"blow_up_time": np.nan, "wall_energy_max": 0.0, "wall_time": np.nan,
                 "blow_up_error": np.nan, "dt_used": dt}
     scal = {k: [] for k in names + ["err"]}
-    for i in real:
+    for i in real:  # one opening of each part
+        got = src.members(i, names + ["energy_error"])
         for k in names:
-            scal[k].append(float(src.get(i, k, defaults.get(k, np.nan))))
-        e = np.asarray(src.member(i, "energy_error"))
+            scal[k].append(float(got.get(k, defaults.get(k, np.nan))))
+        e = np.asarray(got["energy_error"])
         with np.errstate(invalid="ignore"):
             scal["err"].append(np.nanmax(np.where(np.isnan(e), -1.0, e)) if e.size else -1.0)
     col = {k: np.array(v, dtype=np.float64) for k, v in scal.items()}
