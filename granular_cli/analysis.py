@@ -33,6 +33,8 @@ _CENTRAL = {  # lower-order central stencils for the grid ends: half-width -> we
 }
 
 REQUIRED_RUN_VARIABLES = ("m2", "participation", "center_energy", "energy_error")
+#: the contacts "near n0" of the gap summary: |n - n0| <= GAP_NEAR (n between beads n-1, n)
+GAP_NEAR = 4
 
 
 from .errors import AnalysisError  # noqa: E402,F401 (raised here, defined without xarray)
@@ -45,8 +47,9 @@ class AnalysisParams:
     confidence: float = 0.95  # of the bootstrap band
     seed: int = 0  # of the bootstrap
     min_realizations_bootstrap: int = 4
-    eta_min: float = 10.0  # fit range of the profile slope, |n - n0| >= eta_min ...
+    eta_min: float = 100.0  # fit range of the profile slope eta, |n - n0| >= eta_min ...
     eta_max_fraction: float = 0.25  # ... and |n - n0| <= eta_max_fraction * t
+    eta_inner_min: float = 10.0  # eta_inner: the same fit from here (it includes the core)
 
 
 # -- derivatives --------------------------------------------------------------------------------
@@ -190,8 +193,14 @@ def profile_slope(offset: np.ndarray, h: np.ndarray, r_min: float, r_max: float,
     return -slope, se, len(xb)
 
 
-FRONT_THRESHOLD = 0.05  # the front: outermost bead with |v| >= this fraction of max |v|
-FRONT_WIDTH = 0.1  # its amplitude: max |v| within this fraction of n_f (>= 10 beads) inside
+#: the front: the outermost bead with |v| >= FRONT_THRESHOLD max |v| -- the leading edge.
+#: Ahead of it the motion falls off faster than exponentially (the discrete light cone), so
+#: the edge moves by a few sites between 1e-4 and 1e-9 (docs/ANALYSIS.md)
+FRONT_THRESHOLD = 1e-6
+FRONT_WIDTH = 0.1  # the leading pulse: within this fraction of n_f (>= 10 beads) of the edge
+#: a pulse front: the leading pulse carries at least this fraction of max |v| (u >= 10 and
+#: F = 0: 0.1-0.65; F > 0 with u <= 1: a linear precursor of 4e-4 - 1.2e-2 of it)
+FRONT_PULSE_FRACTION = 0.05
 
 
 def leading_pulse(v: np.ndarray, n0: int) -> tuple[int, int]:
@@ -206,6 +215,13 @@ def leading_pulse(v: np.ndarray, n0: int) -> tuple[int, int]:
     nf = int(r[a >= FRONT_THRESHOLD * a.max()].max())
     lead = np.flatnonzero(r >= nf - max(10, int(FRONT_WIDTH * nf)))
     return nf, int(lead[np.argmax(a[lead])])
+
+
+def is_pulse_front(v: np.ndarray, n0: int) -> bool:
+    """Is the leading pulse of snapshot v a pulse carrying the motion (its peak >=
+    FRONT_PULSE_FRACTION max |v|), rather than a small precursor ahead of a core?"""
+    a = np.abs(v)
+    return bool(a[leading_pulse(v, n0)[1]] >= FRONT_PULSE_FRACTION * a.max())
 
 
 def velocity_front(v: np.ndarray, n0: int) -> tuple[int, float]:
@@ -447,12 +463,15 @@ def reduce_profiles(ctx: Reduction) -> tuple[dict, dict, dict]:
     offset = ds["bead"].values - n0
     inner = (ds["bead"].values >= 1) & (ds["bead"].values <= ds.sizes["bead"] - 2)
     tp = ds["profile_time"].values
-    etas, ses, rmax = [], [], []
+    etas, ses, inner_etas, inner_ses, rmax = [], [], [], [], []
     for j, tj in enumerate(tp):
         r_hi = p.eta_max_fraction * tj
         eta, se, _ = profile_slope(offset[inner], prof[j, inner], p.eta_min, r_hi)
+        eta_i, se_i, _ = profile_slope(offset[inner], prof[j, inner], p.eta_inner_min, r_hi)
         etas.append(eta)
         ses.append(se)
+        inner_etas.append(eta_i)
+        inner_ses.append(se_i)
         rmax.append(r_hi)
     coords["profile_time"] = ("profile_time", tp, {"units": T, "long_name":
                                                    "time of the energy profiles" + IN_T})
@@ -465,13 +484,20 @@ def reduce_profiles(ctx: Reduction) -> tuple[dict, dict, dict]:
                      f"log-binned (20 bins/decade, geometric means), OLS in log-log"})
     out["eta_se"] = (("profile_time",), np.array(ses),
                      {"units": "1", "long_name": "standard error of eta (OLS)"})
+    out["eta_inner"] = (("profile_time",), np.array(inner_etas), {
+        "units": "1", "long_name": "eta fitted from closer in, over the localized core too",
+        "fit_range": f"{p.eta_inner_min:g} <= |n-n0| <= {p.eta_max_fraction:g} t, "
+                     f"log-binned (20 bins/decade, geometric means), OLS in log-log"})
+    out["eta_inner_se"] = (("profile_time",), np.array(inner_ses),
+                           {"units": "1", "long_name": "standard error of eta_inner (OLS)"})
     out["eta_r_max"] = (("profile_time",), np.array(rmax),
                         {"units": "1", "long_name": "upper end of the eta fit range, in sites"})
     return out, coords, {}
 
 
 def reduce_gaps(ctx: Reduction) -> tuple[dict, dict, dict]:
-    """The fraction of realizations whose contact n is open, at each gap time."""
+    """The fraction of realizations whose contact n is open, at each gap time (from t = 0);
+    the fraction in which it was ever open; of those with a gap near n0 by each time."""
     ds, n0, T, IN_T = ctx.ds, ctx.n0, ctx.T, ctx.IN_T
     out, coords = {}, {}
     if not ("gap_open" in ds):
@@ -482,11 +508,33 @@ def reduce_gaps(ctx: Reduction) -> tuple[dict, dict, dict]:
                                                            "long_name": "contact n"})
     coords["contact_offset"] = ("contact", ds["contact"].values - n0 - 0.5,
                                 {"units": "1", "long_name": "contact position n - 1/2 - n0"})
-    out["gap_probability"] = (("gap_time", "contact"),
-                              mean_over_realizations(ds["gap_open"]),
+    prob = mean_over_realizations(ds["gap_open"])
+    out["gap_probability"] = (("gap_time", "contact"), prob,
                               {"units": "1", "long_name":
                                "fraction of realizations whose contact n is open"})
-    return out, coords, {}
+    attrs = {"gap_near_contacts": f"|n - n0| <= {GAP_NEAR}"}
+    tg = ds["gap_time"].values
+    n0_col = np.flatnonzero(ds["contact"].values == n0)
+    if tg.size and tg[0] == 0 and n0_col.size:
+        attrs["gap_open_t0_n0"] = float(prob[0, n0_col[0]])
+    if "gap_ever_open" not in ds:  # run files from before version 0.3
+        return out, coords, attrs
+    out["gap_ever_probability"] = (("contact",), mean_over_realizations(ds["gap_ever_open"]),
+                                   {"units": "1", "long_name": "fraction of realizations in "
+                                    "which contact n was ever open (checked before every kick)"})
+    first = ds["gap_first_open_time"].values  # (realization, contact): R x 2 half_width
+    near = np.abs(ds["contact"].values - n0) <= GAP_NEAR
+    f = np.where(np.isnan(first), np.inf, first)  # never open: inf
+    first_any, first_near = f.min(axis=1), f[:, near].min(axis=1)
+    out["gap_opened_fraction"] = (("gap_time",), (first_near[None, :] <= tg[:, None]).mean(axis=1),
+                                  {"units": "1", "long_name": "fraction of realizations in which "
+                                   f"a contact with |n - n0| <= {GAP_NEAR} was open at some kick "
+                                   "by time t"})
+    attrs["gap_ever_near"] = float(np.isfinite(first_near).mean())
+    attrs["gap_ever_any"] = float(np.isfinite(first_any).mean())
+    attrs["gap_ever_any_contacts"] = (f"{int(ds['contact'].values[0])} .. "
+                                      f"{int(ds['contact'].values[-1])} (every observed contact)")
+    return out, coords, attrs
 
 
 def reduce_spacetime(ctx: Reduction) -> tuple[dict, dict, dict]:
@@ -523,11 +571,15 @@ def reduce_velocities(ctx: Reduction) -> tuple[dict, dict, dict]:
     vmax[vmax == 0] = 1.0
     nf = np.zeros(v.shape[:2])
     amp = np.zeros(v.shape[:2])
+    pulse = np.zeros(v.shape[:2], np.uint8)
     gam, gse = [], []
     for a in range(v.shape[0]):
         for b in range(v.shape[1]):
             nf[a, b], amp[a, b] = velocity_front(v[a, b], n0)
-        g, s, _ = fit_power_law(nf[a], amp[a])
+            pulse[a, b] = is_pulse_front(v[a, b], n0)
+        g, s = np.nan, np.nan  # gamma only where every snapshot's front is a pulse
+        if v.shape[1] >= 2 and pulse[a].all():
+            g, s, _ = fit_power_law(nf[a], amp[a])
         gam.append(g)
         gse.append(s)
     out["velocity_normalized"] = (("velocity_realization", "velocity_time", "offset"),
@@ -536,13 +588,22 @@ def reduce_velocities(ctx: Reduction) -> tuple[dict, dict, dict]:
     out["front_position"] = (("velocity_realization", "velocity_time"), nf,
                              {"units": "1", "long_name":
                               "front position n_f = |n - n0| of the outermost bead with "
-                              f"|du_n/dt| >= {FRONT_THRESHOLD:g} max |du_n/dt|, in sites"})
+                              f"|du_n/dt| >= {FRONT_THRESHOLD:g} max |du_n/dt| (the leading "
+                              "edge), in sites"})
     out["front_amplitude"] = (("velocity_realization", "velocity_time"), amp,
                               {"units": "1",
-                               "long_name": "front amplitude: max |du_n/dt| of the leading "
-                                            "pulse, normalized velocity delta~ omega_c"})
+                               "long_name": "front amplitude: max |du_n/dt| within "
+                                            f"max(10, {FRONT_WIDTH:g} n_f) sites of the edge "
+                                            "(the leading pulse), normalized velocity "
+                                            "delta~ omega_c"})
+    out["front_is_pulse"] = (("velocity_realization", "velocity_time"), pulse,
+                             {"units": "1", "long_name":
+                              "1 where the leading pulse carries >= "
+                              f"{FRONT_PULSE_FRACTION:g} of max |du_n/dt| (a pulse front), 0 "
+                              "where it is a small precursor ahead of a localized core"})
     out["gamma"] = (("velocity_realization",), np.array(gam),
-                    {"units": "1", "long_name": "exponent of amplitude ~ n_f^gamma (OLS)"})
+                    {"units": "1", "long_name": "exponent of amplitude ~ n_f^gamma (OLS), NaN "
+                                                "unless every snapshot's front is a pulse"})
     out["gamma_se"] = (("velocity_realization",), np.array(gse),
                        {"units": "1", "long_name": "standard error of gamma"})
     return out, coords, {}

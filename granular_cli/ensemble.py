@@ -66,12 +66,25 @@ class Stepper:
         self.window = np.array([s, s] if window else [1, n], dtype=np.int64)
         self._check = self.CHECK_EVERY if window else 0
         self._reach = m.reach_per_step()
+        self.watch_lo = 1
+        self.first_open = np.zeros(0, np.int64)
 
-    def advance(self, u: np.ndarray, p: np.ndarray, n_steps: int) -> None:
+    def watch(self, contacts: np.ndarray, first_open: Optional[np.ndarray] = None) -> None:
+        """Check the consecutive ``contacts`` for an opening before every kick from now on:
+        ``first_open`` (int64, one per contact, -1 = never open) gets the steps done before
+        the step of the first opening (integrators.watch_gaps), counted from advance's
+        ``step0``."""
+        self.watch_lo = int(contacts[0]) if contacts.size else 1
+        self.first_open = (np.full(contacts.size, -1, np.int64) if first_open is None
+                           else first_open)
+
+    def advance(self, u: np.ndarray, p: np.ndarray, n_steps: int, step0: int = 0) -> None:
+        """n_steps steps; step0 = the steps done before (it only numbers the gap watch's)."""
         c = self.chain
         integrate(self._kinds, self._coefs, int(n_steps), float(self.dt), int(c.model), u, p,
                   c.invm, c.A, c.invdelta, c.K, self._c, self._k, self._w, self.window,
-                  self._check, self._reach)
+                  self._check, self._reach, c.delta, self.watch_lo, self.first_open,
+                  int(step0))
 
 
 class EnergyToleranceError(RuntimeError):
@@ -172,6 +185,7 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
     samples = set(int(s) for s in sched.samples)
     E = np.zeros(chain.N + 2)
     step = 0
+    watcher = next((r for r in rows if r.watch(spec) is not None), None)
     if state is not None:  # continue a saved attempt exactly where it stopped
         u[:], p[:] = state["_u"], state["_p"]
         # the union: a state saved with the window, resumed without one, keeps [1, N]
@@ -179,6 +193,13 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
         stepper.window[:] = (min(w[0], stepper.window[0]), max(w[1], stepper.window[1]))
         step, E0 = int(state["_step"]), float(state["_E0"])
         out.update({k: np.array(v) for k, v in state.items() if not k.startswith("_")})
+    if watcher is not None:
+        stepper.watch(watcher.watch(spec),
+                      None if state is None else watcher.unwatched(out, sched.dt))
+    if state is None and 0 in due:  # t = 0, before the first step
+        obs = Observation(spec, chain, u, p, E0, 0.0, 0.0, E)
+        for r, j in due[0]:
+            r.record(obs, out, j)
     # every realization stops at every step of the schedule (the same integrator calls, so the
     # same numbers whatever it records) and at least every BLOWUP_CHECK_STEPS steps
     checks = np.arange(BLOWUP_CHECK_STEPS, sched.n_steps, BLOWUP_CHECK_STEPS)
@@ -188,6 +209,8 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
         if resumable is not None:
             stop = resumable.stop_requested()
             if stop or resumable.save_due():
+                if watcher is not None:
+                    watcher.watched(out, stepper.first_open, sched.dt)
                 saved = {k: v for k, v in out.items() if k not in ("abandoned", "radii")}
                 saved.update(_u=u, _p=p, _window=stepper.window.copy(), _step=np.array(step),
                              _attempt=np.array(attempt), _E0=np.array(E0))
@@ -195,7 +218,7 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
                 if stop:
                     raise StopRequested(realization)
         with np.errstate(all="ignore"):
-            stepper.advance(u, p, int(target - step))
+            stepper.advance(u, p, int(target - step), step)
         step = int(target)
         t = step * sched.dt
         with np.errstate(all="ignore"):
@@ -219,6 +242,8 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
         if strict and tol is not None and step in samples and not err <= tol:
             raise EnergyToleranceError(realization, t, err, tol, sched.dt,
                                        suggest_dt(sched.dt, err, tol, stepper.method.order))
+    if watcher is not None:
+        watcher.watched(out, stepper.first_open, sched.dt)
     return out
 
 

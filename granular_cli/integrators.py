@@ -157,8 +157,19 @@ def _support_window(u, p, lo, hi, N, margin):
 
 
 @njit(cache=True)
+def watch_gaps(u, delta, lo, first_open, step):
+    """Contacts lo .. lo + first_open.size - 1 that are open now, delta_n + u_{n-1} - u_n < 0,
+    and were never seen open before (first_open < 0) get first_open = step."""
+    for j in range(first_open.size):
+        if first_open[j] < 0:
+            n = lo + j
+            if delta[n] + u[n - 1] - u[n] < 0.0:
+                first_open[j] = step
+
+
+@njit(cache=True)
 def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, k, w, win,
-              check_every, reach):
+              check_every, reach, delta, watch_lo, first_open, step0):
     """Advance (u, p) by n_steps steps of size tau with the method (kinds, coefs).
 
     Acts on the beads win[0]..win[1] and returns with the state synchronized.  With
@@ -168,6 +179,12 @@ def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, 
     rest (exact-rest forces) and would stay exactly 0 if integrated, so the result is
     bit-identical to integrating the whole chain.  win is updated in place.  ``c``, ``k``,
     ``w`` are scratch arrays of length N+2.
+
+    Gap watch: before every kick, the contacts watch_lo .. watch_lo + first_open.size - 1 are
+    checked at the u that kick uses (watch_gaps); a contact seen open for the first time gets
+    first_open = the number of steps done before the step it happens in (step0 for the first
+    step of this call: its time is then the start of that step, within one tau of the kick).
+    first_open of size 0: no watch.  It only reads u: the numbers are the same.
     """
     if n_steps <= 0:
         return
@@ -183,6 +200,8 @@ def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, 
             lo, hi = _support_window(u, p, lo, hi, N, margin)
             next_check += check_every * per
         kind, a = _stream(kinds, coefs, i, total)
+        if kind == 1 and first_open.size > 0:  # a kick is stage i >= 1, of step (i - 1) // per
+            watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per)
         ad = 0.0
         if kind != 0 and i + 1 < total:
             kind2, a2 = _stream(kinds, coefs, i + 1, total)

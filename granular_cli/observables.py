@@ -128,6 +128,18 @@ class Observable:
         """Coordinates its variables need: name -> (dim, values, long_name, units)."""
         return {}
 
+    def watch(self, spec: RunSpec) -> Optional[np.ndarray]:
+        """Consecutive contacts to check for an opening before every kick (None: none)."""
+        return None
+
+    def watched(self, out: dict, first_open: np.ndarray, dt: float) -> None:
+        """Record the watch: first_open[j] = steps done before the step in which contact j
+        was first seen open, -1 if never (ensemble.Stepper.watch)."""
+
+    def unwatched(self, out: dict, dt: float) -> np.ndarray:
+        """first_open back from what ``watched`` recorded (a resumed realization)."""
+        return np.zeros(0, np.int64)
+
 
 class Series(Observable):
     """m2, P, h_n0, H and the energy error at the log-spaced samples (Eqs. 6, 7)."""
@@ -238,7 +250,8 @@ class Profiles(Observable):
 
 
 class Gaps(Observable):
-    """Which contacts near n0 are open, on the linear time grid of observe.gaps."""
+    """Which contacts near n0 are open: on the linear time grid of observe.gaps from t = 0,
+    and whether (and first when) each was ever open, checked before every kick."""
 
     name = "gaps"
     section = "gaps"
@@ -246,15 +259,41 @@ class Gaps(Observable):
     reducers = ("reduce_gaps",)
 
     def variables(self, spec):
+        d = ("realization", "contact")
         return (Variable("gap_open", ("realization", "gap_time", "contact"), "1",
-                         "1 where contact n is open: delta_n + u_{n-1} - u_n < 0", np.uint8),)
+                         "1 where contact n is open: delta_n + u_{n-1} - u_n < 0", np.uint8),
+                Variable("gap_ever_open", d, "1",
+                         "1 where contact n was open at some kick of the run (checked before "
+                         "every kick, at the u it uses)", np.uint8),
+                Variable("gap_first_open_time", d, NORMALIZED_TIME,
+                         "start of the step in whose kicks contact n was first seen open "
+                         "(within one dt), NaN if never" + IN_TIME))
 
     def shapes(self, spec, sched):
-        return {"gap_open": (sched.gaps.size, gap_contacts(spec).size)}
+        nc = gap_contacts(spec).size
+        return {"gap_open": (sched.gaps.size, nc), "gap_ever_open": (nc,),
+                "gap_first_open_time": (nc,)}
+
+    def allocate(self, spec, sched, chain):
+        out = super().allocate(spec, sched, chain)
+        out["gap_first_open_time"][:] = np.nan
+        return out
 
     def record(self, obs, out, j):
         from .observers import gap_open
         out["gap_open"][j] = gap_open(obs.chain, obs.u, gap_contacts(obs.spec))
+
+    def watch(self, spec):
+        return gap_contacts(spec)
+
+    def watched(self, out, first_open, dt):
+        seen = first_open >= 0
+        out["gap_ever_open"] = seen.astype(np.uint8)
+        out["gap_first_open_time"] = np.where(seen, first_open * dt, np.nan)
+
+    def unwatched(self, out, dt):
+        t = np.asarray(out["gap_first_open_time"], np.float64)
+        return np.where(np.isnan(t), -1, np.rint(np.nan_to_num(t, nan=0.0) / dt)).astype(np.int64)
 
     def coords(self, spec, sched, present):
         return {"gap_time": ("gap_time", sched.gaps * sched.dt,

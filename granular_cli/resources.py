@@ -113,8 +113,8 @@ def estimate(spec: RunSpec, n_jobs: int = 1) -> Estimate:
     profiles = len(o.profiles.times) * bead if o.profiles else 0
     gaps = 0
     if o.gaps:
-        n_gap = int(math.floor(it.t_max / o.gaps.interval + 1e-9))
-        gaps = n_gap * gap_contacts(spec).size
+        n_gap = int(math.floor(it.t_max / o.gaps.interval + 1e-9)) + 1  # from t = 0
+        gaps = (n_gap + 9) * gap_contacts(spec).size  # uint8 maps; ever open, first time
     maps = vel = 0
     if o.spacetime:
         maps = int(math.floor(it.t_max / o.spacetime.interval + 1e-9)) * 8 * \

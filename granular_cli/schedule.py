@@ -19,7 +19,8 @@ def _to_steps(times: Iterable[float], dt: float, n_steps: int) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Schedule:
-    """Observation steps (integers, time = step * dt) of each kind of observation."""
+    """Observation steps (integers, time = step * dt) of each kind of observation.  Step 0
+    (t = 0, before the first step) only in ``gaps``."""
 
     dt: float
     n_steps: int
@@ -63,7 +64,7 @@ def make_schedule(spec: RunSpec) -> Schedule:
         n_steps=n,
         samples=log_sample_steps(n, spec.output.points_per_decade),
         profiles=_to_steps(o.profiles.times, dt, n) if o.profiles else empty,
-        gaps=_linear_steps(o.gaps.interval, dt, n) if o.gaps else empty,
+        gaps=np.r_[0, _linear_steps(o.gaps.interval, dt, n)] if o.gaps else empty,  # from t = 0
         spacetime=_linear_steps(o.spacetime.interval, dt, n) if o.spacetime else empty,
         velocities=_to_steps(o.velocities.times, dt, n) if o.velocities else empty,
     )

@@ -8,5 +8,7 @@ excitation: {kind: displacement, amplitude: 0.2}
 ensemble: {realizations: 200, seed: 1}
 integration: {method: ABA864, dt: 0.15, t_max: 10000, energy_tolerance: 1.0e-4}
 output: {path: results/paper/fig5_weakly_nonlinear, points_per_decade: 50}
+observe:
+  gaps: {half_width: 100, interval: 10.0}
 sweep:
   excitation.amplitude: [0.2, 0.4, 0.6]
