@@ -449,7 +449,8 @@ def reduce_energy_error(ctx: Reduction) -> tuple[dict, dict, dict]:
     coords["realization"] = ("realization", ds["realization"].values,
                              {"standard_name": "realization", "units": "1",
                               "long_name": "disorder realization index"})
-
+    if "dt_used" in ds:  # the step each realization kept: dt, or dt / 2^k after k retries
+        out["dt_used"] = (("realization",), ds["dt_used"].values, dict(ds["dt_used"].attrs))
     return out, coords, {"energy_error_max": float(np.max(ds["energy_error"].values))}
 
 
@@ -463,21 +464,30 @@ def reduce_profiles(ctx: Reduction) -> tuple[dict, dict, dict]:
     offset = ds["bead"].values - n0
     inner = (ds["bead"].values >= 1) & (ds["bead"].values <= ds.sizes["bead"] - 2)
     tp = ds["profile_time"].values
-    etas, ses, inner_etas, inner_ses, rmax = [], [], [], [], []
-    for j, tj in enumerate(tp):
-        r_hi = p.eta_max_fraction * tj
-        eta, se, _ = profile_slope(offset[inner], prof[j, inner], p.eta_min, r_hi)
-        eta_i, se_i, _ = profile_slope(offset[inner], prof[j, inner], p.eta_inner_min, r_hi)
-        etas.append(eta)
-        ses.append(se)
-        inner_etas.append(eta_i)
-        inner_ses.append(se_i)
-        rmax.append(r_hi)
     coords["profile_time"] = ("profile_time", tp, {"units": T, "long_name":
                                                    "time of the energy profiles" + IN_T})
     coords["offset"] = ("offset", offset, {"units": "1", "long_name": "n - n0"})
     out["energy_profile_mean"] = (("profile_time", "offset"), prof,
                                   {"units": "1", "long_name": "<h_n> over realizations"})
+    out.update(profile_fits(offset[inner], prof[:, inner], tp, p))
+    return out, coords, {}
+
+
+def profile_fits(offset: np.ndarray, prof: np.ndarray, times: np.ndarray,
+                 p: AnalysisParams) -> dict:
+    """The analysis variables eta, eta_se, eta_inner, eta_inner_se and eta_r_max of the mean
+    profiles prof (profile time, bead) at ``times``, against offset n - n0."""
+    out = {}
+    etas, ses, inner_etas, inner_ses, rmax = [], [], [], [], []
+    for j, tj in enumerate(times):
+        r_hi = p.eta_max_fraction * tj
+        eta, se, _ = profile_slope(offset, prof[j], p.eta_min, r_hi)
+        eta_i, se_i, _ = profile_slope(offset, prof[j], p.eta_inner_min, r_hi)
+        etas.append(eta)
+        ses.append(se)
+        inner_etas.append(eta_i)
+        inner_ses.append(se_i)
+        rmax.append(r_hi)
     out["eta"] = (("profile_time",), np.array(etas), {
         "units": "1", "long_name": "tail slope eta of <h> ~ |n-n0|^-eta",
         "fit_range": f"{p.eta_min:g} <= |n-n0| <= {p.eta_max_fraction:g} t, "
@@ -492,7 +502,7 @@ def reduce_profiles(ctx: Reduction) -> tuple[dict, dict, dict]:
                            {"units": "1", "long_name": "standard error of eta_inner (OLS)"})
     out["eta_r_max"] = (("profile_time",), np.array(rmax),
                         {"units": "1", "long_name": "upper end of the eta fit range, in sites"})
-    return out, coords, {}
+    return out
 
 
 def reduce_gaps(ctx: Reduction) -> tuple[dict, dict, dict]:
@@ -569,6 +579,17 @@ def reduce_velocities(ctx: Reduction) -> tuple[dict, dict, dict]:
                         {"units": "1", "long_name": "n - n0"})
     vmax = np.abs(v).max(axis=2, keepdims=True)
     vmax[vmax == 0] = 1.0
+    out["velocity_normalized"] = (("velocity_realization", "velocity_time", "offset"),
+                                  v / vmax, {"units": "1", "long_name":
+                                             "du_n/dt / max_n |du_n/dt|"})
+    out.update(fronts(v, n0))
+    return out, coords, {}
+
+
+def fronts(v: np.ndarray, n0: int) -> dict:
+    """The analysis variables front_position, front_amplitude, front_is_pulse, gamma and
+    gamma_se of velocity snapshots v (velocity realization, velocity time, bead)."""
+    out = {}
     nf = np.zeros(v.shape[:2])
     amp = np.zeros(v.shape[:2])
     pulse = np.zeros(v.shape[:2], np.uint8)
@@ -582,9 +603,6 @@ def reduce_velocities(ctx: Reduction) -> tuple[dict, dict, dict]:
             g, s, _ = fit_power_law(nf[a], amp[a])
         gam.append(g)
         gse.append(s)
-    out["velocity_normalized"] = (("velocity_realization", "velocity_time", "offset"),
-                                  v / vmax, {"units": "1", "long_name":
-                                             "du_n/dt / max_n |du_n/dt|"})
     out["front_position"] = (("velocity_realization", "velocity_time"), nf,
                              {"units": "1", "long_name":
                               "front position n_f = |n - n0| of the outermost bead with "
@@ -606,7 +624,7 @@ def reduce_velocities(ctx: Reduction) -> tuple[dict, dict, dict]:
                                                 "unless every snapshot's front is a pulse"})
     out["gamma_se"] = (("velocity_realization",), np.array(gse),
                        {"units": "1", "long_name": "standard error of gamma"})
-    return out, coords, {}
+    return out
 
 
 def summary_row(a: xr.Dataset) -> dict:

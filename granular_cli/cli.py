@@ -195,13 +195,15 @@ def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate):
 @click.option("--bootstrap", "n_bootstrap", type=click.IntRange(min=0), default=200,
               show_default=True, help="Bootstrap resamples for the beta band (0: none).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Bootstrap seed.")
-@click.option("--eta-min", type=click.FloatRange(min=1), default=10.0, show_default=True,
-              help="Profile-slope fit from |n-n0| >= ETA_MIN ...")
+@click.option("--eta-min", type=click.FloatRange(min=1), default=100.0, show_default=True,
+              help="Profile-slope fit eta from |n-n0| >= ETA_MIN (beyond the core) ...")
 @click.option("--eta-max-fraction", type=click.FloatRange(min=0, min_open=True), default=0.25,
               show_default=True, help="... to |n-n0| <= fraction * t.")
+@click.option("--eta-inner-min", type=click.FloatRange(min=1), default=10.0, show_default=True,
+              help="eta_inner: the same fit from |n-n0| >= ETA_INNER_MIN (over the core).")
 @click.option("-q", "--quiet", is_flag=True, help="No summary table.")
 def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta_max_fraction,
-                quiet):
+                eta_inner_min, quiet):
     """Derive beta, <P>, <P>*, <h_n0>, profiles, gap maps and fronts from run files.
 
     A run still in progress (or interrupted) is analyzed from the realizations in its
@@ -211,7 +213,8 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
     from .api import AnalysisIncomplete, analyze_files, plural, storage_failure, summary_table
 
     params = AnalysisParams(smoothing_decades=smoothing_decades, n_bootstrap=n_bootstrap,
-                            seed=seed, eta_min=eta_min, eta_max_fraction=eta_max_fraction)
+                            seed=seed, eta_min=eta_min, eta_max_fraction=eta_max_fraction,
+                            eta_inner_min=eta_inner_min)
     failures = []
     try:
         done = analyze_files(runs, output, params)

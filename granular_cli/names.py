@@ -10,8 +10,8 @@ METHOD_NAMES = ("SABA2C", "SABA2", "ABA2", "ABA864", "YOSHIDA4")
 #: where realizations run: a local process pool, or a Dask distributed cluster
 BACKENDS = ("loky", "dask")
 #: figure kinds of granchain plot (plots.py)
-PLOT_KINDS = ("m2", "beta", "participation", "pstar", "center", "profile", "gaps", "spacetime",
-              "velocity")
+PLOT_KINDS = ("m2", "beta", "participation", "pstar", "amplitude", "center", "profile", "gaps",
+              "spacetime", "velocity")
 
 #: exit codes of the CLI (the README's table)
 EXIT_OK = 0

@@ -87,6 +87,57 @@ def plot_participation(analyses):
                        lambda a: band(a, 1), r"$\langle P \rangle$", logy=True)[0]
 
 
+#: the paper's regime boundaries in the amplitude (displacement u; momentum u-dot ~ 10 for the
+#: highly nonlinear one), drawn by plot_amplitude
+REGIME_BOUNDARIES = ((0.1, "--", "near linear | weakly nonlinear (0.1)"),
+                     (1.0, "--", "weakly | highly nonlinear (u ~ 1)"),
+                     (10.0, ":", "momentum: highly nonlinear (u̇ ~ 10)"))
+
+
+def plot_amplitude(analyses):
+    """beta(t_max) with its band, <P>* and (where the runs watched gaps) the fraction of
+    realizations with a gap near n0, against the excitation amplitude: one line per kind of
+    excitation (or other parameter that differs), the paper's regime boundaries marked."""
+    plt = _plt()
+    have = _need(analyses, "participation_star", "amplitude", "analysis files of runs")
+    gaps = all("gap_ever_near" in a.attrs for a in have)
+    fig, axes = plt.subplots(3 if gaps else 2, 1, figsize=(6, 8.5 if gaps else 6.2),
+                             sharex=True, layout="constrained")
+    for label, group in pstar_groups(have, "excitation.amplitude", ignore=("integration.",)):
+        amp = np.array([float(a.attrs.get("amplitude", np.nan)) for a in group])
+        o = np.argsort(amp)
+        g = [group[i] for i in o]
+        amp = amp[o]
+        b = np.array([float(a.attrs.get("beta_last", np.nan)) for a in g])
+        lo = np.array([float(a.attrs.get("beta_last_ci_low", np.nan)) for a in g])
+        hi = np.array([float(a.attrs.get("beta_last_ci_high", np.nan)) for a in g])
+        (line,) = axes[0].plot(amp, b, "o-", ms=4, label=label or None)
+        axes[0].fill_between(amp, lo, hi, color=line.get_color(), alpha=0.25, lw=0)
+        ps = np.array([float(a["participation_star"]) for a in g])
+        se = np.array([float(a["participation_star"].attrs.get("standard_error", np.nan))
+                       for a in g])
+        axes[1].errorbar(amp, ps, yerr=se, marker="o", ms=4, capsize=3, color=line.get_color())
+        if gaps:
+            axes[2].plot(amp, [float(a.attrs["gap_ever_near"]) for a in g], "o-", ms=4,
+                         color=line.get_color())
+    for ax in axes:
+        ax.set_xscale("log")
+        for x, ls, text in REGIME_BOUNDARIES:
+            ax.axvline(x, ls=ls, lw=0.8, color="0.5", label=text if ax is axes[0] else None)
+    tmax = max(float(a["time"].values[-1]) for a in have)
+    axes[0].set_ylabel(rf"$\beta(t = {tmax:g})$")
+    for y in (0.5, 1.0, 1.5):
+        axes[0].axhline(y, lw=0.5, color="0.8")
+    axes[0].legend(fontsize=7)
+    axes[1].set_yscale("log")
+    axes[1].set_ylabel(r"$\langle P \rangle^*$")
+    if gaps:
+        axes[2].set_ylabel("realizations with a gap\nnear $n_0$ (ever)")
+        axes[2].set_ylim(-0.03, 1.03)
+    axes[-1].set_xlabel(r"amplitude $u$ or $\dot u$")
+    return fig
+
+
 def plot_center(analyses):
     return _timeseries(analyses, "time", "center_energy_mean",
                        ylabel=r"$\langle h_{n_0} \rangle$", logy=True)[0]
@@ -123,13 +174,16 @@ def _fmt(v) -> str:
     return f"{v:g}" if isinstance(v, float) else str(v)
 
 
-def pstar_groups(analyses, across: str = "chain.alpha") -> list[tuple[str, list]]:
+def pstar_groups(analyses, across: str = "chain.alpha",
+                 ignore: tuple = ()) -> list[tuple[str, list]]:
     """Group analyses into lines of <P>* against ``across``: one group per combination of the
     other parameters that differ between the runs (e.g. the amplitudes of a sweep), labelled
-    ``leaf=value`` in sweep-file style; [("", all)] when nothing else differs."""
+    ``leaf=value`` in sweep-file style; [("", all)] when nothing else differs.  Keys that
+    start with one of ``ignore`` never split a line (e.g. the dt that goes with each
+    amplitude of a sweep)."""
     params = [_run_parameters(a) for a in analyses]
     keys = sorted({k for p in params for k in p})
-    varying = [k for k in keys if k != across
+    varying = [k for k in keys if k != across and not k.startswith(ignore or ("\0",))
                and len({repr(p.get(k)) for p in params}) > 1]
     groups: dict = {}
     for a, p in zip(analyses, params):
@@ -245,7 +299,8 @@ def plot_velocity(analyses):
             ax.plot(nf[ok], amp[ok] / amp.max(), "ko", ms=3, label="fronts")
             ax.set_xlim(-1.2 * nf.max(), 1.2 * nf.max())
         g = float(a["gamma"].values[0])
-        ax.set_title(f"{_label(a)}  (fitted γ = {g:.2f})", fontsize=9)
+        what = f"fitted γ = {g:.2f}" if np.isfinite(g) else "front: a precursor, no γ"
+        ax.set_title(f"{_label(a)}  ({what})", fontsize=9)
         ax.set_ylabel(r"$\dot u_n / \max \dot u$")
         ax.legend(fontsize=7, ncol=3)
     axes[-1, 0].set_xlabel(r"$n - n_0$")
@@ -258,6 +313,7 @@ _KINDS: dict[str, Callable] = {
     "beta": plot_beta,
     "participation": plot_participation,
     "pstar": plot_pstar,
+    "amplitude": plot_amplitude,
     "center": plot_center,
     "profile": plot_profile,
     "gaps": plot_gaps,

@@ -33,11 +33,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.py",
-                 "tests/test_forces.py", "tests/test_normalization.py")
+                 "tests/test_forces.py", "tests/test_normalization.py",
+                 "tests/test_gaps_fronts.py")
 
 F, O, C, E, S = ("granular_cli/forces.py", "granular_cli/observers.py", "granular_cli/chain.py",
                  "granular_cli/ensemble.py", "granular_cli/spec.py")
 R = "granular_cli/observables.py"  # the observable rows
+I, A, SC = "granular_cli/integrators.py", "granular_cli/analysis.py", "granular_cli/schedule.py"
 
 #: (file, old text, new text, description)
 MUTATIONS = [
@@ -153,6 +155,28 @@ MUTATIONS = [
     (E, "p[n0] = a / chain.invm[n0]", "p[n0] = a", "initial state: momentum p = u-dot"),
     (R, 'out["energy_profile"][j] = obs.E / obs.E.sum()', 'out["energy_profile"][j] = obs.E',
         "energy profile not normalized"),
+    # -- item 6: the gap watch, the t = 0 gaps, the front, eta ------------------------------------
+    (I, "watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per)",
+        "watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per + 1)",
+        "gap watch: step numbered one late"),
+    (I, "if kind == 1 and first_open.size > 0:", "if kind == 0 and first_open.size > 0:",
+        "gap watch: at the drifts instead of the kicks"),
+    (I, "if delta[n] + u[n - 1] - u[n] < 0.0:", "if u[n - 1] - u[n] < 0.0:",
+        "gap watch: ignores delta"),
+    (I, "            n = lo + j\n", "            n = lo + j + 1\n",
+        "gap watch: contacts shifted by one"),
+    (SC, "gaps=np.r_[0, _linear_steps(", "gaps=np.r_[_linear_steps(",
+        "gap grid without t = 0"),
+    (A, "FRONT_THRESHOLD = 1e-6", "FRONT_THRESHOLD = 0.05", "front: the 0.05 threshold of 0.2"),
+    (A, "return bool(a[leading_pulse(v, n0)[1]] >= FRONT_PULSE_FRACTION * a.max())",
+        "return bool(a[leading_pulse(v, n0)[1]] >= FRONT_THRESHOLD * a.max())",
+        "pulse front: judged by the edge threshold"),
+    (A, "        if v.shape[1] >= 2 and pulse[a].all():",
+        "        if v.shape[1] >= 2:", "gamma reported for precursor fronts"),
+    (A, "    eta_min: float = 100.0", "    eta_min: float = 10.0", "eta: headline fit over the core"),
+    (A, 'near = np.abs(ds["contact"].values - n0) <= GAP_NEAR',
+        'near = np.abs(ds["contact"].values - n0) < GAP_NEAR',
+        "gaps near n0: |n - n0| < 4 instead of <= 4"),
 ]
 
 

@@ -16,14 +16,18 @@ analysis file, with what docs/REPRODUCTION.md compares against the paper (docs/R
              its min-max over that range
   <P>*       <P> time-averaged over t_max/2 <= t <= t_max, with its standard error
   h_n0       <h_{N/2}> at t = 10, 10^3 and t_max
-  eta        profile tail slopes at the profile times (the analysis' fit range,
-             10 <= |n - n0| <= t/4); in brackets the same fitted on 100 <= |n - n0| <= t/4, the
-             tail beyond a core of ~10^2 beads (Fig. 11, u = 10)
-  gaps       the largest gap probability near the centre; in brackets the largest mean over
-             the last tenth of the run
-  gamma      front exponent (amplitude ~ n_f^gamma) of the first velocity realization
-  pulse      at the last velocity snapshot: front position n_f and the full width at half
-             maximum (beads) of the leading pulse (Fig. 8's "~100 beads")
+  eta        profile tail slopes at the profile times, fitted beyond the core
+             (100 <= |n - n0| <= t/4, the analysis' eta); in brackets eta_inner, the same from
+             10 <= |n - n0|, which includes the localized core
+  gaps       realizations with contact n0 open at t = 0; with a contact |n - n0| <= 4 open at
+             some kick (ever); with any observed contact ever open; then the largest gap
+             probability of the snapshots and, in brackets, the largest mean over the last
+             tenth of the run ("ever" only in runs from granchain 0.3 on: "–" before)
+  gamma      front exponent (amplitude ~ n_f^gamma) of the first velocity realization, only
+             where every snapshot's front is a pulse ("precursor": the front is a small linear
+             precursor ahead of a localized core, gamma means nothing there)
+  pulse      at the last velocity snapshot: front position n_f (the leading edge) and the full
+             width at half maximum (beads) of the leading pulse (Fig. 8's "~100 beads")
   max err    the largest |dE/E| of any realization, and how many exceeded the tolerance 1e-4
 
 Numbers only: the comparison with the paper is written in docs/REPRODUCTION.md.
@@ -37,8 +41,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from granular_cli.analysis import (centred_index, leading_pulse, profile_slope, pulse_width,
-                                   time_average)
+from granular_cli.analysis import centred_index, leading_pulse, pulse_width, time_average
 
 
 def _at(t, y, t0):
@@ -84,21 +87,24 @@ def row(a: xr.Dataset) -> list[str]:
     h = a["center_energy_mean"].values
     h_n0 = " / ".join(_g(_at(t, h, t0)) for t0 in (10.0, 1000.0, tmax))
     if "eta" in a:
-        off = a["offset"].values
-        tail = [profile_slope(off, hp, 100.0, max(101.0, rm))[0] for hp, rm in
-                zip(a["energy_profile_mean"].values, a["eta_r_max"].values)]
-        eta = (", ".join(f"{x:.2f}" for x in a["eta"].values)
-               + " (" + ", ".join(f"{x:.2f}" for x in tail) + ")")
+        eta = ", ".join(f"{x:.2f}" for x in a["eta"].values)
+        if "eta_inner" in a:
+            eta += " (" + ", ".join(f"{x:.2f}" for x in a["eta_inner"].values) + ")"
     else:
         eta = "–"
     if "gap_probability" in a:
         g = a["gap_probability"]
         gt = a["gap_time"].values
         late = g.values[gt >= 0.9 * tmax].mean(axis=0).max() if (gt >= 0.9 * tmax).any() else 0
-        gaps = f"{float(g.max()):.2f} ({late:.3f})"
+        count = (lambda k: f"{round(a.attrs[k] * used)}" if k in a.attrs else "–")
+        gaps = (f"{count('gap_open_t0_n0')} / {count('gap_ever_near')} / "
+                f"{count('gap_ever_any')}; {float(g.max()):.2f} ({late:.3f})")
     else:
         gaps = "–"
-    gamma = f"{float(a['gamma'][0]):.2f}" if "gamma" in a else "–"
+    gamma = "–"
+    if "gamma" in a:
+        g0 = float(a["gamma"][0])
+        gamma = f"{g0:.2f}" if np.isfinite(g0) else "precursor"
     if "velocity_normalized" in a:
         v = a["velocity_normalized"].values[0, -1]
         n0 = int(np.flatnonzero(a["offset"].values == 0)[0])
@@ -112,7 +118,8 @@ def row(a: xr.Dataset) -> list[str]:
 
 HEAD = ["run", "method dt", "R", "β(t_max) [95%], one-sided", "β_c [95%] at t_c, centred",
         "β for t ≥ 10²: min at t; max", "⟨P⟩ 10²–10³ (range)",
-        "⟨P⟩*", "⟨h_{N/2}⟩ 10 / 10³ / t_max", "η", "gaps max (late)", "γ; pulse", "max \\|ΔE/E\\|"]
+        "⟨P⟩*", "⟨h_{N/2}⟩ 10 / 10³ / t_max", "η, r ≥ 100 (r ≥ 10)",
+        "gaps: t = 0 / ever near / ever; max (late)", "γ; pulse", "max \\|ΔE/E\\|"]
 
 
 def table(files: list[Path]) -> str:

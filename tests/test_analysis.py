@@ -213,7 +213,8 @@ def test_analyze_then_plot_every_kind(tmp_path):
         for v in a.data_vars:
             assert a[v].attrs.get("units") and a[v].attrs.get("long_name"), v
         assert "spec" in a.attrs and a.attrs["realizations_used"] == 4
-        assert np.all(np.isfinite(a["eta"]))
+        # t/4 = 12.5, 25 < 100: no tail beyond the core yet, eta is NaN; eta_inner from 10
+        assert np.all(np.isnan(a["eta"])) and np.all(np.isfinite(a["eta_inner"]))
         assert a["gap_probability"].max() > 0
     for kind in KINDS:
         out = tmp_path / f"{kind}.png"

@@ -405,3 +405,24 @@ def test_model_md_has_every_section_the_project_points_to():
     assert refs, "nothing points to docs/MODEL.md"
     assert refs <= sections, refs - sections
     assert "arXiv:1509.03551" in model
+
+
+def test_amplitude_draws_one_line_per_other_parameter_not_per_dt(sweep):
+    """The sweep (amplitude 1, 10 x alpha 1.5, 2): two lines of beta against the amplitude, at
+    x = 1 and 10; a different integration.dt at one point (a zip sweep's dt per amplitude)
+    does not split its line."""
+    import yaml
+
+    items = analyses(sweep[1])
+    spec = yaml.safe_load(items[0].attrs["spec"])
+    spec["integration"]["dt"] = spec["integration"]["dt"] / 2
+    items[0].attrs["spec"] = yaml.safe_dump(spec)
+    fig = _draw("amplitude", items)
+    ax = fig.axes[0]
+    lines = [ln for ln in ax.lines if ln.get_marker() == "o"]
+    assert len(lines) == 2
+    for ln in lines:
+        assert list(ln.get_xdata()) == [1.0, 10.0]
+    assert sorted(t.get_text() for t in ax.get_legend().get_texts()
+                  if t.get_text().startswith("alpha")) == ["alpha=1.5", "alpha=2"]
+    assert len(fig.axes) == 2 + all("gap_ever_near" in a.attrs for a in items)

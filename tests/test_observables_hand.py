@@ -424,7 +424,16 @@ def test_first_sample_of_a_realization_by_hand(case, N, site, n0):
                                                     for n in range(N + 2)], rtol=REL, atol=1e-15)
     contacts = list(range(max(1, n0 - N + 1), N + 2))
     gaps = [1 if h.delta[c] + u[c - 1] - u[c] < 0 else 0 for c in contacts]
-    np.testing.assert_array_equal(res["gap_open"][0], gaps)
+    at0 = [1 if h.delta[c] + u0[c - 1] - u0[c] < 0 else 0 for c in contacts]
+    assert res["gap_open"].shape[0] == 2  # t = 0 and t = tau
+    np.testing.assert_array_equal(res["gap_open"][0], at0)
+    np.testing.assert_array_equal(res["gap_open"][1], gaps)
+    # ever open: checked at the one kick, at u0 + (tau/2) p0/m (ABA2's first drift)
+    uk = [u0[n] + 0.5 * tau * p0[n] / h.m[n] if 1 <= n <= N else 0.0 for n in range(N + 2)]
+    ever = [1 if h.delta[c] + uk[c - 1] - uk[c] < 0 else 0 for c in contacts]
+    np.testing.assert_array_equal(res["gap_ever_open"], ever)
+    np.testing.assert_array_equal(res["gap_first_open_time"],
+                                  [0.0 if e else np.nan for e in ever])
     # the cases are chosen to tell the criterion and the centre apart
     if case != "harmonic_momentum":
         assert 1 in gaps

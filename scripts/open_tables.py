@@ -1,0 +1,124 @@
+#!/usr/bin/env python
+"""Markdown tables of the open questions (docs/OPEN.md), read from the analysis files of
+scripts/reproduce_open.sh.
+
+    python scripts/open_tables.py [ANALYSIS_DIR [WALL_TIMES]]   # default docs/open/analysis
+
+One row per analysis file (a run, or a point of a sweep folder), with:
+  R          realizations used (of the total; "of" marks a partial ensemble from a checkpoint)
+  N, t_max, method dt (retries: how many realizations kept a halved dt)
+  beta       beta at t_max with its 95% bootstrap band (one-sided: trails a changing beta),
+             and beta_c where the centred LOWESS window and stencil last apply, at t_c
+  beta = 1   where the centred beta (and its band's low and high edges) last cross 1 from
+             below, if they do (">" the last centred time: not yet; "–" never below 1 after 10^2)
+  <P>*       <P> over t_max/2 .. t_max with its standard error
+  gaps       (runs that watched gaps) realizations with contact n0 open at t = 0, with a contact
+             |n - n0| <= 4 ever open, with any observed contact ever open
+  max err    the largest |dE/E| of any realization
+  wall       wall time of its `granchain run` invocations (WALL_TIMES lines "config: N s")
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from granular_cli.analysis import centred_index
+
+
+def crossing(t: np.ndarray, y: np.ndarray, level: float = 1.0) -> str:
+    """Where y (on the centred part of the grid, t >= 1e2) last crosses level from below."""
+    ok = t >= 100
+    t, y = t[ok], y[ok]
+    if not y.size:
+        return "–"
+    if y[-1] < level:
+        return f"> {t[-1]:.3g}"
+    below = np.flatnonzero(y < level)
+    if not below.size:
+        return "–"
+    k = below[-1]  # y[k] < level <= y[k+1]: interpolate in log t
+    lt = np.log10(t[k]) + (level - y[k]) / (y[k + 1] - y[k]) * (np.log10(t[k + 1]) -
+                                                              np.log10(t[k]))
+    return f"{10 ** lt:.3g}"
+
+
+def wall_times(path: Path | None) -> dict:
+    total = defaultdict(int)
+    if path is not None and path.exists():
+        for line in path.read_text().splitlines():
+            m = re.match(r"(\S+): (\d+) s", line)
+            if m:
+                total[m.group(1)] += int(m.group(2))
+    return total
+
+
+def row(name: str, a: xr.Dataset, wall: str) -> list[str]:
+    used, total = int(a.attrs["realizations_used"]), int(a.attrs["realizations_total"])
+    R = f"{used}" if used == total and not int(a.attrs.get("partial", 0)) else \
+        f"{used} of {total}"
+    dt = float(a.attrs["dt"])
+    retried = int((a["dt_used"].values < dt).sum()) if "dt_used" in a else 0
+    method = f"{a.attrs['method']} {dt:g}" + (f" ({retried} retried)" if retried else "")
+    band = (f" [{a.attrs['beta_last_ci_low']:.2f}, {a.attrs['beta_last_ci_high']:.2f}]"
+            if "beta_last_ci_low" in a.attrs else "")
+    bt, b = a["beta_time"].values, a["beta"].values
+    kc = centred_index(b.size, int(a.attrs.get("beta_end_points", 0)))
+    band_c = (f" [{a['beta_ci_low'].values[kc]:.2f}, {a['beta_ci_high'].values[kc]:.2f}]"
+              if "beta_ci_low" in a else "")
+    beta = (f"{a.attrs['beta_last']:.2f}{band}; β_c {b[kc]:.2f}{band_c} at {bt[kc]:.3g}")
+    cross = crossing(bt[:kc + 1], b[:kc + 1])
+    if "beta_ci_low" in a:
+        cross += (f" [{crossing(bt[:kc + 1], a['beta_ci_high'].values[:kc + 1])}, "
+                  f"{crossing(bt[:kc + 1], a['beta_ci_low'].values[:kc + 1])}]")
+    ps = a["participation_star"]
+    se = ps.attrs.get("standard_error", float("nan"))
+    pstar = f"{float(ps):.1f} ± {se:.1f}" if np.isfinite(se) else f"{float(ps):.1f}"
+    if "gap_ever_near" in a.attrs:
+        c = (lambda k: f"{round(a.attrs[k] * used)}" if k in a.attrs else "–")
+        gaps = f"{c('gap_open_t0_n0')} / {c('gap_ever_near')} / {c('gap_ever_any')}"
+    else:
+        gaps = "–"
+    err = a["energy_error_max"].values
+    return [name, R, f"{int(a.attrs['N'])}", f"{float(a.attrs['t_max']):g}", method, beta,
+            cross, pstar, gaps, f"{np.nanmax(err):.1e}", wall]
+
+
+HEAD = ["run", "R", "N", "t_max", "method dt", "β(t_max) [95%]; β_c [95%] at t_c",
+        "β_c = 1 at t [band]", "⟨P⟩*", "gaps: t = 0 / ever near / ever", "max \\|ΔE/E\\|",
+        "wall"]
+
+
+def main(argv: list[str]) -> int:
+    root = Path(argv[1]) if len(argv) > 1 else Path("docs/open/analysis")
+    walls = wall_times(Path(argv[2]) if len(argv) > 2 else root.parent / "wall_times.txt")
+    files = sorted(root.glob("*_analysis.nc")) + sorted(root.glob("*/*_analysis.nc"))
+    if not files:
+        print(f"open_tables: no analysis files under {root} (run scripts/reproduce_open.sh)",
+              file=sys.stderr)
+        return 2
+    groups = defaultdict(list)
+    for f in files:
+        groups[f.parent.name if f.parent != root else f.name.split("_analysis")[0]].append(f)
+    for g, fs in groups.items():
+        w = walls.get(g)
+        wall = f"{w / 60:.0f} min" if w else "–"
+        print(f"### {g}\n\n| " + " | ".join(HEAD) + " |\n|" + "---|" * len(HEAD))
+        rows = []
+        for f in fs:
+            with xr.open_dataset(f) as a:
+                rows.append((float(a.attrs.get("amplitude", 0)),
+                             row(f.name.replace("_analysis.nc", ""), a, wall)))
+        for _, r in sorted(rows, key=lambda x: x[0]):
+            print("| " + " | ".join(r) + " |")
+        print()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

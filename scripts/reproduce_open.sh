@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# The questions the paper left open (docs/OPEN.md), from configs/open/.
+#
+#   scripts/reproduce_open.sh            # the stated scale (many hours on 2 cores): results in
+#                                        # results/open/, analysis files, figures and tables in
+#                                        # docs/open/
+#   scripts/reproduce_open.sh --quick    # the pipeline in minutes: N = 3000, 8 realizations,
+#                                        # t <= 500; results/open_quick/ (figures there too)
+#   --only q1,q3     only these questions (q1 q2 q3 q4)
+#   --figures-only   no runs: analyze what exists (complete runs, and runs in progress from
+#                    their checkpoints) and draw every figure whose runs are there
+# Resumable: rerun after an interruption, or from cron, and it continues (finished
+# realizations and points are kept; a second copy running on the same output exits 4).
+# Extra arguments are passed to every `granchain run` (e.g. -j 2).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+quick=0 runs=1 only="q1,q2,q3,q4"
+while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do
+  case "$1" in
+    --quick) quick=1 ;;
+    --figures-only) runs=0 ;;
+    --only) only=$2; shift ;;
+    *) break ;;
+  esac
+  shift
+done
+if (( quick )); then
+  RES=results/open_quick; DOC=results/open_quick/figures
+  SET=(--set chain.N=3000 --set ensemble.realizations=8 --set integration.t_max=500)
+else
+  RES=results/open; DOC=docs/open; SET=()
+fi
+A="$RES/analysis"
+mkdir -p "$RES" "$DOC" "$A"
+start=$(date +%s)
+
+declare -A CONFIGS=(
+  [q1]="q1_u02_long"
+  [q2]="q2_u10_3e4 q2_u10_1e5"
+  [q3]="q3_gaps_displacement q3_gaps_momentum"
+  [q4]="q4_map_displacement q4_map_momentum"
+)
+selected=()
+for q in ${only//,/ }; do
+  [[ -n "${CONFIGS[$q]:-}" ]] || { echo "reproduce_open: unknown question '$q' (allowed: q1 q2 q3 q4)" >&2; exit 2; }
+  selected+=(${CONFIGS[$q]})
+done
+
+out_of() {  # the output (file or sweep folder) of config $1 under $RES
+  if grep -q '^sweep:' "configs/open/$1.yaml"; then echo "$RES/$1"; else echo "$RES/$1.nc"; fi
+}
+
+if (( runs )); then
+  for c in "${selected[@]}"; do
+    echo "== $c"
+    s=$(date +%s)
+    granchain run "configs/open/$c.yaml" -o "$(out_of "$c")" "${SET[@]}" "$@"
+    echo "$c: $(( $(date +%s) - s )) s" >> "$RES/wall_times.txt"
+  done
+fi
+
+echo "== analyze"
+shopt -s nullglob
+: > "$DOC/summary.txt"
+for c in "${selected[@]}"; do
+  o=$(out_of "$c")
+  if [[ -d "$o" ]]; then  # a sweep: its points, finished or in progress
+    points=("$o"/*.nc)
+    for parts in "$o"/.*.nc.parts; do
+      name=$(basename "$parts"); name=${name#.}; name=${name%.parts}
+      [[ -e "$o/$name" ]] || points+=("$o/$name")
+    done
+    (( ${#points[@]} )) || continue
+    granchain analyze "${points[@]}" -o "$A/$c" | tee -a "$DOC/summary.txt" || true
+  elif [[ -e "$o" || -d "$(dirname "$o")/.$(basename "$o").parts" ]]; then
+    granchain analyze "$o" -o "$A/${c}_analysis.nc" | tee -a "$DOC/summary.txt" || true
+  fi
+done
+
+echo "== figures"
+plot() {  # plot KIND OUT FILES...: draw it if any file is there
+  local kind=$1 out=$2; shift 2
+  local have=()
+  for f in "$@"; do [[ -e "$f" ]] && have+=("$f"); done
+  if (( ! ${#have[@]} )); then echo "skip $out (nothing analyzed yet)"; return 0; fi
+  granchain plot "${have[@]}" -k "$kind" -o "$DOC/$out"
+}
+P=docs/paper/analysis  # the paper-scale points at t = 1e4, for comparison
+plot beta q1_beta.png "$A/q1_u02_long_analysis.nc" "$P/fig5_weakly_nonlinear/amplitude=0.2_analysis.nc"
+plot beta q2_beta.png "$A/q2_u10_3e4_analysis.nc" "$A/q2_u10_1e5_analysis.nc" \
+  "$P/fig4_displacement/amplitude=10_dt=0.025_analysis.nc"
+plot amplitude q3_gaps.png "$A"/q3_gaps_displacement/*_analysis.nc "$A"/q3_gaps_momentum/*_analysis.nc
+plot amplitude q4_map.png "$A"/q4_map_displacement/*_analysis.nc "$A"/q4_map_momentum/*_analysis.nc
+
+echo "== tables"
+python scripts/open_tables.py "$A" "$RES/wall_times.txt" > "$DOC/tables.md"
+if (( ! quick )); then  # the analysis files (each < 5 MB) go next to the figures
+  for f in "$A"/*_analysis.nc "$A"/*/*_analysis.nc; do
+    rel=${f#"$A"/}
+    mkdir -p "$DOC/analysis/$(dirname "$rel")" && cp "$f" "$DOC/analysis/$rel"
+  done
+  [[ -e "$RES/wall_times.txt" ]] && cp "$RES/wall_times.txt" "$DOC/wall_times.txt"
+fi
+echo "== done in $(( $(date +%s) - start )) s; figures and tables in $DOC"
