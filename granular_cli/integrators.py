@@ -157,10 +157,12 @@ def _support_window(u, p, lo, hi, N, margin):
 
 
 @njit(cache=True)
-def watch_gaps(u, delta, lo, first_open, step):
+def watch_gaps(u, delta, lo, first_open, step, a, b):
     """Contacts lo .. lo + first_open.size - 1 that are open now, delta_n + u_{n-1} - u_n < 0,
-    and were never seen open before (first_open < 0) get first_open = step."""
-    for j in range(first_open.size):
+    and were never seen open before (first_open < 0) get first_open = step.  Only contacts
+    a .. b are looked at: those of the active window (beads a-1 .. b at rest outside it have
+    delta_n >= 0, closed)."""
+    for j in range(max(0, a - lo), min(first_open.size, b - lo + 1)):
         if first_open[j] < 0:
             n = lo + j
             if delta[n] + u[n - 1] - u[n] < 0.0:
@@ -201,7 +203,7 @@ def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, 
             next_check += check_every * per
         kind, a = _stream(kinds, coefs, i, total)
         if kind == 1 and first_open.size > 0:  # a kick is stage i >= 1, of step (i - 1) // per
-            watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per)
+            watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per, lo, hi + 1)
         ad = 0.0
         if kind != 0 and i + 1 < total:
             kind2, a2 = _stream(kinds, coefs, i + 1, total)

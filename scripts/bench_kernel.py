@@ -1,11 +1,13 @@
 #!/usr/bin/env python
 """Kernel throughput: bead-steps per second of each method on N = 2e4, beside a pure x^(3/2) loop.
 
-    python scripts/bench_kernel.py [--N 20000] [--steps 2000] [--repeat 3]
+    python scripts/bench_kernel.py [--N 20000] [--steps 2000] [--repeat 3] [--watch 200]
 
 Single core (no pool).  Prints the machine, each method's bead-steps/s, its contact
 evaluations/s (force evaluations per step x contacts), and the ratio of the latter to the rate
 of a pure x^(3/2) loop measured in the same run: the arithmetic bound (one sqrt per contact).
+Then the cost of the gap watch (observe.gaps: ``--watch`` contacts around n0 checked before
+every kick): each method's time with the watch over its time without, measured in turn.
 """
 
 from __future__ import annotations
@@ -58,6 +60,8 @@ def main():
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--amplitude", type=float, default=1.0)
+    ap.add_argument("--watch", type=int, default=200,
+                    help="contacts of the gap watch (2 x observe.gaps.half_width)")
     a = ap.parse_args()
 
     print(f"machine: {machine()}")
@@ -89,6 +93,27 @@ def main():
         rate = a.N * a.steps / t
         fe = m.force_evaluations_per_step()
         print(f"{name:8s} {rate:13.3e} {fe:12d} {rate * fe:16.3e} {rate * fe / pure:14.2f}")
+
+    n0 = spec.site
+    contacts = np.arange(max(1, n0 - a.watch // 2 + 1), min(a.N + 1, n0 + a.watch // 2) + 1)
+    print(f"gap watch of {contacts.size} contacts before every kick: time with / without")
+    for name in METHODS:
+        times = {}
+        for watched in (False, True, False, True):  # interleaved: the machine drifts
+            st = Stepper(chain, name, 0.1)
+            if watched:
+                st.watch(contacts)
+            u0, p0 = initial_state(spec, chain)
+            u0[:] = 1e-3 * np.random.default_rng(1).standard_normal(u0.size)
+            u0[[0, -1]] = 0.0
+            st.advance(u0.copy(), p0.copy(), 2)
+
+            def go():
+                u, p = u0.copy(), p0.copy()
+                st.advance(u, p, a.steps)
+
+            times[watched] = min(times.get(watched, float("inf")), best_of(go, a.repeat))
+        print(f"{name:8s} {times[True] / times[False]:6.3f}")
 
 
 if __name__ == "__main__":

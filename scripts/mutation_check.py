@@ -156,8 +156,8 @@ MUTATIONS = [
     (R, 'out["energy_profile"][j] = obs.E / obs.E.sum()', 'out["energy_profile"][j] = obs.E',
         "energy profile not normalized"),
     # -- item 6: the gap watch, the t = 0 gaps, the front, eta ------------------------------------
-    (I, "watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per)",
-        "watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per + 1)",
+    (I, "watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per, lo, hi + 1)",
+        "watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per + 1, lo, hi + 1)",
         "gap watch: step numbered one late"),
     (I, "if kind == 1 and first_open.size > 0:", "if kind == 0 and first_open.size > 0:",
         "gap watch: at the drifts instead of the kicks"),

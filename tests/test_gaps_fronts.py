@@ -26,18 +26,23 @@ def test_watch_gaps_by_hand():
     u = np.array([0.0, 0.3, 1.2, 1.0, 0.0])
     delta = np.array([0.0, 1.0, 0.5, 0.1, 0.2])
     first = np.full(4, -1, np.int64)
-    watch_gaps(u, delta, 1, first, 7)
+    watch_gaps(u, delta, 1, first, 7, 1, 4)
     assert first.tolist() == [-1, 7, -1, -1]
     u[3] = 1.4  # contact 3: .1 + 1.2 - 1.4 = -.1 opens; contact 2 (.5 + .3 - 1.2) stays first at 7
-    watch_gaps(u, delta, 1, first, 9)
+    watch_gaps(u, delta, 1, first, 9, 1, 4)
     assert first.tolist() == [-1, 7, 9, -1]
     first = np.full(2, -1, np.int64)  # contacts 3, 4 only (watch_lo = 3)
-    watch_gaps(u, delta, 3, first, 2)
+    watch_gaps(u, delta, 3, first, 2, 1, 4)
     assert first.tolist() == [2, -1]
     delta[2] = 0.95  # with the static overlap contact 2 is closed: .95 + .3 - 1.2 = .05
     first = np.full(4, -1, np.int64)
-    watch_gaps(u, delta, 1, first, 0)
+    watch_gaps(u, delta, 1, first, 0, 1, 4)
     assert first.tolist() == [-1, -1, 0, -1]
+    first = np.full(4, -1, np.int64)  # only contacts 1, 2 looked at (the window's)
+    watch_gaps(u, delta, 1, first, 0, 1, 2)
+    assert first.tolist() == [-1, -1, -1, -1]
+    watch_gaps(u, delta, 1, first, 5, 3, 9)
+    assert first.tolist() == [-1, -1, 5, -1]
 
 
 def _gappy_spec(**over):
