@@ -15,7 +15,8 @@ One row per analysis file (a run, or a point of a sweep folder), with:
   gaps       (runs that watched gaps) realizations with contact n0 open at t = 0, with a contact
              |n - n0| <= 4 ever open, with any observed contact ever open
   max err    the largest |dE/E| of any realization
-  wall       wall time of its `granchain run` invocations (WALL_TIMES lines "config: N s")
+The heading of each table gives the wall time of the config's `granchain run` invocations
+(WALL_TIMES lines "config: N s", summed: a resumed run counts every invocation).
 """
 
 from __future__ import annotations
@@ -58,7 +59,7 @@ def wall_times(path: Path | None) -> dict:
     return total
 
 
-def row(name: str, a: xr.Dataset, wall: str) -> list[str]:
+def row(name: str, a: xr.Dataset) -> list[str]:
     used, total = int(a.attrs["realizations_used"]), int(a.attrs["realizations_total"])
     R = f"{used}" if used == total and not int(a.attrs.get("partial", 0)) else \
         f"{used} of {total}"
@@ -86,12 +87,11 @@ def row(name: str, a: xr.Dataset, wall: str) -> list[str]:
         gaps = "–"
     err = a["energy_error_max"].values
     return [name, R, f"{int(a.attrs['N'])}", f"{float(a.attrs['t_max']):g}", method, beta,
-            cross, pstar, gaps, f"{np.nanmax(err):.1e}", wall]
+            cross, pstar, gaps, f"{np.nanmax(err):.1e}"]
 
 
 HEAD = ["run", "R", "N", "t_max", "method dt", "β(t_max) [95%]; β_c [95%] at t_c",
-        "β_c = 1 at t [band]", "⟨P⟩*", "gaps: t = 0 / ever near / ever", "max \\|ΔE/E\\|",
-        "wall"]
+        "β_c = 1 at t [band]", "⟨P⟩*", "gaps: t = 0 / ever near / ever", "max \\|ΔE/E\\|"]
 
 
 def main(argv: list[str]) -> int:
@@ -107,13 +107,14 @@ def main(argv: list[str]) -> int:
         groups[f.parent.name if f.parent != root else f.name.split("_analysis")[0]].append(f)
     for g, fs in groups.items():
         w = walls.get(g)
-        wall = f"{w / 60:.0f} min" if w else "–"
-        print(f"### {g}\n\n| " + " | ".join(HEAD) + " |\n|" + "---|" * len(HEAD))
+        wall = (f" (wall time of its runs: {w / 60:.0f} min)" if w >= 120 else
+                f" (wall time of its runs: {w} s)") if w else ""
+        print(f"### {g}{wall}\n\n| " + " | ".join(HEAD) + " |\n|" + "---|" * len(HEAD))
         rows = []
         for f in fs:
             with xr.open_dataset(f) as a:
                 rows.append((float(a.attrs.get("amplitude", 0)),
-                             row(f.name.replace("_analysis.nc", ""), a, wall)))
+                             row(f.name.replace("_analysis.nc", ""), a)))
         for _, r in sorted(rows, key=lambda x: x[0]):
             print("| " + " | ".join(r) + " |")
         print()

@@ -72,6 +72,7 @@ for c in "${selected[@]}"; do
       [[ -e "$o/$name" ]] || points+=("$o/$name")
     done
     (( ${#points[@]} )) || continue
+    mapfile -t points < <(printf '%s\n' "${points[@]}" | sort -V)  # in numeric order
     granchain analyze "${points[@]}" -o "$A/$c" | tee -a "$DOC/summary.txt" || true
   elif [[ -e "$o" || -d "$(dirname "$o")/.$(basename "$o").parts" ]]; then
     granchain analyze "$o" -o "$A/${c}_analysis.nc" | tee -a "$DOC/summary.txt" || true
@@ -79,11 +80,11 @@ for c in "${selected[@]}"; do
 done
 
 echo "== figures"
-plot() {  # plot KIND OUT FILES...: draw it if any file is there
+plot() {  # plot KIND OUT FILES...: draw those of the files that are there, if the first is
   local kind=$1 out=$2; shift 2
+  if [[ ! -e "${1:-}" ]]; then echo "skip $out (nothing analyzed yet)"; return 0; fi
   local have=()
   for f in "$@"; do [[ -e "$f" ]] && have+=("$f"); done
-  if (( ! ${#have[@]} )); then echo "skip $out (nothing analyzed yet)"; return 0; fi
   granchain plot "${have[@]}" -k "$kind" -o "$DOC/$out"
 }
 P=docs/paper/analysis  # the paper-scale points at t = 1e4, for comparison

@@ -9,15 +9,18 @@
 # kept, see README "Sweeps from cron"); run it in the background with nohup for the full scale.
 #   --figures-only   no runs: analyze what exists (complete points, and points in progress from
 #                    their checkpoints) and draw every figure whose points are there
+#   --from-committed no runs, no analysis: the figures and tables from the committed analysis
+#                    files in docs/paper/analysis (after a change of a plot or of the tables)
 # Extra arguments are passed to every `granchain run` (e.g. -j 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-quick=0 runs=1
+quick=0 runs=1 committed=0
 while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do
   case "$1" in
     --quick) quick=1 ;;
     --figures-only) runs=0 ;;
+    --from-committed) runs=0 committed=1 ;;
     *) break ;;
   esac
   shift
@@ -42,10 +45,19 @@ if (( runs )); then
   done
 fi
 
-echo "== analyze"
-A="$RES/analysis"
-: > "$FIG/summary.txt"
 shopt -s nullglob
+if (( committed )); then
+  A=docs/paper/analysis
+  for c in "${configs[@]}"; do  # the summary lines, as analyze prints them
+    python -c 'import sys, xarray as xr; from granular_cli.api import summary_table
+print(summary_table([xr.load_dataset(f) for f in sys.argv[1:]]))' "$A/$c"/*_analysis.nc
+  done > "$FIG/summary.txt"
+  configs=()  # nothing to analyze
+else
+  echo "== analyze"
+  A="$RES/analysis"
+  : > "$FIG/summary.txt"
+fi
 for c in "${configs[@]}"; do
   points=("$RES/$c"/*.nc)
   for parts in "$RES/$c"/.*.nc.parts; do  # points still in progress: their checkpoints
@@ -110,7 +122,7 @@ echo "== tables"
 # the tables of docs/REPRODUCTION.md; at paper scale also the analysis files (each < 5 MB)
 # next to the figures
 python scripts/paper_tables.py "$A" > "$FIG/tables.md"
-if (( ! quick )); then
+if (( ! quick && ! committed )); then
   for f in "$A"/*/*_analysis.nc; do
     d="$FIG/analysis/$(basename "$(dirname "$f")")"
     mkdir -p "$d" && cp "$f" "$d/"
