@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
 # The questions the paper left open (docs/OPEN.md), from configs/open/.
 #
-#   scripts/reproduce_open.sh            # the stated scale (many hours on 2 cores): results in
-#                                        # results/open/, analysis files, figures and tables in
+#   scripts/reproduce_open.sh            # the stated scale (many hours on 2 cores): runs in
+#                                        # results/open/; analysis files, figures, tables in
 #                                        # docs/open/
 #   scripts/reproduce_open.sh --quick    # the pipeline in minutes: N = 3000, 8 realizations,
-#                                        # t <= 500; results/open_quick/ (figures there too)
+#                                        # t <= 500; everything under results/open_quick/
 #   --only q1,q3     only these questions (q1 q2 q3 q4)
 #   --figures-only   no runs: analyze what exists (complete runs, and runs in progress from
 #                    their checkpoints) and draw every figure whose runs are there
 # Resumable: rerun after an interruption, or from cron, and it continues (finished
 # realizations and points are kept; a second copy running on the same output exits 4).
+# Across machines: a config whose run finished leaves docs/open/analysis/CONFIG.complete next
+# to its analysis files; with those committed, a later checkout skips the config and draws
+# from the committed analysis (delete the marker to run it again).
 # Extra arguments are passed to every `granchain run` (e.g. -j 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,12 +29,11 @@ while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do
   shift
 done
 if (( quick )); then
-  RES=results/open_quick; DOC=results/open_quick/figures
+  RES=results/open_quick; DOC=results/open_quick/figures; A=results/open_quick/analysis
   SET=(--set chain.N=3000 --set ensemble.realizations=8 --set integration.t_max=500)
 else
-  RES=results/open; DOC=docs/open; SET=()
+  RES=results/open; DOC=docs/open; A=docs/open/analysis; SET=()
 fi
-A="$RES/analysis"
 mkdir -p "$RES" "$DOC" "$A"
 start=$(date +%s)
 
@@ -39,30 +41,38 @@ declare -A CONFIGS=(
   [q1]="q1_u02_long"
   [q2]="q2_u10_3e4 q2_u10_1e5"
   [q3]="q3_gaps_displacement q3_gaps_momentum"
-  [q4]="q4_map_displacement q4_map_momentum"
+  [q4]="q4_map_displacement_low q4_map_displacement_mid q4_map_displacement_high
+        q4_map_momentum_low q4_map_momentum_mid q4_map_momentum_high"
 )
 selected=()
 for q in ${only//,/ }; do
   [[ -n "${CONFIGS[$q]:-}" ]] || { echo "reproduce_open: unknown question '$q' (allowed: q1 q2 q3 q4)" >&2; exit 2; }
-  selected+=(${CONFIGS[$q]})
+  for c in ${CONFIGS[$q]}; do
+    if [[ -e "$A/$c.complete" ]]; then
+      echo "== $c: complete ($A/$c.complete; delete it to run again)"
+    else
+      selected+=("$c")
+    fi
+  done
 done
 
 out_of() {  # the output (file or sweep folder) of config $1 under $RES
   if grep -q '^sweep:' "configs/open/$1.yaml"; then echo "$RES/$1"; else echo "$RES/$1.nc"; fi
 }
 
+finished=()
 if (( runs )); then
   for c in "${selected[@]}"; do
     echo "== $c"
     s=$(date +%s)
     granchain run "configs/open/$c.yaml" -o "$(out_of "$c")" "${SET[@]}" "$@"
-    echo "$c: $(( $(date +%s) - s )) s" >> "$RES/wall_times.txt"
+    echo "$c: $(( $(date +%s) - s )) s" >> "$DOC/wall_times.txt"
+    finished+=("$c")
   done
 fi
 
 echo "== analyze"
 shopt -s nullglob
-: > "$DOC/summary.txt"
 for c in "${selected[@]}"; do
   o=$(out_of "$c")
   if [[ -d "$o" ]]; then  # a sweep: its points, finished or in progress
@@ -73,10 +83,13 @@ for c in "${selected[@]}"; do
     done
     (( ${#points[@]} )) || continue
     mapfile -t points < <(printf '%s\n' "${points[@]}" | sort -V)  # in numeric order
-    granchain analyze "${points[@]}" -o "$A/$c" | tee -a "$DOC/summary.txt" || true
+    granchain analyze "${points[@]}" -o "$A/$c" | tee "$A/$c.summary.txt" || true
   elif [[ -e "$o" || -d "$(dirname "$o")/.$(basename "$o").parts" ]]; then
-    granchain analyze "$o" -o "$A/${c}_analysis.nc" | tee -a "$DOC/summary.txt" || true
+    granchain analyze "$o" -o "$A/${c}_analysis.nc" | tee "$A/$c.summary.txt" || true
   fi
+done
+for c in "${finished[@]}"; do  # ran to the end this time: its analysis is the final one
+  date -u +"%Y-%m-%dT%H:%M:%SZ finished and analyzed" > "$A/$c.complete"
 done
 
 echo "== figures"
@@ -92,15 +105,9 @@ plot beta q1_beta.png "$A/q1_u02_long_analysis.nc" "$P/fig5_weakly_nonlinear/amp
 plot beta q2_beta.png "$A/q2_u10_3e4_analysis.nc" "$A/q2_u10_1e5_analysis.nc" \
   "$P/fig4_displacement/amplitude=10_dt=0.025_analysis.nc"
 plot amplitude q3_gaps.png "$A"/q3_gaps_displacement/*_analysis.nc "$A"/q3_gaps_momentum/*_analysis.nc
-plot amplitude q4_map.png "$A"/q4_map_displacement/*_analysis.nc "$A"/q4_map_momentum/*_analysis.nc
+plot amplitude q4_map.png "$A"/q4_map_displacement_*/*_analysis.nc "$A"/q4_map_momentum_*/*_analysis.nc
 
 echo "== tables"
-python scripts/open_tables.py "$A" "$RES/wall_times.txt" > "$DOC/tables.md"
-if (( ! quick )); then  # the analysis files (each < 5 MB) go next to the figures
-  for f in "$A"/*_analysis.nc "$A"/*/*_analysis.nc; do
-    rel=${f#"$A"/}
-    mkdir -p "$DOC/analysis/$(dirname "$rel")" && cp "$f" "$DOC/analysis/$rel"
-  done
-  [[ -e "$RES/wall_times.txt" ]] && cp "$RES/wall_times.txt" "$DOC/wall_times.txt"
-fi
+cat "$A"/*.summary.txt > "$DOC/summary.txt" 2>/dev/null || true
+python scripts/open_tables.py "$A" "$DOC/wall_times.txt" > "$DOC/tables.md"
 echo "== done in $(( $(date +%s) - start )) s; figures and tables in $DOC"
