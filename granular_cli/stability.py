@@ -17,7 +17,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .chain import HERTZ, HERTZ_F0, Chain
+from .chain import HERTZ_F0, Chain
 from .integrators import CORRECTOR, DRIFT, Method, get_method
 
 
@@ -54,17 +54,14 @@ def stability_limit(name: str) -> float:
 
 
 def _stiffnesses(chain: Chain, u: np.ndarray) -> np.ndarray:
-    """Contact stiffnesses k_c at state u, c = 1..N+1 (index 0 unused): the vectorized
-    counterpart of the stiffness loop of forces._contact_forces_stiffness."""
-    k = np.zeros(chain.N + 2)
-    x = u[:-1] - u[1:]
-    if chain.model == HERTZ:
-        inv = chain.invdelta[1:]
-        k[1:] = 0.25 * np.sqrt(np.maximum(1.0 + x * inv, 0.0)) * inv
-    elif chain.model == HERTZ_F0:
-        k[1:] = 1.5 * chain.A[1:] * np.sqrt(np.maximum(x, 0.0))
-    else:
-        k[1:] = chain.K[1:]
+    """Contact stiffnesses k_c at state u, c = 1..N+1 (index 0 unused), from the loop kernel
+    the corrector runs (forces._contact_forces_stiffness): the law is written once."""
+    from .forces import _contact_forces_stiffness
+
+    c, k = np.zeros(chain.N + 2), np.zeros(chain.N + 2)
+    _contact_forces_stiffness(chain.model, np.ascontiguousarray(u, dtype=np.float64), chain.A,
+                              chain.invdelta, chain.K, c, k)
+    k[0] = 0.0
     return k
 
 

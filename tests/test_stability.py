@@ -206,8 +206,8 @@ def test_tiny_time_steps_stay_at_rounding_level(method):
 
 @pytest.mark.parametrize("model,precompression", [("hertz", True), ("hertz", False),
                                                   ("harmonic", True)])
-def test_vectorized_stiffnesses_match_the_kernel(model, precompression):
-    """stability._stiffnesses against the corrector's loop kernel and the law of MODEL.md §3."""
+def test_stability_stiffnesses_are_the_kernel_and_the_law(model, precompression):
+    """stability._stiffnesses (the corrector's loop kernel) and the law of MODEL.md §3."""
     from granular_cli.forces import _contact_forces_stiffness
     from granular_cli.stability import _stiffnesses
 
@@ -224,5 +224,6 @@ def test_vectorized_stiffnesses_match_the_kernel(model, precompression):
     else:  # (3/2) A [delta + x]_+^(1/2)
         law = 1.5 * chain.A[1:] * np.sqrt(np.maximum(chain.delta[1:] + x, 0.0))
     assert (law == 0).any() == (model == "hertz")  # the random state opens gaps
-    np.testing.assert_allclose(k[1:], kk[1:], rtol=1e-14, atol=0)
+    np.testing.assert_array_equal(k[1:], kk[1:])
     np.testing.assert_allclose(k[1:], law, rtol=1e-12, atol=0)
+    assert k[0] == 0.0
