@@ -404,15 +404,24 @@ def reduce_beta(ctx: Reduction) -> tuple[dict, dict, dict]:
         "beta_last_note": "beta at t_max from one-sided LOWESS and stencils: it trails a beta "
                           "that still changes; beta_centered is the last centred value",
     }
-    kc = centred_index(x.size, half)
-    attrs["beta_centered"] = float(beta[kc])
-    attrs["beta_centered_time"] = float(10 ** x[kc])
-    if p.n_bootstrap > 0:
-        attrs["beta_last_ci_low"] = float(out["beta_ci_low"][1][-1])
-        attrs["beta_last_ci_high"] = float(out["beta_ci_high"][1][-1])
-        attrs["beta_centered_ci_low"] = float(out["beta_ci_low"][1][kc])
-        attrs["beta_centered_ci_high"] = float(out["beta_ci_high"][1][kc])
+    attrs.update(beta_end_attrs(10 ** x, beta, half,
+                                *((out["beta_ci_low"][1], out["beta_ci_high"][1])
+                                  if p.n_bootstrap > 0 else (None, None))))
     return out, coords, attrs
+
+
+def beta_end_attrs(beta_time: np.ndarray, beta: np.ndarray, half: int,
+                   lo: Optional[np.ndarray] = None, hi: Optional[np.ndarray] = None) -> dict:
+    """beta_centered (where the centred LOWESS window and stencil last apply) with its time,
+    and the bands of it and of beta_last, as attributes."""
+    kc = centred_index(beta.size, half)
+    attrs = {"beta_centered": float(beta[kc]), "beta_centered_time": float(beta_time[kc])}
+    if lo is not None:
+        attrs["beta_last_ci_low"] = float(lo[-1])
+        attrs["beta_last_ci_high"] = float(hi[-1])
+        attrs["beta_centered_ci_low"] = float(lo[kc])
+        attrs["beta_centered_ci_high"] = float(hi[kc])
+    return attrs
 
 
 def reduce_participation(ctx: Reduction) -> tuple[dict, dict, dict]:

@@ -7,6 +7,8 @@ analysis derives from ensemble means alone, for runs whose raw files are gone.
 What it recomputes, with the same functions ``granchain analyze`` uses (granular_cli.analysis):
   eta, eta_se, eta_inner, eta_inner_se, eta_r_max   from energy_profile_mean (the mean profile
       is what analyze fits, so the numbers are those analyze would give from the run file)
+  beta_centered, its time and band (attributes)   from beta and its band, for files written
+      before the analysis kept them
   front_position, front_amplitude, front_is_pulse, gamma, gamma_se   from velocity_normalized,
       put back on its scale: each snapshot's max |v| is recovered from the file's own
       front_amplitude and front_position, read with the definition that wrote them (the
@@ -25,7 +27,8 @@ import numpy as np
 import xarray as xr
 
 from granular_cli import __version__
-from granular_cli.analysis import AnalysisParams, FRONT_WIDTH, fronts, profile_fits
+from granular_cli.analysis import (AnalysisParams, FRONT_WIDTH, beta_end_attrs, fronts,
+                                   profile_fits)
 from granular_cli.store import write_atomic
 
 
@@ -48,6 +51,12 @@ def rederive(path: Path) -> list[str]:
     with xr.open_dataset(path) as f:
         a = f.load()
     changed, p = [], AnalysisParams()
+    if "beta" in a and "beta_centered" not in a.attrs:
+        band = ((a["beta_ci_low"].values, a["beta_ci_high"].values) if "beta_ci_low" in a
+                else (None, None))
+        a.attrs.update(beta_end_attrs(a["beta_time"].values, a["beta"].values,
+                                      int(a.attrs.get("beta_end_points", 0)), *band))
+        changed.append("beta_centered")
     if "energy_profile_mean" in a:
         off = a["offset"].values
         prof = a["energy_profile_mean"].values
