@@ -103,7 +103,8 @@ def plot_amplitude(analyses):
     gaps = all("gap_ever_near" in a.attrs for a in have)
     fig, axes = plt.subplots(3 if gaps else 2, 1, figsize=(6, 8.5 if gaps else 6.2),
                              sharex=True, layout="constrained")
-    for label, group in pstar_groups(have, "excitation.amplitude", ignore=("integration.",)):
+    for label, group in pstar_groups(have, "excitation.amplitude",
+                                     ignore=("integration.", "ensemble.")):
         amp = np.array([float(a.attrs.get("amplitude", np.nan)) for a in group])
         o = np.argsort(amp)
         g = [group[i] for i in o]

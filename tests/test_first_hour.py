@@ -409,13 +409,14 @@ def test_model_md_has_every_section_the_project_points_to():
 
 def test_amplitude_draws_one_line_per_other_parameter_not_per_dt(sweep):
     """The sweep (amplitude 1, 10 x alpha 1.5, 2): two lines of beta against the amplitude, at
-    x = 1 and 10; a different integration.dt at one point (a zip sweep's dt per amplitude)
-    does not split its line."""
+    x = 1 and 10; a different integration.dt at one point (a zip sweep's dt per amplitude) or
+    ensemble size does not split its line."""
     import yaml
 
     items = analyses(sweep[1])
     spec = yaml.safe_load(items[0].attrs["spec"])
     spec["integration"]["dt"] = spec["integration"]["dt"] / 2
+    spec["ensemble"]["realizations"] = 3
     items[0].attrs["spec"] = yaml.safe_dump(spec)
     fig = _draw("amplitude", items)
     ax = fig.axes[0]
