@@ -46,9 +46,13 @@ def _timeseries(analyses, x, y, lo=None, hi=None, ylabel="", logy=False, refs=()
     """One line per analysis of y against log10 x, with an optional band lo..hi."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4.2), layout="constrained")
-    for a in analyses:
+    labels = [_label(a) for a in analyses]
+    if len(set(labels)) < len(labels):  # the same parameters: tell the runs apart
+        labels = [f"{lab}, t≤{float(a['time'].values[-1]):g}, "
+                  f"R={a.attrs.get('realizations_used', '?')}" for lab, a in zip(labels, analyses)]
+    for a, lab in zip(analyses, labels):
         lx = np.log10(a[x].values)
-        (line,) = ax.plot(lx, a[y].values, label=_label(a))
+        (line,) = ax.plot(lx, a[y].values, label=lab)
         if lo is not None and lo(a) is not None:
             ax.fill_between(lx, lo(a), hi(a), color=line.get_color(), alpha=0.25, lw=0)
     for r in refs:
