@@ -487,28 +487,18 @@ def profile_fits(offset: np.ndarray, prof: np.ndarray, times: np.ndarray,
     """The analysis variables eta, eta_se, eta_inner, eta_inner_se and eta_r_max of the mean
     profiles prof (profile time, bead) at ``times``, against offset n - n0."""
     out = {}
-    etas, ses, inner_etas, inner_ses, rmax = [], [], [], [], []
-    for j, tj in enumerate(times):
-        r_hi = p.eta_max_fraction * tj
-        eta, se, _ = profile_slope(offset, prof[j], p.eta_min, r_hi)
-        eta_i, se_i, _ = profile_slope(offset, prof[j], p.eta_inner_min, r_hi)
-        etas.append(eta)
-        ses.append(se)
-        inner_etas.append(eta_i)
-        inner_ses.append(se_i)
-        rmax.append(r_hi)
-    out["eta"] = (("profile_time",), np.array(etas), {
-        "units": "1", "long_name": "tail slope eta of <h> ~ |n-n0|^-eta",
-        "fit_range": f"{p.eta_min:g} <= |n-n0| <= {p.eta_max_fraction:g} t, "
-                     f"log-binned (20 bins/decade, geometric means), OLS in log-log"})
-    out["eta_se"] = (("profile_time",), np.array(ses),
-                     {"units": "1", "long_name": "standard error of eta (OLS)"})
-    out["eta_inner"] = (("profile_time",), np.array(inner_etas), {
-        "units": "1", "long_name": "eta fitted from closer in, over the localized core too",
-        "fit_range": f"{p.eta_inner_min:g} <= |n-n0| <= {p.eta_max_fraction:g} t, "
-                     f"log-binned (20 bins/decade, geometric means), OLS in log-log"})
-    out["eta_inner_se"] = (("profile_time",), np.array(inner_ses),
-                           {"units": "1", "long_name": "standard error of eta_inner (OLS)"})
+    rmax = p.eta_max_fraction * np.asarray(times, dtype=np.float64)
+    binning = "log-binned (20 bins/decade, geometric means), OLS in log-log"
+    for name, r_min, long_name in (
+            ("eta", p.eta_min, "tail slope eta of <h> ~ |n-n0|^-eta"),
+            ("eta_inner", p.eta_inner_min,
+             "eta fitted from closer in, over the localized core too")):
+        fit = [profile_slope(offset, prof[j], r_min, r_hi)[:2] for j, r_hi in enumerate(rmax)]
+        out[name] = (("profile_time",), np.array([f[0] for f in fit]), {
+            "units": "1", "long_name": long_name,
+            "fit_range": f"{r_min:g} <= |n-n0| <= {p.eta_max_fraction:g} t, {binning}"})
+        out[f"{name}_se"] = (("profile_time",), np.array([f[1] for f in fit]),
+                             {"units": "1", "long_name": f"standard error of {name} (OLS)"})
     out["eta_r_max"] = (("profile_time",), np.array(rmax),
                         {"units": "1", "long_name": "upper end of the eta fit range, in sites"})
     return out

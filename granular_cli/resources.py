@@ -114,7 +114,8 @@ def estimate(spec: RunSpec, n_jobs: int = 1) -> Estimate:
     gaps = 0
     if o.gaps:
         n_gap = int(math.floor(it.t_max / o.gaps.interval + 1e-9)) + 1  # from t = 0
-        gaps = (n_gap + 9) * gap_contacts(spec).size  # uint8 maps; ever open, first time
+        nc = gap_contacts(spec).size  # uint8 snapshots and ever-open flags, float first times
+        gaps = n_gap * nc + nc + 8 * nc
     maps = vel = 0
     if o.spacetime:
         maps = int(math.floor(it.t_max / o.spacetime.interval + 1e-9)) * 8 * \
