@@ -626,6 +626,185 @@ def fronts(v: np.ndarray, n0: int) -> dict:
     return out
 
 
+# -- chaos: the Lyapunov exponent and the deviation vector distribution (docs/CHAOS.md) --------
+
+#: a realization is chaotic at t when d log10 Lambda / d log10 t over the decade before t
+#: (OLS of its samples in [t/10, t]) exceeds this: regular motion gives -1 (a bounded w) or
+#: -1 + 1/ln t (w growing linearly, Lambda ~ ln t / t: -0.87 at t = 1e3), chaos tends to 0
+CHAOS_SLOPE = -0.5
+#: the per-realization slope needs at least this many samples in its decade
+CHAOS_MIN_SAMPLES = 5
+
+
+def decade_slopes(t: np.ndarray, log10_lyapunov: np.ndarray) -> np.ndarray:
+    """OLS slope of log10 Lambda against log10 t over the samples in [t_j / 10, t_j], for every
+    realization (rows) and sample time j; NaN where the decade reaches before the first sample
+    or holds fewer than CHAOS_MIN_SAMPLES samples or a non-finite value."""
+    x = np.log10(t)
+    out = np.full(log10_lyapunov.shape, np.nan)
+    for j in range(t.size):
+        if x[j] - 1.0 < x[0] - 1e-9:
+            continue
+        sel = (x >= x[j] - 1.0 - 1e-9) & (x <= x[j])
+        if sel.sum() < CHAOS_MIN_SAMPLES:
+            continue
+        xs = x[sel] - x[sel].mean()
+        ys = log10_lyapunov[:, sel]
+        ok = np.all(np.isfinite(ys), axis=1)
+        out[ok, j] = (ys[ok] - ys[ok].mean(axis=1, keepdims=True)) @ xs / (xs @ xs)
+    return out
+
+
+def chaos_onset(t: np.ndarray, chaotic: np.ndarray, judged: np.ndarray) -> np.ndarray:
+    """Per realization: the first judged sample time from which it is chaotic at every later
+    judged time to the end; NaN if it is not chaotic at the last one."""
+    onset = np.full(chaotic.shape[0], np.nan)
+    cols = np.flatnonzero(judged)
+    for r in range(chaotic.shape[0]):
+        c = chaotic[r, cols]
+        if c.size == 0 or not c[-1]:
+            continue
+        k = c.size - 1
+        while k > 0 and c[k - 1]:
+            k -= 1
+        onset[r] = t[cols[k]]
+    return onset
+
+
+def reduce_lyapunov(ctx: Reduction) -> tuple[dict, dict, dict]:
+    """<log10 Lambda> with its bootstrap band, the slope d<log10 Lambda>/d log10 t (LOWESS +
+    FD8, as beta), the chaotic fraction and onset, and the DVD's moments and distance from
+    the energy's centre."""
+    ds, p, ppd, t, R, T, IN_T = ctx.ds, ctx.p, ctx.ppd, ctx.t, ctx.R, ctx.T, ctx.IN_T
+    out, coords, attrs = {}, {}, {}
+    if "lyapunov" not in ds:
+        return out, coords, attrs
+    L = ds["lyapunov"].values
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lL = np.where(L > 0, np.log10(np.where(L > 0, L, 1.0)), np.nan)
+    # the slope and its band from the first sample after which every realization has
+    # Lambda > 0 (early on ||w|| can dip below ||w(0)||)
+    bad = ~np.all(np.isfinite(lL), axis=0)
+    k0 = int(np.flatnonzero(bad)[-1]) + 1 if bad.any() else 0
+    mean = np.full(t.size, np.nan)
+    std = np.full(t.size, np.nan)
+    mean[k0:] = lL[:, k0:].mean(axis=0)
+    std[k0:] = lL[:, k0:].std(axis=0, ddof=1) if R > 1 else 0.0
+    out["log10_lyapunov_mean"] = (("time",), mean, {
+        "units": "1", "long_name": "<log10 Lambda> over realizations (Lambda in units of "
+                                   "omega_c), NaN before every realization has Lambda > 0"})
+    out["log10_lyapunov_std"] = (("time",), std, {
+        "units": "1", "long_name": "standard deviation of log10 Lambda over realizations"})
+    tt = t[k0:]
+    if tt.size >= 9 and tt[-1] > tt[0]:
+        x, slope = beta_curve(tt, mean[k0:], ppd, p.smoothing_decades)
+        coords["lyapunov_time"] = ("lyapunov_time", 10 ** x, {
+            "units": T, "long_name": "time of the log10-uniform Lambda-slope grid" + IN_T})
+        out["lyapunov_slope"] = (("lyapunov_time",), slope, {
+            "units": "1", "long_name": "d<log10 Lambda>/d log10 t (LOWESS + FD8, as beta): "
+                                       "-1 for regular motion, towards 0 where chaos persists"})
+        half = int(math.ceil(0.5 * p.smoothing_decades * (x.size - 1) / (x[-1] - x[0])))
+        kc = centred_index(slope.size, half)
+        attrs.update(lyapunov_slope_last=float(slope[-1]), lyapunov_slope_centered=float(slope[kc]),
+                     lyapunov_slope_centered_time=float(10 ** x[kc]))
+        if p.n_bootstrap > 0:
+            lo, hi = bootstrap_beta(tt, lL[:, k0:], ppd, p)
+            band = f"{100 * p.confidence:g}% bootstrap band over realizations"
+            out["lyapunov_slope_ci_low"] = (("lyapunov_time",), lo,
+                                            {"units": "1", "long_name": f"Lambda slope, {band}, low"})
+            out["lyapunov_slope_ci_high"] = (("lyapunov_time",), hi,
+                                             {"units": "1", "long_name": f"Lambda slope, {band}, high"})
+            attrs.update(lyapunov_slope_centered_ci_low=float(lo[kc]),
+                         lyapunov_slope_centered_ci_high=float(hi[kc]))
+    if p.n_bootstrap > 0:
+        rng = np.random.default_rng(p.seed)
+        boots = np.array([lL[rng.integers(0, R, R), k0:].mean(axis=0)
+                          for _ in range(p.n_bootstrap)])
+        q = (1 - p.confidence) / 2
+        for name, qq in (("low", q), ("high", 1 - q)):
+            v = np.full(t.size, np.nan)
+            v[k0:] = np.quantile(boots, qq, axis=0)
+            out[f"log10_lyapunov_ci_{name}"] = (("time",), v, {
+                "units": "1", "long_name": f"<log10 Lambda>, {100 * p.confidence:g}% bootstrap "
+                                           f"band over realizations, {name}"})
+    slopes = decade_slopes(t, lL)
+    judged = np.all(np.isfinite(slopes), axis=0)
+    chaotic = slopes > CHAOS_SLOPE
+    frac = np.where(judged, chaotic.mean(axis=0), np.nan)
+    out["lyapunov_decade_slope"] = (("realization", "time"), slopes, {
+        "units": "1", "long_name": "OLS slope of log10 Lambda against log10 t over the samples "
+                                   "in [t/10, t], per realization"})
+    out["chaotic_fraction"] = (("time",), frac, {
+        "units": "1", "long_name": f"fraction of realizations whose decade slope exceeds "
+                                   f"{CHAOS_SLOPE:g} (chaotic at t)"})
+    onset = chaos_onset(t, chaotic, judged)
+    out["chaos_onset_time"] = (("realization",), onset, {
+        "units": T, "long_name": "first time from which the realization is chaotic at every "
+                                 "later sample, NaN if not chaotic at t_max" + IN_T})
+    attrs.update(chaos_criterion=f"decade slope of log10 Lambda > {CHAOS_SLOPE:g}",
+                 lyapunov_last=float(10 ** mean[-1]) if np.isfinite(mean[-1]) else float("nan"),
+                 lyapunov_last_time=float(t[-1]),
+                 chaotic_fraction_last=float(frac[-1]),
+                 chaos_onset_median=float(np.nanmedian(onset)) if np.isfinite(onset).any()
+                 else float("nan"))
+    for name, long_name in (("dvd_m2", "<log10 m2 of the DVD> (m2 in sites^2)"),):
+        out[f"log10_{name}_mean"] = (("time",), np.log10(ds[name].values).mean(axis=0),
+                                     {"units": "1", "long_name": long_name})
+    out["dvd_participation_mean"] = (("time",), ds["dvd_participation"].values.mean(axis=0),
+                                     {"units": "1", "long_name": "<P> of the DVD, in sites"})
+    dist = np.abs(ds["dvd_centroid"].values - ds["energy_centroid"].values)
+    out["dvd_energy_distance_mean"] = (("time",), dist.mean(axis=0), {
+        "units": "1", "long_name": "<|DVD centroid - energy centroid|> over realizations, in "
+                                   "sites"})
+    width = np.sqrt(ds["m2"].values)
+    out["dvd_energy_distance_relative"] = (("time",), (dist / width).mean(axis=0), {
+        "units": "1", "long_name": "<|DVD centroid - energy centroid| / sqrt(m2)>: the distance "
+                                   "in units of the energy's width"})
+    attrs.update(dvd_energy_distance_last=float(dist[:, -1].mean()),
+                 dvd_energy_distance_relative_last=float((dist / width)[:, -1].mean()),
+                 dvd_participation_last=float(ds["dvd_participation"].values[:, -1].mean()),
+                 participation_last=float(ds["participation"].values[:, -1].mean()))
+    return out, coords, attrs
+
+
+#: the DVD map kept in the analysis file: beads within this margin of the energy's front
+DVD_MAP_MARGIN = 50
+
+
+def reduce_dvd(ctx: Reduction) -> tuple[dict, dict, dict]:
+    """<xi_n> over realizations by n - n0, and log10 xi_n of the first realization with the
+    energy's leading edges (the space-time map of the dvd plot), cut to the beads within
+    DVD_MAP_MARGIN of the widest energy front."""
+    ds, n0, T, IN_T = ctx.ds, ctx.n0, ctx.T, ctx.IN_T
+    out, coords = {}, {}
+    if "dvd" not in ds:
+        return out, coords, {}
+    offset = ds["bead"].values - n0
+    coords["dvd_time"] = ("dvd_time", ds["dvd_time"].values,
+                          {"units": T, "long_name": "time of the deviation vector distributions"
+                                                    + IN_T})
+    coords["offset"] = ("offset", offset, {"units": "1", "long_name": "n - n0"})
+    out["dvd_mean"] = (("dvd_time", "offset"), mean_over_realizations(ds["dvd"]),
+                       {"units": "1", "long_name": "<xi_n> over realizations"})
+    front = ds["dvd_energy_front"].values[0]  # (dvd_time, side)
+    reach = int(np.abs(front).max()) + DVD_MAP_MARGIN
+    keep = np.abs(offset) <= reach
+    coords["map_offset"] = ("map_offset", offset[keep],
+                            {"units": "1", "long_name": "n - n0 of the DVD map"})
+    xi = ds["dvd"].isel(realization=0).values[:, keep]
+    with np.errstate(divide="ignore"):
+        out["log10_dvd_map"] = (("dvd_time", "map_offset"), np.log10(xi), {
+            "units": "1", "long_name": "log10 xi_n of realization "
+                                       f"{int(ds['realization'].values[0])}",
+            "realization": int(ds["realization"].values[0])})
+    out["dvd_map_energy_front"] = (("dvd_time", "side"), front, {
+        "units": "1", "long_name": "n - n0 of the energy's leading edges (left, right) in the "
+                                   "DVD map's realization"})
+    coords["side"] = ("side", np.array([-1, 1], np.int64), {"units": "1",
+                                                            "long_name": "-1: left, 1: right"})
+    return out, coords, {}
+
+
 def summary_row(a: xr.Dataset) -> dict:
     """One row of the summary table of an analysis Dataset."""
     return {
@@ -641,6 +820,9 @@ def summary_row(a: xr.Dataset) -> dict:
         "P*": float(a["participation_star"]),
         "P*_se": float(a["participation_star"].attrs.get("standard_error", float("nan"))),
         "max_err": a.attrs.get("energy_error_max", float("nan")),
+        "lyapunov": a.attrs.get("lyapunov_last", float("nan")),
+        "lyapunov_slope": a.attrs.get("lyapunov_slope_centered", float("nan")),
+        "chaotic": a.attrs.get("chaotic_fraction_last", float("nan")),
     }
 
 
@@ -660,6 +842,19 @@ def format_summary(rows: Sequence[dict]) -> str:
         lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} {r['R']:4d} "
                      f"{r['t']:8.3g} {r['beta']:6.2f} {band:>15s} {r.get('t_c', np.nan):8.3g} "
                      f"{r.get('beta_c', np.nan):6.2f} {pst:>12s} {r['max_err']:14.2e}")
+    chaos = [r for r in rows if np.isfinite(r.get("lyapunov", np.nan))]
+    if chaos:  # the runs with tangent dynamics: Lambda(t_max), its slope and chaotic fraction
+        lines.append("")
+        h2 = (f"{'run':28s} {'parameters':28s} {'Lambda(t_max)':>13s} {'slope_c':>8s} "
+              f"{'chaotic':>8s}")
+        lines += [h2, "-" * len(h2)]
+        for r in chaos:
+            lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} "
+                         f"{r['lyapunov']:13.3e} {r['lyapunov_slope']:8.2f} {r['chaotic']:8.2f}")
     lines.append("beta* at t_max comes from one-sided LOWESS and stencils and trails a beta that "
                  "still changes; beta_c is beta where the centred ones last apply (t_c)")
+    if chaos:
+        lines.append(f"Lambda(t_max) = 10^<log10 Lambda>; slope_c: d<log10 Lambda>/d log10 t where "
+                     f"centred (-1 regular, -> 0 chaotic); chaotic: fraction with a decade slope "
+                     f"> {CHAOS_SLOPE:g} at t_max")
     return "\n".join(lines)

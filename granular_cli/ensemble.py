@@ -16,7 +16,8 @@ from typing import Iterable, Iterator, Optional, Protocol, Union
 import numpy as np
 
 from .chain import Chain, build_chain, draw_radii, model_code
-from .integrators import Method, get_method, integrate
+from .integrators import CORRECTOR, Method, get_method, integrate
+from .names import TANGENT_METHODS
 from .observables import (BLOWUP_CHECK_STEPS, BLOWUP_ENERGY_ERROR, ROWS, SUGGEST_DT_TOLERANCE,
                           Observation)
 from .observers import total_energy
@@ -41,6 +42,25 @@ def initial_state(spec: RunSpec, chain: Chain) -> tuple[np.ndarray, np.ndarray]:
     else:
         p[n0] = a / chain.invm[n0]
     return u, p
+
+
+def initial_tangent(spec: RunSpec, chain: Chain, realization: int) -> "Tangent":
+    """w(0) of observe.lyapunov, a unit vector: ``site``, du_{n0} = 1 and everything else 0;
+    ``random``, du_n and dp_n standard normal deviates for the beads within half_width of n0
+    (the second child of SeedSequence([seed, realization]), whose entropy also draws the
+    radii), divided by their norm."""
+    lyap = spec.observe.lyapunov
+    du, dp = np.zeros(chain.N + 2), np.zeros(chain.N + 2)
+    n0 = spec.site
+    if lyap.initial == "site":
+        du[n0] = 1.0
+    else:
+        a, b = max(1, n0 - lyap.half_width), min(chain.N, n0 + lyap.half_width)
+        seq = np.random.SeedSequence([spec.ensemble.seed, realization]).spawn(2)[1]
+        g = np.random.default_rng(seq).standard_normal((2, b - a + 1))
+        g /= np.sqrt(np.sum(g * g))
+        du[a:b + 1], dp[a:b + 1] = g[0], g[1]
+    return Tangent(du, dp)
 
 
 class Stepper:
@@ -68,6 +88,8 @@ class Stepper:
         self._reach = m.reach_per_step()
         self.watch_lo = 1
         self.first_open = np.zeros(0, np.int64)
+        self.tangent: Optional[Tangent] = None
+        self._none = np.zeros(0)
 
     def watch(self, contacts: np.ndarray, first_open: Optional[np.ndarray] = None) -> None:
         """Check the consecutive ``contacts`` for an opening before every kick from now on:
@@ -78,13 +100,62 @@ class Stepper:
         self.first_open = (np.full(contacts.size, -1, np.int64) if first_open is None
                            else first_open)
 
+    def follow(self, tangent: "Tangent") -> None:
+        """Advance the deviation vector ``tangent`` with the orbit from now on, by the tangent
+        map of every stage (integrators._stage).  Methods with a corrector have none."""
+        if any(k == CORRECTOR for k in self.method.kinds):
+            raise ValueError(f"method {self.method.name} has no tangent map here (its "
+                             f"corrector's is singular where a contact closes); tangent "
+                             f"dynamics needs one of {', '.join(TANGENT_METHODS)}")
+        self.tangent = tangent
+
     def advance(self, u: np.ndarray, p: np.ndarray, n_steps: int, step0: int = 0) -> None:
-        """n_steps steps; step0 = the steps done before (it only numbers the gap watch's)."""
+        """n_steps steps; step0 = the steps done before (it only numbers the gap watch's).
+        A followed deviation vector is renormalized afterwards if its norm left the safe
+        range (Tangent.keep_safe)."""
         c = self.chain
+        w = self.tangent
         integrate(self._kinds, self._coefs, int(n_steps), float(self.dt), int(c.model), u, p,
                   c.invm, c.A, c.invdelta, c.K, self._c, self._k, self._w, self.window,
                   self._check, self._reach, c.delta, self.watch_lo, self.first_open,
-                  int(step0))
+                  int(step0), self._none if w is None else w.du,
+                  self._none if w is None else w.dp)
+        if w is not None:
+            w.keep_safe()
+
+
+class Tangent:
+    """A deviation vector w = (du, dp) of the orbit (p = m du/dt, normalized units) and the
+    logarithm of the norms divided out of it so far: ln ||w(t)|| / ||w(0)|| = log_norm +
+    ln ||w||, with ||w||^2 = sum_n (du_n^2 + dp_n^2) over beads 1..N (walls are 0).
+
+    w is linear in w(0), so dividing it by its norm changes nothing but the bookkeeping: it is
+    renormalized whenever its norm leaves SAFE (checked after every advance, i.e. at least
+    every BLOWUP_CHECK_STEPS steps) and at every sample (``renormalize``)."""
+
+    SAFE = (1e-100, 1e100)
+
+    def __init__(self, du: np.ndarray, dp: np.ndarray, log_norm: float = 0.0):
+        self.du, self.dp, self.log_norm = du, dp, float(log_norm)
+
+    def norm(self) -> float:
+        return float(np.sqrt(np.dot(self.du, self.du) + np.dot(self.dp, self.dp)))
+
+    def renormalize(self) -> float:
+        """Divide w by its norm and add ln ||w|| to log_norm; return ln ||w(t)|| / ||w(0)||."""
+        n = self.norm()
+        if n > 0 and np.isfinite(n):
+            self.du /= n
+            self.dp /= n
+            self.log_norm += float(np.log(n))
+        else:
+            self.log_norm = np.nan
+        return self.log_norm
+
+    def keep_safe(self) -> None:
+        n = self.norm()
+        if not self.SAFE[0] < n < self.SAFE[1]:
+            self.renormalize()
 
 
 class EnergyToleranceError(RuntimeError):
@@ -124,7 +195,7 @@ class Resumable(Protocol):
     def save(self, state: dict) -> None: ...
 
 
-_STATE_KEYS = ("_u", "_p", "_window", "_step", "_attempt", "_E0")
+_STATE_KEYS = ("_u", "_p", "_window", "_step", "_attempt", "_E0")  # + _du, _dp, _log_norm
 
 
 def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule] = None,
@@ -173,6 +244,9 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
     stepper = Stepper(chain, spec.integration.method, sched.dt, window=spec.integration.window,
                       start=spec.site)
     E0 = total_energy(chain, u, p)
+    tangent = initial_tangent(spec, chain, realization) if spec.observe.lyapunov else None
+    if tangent is not None:
+        stepper.follow(tangent)
     tol = spec.integration.energy_tolerance
     rows = [r for r in ROWS if r.wanted(spec, realization)]
     out = {"blow_up_time": np.array(np.nan), "blow_up_error": np.array(np.nan),
@@ -192,12 +266,16 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
         w = state["_window"]
         stepper.window[:] = (min(w[0], stepper.window[0]), max(w[1], stepper.window[1]))
         step, E0 = int(state["_step"]), float(state["_E0"])
+        if tangent is not None:
+            tangent.du[:], tangent.dp[:] = state["_du"], state["_dp"]
+            tangent.log_norm = float(state["_log_norm"])
         out.update({k: np.array(v) for k, v in state.items() if not k.startswith("_")})
     if watcher is not None:
         stepper.watch(watcher.watch(spec),
                       None if state is None else watcher.unwatched(out, sched.dt))
     if state is None and 0 in due:  # t = 0, before the first step
         obs = Observation(spec, chain, u, p, E0, 0.0, 0.0, E)
+        obs.tangent = tangent
         for r, j in due[0]:
             r.record(obs, out, j)
     # every realization stops at every step of the schedule (the same integrator calls, so the
@@ -214,6 +292,9 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
                 saved = {k: v for k, v in out.items() if k not in ("abandoned", "radii")}
                 saved.update(_u=u, _p=p, _window=stepper.window.copy(), _step=np.array(step),
                              _attempt=np.array(attempt), _E0=np.array(E0))
+                if tangent is not None:
+                    saved.update(_du=tangent.du, _dp=tangent.dp,
+                                 _log_norm=np.array(tangent.log_norm))
                 resumable.save(saved)
                 if stop:
                     raise StopRequested(realization)
@@ -237,6 +318,7 @@ def _attempt(spec: RunSpec, realization: int, sched: Schedule, strict: bool,
         if step not in due:  # a blow-up check, or a step only other realizations record
             continue
         obs = Observation(spec, chain, u, p, H, err, t, E)
+        obs.tangent = tangent
         for r, j in due[step]:
             r.record(obs, out, j)
         if strict and tol is not None and step in samples and not err <= tol:

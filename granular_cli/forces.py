@@ -133,6 +133,34 @@ def kick(model, h, u, p, invm, A, invdelta, K, c, lo, hi, hd=0.0):
 
 
 @njit(**_JIT)
+def kick_tangent(model, h, u, p, du, dp, invm, A, invdelta, K, c, k, w, lo, hi, hd=0.0):
+    """The kick and its tangent map at the same u (docs/CHAOS.md), one sqrt per contact:
+    p_n += h f_n(u) as ``kick``, and dp_n += h (dc_n - dc_{n+1}) = -h (H(u) du)_n with
+    dc_i = k_i (du_{i-1} - du_i) the change of contact force i (k_i = 0 across an open gap,
+    and for F = 0 wherever a contact does not touch); then, if hd != 0, the drift that
+    follows, for (u, p) and for (du, dp), fused into the same pass.  c, k, w are scratch."""
+    a, b = lo - 1, hi + 2
+    uu, pp, cc, mm = u[a:b], p[a:b], c[a:b], invm[a:b]
+    duu, dpp, kk, ww = du[a:b], dp[a:b], k[a:b], w[a:b]
+    _contact_forces_stiffness(model, uu, A[a:b], invdelta[a:b], K[a:b], cc, kk)
+    m = uu.size
+    for i in range(1, m):
+        ww[i] = kk[i] * (duu[i - 1] - duu[i])
+    if hd != 0.0:
+        for i in range(1, m - 1):
+            pi = pp[i] + h * (cc[i] - cc[i + 1])
+            pp[i] = pi
+            uu[i] += hd * pi * mm[i]
+            qi = dpp[i] + h * (ww[i] - ww[i + 1])
+            dpp[i] = qi
+            duu[i] += hd * qi * mm[i]
+    else:
+        for i in range(1, m - 1):
+            pp[i] += h * (cc[i] - cc[i + 1])
+            dpp[i] += h * (ww[i] - ww[i + 1])
+
+
+@njit(**_JIT)
 def _accelerations(c, invm, w):
     """w_i = (c_i - c_{i+1}) / m_i = f_i / m_i, i = 1..m-2."""
     for i in range(1, w.size - 1):

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .forces import corrector, drift, kick
+from .forces import corrector, drift, kick, kick_tangent
 from .names import METHOD_NAMES
 
 DRIFT, KICK, CORRECTOR = 0, 1, 2
@@ -114,13 +114,23 @@ def get_method(name: str) -> Method:
 
 
 @njit(cache=True)
-def _stage(kind, a, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi, ad):
+def _stage(kind, a, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi, ad, du, dp):
     """Apply one stage (coefficient a); a kick or corrector also applies the drift ad that
-    follows it, fused into its last pass (ad = 0: none)."""
+    follows it, fused into its last pass (ad = 0: none).  With a deviation vector (du, dp of
+    size > 0) the stage's tangent map is applied to it too: a drift moves du by a tau M^-1 dp,
+    a kick moves dp by -a tau H(u) du at the u of that kick (forces.kick_tangent).  The
+    corrector has no tangent here (Stepper refuses SABA2C with one)."""
+    tangent = du.size > 0
     if kind == 0:
         drift(a * tau, u, p, invm, lo, hi)
+        if tangent:
+            drift(a * tau, du, dp, invm, lo, hi)
     elif kind == 1:
-        kick(model, a * tau, u, p, invm, A, invdelta, K, c, lo, hi, ad * tau)
+        if tangent:
+            kick_tangent(model, a * tau, u, p, du, dp, invm, A, invdelta, K, c, k, w, lo, hi,
+                         ad * tau)
+        else:
+            kick(model, a * tau, u, p, invm, A, invdelta, K, c, lo, hi, ad * tau)
     else:
         corrector(model, a * tau * tau * tau, u, p, invm, A, invdelta, K, c, k, w, lo, hi,
                   ad * tau)
@@ -143,15 +153,24 @@ def _stream(kinds, coefs, i, total):
 
 
 @njit(cache=True)
-def _support_window(u, p, lo, hi, N, margin):
-    """Grow [lo, hi] to cover every non-zero u or p in it, plus ``margin`` sites each side."""
+def _moves(u, p, du, dp, n):
+    """Is bead n away from rest: u, p (or the deviation vector du, dp, if any) non-zero?"""
+    if u[n] != 0.0 or p[n] != 0.0:
+        return True
+    return du.size > 0 and (du[n] != 0.0 or dp[n] != 0.0)
+
+
+@njit(cache=True)
+def _support_window(u, p, lo, hi, N, margin, du, dp):
+    """Grow [lo, hi] to cover every non-zero u or p (and du, dp) in it, plus ``margin`` sites
+    each side.  The deviation vector obeys the same light cone as the orbit."""
     a = lo
-    while a <= hi and u[a] == 0.0 and p[a] == 0.0:
+    while a <= hi and not _moves(u, p, du, dp, a):
         a += 1
     if a > hi:  # nothing moves: keep the window
         return lo, hi
     b = hi
-    while u[b] == 0.0 and p[b] == 0.0:
+    while not _moves(u, p, du, dp, b):
         b -= 1
     return max(1, min(lo, a - margin)), min(N, max(hi, b + margin))
 
@@ -171,7 +190,7 @@ def watch_gaps(u, delta, lo, first_open, step, a, b):
 
 @njit(cache=True)
 def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, k, w, win,
-              check_every, reach, delta, watch_lo, first_open, step0):
+              check_every, reach, delta, watch_lo, first_open, step0, du, dp):
     """Advance (u, p) by n_steps steps of size tau with the method (kinds, coefs).
 
     Acts on the beads win[0]..win[1] and returns with the state synchronized.  With
@@ -187,6 +206,10 @@ def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, 
     first_open = the number of steps done before the step it happens in (step0 for the first
     step of this call: its time is then the start of that step, within one tau of the kick).
     first_open of size 0: no watch.  It only reads u: the numbers are the same.
+
+    Tangent dynamics: with du, dp of size N+2 (size 0: none) the deviation vector is advanced
+    by the tangent map of every stage (see _stage), and the window covers its support too.
+    The orbit's numbers are the same with or without it.
     """
     if n_steps <= 0:
         return
@@ -199,7 +222,7 @@ def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, 
     i = 0
     while i < total:
         if check_every > 0 and i >= next_check:
-            lo, hi = _support_window(u, p, lo, hi, N, margin)
+            lo, hi = _support_window(u, p, lo, hi, N, margin, du, dp)
             next_check += check_every * per
         kind, a = _stream(kinds, coefs, i, total)
         if kind == 1 and first_open.size > 0:  # a kick is stage i >= 1, of step (i - 1) // per
@@ -209,7 +232,7 @@ def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, 
             kind2, a2 = _stream(kinds, coefs, i + 1, total)
             if kind2 == 0:  # fuse the following drift into this kick / corrector
                 ad = a2
-        _stage(kind, a, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi, ad)
+        _stage(kind, a, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi, ad, du, dp)
         i += 2 if ad != 0.0 else 1
     win[0] = lo
     win[1] = hi

@@ -7,6 +7,8 @@ name here without its table entry fails at import, and an entry without a name i
 
 #: splitting integrators (integrators.py; docs/MODEL.md §4, docs/ACCURACY.md)
 METHOD_NAMES = ("SABA2C", "SABA2", "ABA2", "ABA864", "YOSHIDA4")
+#: the methods with a tangent map (observe.lyapunov): those without a corrector
+TANGENT_METHODS = ("SABA2", "ABA2", "ABA864", "YOSHIDA4")
 #: where realizations run: a local process pool, or a Dask distributed cluster
 BACKENDS = ("loky", "dask")
 #: figure kinds of granchain plot (plots.py)

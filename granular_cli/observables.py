@@ -72,6 +72,7 @@ class Observation:
         self.spec, self.chain, self.u, self.p, self.n0 = spec, chain, u, p, spec.site
         self.H, self.error, self.t = H, error, t
         self.E = energies(chain, u, p, E)
+        self.tangent = None  # the deviation vector the stepper follows (ensemble.Tangent)
         self._moments = None
 
     @property
@@ -355,8 +356,96 @@ class Velocities(Observable):
                                   "time of the velocity snapshots" + IN_TIME, NORMALIZED_TIME)}
 
 
+#: the energy's front drawn over a DVD: the outermost beads with E_n >= this * max_n E_n
+#: (E ~ velocity^2: the leading edge of analysis.FRONT_THRESHOLD = 1e-6 on |du/dt|)
+ENERGY_FRONT_FRACTION = 1e-12
+
+
+class Lyapunov(Observable):
+    """Tangent dynamics (docs/CHAOS.md): at the log-spaced samples, the finite-time maximum
+    Lyapunov exponent of the deviation vector the stepper follows (renormalized at every
+    sample), and the second moment, participation number and centroid of its distribution
+    xi_n, with the centroid of the energy."""
+
+    name = "lyapunov"
+    section = "lyapunov"
+    schedule = "samples"
+    reducers = ("reduce_lyapunov",)
+    NAMES = ("lyapunov", "dvd_m2", "dvd_participation", "dvd_centroid", "energy_centroid")
+
+    def variables(self, spec):
+        d = ("realization", "time")
+        return (
+            Variable("lyapunov", d, "1", "finite-time maximum Lyapunov exponent "
+                     "Lambda = ln(||w(t)|| / ||w(0)||) / t, ||w||^2 = sum_n (du_n^2 + dp_n^2), "
+                     "in units of the normalized frequency omega_c (1/s: times 1/time_unit_s)"),
+            Variable("dvd_m2", d, "1", "second moment of the deviation vector distribution, "
+                     "sum_n (n - n0)^2 xi_n, in sites^2"),
+            Variable("dvd_participation", d, "1", "participation number of the deviation "
+                     "vector distribution, 1 / sum_n xi_n^2, in sites"),
+            Variable("dvd_centroid", d, "1", "centre of the deviation vector distribution, "
+                     "sum_n (n - n0) xi_n, in sites"),
+            Variable("energy_centroid", d, "1",
+                     "centre of the energy distribution, sum_n (n - n0) h_n, in sites"),
+        )
+
+    def shapes(self, spec, sched):
+        return {n: (sched.samples.size,) for n in self.NAMES}
+
+    def allocate(self, spec, sched, chain):
+        return {n: np.full(sched.samples.size, np.nan) for n in self.NAMES}
+
+    def record(self, obs, out, j):
+        from .observers import centroid, deviation_weights, energy_moments
+
+        w = obs.tangent
+        ln = w.renormalize()
+        out["lyapunov"][j] = ln / obs.t if obs.t > 0 else np.nan
+        xi = deviation_weights(w.du, w.dp)
+        N = obs.chain.N
+        _, out["dvd_m2"][j], out["dvd_participation"][j] = energy_moments(xi, obs.n0, 1, N)
+        out["dvd_centroid"][j] = centroid(xi, obs.n0, 1, N)
+        out["energy_centroid"][j] = centroid(obs.E, obs.n0, 1, N)
+
+
+class DeviationDistribution(Observable):
+    """The deviation vector distribution xi_n of every bead at the times of observe.dvd, with
+    the leading edges of the energy distribution at the same times."""
+
+    name = "dvd"
+    section = "dvd"
+    schedule = "dvd"
+    reducers = ("reduce_dvd",)
+
+    def variables(self, spec):
+        return (Variable("dvd", ("realization", "dvd_time", "bead"), "1",
+                         "deviation vector distribution xi_n = (du_n^2 + dp_n^2) / ||w||^2"),
+                Variable("dvd_energy_front", ("realization", "dvd_time", "side"), "1",
+                         "n - n0 of the outermost beads left and right with E_n >= "
+                         f"{num(ENERGY_FRONT_FRACTION)} max_n E_n (the energy's leading "
+                         "edges), in sites", np.int64))
+
+    def shapes(self, spec, sched):
+        return {"dvd": (sched.dvd.size, spec.chain.N + 2),
+                "dvd_energy_front": (sched.dvd.size, 2)}
+
+    def record(self, obs, out, j):
+        from .observers import deviation_weights, front_edges
+
+        xi = deviation_weights(obs.tangent.du, obs.tangent.dp)
+        out["dvd"][j] = xi / xi.sum()
+        out["dvd_energy_front"][j] = front_edges(obs.E, obs.n0, ENERGY_FRONT_FRACTION)
+
+    def coords(self, spec, sched, present):
+        return {"dvd_time": ("dvd_time", sched.dvd * sched.dt,
+                             "time of the deviation vector distributions" + IN_TIME,
+                             NORMALIZED_TIME),
+                "side": ("side", np.array([-1, 1], np.int64), "-1: left of n0, 1: right", "1")}
+
+
 #: the rows, in the order their variables appear in the run file
-ROWS = (Series(), Radii(), Walls(), Profiles(), Gaps(), Spacetime(), Velocities())
+ROWS = (Series(), Radii(), Walls(), Profiles(), Gaps(), Spacetime(), Velocities(), Lyapunov(),
+        DeviationDistribution())
 
 #: what the driver and the store add per realization (not observed: the run's own record)
 STATUS_VARIABLES = (
@@ -377,10 +466,12 @@ def all_variables(spec: Optional[RunSpec] = None) -> dict:
     from .spec import spec_from_dict
 
     if spec is None:  # every section on, to list them all
-        spec = spec_from_dict({"chain": {"N": 3}, "integration": {"t_max": 1.0},
+        spec = spec_from_dict({"chain": {"N": 3},
+                               "integration": {"t_max": 1.0, "method": "ABA864"},
                                "observe": {"profiles": {"times": [1.0]}, "gaps": {"interval": 1.0},
                                            "spacetime": {"interval": 1.0},
-                                           "velocities": {"times": [1.0]}}})
+                                           "velocities": {"times": [1.0]},
+                                           "lyapunov": {}, "dvd": {"times": [1.0]}}})
     out = {}
     for row in ROWS:
         if row.active(spec):

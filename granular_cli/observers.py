@@ -64,3 +64,28 @@ def gap_open(chain: Chain, u: np.ndarray, contacts: np.ndarray) -> np.ndarray:
 def velocities(chain: Chain, p: np.ndarray) -> np.ndarray:
     """du_n/dt of beads 0..N+1 (walls 0)."""
     return p * chain.invm
+
+
+@njit(cache=True)
+def centroid(E, n0, lo, hi):
+    """sum_n (n - n0) E_n / sum_n E_n over beads lo..hi: the centre of a distribution, in
+    sites from n0."""
+    s = 0.0
+    sx = 0.0
+    for n in range(lo, hi + 1):
+        s += E[n]
+        sx += (n - n0) * E[n]
+    return sx / s
+
+
+def deviation_weights(du: np.ndarray, dp: np.ndarray) -> np.ndarray:
+    """du_n^2 + dp_n^2 of beads 0..N+1: the deviation vector distribution before its norm,
+    xi_n = (du_n^2 + dp_n^2) / ||w||^2 (Skokos, Gkolias & Flach 2013)."""
+    return du * du + dp * dp
+
+
+def front_edges(E: np.ndarray, n0: int, fraction: float) -> tuple[int, int]:
+    """(n_left - n0, n_right - n0): the outermost beads on either side of n0 (n0 included)
+    with E_n >= fraction * max_n E_n, the leading edges of the distribution E."""
+    big = np.flatnonzero(E >= fraction * E.max())
+    return int(big[0]) - n0, int(big[-1]) - n0

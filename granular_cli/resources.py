@@ -124,13 +124,16 @@ def estimate(spec: RunSpec, n_jobs: int = 1) -> Estimate:
         vel = len(o.velocities.times) * bead
     n_map = len(set(o.spacetime.realizations)) if o.spacetime else 0
     n_vel = len(set(o.velocities.realizations)) if o.velocities else 0
-    per_real = series + profiles + gaps  # every realization
+    if o.lyapunov:  # Lyapunov exponent and the DVD's m2, P and centre, the energy's centre
+        series += 5 * 8 * ns + 3 * bead  # + the deviation vector (du, dp) in the state
+    dvd = len(o.dvd.times) * (bead + 16) if o.dvd else 0  # xi_n and the energy's front
+    per_real = series + profiles + gaps + dvd  # every realization
     largest = per_real + (maps if n_map else 0) + (vel if n_vel else 0)  # the largest one
     parts = R * per_real + n_map * maps + n_vel * vel
     state = largest + 3 * bead
     worker = BASE_PROCESS + CHAIN_ARRAYS * bead + WORKER_COPIES * largest
     main = BASE_PROCESS + PARENT_COPIES * largest + 64 * R  # + a few numbers per realization
-    big = max(bead, profiles, gaps, maps, vel)  # the largest single variable of one part
+    big = max(bead, profiles, gaps, maps, vel, dvd)  # the largest single variable of one part
     assembly = BASE_PROCESS + 4 * big + 8 * 8 * R + 64 * MiB  # + netCDF chunk cache
     analysis = BASE_PROCESS + 3 * big + 5 * 8 * ns * R + 64 * MiB
     return Estimate(per_real, state, worker, main, assembly, analysis, parts,

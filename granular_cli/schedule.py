@@ -29,18 +29,20 @@ class Schedule:
     gaps: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     spacetime: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     velocities: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    dvd: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
 
     @property
     def all_steps(self) -> np.ndarray:
         return np.unique(np.concatenate([self.samples, self.profiles, self.gaps,
-                                         self.spacetime, self.velocities]))
+                                         self.spacetime, self.velocities, self.dvd]))
 
     def halved(self) -> "Schedule":
         """The same observation times with dt / 2 (every step index doubled; exact in binary
         floating point, so step * dt is the same number)."""
         return Schedule(dt=self.dt / 2, n_steps=2 * self.n_steps, samples=2 * self.samples,
                         profiles=2 * self.profiles, gaps=2 * self.gaps,
-                        spacetime=2 * self.spacetime, velocities=2 * self.velocities)
+                        spacetime=2 * self.spacetime, velocities=2 * self.velocities,
+                        dvd=2 * self.dvd)
 
 
 def log_sample_steps(n_steps: int, points_per_decade: int) -> np.ndarray:
@@ -67,6 +69,7 @@ def make_schedule(spec: RunSpec) -> Schedule:
         gaps=np.r_[0, _linear_steps(o.gaps.interval, dt, n)] if o.gaps else empty,  # from t = 0
         spacetime=_linear_steps(o.spacetime.interval, dt, n) if o.spacetime else empty,
         velocities=_to_steps(o.velocities.times, dt, n) if o.velocities else empty,
+        dvd=_to_steps(o.dvd.times, dt, n) if o.dvd else empty,
     )
 
 

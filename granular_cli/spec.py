@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Annotated, Any, List, Literal, Optional, Union
 
 import yaml
-from .names import BACKENDS, METHOD_NAMES  # noqa: F401 (BACKENDS re-exported)
+from .names import BACKENDS, METHOD_NAMES, TANGENT_METHODS  # noqa: F401 (BACKENDS re-exported)
 from pydantic import (BaseModel, ConfigDict, Field, ValidationError, field_validator,
                       model_validator)
 
@@ -166,11 +166,31 @@ class VelocitiesSpec(_Section):
     realizations: List[int] = Field([0], min_length=1)
 
 
+class LyapunovSpec(_Section):
+    """Tangent dynamics (docs/CHAOS.md): a deviation vector w = (du, dp) follows the orbit;
+    the finite-time maximum Lyapunov exponent and the moments of the deviation vector
+    distribution at the log-spaced samples."""
+
+    initial: Literal["site", "random"] = Field(
+        "site", description="w(0): du = 1 at n0 (site), or a unit vector of normal deviates "
+                            "over the beads within half_width of n0 (random)")
+    half_width: int = Field(10, ge=0, description="random: beads n0-half_width .. n0+half_width")
+
+
+class DvdSpec(_Section):
+    """Deviation vector distribution xi_n of every bead at the given times, every realization
+    (needs observe.lyapunov)."""
+
+    times: List[float] = Field(min_length=1)
+
+
 class ObserveSpec(_Section):
     profiles: Optional[ProfilesSpec] = None
     gaps: Optional[GapsSpec] = None
     spacetime: Optional[SpacetimeSpec] = None
     velocities: Optional[VelocitiesSpec] = None
+    lyapunov: Optional[LyapunovSpec] = None
+    dvd: Optional[DvdSpec] = None
 
 
 class RunSpec(_Section):
@@ -194,7 +214,14 @@ class RunSpec(_Section):
                              "(without precompression there is no linear coupling)")
         t_max, dt, R = self.integration.t_max, self.integration.dt, self.ensemble.realizations
         obs = self.observe
-        for name in ("profiles", "velocities"):
+        if obs.dvd is not None and obs.lyapunov is None:
+            raise ValueError("observe.dvd needs observe.lyapunov (the deviation vector it "
+                             "distributes), e.g. lyapunov: {initial: site}")
+        if obs.lyapunov is not None and self.integration.method not in TANGENT_METHODS:
+            raise ValueError(f"observe.lyapunov: method {self.integration.method} has no tangent "
+                             f"map (its corrector's is singular where a contact closes); "
+                             f"allowed: {', '.join(TANGENT_METHODS)}")
+        for name in ("profiles", "velocities", "dvd"):
             sec = getattr(obs, name)
             if sec is not None:
                 bad = [t for t in sec.times if not (0 < t <= t_max * (1 + 1e-12))]
@@ -224,12 +251,21 @@ class RunSpec(_Section):
             return self.excitation.site
         return max(1, self.chain.N // 2)
 
+    def _dump(self) -> dict:
+        """The resolved spec as plain data; observe sections added after 0.3.0 (lyapunov,
+        dvd) only where given, so that earlier specs keep their text and hash."""
+        d = self.model_dump(mode="json")
+        for key in ("lyapunov", "dvd"):
+            if d["observe"].get(key, 0) is None:
+                del d["observe"][key]
+        return d
+
     def to_yaml(self) -> str:
-        return yaml.safe_dump(self.model_dump(mode="json"), sort_keys=False)
+        return yaml.safe_dump(self._dump(), sort_keys=False)
 
     def physics_hash(self) -> str:
         """sha256 of the resolved spec without output.path: equal hashes mean equal numbers."""
-        d = self.model_dump(mode="json")
+        d = self._dump()
         d["output"].pop("path", None)
         d["integration"].pop("window", None)  # bit-identical output either way
         if not d["integration"].get("retries"):  # specs from before retries keep their hash
