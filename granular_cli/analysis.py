@@ -789,11 +789,11 @@ def reduce_dvd(ctx: Reduction) -> tuple[dict, dict, dict]:
     front = ds["dvd_energy_front"].values[0]  # (dvd_time, side)
     reach = int(np.abs(front).max()) + DVD_MAP_MARGIN
     keep = np.abs(offset) <= reach
-    coords["map_offset"] = ("map_offset", offset[keep],
-                            {"units": "1", "long_name": "n - n0 of the DVD map"})
+    coords["dvd_map_offset"] = ("dvd_map_offset", offset[keep],
+                                {"units": "1", "long_name": "n - n0 of the DVD map"})
     xi = ds["dvd"].isel(realization=0).values[:, keep]
     with np.errstate(divide="ignore"):
-        out["log10_dvd_map"] = (("dvd_time", "map_offset"), np.log10(xi), {
+        out["log10_dvd_map"] = (("dvd_time", "dvd_map_offset"), np.log10(xi), {
             "units": "1", "long_name": "log10 xi_n of realization "
                                        f"{int(ds['realization'].values[0])}",
             "realization": int(ds["realization"].values[0])})

@@ -13,7 +13,7 @@ TANGENT_METHODS = ("SABA2", "ABA2", "ABA864", "YOSHIDA4")
 BACKENDS = ("loky", "dask")
 #: figure kinds of granchain plot (plots.py)
 PLOT_KINDS = ("m2", "beta", "participation", "pstar", "amplitude", "center", "profile", "gaps",
-              "spacetime", "velocity")
+              "spacetime", "velocity", "lyapunov", "dvd")
 
 #: exit codes of the CLI (the README's table)
 EXIT_OK = 0

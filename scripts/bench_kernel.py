@@ -8,6 +8,8 @@ evaluations/s (force evaluations per step x contacts), and the ratio of the latt
 of a pure x^(3/2) loop measured in the same run: the arithmetic bound (one sqrt per contact).
 Then the cost of the gap watch (observe.gaps: ``--watch`` contacts around n0 checked before
 every kick): each method's time with the watch over its time without, measured in turn.
+Last, the cost of tangent dynamics (observe.lyapunov, docs/CHAOS.md): each method with a
+tangent map, its time with a deviation vector over its time without (goal <= 2), in turn.
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ import numpy as np
 from numba import njit
 
 from granular_cli import METHODS, Stepper, make_chain, spec_from_dict
-from granular_cli.ensemble import initial_state
+from granular_cli.ensemble import Tangent, initial_state
+from granular_cli.names import TANGENT_METHODS
 
 
 @njit(cache=True, error_model="numpy")
@@ -113,6 +116,27 @@ def main():
                 st.advance(u, p, a.steps)
 
             times[watched] = min(times.get(watched, float("inf")), best_of(go, a.repeat))
+        print(f"{name:8s} {times[True] / times[False]:6.3f}")
+
+    print("tangent dynamics (a deviation vector through every stage): time with / without")
+    for name in TANGENT_METHODS:
+        times = {}
+        for tangent in (False, True, False, True):  # interleaved: the machine drifts
+            st = Stepper(chain, name, 0.1)
+            u0, p0 = initial_state(spec, chain)
+            u0[:] = 1e-3 * np.random.default_rng(1).standard_normal(u0.size)
+            u0[[0, -1]] = 0.0
+            w0 = np.random.default_rng(2).standard_normal((2, u0.size))
+            w0[:, [0, -1]] = 0.0
+
+            def go():
+                u, p = u0.copy(), p0.copy()
+                if tangent:
+                    st.follow(Tangent(w0[0].copy(), w0[1].copy()))
+                st.advance(u, p, a.steps)
+
+            go()  # compile
+            times[tangent] = min(times.get(tangent, float("inf")), best_of(go, a.repeat))
         print(f"{name:8s} {times[True] / times[False]:6.3f}")
 
 

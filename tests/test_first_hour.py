@@ -104,11 +104,13 @@ def test_first_run_with_a_cold_cache_says_it_compiles(tmp_path, monkeypatch):
 
 # -- a small analyzed sweep shared by the tests below -------------------------------------------
 
-SWEEP = dict(small_spec(**{"ensemble.realizations": 4,
+SWEEP = dict(small_spec(**{"ensemble.realizations": 4, "integration.method": "ABA864",
                            "observe": {"profiles": {"times": [25.0, 50.0]},
                                        "gaps": {"half_width": 5, "interval": 10.0},
                                        "spacetime": {"half_width": 20, "interval": 10.0},
-                                       "velocities": {"times": [20.0, 40.0]}}}),
+                                       "velocities": {"times": [20.0, 40.0]},
+                                       "lyapunov": {"initial": "random"},
+                                       "dvd": {"times": [10.0, 25.0, 50.0]}}}),
              sweep={"excitation.amplitude": [10, 1], "chain.alpha": [1.5, 2.0]})
 POINTS = ["amplitude=1_alpha=1.5", "amplitude=1_alpha=2", "amplitude=10_alpha=1.5",
           "amplitude=10_alpha=2"]  # numeric order
@@ -188,7 +190,8 @@ def _draw(kind, items):
     return fig
 
 
-@pytest.mark.parametrize("kind", ["pstar", "participation", "center", "m2", "beta", "profile"])
+@pytest.mark.parametrize("kind", ["pstar", "participation", "center", "m2", "beta", "profile",
+                                  "lyapunov"])
 def test_figures_keep_tick_labels_and_axis_labels_inside(sweep, kind):
     fig = _draw(kind, analyses(sweep[1]))
     r = fig.canvas.get_renderer()
@@ -225,7 +228,7 @@ def test_pstar_of_one_amplitude_is_one_line_without_a_legend(sweep):
     assert len(ax.containers) == 1
 
 
-@pytest.mark.parametrize("kind", ["profile", "gaps", "spacetime", "velocity", "center"])
+@pytest.mark.parametrize("kind", ["profile", "gaps", "spacetime", "velocity", "center", "dvd"])
 def test_positions_are_labelled_from_the_excited_bead_n0(sweep, kind):
     fig = _draw(kind, analyses(sweep[1])[:1])
     labels = " ".join(ax.get_xlabel() + " " + ax.get_ylabel() for ax in fig.axes)
