@@ -148,15 +148,15 @@ def kick_tangent(model, h, u, p, du, dp, invm, A, invdelta, K, c, k, w, lo, hi, 
         ww[i] = kk[i] * (duu[i - 1] - duu[i])
     if hd != 0.0:
         for i in range(1, m - 1):
-            pi = pp[i] + h * (cc[i] - cc[i + 1])
-            pp[i] = pi
-            uu[i] += hd * pi * mm[i]
+            q = pp[i] + h * (cc[i] - cc[i + 1])  # the orbit's kick, as in kick
+            pp[i] = q
+            uu[i] += hd * q * mm[i]
             qi = dpp[i] + h * (ww[i] - ww[i + 1])
             dpp[i] = qi
             duu[i] += hd * qi * mm[i]
     else:
         for i in range(1, m - 1):
-            pp[i] += h * (cc[i] - cc[i + 1])
+            pp[i] = pp[i] + h * (cc[i] - cc[i + 1])  # the orbit's kick, as in kick
             dpp[i] += h * (ww[i] - ww[i + 1])
 
 

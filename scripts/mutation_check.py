@@ -12,6 +12,7 @@ code is 1 if any mutation survived (or a mutation's old text is not found exactl
 
     python scripts/mutation_check.py                 # every mutation, the default tests
     python scripts/mutation_check.py -k center -j 2  # the mutations whose description has 'center'
+    python scripts/mutation_check.py --from 70 --tests tests/test_tangent.py   # numbers 70 ..
     python scripts/mutation_check.py --list
 """
 
@@ -34,7 +35,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.py",
                  "tests/test_forces.py", "tests/test_normalization.py",
-                 "tests/test_gaps_fronts.py")
+                 "tests/test_gaps_fronts.py", "tests/test_tangent.py")
 
 F, O, C, E, S = ("granular_cli/forces.py", "granular_cli/observers.py", "granular_cli/chain.py",
                  "granular_cli/ensemble.py", "granular_cli/spec.py")
@@ -177,6 +178,42 @@ MUTATIONS = [
     (A, 'near = np.abs(ds["contact"].values - n0) <= GAP_NEAR',
         'near = np.abs(ds["contact"].values - n0) < GAP_NEAR',
         "gaps near n0: |n - n0| < 4 instead of <= 4"),
+    # -- issue 14: the tangent map, the Lyapunov and DVD rows, their analysis -----------------
+    (F, "        ww[i] = kk[i] * (duu[i - 1] - duu[i])",
+        "        ww[i] = kk[i] * (duu[i] - duu[i - 1])", "tangent kick: dc with the wrong sign"),
+    (F, "            dpp[i] += h * (ww[i] - ww[i + 1])",
+        "            dpp[i] += h * (ww[i] - ww[i - 1])", "tangent kick: wrong neighbour (no fuse)"),
+    (F, "            qi = dpp[i] + h * (ww[i] - ww[i + 1])",
+        "            qi = dpp[i] + 0.5 * h * (ww[i] - ww[i + 1])", "tangent kick: half the step (fused)"),
+    (F, "            duu[i] += hd * qi * mm[i]", "            duu[i] += hd * qi",
+        "tangent fused drift: without 1/m"),
+    (F, "            q = pp[i] + h * (cc[i] - cc[i + 1])  # the orbit's kick, as in kick",
+        "            q = pp[i] - h * (cc[i] - cc[i + 1])  # the orbit's kick, as in kick",
+        "kick with tangent (fused): the orbit's sign"),
+    (F, "            pp[i] = pp[i] + h * (cc[i] - cc[i + 1])  # the orbit's kick, as in kick",
+        "            pp[i] = pp[i] + h * (cc[i] - cc[i - 1])  # the orbit's kick, as in kick",
+        "kick with tangent (unfused): the orbit's contacts shifted"),
+    (I, "            drift(a * tau, du, dp, invm, lo, hi)",
+        "            drift(0.5 * a * tau, du, dp, invm, lo, hi)", "tangent drift: half the step"),
+    (I, "    return du.size > 0 and (du[n] != 0.0 or dp[n] != 0.0)",
+        "    return False", "window ignores the deviation vector"),
+    (E, "            self.log_norm += float(np.log(n))", "            self.log_norm += float(np.log10(n))",
+        "renormalization: log10 instead of ln"),
+    (E, "        if not self.SAFE[0] < n < self.SAFE[1]:", "        if False:",
+        "no renormalization out of the safe range"),
+    (E, "        g /= np.sqrt(np.sum(g * g))", "        g /= np.sum(g * g)",
+        "random w(0) not a unit vector"),
+    (R, '        out["lyapunov"][j] = ln / obs.t if obs.t > 0 else np.nan',
+        '        out["lyapunov"][j] = ln / (obs.t + 1.0) if obs.t > 0 else np.nan',
+        "Lambda divided by t + 1"),
+    (R, "        _, out[\"dvd_m2\"][j], out[\"dvd_participation\"][j] = energy_moments(xi, obs.n0, 1, N)",
+        "        _, out[\"dvd_m2\"][j], out[\"dvd_participation\"][j] = energy_moments(xi, obs.n0 + 1, 1, N)",
+        "DVD m2 about n0 + 1"),
+    (O, "        sx += (n - n0) * E[n]", "        sx += (n - n0 + 1) * E[n]", "centroid shifted by one"),
+    (A, "CHAOS_SLOPE = -0.5", "CHAOS_SLOPE = -1.5", "chaos criterion: -1.5 (regular counted chaotic)"),
+    (A, "        sel = (x >= x[j] - 1.0 - 1e-9) & (x <= x[j])", "        sel = (x >= x[j] - 0.5 - 1e-9) & (x <= x[j])",
+        "decade slope over half a decade"),
+    (A, "        while k > 0 and c[k - 1]:", "        while k > 1 and c[k - 1]:", "onset never the first judged time"),
 ]
 
 
@@ -251,6 +288,8 @@ def main(argv=None) -> int:
     ap.add_argument("-j", "--jobs", type=int, default=1, help="mutations run in parallel")
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds per mutation")
     ap.add_argument("--tests", nargs="+", default=list(DEFAULT_TESTS))
+    ap.add_argument("--from", dest="first", type=int, default=1,
+                    help="only mutations numbered from this one on (--list shows the numbers)")
     ap.add_argument("--list", action="store_true", help="list the mutations and exit")
     ap.add_argument("--no-baseline", action="store_true",
                     help="skip the run of the unmutated copy (which must pass)")
@@ -260,7 +299,8 @@ def main(argv=None) -> int:
     if bad:
         print("mutations whose old text is not found exactly once:", *bad, sep="\n  ")
         return 2
-    todo = [(i, m) for i, m in enumerate(MUTATIONS, 1) if args.k is None or args.k in m[3]]
+    todo = [(i, m) for i, m in enumerate(MUTATIONS, 1)
+            if (args.k is None or args.k in m[3]) and i >= args.first]
     if args.list:
         for i, (f, _, _, desc) in todo:
             print(f"{i:3d}  {f:28s} {desc}")

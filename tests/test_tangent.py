@@ -345,3 +345,64 @@ def test_lyapunov_invariant_under_jobs_window_and_resume():
     resumed = run_realization(spec, 1, resumable=r)
     for key in ("lyapunov", "dvd", "dvd_participation"):
         assert np.array_equal(resumed[key], one[1][key], equal_nan=True)
+
+
+# -- the analysis, by hand ---------------------------------------------------------------------
+
+def test_decade_slopes_and_onset_by_hand():
+    from granular_cli.analysis import chaos_onset, decade_slopes
+
+    t = 10 ** (np.arange(31) / 10)  # 1 .. 1000, 10 per decade
+    lx = np.log10(t)
+    rows = np.stack([-lx, np.full(t.size, 2.0), -0.3 * lx + 1.0])
+    s = decade_slopes(t, rows)
+    assert np.all(np.isnan(s[:, :10]))  # the decade before t reaches before t = 1
+    assert s[0, 10:] == pytest.approx(-1.0, abs=1e-12)
+    assert s[1, 10:] == pytest.approx(0.0, abs=1e-12)
+    assert s[2, 10:] == pytest.approx(-0.3, abs=1e-12)
+    rows[2, 15] = np.nan  # a missing value: no slope wherever its decade covers it
+    s = decade_slopes(t, rows)
+    assert np.all(np.isnan(s[2, 15:26])) and np.isfinite(s[2, 26])
+
+    tt = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    judged = np.array([False, True, True, True, True, True])
+    ch = np.array([[True, False, True, True, True, True],   # from t = 3
+                   [True, True, True, False, True, True],   # from t = 5
+                   [True, True, True, True, True, False],   # not at the end: NaN
+                   [False, True, True, True, True, True]])  # from t = 2 (t = 1 not judged)
+    on = chaos_onset(tt, ch, judged)
+    assert on[:2].tolist() == [3.0, 5.0] and np.isnan(on[2]) and on[3] == 2.0
+
+
+def test_reduce_lyapunov_by_hand():
+    """Two regular realizations (Lambda = 2/t) and one chaotic (Lambda = 0.01): slopes -1 and
+    0, chaotic fraction 1/3; DVD centroid 3, energy centroid -1, m2 16: distance 4, relative 1."""
+    import xarray as xr
+
+    from granular_cli.analysis import AnalysisParams, Reduction, reduce_lyapunov
+
+    t = 10 ** (np.arange(41) / 10)  # 1 .. 1e4
+    L = np.stack([2.0 / t, 2.0 / t, np.full(t.size, 0.01)])
+    one = np.ones_like(L)
+    d = ("realization", "time")
+    ds = xr.Dataset({"lyapunov": (d, L), "dvd_m2": (d, 100.0 * one),
+                     "dvd_participation": (d, 7.0 * one), "dvd_centroid": (d, 3.0 * one),
+                     "energy_centroid": (d, -1.0 * one), "m2": (d, 16.0 * one),
+                     "participation": (d, 5.0 * one)},
+                    coords={"time": t, "realization": [0, 1, 2]})
+    ctx = Reduction(ds, AnalysisParams(n_bootstrap=0), "hand", 10, 100, t, 3)
+    out, coords, attrs = reduce_lyapunov(ctx)
+    mean = (2 * np.log10(2.0 / t) + np.log10(0.01)) / 3
+    assert out["log10_lyapunov_mean"][1] == pytest.approx(mean, rel=1e-12)
+    # <log10 Lambda> = const - (2/3) log10 t: its slope is -2/3 everywhere
+    assert out["lyapunov_slope"][1] == pytest.approx(-2.0 / 3.0, abs=1e-6)
+    frac = out["chaotic_fraction"][1]
+    assert np.all(np.isnan(frac[:10])) and frac[10:] == pytest.approx(1.0 / 3.0)
+    assert attrs["chaotic_fraction_last"] == pytest.approx(1.0 / 3.0)
+    onset = out["chaos_onset_time"][1]
+    assert np.isnan(onset[0]) and np.isnan(onset[1]) and onset[2] == pytest.approx(10.0)
+    assert out["log10_dvd_m2_mean"][1] == pytest.approx(2.0)
+    assert out["dvd_energy_distance_mean"][1] == pytest.approx(4.0)
+    assert out["dvd_energy_distance_relative"][1] == pytest.approx(1.0)
+    assert attrs["dvd_participation_last"] == 7.0 and attrs["participation_last"] == 5.0
+    assert attrs["lyapunov_last"] == pytest.approx(10 ** mean[-1])

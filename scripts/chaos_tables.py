@@ -1,0 +1,86 @@
+#!/usr/bin/env python
+"""The table of the chaos study (docs/CHAOS.md), from the analysis files of
+scripts/reproduce_chaos.sh.
+
+    python scripts/chaos_tables.py [ANALYSIS_DIR]     # default docs/chaos/analysis
+
+One row per analysis file (a run, or a point of a sweep folder):
+  R, dt          realizations used; the time step (and how many realizations kept dt/2)
+  Lambda(t)      10^<log10 Lambda> at t = 10^2, 10^3 and t_max
+  slope_c        d<log10 Lambda>/d log10 t where the centred LOWESS window last applies (at
+                 t_c), with its 95% bootstrap band: -1 regular, towards 0 chaotic
+  chaotic        fraction of realizations whose decade slope exceeds -0.5 at 10^2, 10^3, t_max
+  onset          median time from which a realization chaotic at t_max stays chaotic
+  P_dvd / P      the participation numbers of the DVD and of the energy at t_max
+  distance       <|DVD centroid - energy centroid|> at t_max, in sites and in units of sqrt(m2)
+  max err        the largest |dE/E|
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+
+def at(a: xr.Dataset, var: str, t: float) -> float:
+    """var (on the sample times) at the last sample <= t."""
+    tt = a["time"].values
+    k = np.searchsorted(tt, t * (1 + 1e-9), side="right") - 1
+    return float(a[var].values[k]) if k >= 0 else float("nan")
+
+
+def fmt(x: float, spec: str = ".2f") -> str:
+    return format(x, spec) if np.isfinite(x) else "–"
+
+
+def row(path: Path) -> str:
+    with xr.open_dataset(path) as a:
+        at_ = a.attrs
+        if "log10_lyapunov_mean" not in a:
+            return ""
+        tmax = float(a["time"].values[-1])
+        lam = [10 ** at(a, "log10_lyapunov_mean", t) for t in (1e2, 1e3, tmax)]
+        fr = [at(a, "chaotic_fraction", t) for t in (1e2, 1e3, tmax)]
+        band = (f" [{fmt(at_.get('lyapunov_slope_centered_ci_low', np.nan))}, "
+                f"{fmt(at_.get('lyapunov_slope_centered_ci_high', np.nan))}]")
+        dt = a["dt_used"].values if "dt_used" in a else np.array([at_.get("dt", np.nan)])
+        halved = int(np.sum(dt < dt.max())) if dt.size else 0
+        dts = f"{dt.max():g}" + (f" ({halved} at dt/2)" if halved else "")
+        return (f"| {at_.get('label', path.stem)} | {int(at_.get('realizations_used', 0))} | {dts} | "
+                + " / ".join(fmt(x, ".2e") for x in lam) + " | "
+                + f"{fmt(at_.get('lyapunov_slope_centered', np.nan))}{band} at "
+                  f"{at_.get('lyapunov_slope_centered_time', np.nan):.3g} | "
+                + " / ".join(fmt(x) for x in fr) + " | "
+                + f"{fmt(at_.get('chaos_onset_median', np.nan), '.3g')} | "
+                + f"{fmt(at_.get('dvd_participation_last', np.nan), '.1f')} / "
+                  f"{fmt(at_.get('participation_last', np.nan), '.1f')} | "
+                + f"{fmt(at_.get('dvd_energy_distance_last', np.nan), '.1f')} "
+                  f"({fmt(at_.get('dvd_energy_distance_relative_last', np.nan))}) | "
+                + f"{at_.get('energy_error_max', np.nan):.1e} |")
+
+
+def main(argv: list[str]) -> None:
+    root = Path(argv[1] if len(argv) > 1 else "docs/chaos/analysis")
+    files = sorted(root.rglob("*_analysis.nc"), key=lambda p: (str(p.parent), _num(p.name)))
+    print("| run | R | dt | Λ(10²) / Λ(10³) / Λ(t_max) | slope_c [95%] at t_c | chaotic at "
+          "10² / 10³ / t_max | onset (median) | P_dvd / P at t_max | DVD–energy distance "
+          "(/√m2) | max err |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for f in files:
+        r = row(f)
+        if r:
+            print(r)
+
+
+def _num(name: str) -> float:
+    import re
+
+    m = re.search(r"amplitude=([0-9.e+-]+)", name)
+    return float(m.group(1).rstrip("_")) if m else 0.0
+
+
+if __name__ == "__main__":
+    main(sys.argv)

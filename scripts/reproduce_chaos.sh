@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# The chaos study (docs/CHAOS.md), from configs/chaos/: runs, analysis, figures, the table.
+#
+#   scripts/reproduce_chaos.sh           # the stated scale (about 40 minutes of 2 cores): runs
+#                                        # in results/chaos/; analysis files, figures and the
+#                                        # table in docs/chaos/
+#   scripts/reproduce_chaos.sh --quick   # the pipeline in a few minutes: N = 2000, 8
+#                                        # realizations, t <= 300; all under results/chaos_quick/
+#   --figures-only   no runs: analyze what exists and draw the figures
+# Resumable: rerun after an interruption and it continues (finished realizations and points
+# are kept).  A config that ran to the end leaves docs/chaos/analysis/CONFIG.complete; with it
+# committed, a later checkout skips the config (delete the marker to run it again).
+# Extra arguments go to every `granchain run` (e.g. -j 2).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+quick=0 runs=1
+while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do
+  case "$1" in
+    --quick) quick=1 ;;
+    --figures-only) runs=0 ;;
+    *) break ;;
+  esac
+  shift
+done
+if (( quick )); then
+  RES=results/chaos_quick; DOC=results/chaos_quick/figures; A=results/chaos_quick/analysis
+  SET=(--set chain.N=2000 --set ensemble.realizations=8 --set integration.t_max=300
+       --set 'observe.dvd.times=[1,3,10,30,100,300]')
+else
+  RES=results/chaos; DOC=docs/chaos; A=docs/chaos/analysis; SET=()
+fi
+mkdir -p "$RES" "$DOC" "$A"
+start=$(date +%s)
+CONFIGS=(chaos_displacement chaos_momentum chaos_sonic_vacuum)
+
+out_of() {  # the output (file or sweep folder) of config $1 under $RES
+  if grep -q '^sweep:' "configs/chaos/$1.yaml"; then echo "$RES/$1"; else echo "$RES/$1.nc"; fi
+}
+
+selected=() finished=()
+for c in "${CONFIGS[@]}"; do
+  if [[ -e "$A/$c.complete" ]]; then
+    echo "== $c: complete ($A/$c.complete; delete it to run again)"
+  else
+    selected+=("$c")
+  fi
+done
+if (( runs )); then
+  for c in "${selected[@]}"; do
+    echo "== $c"
+    s=$(date +%s)
+    granchain run "configs/chaos/$c.yaml" -o "$(out_of "$c")" "${SET[@]}" "$@"
+    echo "$c: $(( $(date +%s) - s )) s" >> "$DOC/wall_times.txt"
+    finished+=("$c")
+  done
+fi
+
+echo "== analyze"
+shopt -s nullglob
+for c in "${selected[@]}"; do
+  o=$(out_of "$c")
+  if [[ -d "$o" ]]; then
+    points=("$o"/*.nc)
+    (( ${#points[@]} )) || continue
+    mapfile -t points < <(printf '%s\n' "${points[@]}" | sort -V)
+    granchain analyze "${points[@]}" -o "$A/$c" | tee "$A/$c.summary.txt" || true
+  elif [[ -e "$o" ]]; then
+    granchain analyze "$o" -o "$A/${c}_analysis.nc" | tee "$A/$c.summary.txt" || true
+  fi
+done
+for c in "${finished[@]}"; do
+  date -u +"%Y-%m-%dT%H:%M:%SZ finished and analyzed" > "$A/$c.complete"
+done
+
+echo "== figures"
+plot() {  # plot KIND OUT FILES...: draw those of the files that are there
+  local kind=$1 out=$2; shift 2
+  local have=()
+  for f in "$@"; do [[ -e "$f" ]] && have+=("$f"); done
+  if (( ! ${#have[@]} )); then echo "skip $out (nothing analyzed yet)"; return 0; fi
+  granchain plot "${have[@]}" -k "$kind" -o "$DOC/$out"
+}
+D="$A/chaos_displacement" M="$A/chaos_momentum" S="$A/chaos_sonic_vacuum_analysis.nc"
+plot lyapunov lyapunov_displacement.png "$D"/*_analysis.nc "$S"
+plot lyapunov lyapunov_momentum.png "$M"/*_analysis.nc
+# the DVD of one realization per regime: near linear, weakly nonlinear, highly nonlinear, F = 0
+plot dvd dvd_displacement.png "$D"/amplitude=0.01_*_analysis.nc "$D"/amplitude=0.6_*_analysis.nc \
+  "$D"/amplitude=10_*_analysis.nc "$S"
+plot dvd dvd_momentum.png "$M"/*_analysis.nc
+
+echo "== table"
+cat "$A"/*.summary.txt > "$DOC/summary.txt" 2>/dev/null || true
+python scripts/chaos_tables.py "$A" > "$DOC/tables.md"
+echo "== done in $(( $(date +%s) - start )) s; figures and table in $DOC"
