@@ -102,12 +102,17 @@ class Stepper:
 
     def follow(self, tangent: "Tangent") -> None:
         """Advance the deviation vector ``tangent`` with the orbit from now on, by the tangent
-        map of every stage (integrators._stage).  Methods with a corrector have none."""
+        map of every stage (integrators._stage); the window grows to cover its support.
+        Methods with a corrector have none."""
         if any(k == CORRECTOR for k in self.method.kinds):
             raise ValueError(f"method {self.method.name} has no tangent map here (its "
                              f"corrector's is singular where a contact closes); tangent "
                              f"dynamics needs one of {', '.join(TANGENT_METHODS)}")
         self.tangent = tangent
+        moving = np.flatnonzero((tangent.du[1:-1] != 0.0) | (tangent.dp[1:-1] != 0.0)) + 1
+        if self.windowed and moving.size:  # the window looks for support only inside itself
+            self.window[0] = min(self.window[0], moving[0])
+            self.window[1] = max(self.window[1], moving[-1])
 
     def advance(self, u: np.ndarray, p: np.ndarray, n_steps: int, step0: int = 0) -> None:
         """n_steps steps; step0 = the steps done before (it only numbers the gap watch's).

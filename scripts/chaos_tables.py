@@ -64,7 +64,8 @@ def row(path: Path) -> str:
 
 def main(argv: list[str]) -> None:
     root = Path(argv[1] if len(argv) > 1 else "docs/chaos/analysis")
-    files = sorted(root.rglob("*_analysis.nc"), key=lambda p: (str(p.parent), _num(p.name)))
+    files = sorted(root.rglob("*_analysis.nc"),  # sweep points in numeric order, runs last
+                   key=lambda p: (p.parent == root, str(p.parent), _num(p.name)))
     print("| run | R | dt | Λ(10²) / Λ(10³) / Λ(t_max) | slope_c [95%] at t_c | chaotic at "
           "10² / 10³ / t_max | onset (median) | P_dvd / P at t_max | DVD–energy distance "
           "(/√m2) | max err |")

@@ -308,7 +308,10 @@ def test_harmonic_chain_is_regular_slope_minus_one():
 
 
 def test_lyapunov_invariant_under_jobs_window_and_resume():
+    # a random w(0) over n0 +- 140, wider than the window's first margin (121 sites for ABA864):
+    # the window must cover the deviation vector, not only the orbit
     spec = _lyap_spec(**{"chain.N": 300, "integration.t_max": 200.0, "ensemble.realizations": 2,
+                         "observe.lyapunov": {"initial": "random", "half_width": 140},
                          "observe.dvd": {"times": [50.0, 200.0]}})
     one = run_realizations(spec, n_jobs=1, progress=False)
     two = run_realizations(spec, n_jobs=2, progress=False)
