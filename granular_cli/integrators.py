@@ -10,6 +10,10 @@ step and the first stage of the next are of the same kind and merge into one (th
 of ABA2, the end correctors of SABA2C: 2 g tau^3); the state is synchronized (the last stage
 applied unmerged) only at the end of a call, i.e. before each observation.  A drift that
 follows a kick or a corrector is fused into that stage's last pass over the beads.
+
+Tangent dynamics (docs/CHAOS.md): the same loop carries a deviation vector (du, dp) through the
+exact tangent map of every stage — a drift du += c tau M^-1 dp, a kick dp -= c tau H(u) du at
+the u of that kick — for the methods without a corrector (names.TANGENT_METHODS).
 """
 
 from __future__ import annotations

@@ -192,12 +192,15 @@ def test_homogeneous_chain_spreads_ballistically_end_to_end(tmp_path):
 def test_analyze_then_plot_every_kind(tmp_path):
     d = small_spec(**{"excitation.amplitude": 10.0, "ensemble.realizations": 4,
                       "chain.N": 400, "integration.t_max": 100.0,
+                      "integration.method": "ABA864", "integration.dt": 0.05,
                       "observe": {"profiles": {"times": [50, 100]},
                                   "gaps": {"half_width": 10, "interval": 5.0},
                                   "spacetime": {"half_width": 60, "interval": 5.0,
                                                 "realizations": [0]},
                                   "velocities": {"times": [20, 40, 60, 80],
-                                                 "realizations": [0]}}})
+                                                 "realizations": [0]},
+                                  "lyapunov": {"initial": "random"},
+                                  "dvd": {"times": [10, 30, 100]}}})
     import yaml
     spec_file = tmp_path / "s.yaml"
     spec_file.write_text(yaml.safe_dump(d))
