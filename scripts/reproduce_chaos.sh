@@ -34,11 +34,7 @@ mkdir -p "$RES" "$DOC" "$A"
 start=$(date +%s)
 CONFIGS=(chaos_displacement chaos_momentum chaos_sonic_vacuum)
 
-out_of() {  # the output (file or sweep folder) of config $1 under $RES
-  if grep -q '^sweep:' "configs/chaos/$1.yaml"; then echo "$RES/$1"; else echo "$RES/$1.nc"; fi
-}
-
-selected=() finished=()
+selected=()
 for c in "${CONFIGS[@]}"; do
   if [[ -e "$A/$c.complete" ]]; then
     echo "== $c: complete ($A/$c.complete; delete it to run again)"
@@ -46,32 +42,13 @@ for c in "${CONFIGS[@]}"; do
     selected+=("$c")
   fi
 done
+source scripts/lib_reproduce.sh
 if (( runs )); then
-  for c in "${selected[@]}"; do
-    echo "== $c"
-    s=$(date +%s)
-    granchain run "configs/chaos/$c.yaml" -o "$(out_of "$c")" "${SET[@]}" "$@"
-    echo "$c: $(( $(date +%s) - s )) s" >> "$DOC/wall_times.txt"
-    finished+=("$c")
-  done
+  run_selected configs/chaos "$@"
 fi
 
 echo "== analyze"
-shopt -s nullglob
-for c in "${selected[@]}"; do
-  o=$(out_of "$c")
-  if [[ -d "$o" ]]; then
-    points=("$o"/*.nc)
-    (( ${#points[@]} )) || continue
-    mapfile -t points < <(printf '%s\n' "${points[@]}" | sort -V)
-    granchain analyze "${points[@]}" -o "$A/$c" | tee "$A/$c.summary.txt" || true
-  elif [[ -e "$o" ]]; then
-    granchain analyze "$o" -o "$A/${c}_analysis.nc" | tee "$A/$c.summary.txt" || true
-  fi
-done
-for c in "${finished[@]}"; do
-  date -u +"%Y-%m-%dT%H:%M:%SZ finished and analyzed" > "$A/$c.complete"
-done
+analyze_selected configs/chaos
 
 echo "== figures"
 plot() {  # plot KIND OUT FILES...: draw those of the files that are there

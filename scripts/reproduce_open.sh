@@ -56,41 +56,13 @@ for q in ${only//,/ }; do
   done
 done
 
-out_of() {  # the output (file or sweep folder) of config $1 under $RES
-  if grep -q '^sweep:' "configs/open/$1.yaml"; then echo "$RES/$1"; else echo "$RES/$1.nc"; fi
-}
-
-finished=()
+source scripts/lib_reproduce.sh
 if (( runs )); then
-  for c in "${selected[@]}"; do
-    echo "== $c"
-    s=$(date +%s)
-    granchain run "configs/open/$c.yaml" -o "$(out_of "$c")" "${SET[@]}" "$@"
-    echo "$c: $(( $(date +%s) - s )) s" >> "$DOC/wall_times.txt"
-    finished+=("$c")
-  done
+  run_selected configs/open "$@"
 fi
 
 echo "== analyze"
-shopt -s nullglob
-for c in "${selected[@]}"; do
-  o=$(out_of "$c")
-  if [[ -d "$o" ]]; then  # a sweep: its points, finished or in progress
-    points=("$o"/*.nc)
-    for parts in "$o"/.*.nc.parts; do
-      name=$(basename "$parts"); name=${name#.}; name=${name%.parts}
-      [[ -e "$o/$name" ]] || points+=("$o/$name")
-    done
-    (( ${#points[@]} )) || continue
-    mapfile -t points < <(printf '%s\n' "${points[@]}" | sort -V)  # in numeric order
-    granchain analyze "${points[@]}" -o "$A/$c" | tee "$A/$c.summary.txt" || true
-  elif [[ -e "$o" || -d "$(dirname "$o")/.$(basename "$o").parts" ]]; then
-    granchain analyze "$o" -o "$A/${c}_analysis.nc" | tee "$A/$c.summary.txt" || true
-  fi
-done
-for c in "${finished[@]}"; do  # ran to the end this time: its analysis is the final one
-  date -u +"%Y-%m-%dT%H:%M:%SZ finished and analyzed" > "$A/$c.complete"
-done
+analyze_selected configs/open
 
 echo "== figures"
 plot() {  # plot KIND OUT FILES...: draw those of the files that are there, if the first is

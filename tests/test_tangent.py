@@ -38,6 +38,16 @@ def _log_norm(t: Tangent) -> float:
     return t.log_norm + math.log(t.norm())
 
 
+def _thirty_beads(prec, kind, amp, half_width):
+    """(spec, chain, u, p, w) of realization 0 of a 30-bead chain, random w(0) over n0 +- hw."""
+    spec = _lyap_spec(**{"chain.N": 30, "chain.precompression": prec,
+                         "excitation.kind": kind, "excitation.amplitude": amp,
+                         "observe.lyapunov": {"initial": "random", "half_width": half_width}})
+    ch = make_chain(spec, 0)
+    u, p = initial_state(spec, ch)
+    return spec, ch, u, p, initial_tangent(spec, ch, 0)
+
+
 # -- the kernel -----------------------------------------------------------------------------
 
 def test_kick_tangent_hand_three_beads():
@@ -115,12 +125,7 @@ def test_harmonic_tangent_is_the_orbit_of_a_unit_displacement(method):
 @pytest.mark.parametrize("prec,kind,amp", [(True, "displacement", 1.0),
                                            (False, "momentum", 1.0)])
 def test_tangent_against_two_nearby_orbits(prec, kind, amp):
-    spec = _lyap_spec(**{"chain.N": 30, "chain.precompression": prec,
-                         "excitation.kind": kind, "excitation.amplitude": amp,
-                         "observe.lyapunov": {"initial": "random", "half_width": 4}})
-    ch = make_chain(spec, 0)
-    u, p = initial_state(spec, ch)
-    w = initial_tangent(spec, ch, 0)
+    spec, ch, u, p, w = _thirty_beads(prec, kind, amp, 4)
     a = Stepper(ch, "ABA864", 0.02)
     a.follow(w)
     worst = {}
@@ -187,12 +192,7 @@ def test_log_norm_agrees_with_dop853_variational(prec, kind, amp, smooth):
     or (F = 0) closes, the stiffness is not smooth there and the order drops (measured ratios
     2.3 - 7.4 per halving), but dt = 0.005 still gives <= 1e-6 relative."""
     T = 20.0
-    spec = _lyap_spec(**{"chain.N": 30, "chain.precompression": prec,
-                         "excitation.kind": kind, "excitation.amplitude": amp,
-                         "observe.lyapunov": {"initial": "random", "half_width": 5}})
-    ch = make_chain(spec, 0)
-    u0, p0 = initial_state(spec, ch)
-    w0 = initial_tangent(spec, ch, 0)
+    spec, ch, u0, p0, w0 = _thirty_beads(prec, kind, amp, 5)
     ref = Variational(ch.radii, 2.0, prec)
     inner = slice(1, -1)
     want = ref.log_norm(u0[inner], p0[inner] * ch.invm[inner], w0.du[inner],

@@ -1,0 +1,49 @@
+# Shared by reproduce_open.sh and reproduce_chaos.sh (sourced, not run): run the selected
+# configs of a folder and analyze them.  The caller sets RES (run outputs), A (analysis files),
+# DOC (wall_times.txt), SET (extra --set arguments) and the array `selected`.
+
+# out_of DIR CONFIG: the output of DIR/CONFIG.yaml under $RES (a folder for a sweep)
+out_of() {
+  if grep -q '^sweep:' "$1/$2.yaml"; then echo "$RES/$2"; else echo "$RES/$2.nc"; fi
+}
+
+# run_selected DIR [granchain run arguments...]: run every selected config of DIR in turn,
+# append its wall time to $DOC/wall_times.txt; the configs that ran to the end go to `finished`
+finished=()
+run_selected() {
+  local dir=$1 c s
+  shift
+  for c in "${selected[@]}"; do
+    echo "== $c"
+    s=$(date +%s)
+    granchain run "$dir/$c.yaml" -o "$(out_of "$dir" "$c")" "${SET[@]}" "$@"
+    echo "$c: $(( $(date +%s) - s )) s" >> "$DOC/wall_times.txt"
+    finished+=("$c")
+  done
+}
+
+# analyze_selected DIR: analysis files of every selected config of DIR into $A (a sweep's
+# points, finished or in progress, in numeric order; a run, finished or from its checkpoint),
+# with its summary in $A/CONFIG.summary.txt; then a CONFIG.complete marker for each finished one
+analyze_selected() {
+  local dir=$1 c o parts name points
+  shopt -s nullglob
+  for c in "${selected[@]}"; do
+    o=$(out_of "$dir" "$c")
+    if [[ -d "$o" ]]; then
+      points=("$o"/*.nc)
+      for parts in "$o"/.*.nc.parts; do
+        name=$(basename "$parts"); name=${name#.}; name=${name%.parts}
+        [[ -e "$o/$name" ]] || points+=("$o/$name")
+      done
+      (( ${#points[@]} )) || continue
+      mapfile -t points < <(printf '%s\n' "${points[@]}" | sort -V)
+      granchain analyze "${points[@]}" -o "$A/$c" | tee "$A/$c.summary.txt" || true
+    elif [[ -e "$o" || -d "$(dirname "$o")/.$(basename "$o").parts" ]]; then
+      granchain analyze "$o" -o "$A/${c}_analysis.nc" | tee "$A/$c.summary.txt" || true
+    fi
+  done
+  for c in "${finished[@]}"; do  # ran to the end this time: its analysis is the final one
+    date -u +"%Y-%m-%dT%H:%M:%SZ finished and analyzed" > "$A/$c.complete"
+  done
+}
