@@ -636,18 +636,26 @@ CHAOS_SLOPE = -0.5
 CHAOS_MIN_SAMPLES = 5
 
 
+def decade_judged(t: np.ndarray) -> np.ndarray:
+    """The sample times whose decade [t / 10, t] lies within the samples and holds at least
+    CHAOS_MIN_SAMPLES of them: where the chaos criterion can judge."""
+    x = np.log10(t)
+    return np.array([x[j] - 1.0 >= x[0] - 1e-9 and
+                     np.sum((x >= x[j] - 1.0 - 1e-9) & (x <= x[j])) >= CHAOS_MIN_SAMPLES
+                     for j in range(t.size)], dtype=bool)
+
+
 def decade_slopes(t: np.ndarray, log10_lyapunov: np.ndarray) -> np.ndarray:
     """OLS slope of log10 Lambda against log10 t over the samples in [t_j / 10, t_j], for every
-    realization (rows) and sample time j; NaN where the decade reaches before the first sample
-    or holds fewer than CHAOS_MIN_SAMPLES samples or a non-finite value."""
+    realization (rows) and sample time j; NaN where the decade is not judged (decade_judged) or
+    holds a non-finite value (Lambda <= 0: ||w|| below ||w(0)||)."""
     x = np.log10(t)
     out = np.full(log10_lyapunov.shape, np.nan)
+    judged = decade_judged(t)
     for j in range(t.size):
-        if x[j] - 1.0 < x[0] - 1e-9:
+        if not judged[j]:
             continue
         sel = (x >= x[j] - 1.0 - 1e-9) & (x <= x[j])
-        if sel.sum() < CHAOS_MIN_SAMPLES:
-            continue
         xs = x[sel] - x[sel].mean()
         ys = log10_lyapunov[:, sel]
         ok = np.all(np.isfinite(ys), axis=1)
@@ -728,12 +736,16 @@ def reduce_lyapunov(ctx: Reduction) -> tuple[dict, dict, dict]:
                 "units": "1", "long_name": f"<log10 Lambda>, {100 * p.confidence:g}% bootstrap "
                                            f"band over realizations, {name}"})
     slopes = decade_slopes(t, lL)
-    judged = np.all(np.isfinite(slopes), axis=0)
-    chaotic = slopes > CHAOS_SLOPE
+    judged = decade_judged(t)
+    # a realization with Lambda <= 0 somewhere in the decade (NaN slope) has not diverged from
+    # its neighbours: not chaotic there
+    with np.errstate(invalid="ignore"):
+        chaotic = slopes > CHAOS_SLOPE
     frac = np.where(judged, chaotic.mean(axis=0), np.nan)
     out["lyapunov_decade_slope"] = (("realization", "time"), slopes, {
         "units": "1", "long_name": "OLS slope of log10 Lambda against log10 t over the samples "
-                                   "in [t/10, t], per realization"})
+                                   "in [t/10, t], per realization (NaN where Lambda <= 0 in "
+                                   "that decade: not chaotic)"})
     out["chaotic_fraction"] = (("time",), frac, {
         "units": "1", "long_name": f"fraction of realizations whose decade slope exceeds "
                                    f"{CHAOS_SLOPE:g} (chaotic at t)"})

@@ -366,6 +366,8 @@ def test_decade_slopes_and_onset_by_hand():
     rows[2, 15] = np.nan  # a missing value: no slope wherever its decade covers it
     s = decade_slopes(t, rows)
     assert np.all(np.isnan(s[2, 15:26])) and np.isfinite(s[2, 26])
+    from granular_cli.analysis import decade_judged
+    assert decade_judged(t).tolist() == [False] * 10 + [True] * 21
 
     tt = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
     judged = np.array([False, True, True, True, True, True])
@@ -386,6 +388,7 @@ def test_reduce_lyapunov_by_hand():
 
     t = 10 ** (np.arange(41) / 10)  # 1 .. 1e4
     L = np.stack([2.0 / t, 2.0 / t, np.full(t.size, 0.01)])
+    L[0, 30] = -1e-5  # ||w|| below ||w(0)|| at t = 1000: not chaotic, and still judged
     one = np.ones_like(L)
     d = ("realization", "time")
     ds = xr.Dataset({"lyapunov": (d, L), "dvd_m2": (d, 100.0 * one),
@@ -396,7 +399,9 @@ def test_reduce_lyapunov_by_hand():
     ctx = Reduction(ds, AnalysisParams(n_bootstrap=0), "hand", 10, 100, t, 3)
     out, coords, attrs = reduce_lyapunov(ctx)
     mean = (2 * np.log10(2.0 / t) + np.log10(0.01)) / 3
-    assert out["log10_lyapunov_mean"][1] == pytest.approx(mean, rel=1e-12)
+    # the mean and the slope start after the last time some realization has Lambda <= 0
+    assert np.all(np.isnan(out["log10_lyapunov_mean"][1][:31]))
+    assert out["log10_lyapunov_mean"][1][31:] == pytest.approx(mean[31:], rel=1e-12)
     # <log10 Lambda> = const - (2/3) log10 t: its slope is -2/3 everywhere
     assert out["lyapunov_slope"][1] == pytest.approx(-2.0 / 3.0, abs=1e-6)
     frac = out["chaotic_fraction"][1]
