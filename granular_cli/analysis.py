@@ -835,6 +835,8 @@ def summary_row(a: xr.Dataset) -> dict:
         "lyapunov": a.attrs.get("lyapunov_last", float("nan")),
         "lyapunov_slope": a.attrs.get("lyapunov_slope_centered", float("nan")),
         "chaotic": a.attrs.get("chaotic_fraction_last", float("nan")),
+        "P_dvd": a.attrs.get("dvd_participation_last", float("nan")),
+        "dvd_distance": a.attrs.get("dvd_energy_distance_relative_last", float("nan")),
     }
 
 
@@ -858,15 +860,17 @@ def format_summary(rows: Sequence[dict]) -> str:
     if chaos:  # the runs with tangent dynamics: Lambda(t_max), its slope and chaotic fraction
         lines.append("")
         h2 = (f"{'run':28s} {'parameters':28s} {'Lambda(t_max)':>13s} {'slope_c':>8s} "
-              f"{'chaotic':>8s}")
+              f"{'chaotic':>8s} {'P_dvd':>8s} {'dvd-E/sqrt(m2)':>14s}")
         lines += [h2, "-" * len(h2)]
         for r in chaos:
             lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} "
-                         f"{r['lyapunov']:13.3e} {r['lyapunov_slope']:8.2f} {r['chaotic']:8.2f}")
+                         f"{r['lyapunov']:13.3e} {r['lyapunov_slope']:8.2f} {r['chaotic']:8.2f} "
+                         f"{r['P_dvd']:8.1f} {r['dvd_distance']:14.2f}")
     lines.append("beta* at t_max comes from one-sided LOWESS and stencils and trails a beta that "
                  "still changes; beta_c is beta where the centred ones last apply (t_c)")
     if chaos:
         lines.append(f"Lambda(t_max) = 10^<log10 Lambda>; slope_c: d<log10 Lambda>/d log10 t where "
                      f"centred (-1 regular, -> 0 chaotic); chaotic: fraction with a decade slope "
-                     f"> {CHAOS_SLOPE:g} at t_max")
+                     f"> {CHAOS_SLOPE:g} at t_max; P_dvd: <P> of the deviation vector "
+                     f"distribution; dvd-E: <|its centroid - the energy's|> / sqrt(m2), at t_max")
     return "\n".join(lines)
