@@ -32,6 +32,12 @@ BAD = [
     ("harmonic without precompression", {"model": "harmonic", "chain.precompression": False},
      "precompression"),
     ("observe time beyond t_max", {"observe": {"profiles": {"times": [1e6]}}}, "observe.profiles"),
+    ("tangent with a corrector", {"observe": {"lyapunov": {}}}, "allowed: SABA2, ABA2, ABA864"),
+    ("dvd without lyapunov", {"integration.method": "ABA864", "observe": {"dvd": {"times": [1.0]}}},
+     "observe.dvd needs observe.lyapunov"),
+    ("unknown initial vector", {"integration.method": "ABA864",
+                                "observe": {"lyapunov": {"initial": "gauss"}}},
+     "observe.lyapunov.initial"),
 ]
 
 
