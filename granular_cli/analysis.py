@@ -630,7 +630,7 @@ def fronts(v: np.ndarray, n0: int) -> dict:
 
 #: a realization is chaotic at t when d log10 Lambda / d log10 t over the decade before t
 #: (OLS of its samples in [t/10, t]) exceeds this: regular motion gives -1 (a bounded w) or
-#: -1 + 1/ln t (w growing linearly, Lambda ~ ln t / t: -0.87 at t = 1e3), chaos tends to 0
+#: -1 + 1/ln t (w growing linearly, Lambda ~ ln t / t: -0.86 at t = 1e3), chaos tends to 0
 CHAOS_SLOPE = -0.5
 #: the per-realization slope needs at least this many samples in its decade
 CHAOS_MIN_SAMPLES = 5
@@ -753,6 +753,7 @@ def reduce_lyapunov(ctx: Reduction) -> tuple[dict, dict, dict]:
     out["chaos_onset_time"] = (("realization",), onset, {
         "units": T, "long_name": "first time from which the realization is chaotic at every "
                                  "later sample, NaN if not chaotic at t_max" + IN_T})
+    attrs.update(lyapunov_mean_from=float(t[k0]) if k0 < t.size else float("nan"))
     attrs.update(chaos_criterion=f"decade slope of log10 Lambda > {CHAOS_SLOPE:g}",
                  lyapunov_last=float(10 ** mean[-1]) if np.isfinite(mean[-1]) else float("nan"),
                  lyapunov_last_time=float(t[-1]),
@@ -856,7 +857,10 @@ def format_summary(rows: Sequence[dict]) -> str:
         lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} {r['R']:4d} "
                      f"{r['t']:8.3g} {r['beta']:6.2f} {band:>15s} {r.get('t_c', np.nan):8.3g} "
                      f"{r.get('beta_c', np.nan):6.2f} {pst:>12s} {r['max_err']:14.2e}")
-    chaos = [r for r in rows if np.isfinite(r.get("lyapunov", np.nan))]
+    # the runs with tangent dynamics (Lambda(t_max) is NaN where some realization still has
+    # Lambda <= 0 at t_max; its chaotic fraction is still defined)
+    chaos = [r for r in rows if np.isfinite(r.get("lyapunov", np.nan))
+             or np.isfinite(r.get("chaotic", np.nan))]
     if chaos:  # the runs with tangent dynamics: Lambda(t_max), its slope and chaotic fraction
         lines.append("")
         h2 = (f"{'run':28s} {'parameters':28s} {'Lambda(t_max)':>13s} {'slope_c':>8s} "
