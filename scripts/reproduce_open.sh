@@ -41,8 +41,10 @@ declare -A CONFIGS=(
   [q1]="q1_u02_long"
   [q2]="q2_u10_3e4 q2_u10_1e5"
   [q3]="q3_gaps_displacement q3_gaps_momentum"
-  [q4]="q4_map_displacement_low q4_map_displacement_mid q4_map_displacement_high
-        q4_map_momentum_low q4_map_momentum_mid q4_map_momentum_high"
+  [q4]="q4_map_displacement_low q4_map_displacement_mid_a q4_map_displacement_mid_b
+        q4_map_displacement_high_a q4_map_displacement_high_b
+        q4_map_momentum_low q4_map_momentum_mid_a q4_map_momentum_mid_b
+        q4_map_momentum_high_a q4_map_momentum_high_b"
 )
 selected=()
 for q in ${only//,/ }; do
