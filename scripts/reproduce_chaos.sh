@@ -59,12 +59,14 @@ plot() {  # plot KIND OUT FILES...: draw those of the files that are there
   granchain plot "${have[@]}" -k "$kind" -o "$DOC/$out"
 }
 D="$A/chaos_displacement" M="$A/chaos_momentum" S="$A/chaos_sonic_vacuum_analysis.nc"
-plot lyapunov lyapunov_displacement.png "$D"/*_analysis.nc "$S"
-plot lyapunov lyapunov_momentum.png "$M"/*_analysis.nc
+mapfile -t DS < <(printf '%s\n' "$D"/*_analysis.nc | sort -V)  # in numeric order
+mapfile -t MS < <(printf '%s\n' "$M"/*_analysis.nc | sort -V)
+plot lyapunov lyapunov_displacement.png "${DS[@]}" "$S"
+plot lyapunov lyapunov_momentum.png "${MS[@]}"
 # the DVD of one realization per regime: near linear, weakly nonlinear, highly nonlinear, F = 0
 plot dvd dvd_displacement.png "$D"/amplitude=0.01_*_analysis.nc "$D"/amplitude=0.6_*_analysis.nc \
   "$D"/amplitude=10_*_analysis.nc "$S"
-plot dvd dvd_momentum.png "$M"/*_analysis.nc
+plot dvd dvd_momentum.png "${MS[@]}"
 
 echo "== table"
 cat "$A"/*.summary.txt > "$DOC/summary.txt" 2>/dev/null || true
