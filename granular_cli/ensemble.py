@@ -200,9 +200,6 @@ class Resumable(Protocol):
     def save(self, state: dict) -> None: ...
 
 
-_STATE_KEYS = ("_u", "_p", "_window", "_step", "_attempt", "_E0")  # + _du, _dp, _log_norm
-
-
 def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule] = None,
                     strict: bool = False, resumable: Optional[Resumable] = None) -> dict:
     """Integrate realization ``realization`` of ``spec``; return its observables as arrays.
