@@ -7,8 +7,31 @@ out_of() {
   if grep -q '^sweep:' "$1/$2.yaml"; then echo "$RES/$2"; else echo "$RES/$2.nc"; fi
 }
 
-# run_selected DIR [granchain run arguments...]: run every selected config of DIR in turn,
-# append its wall time to $DOC/wall_times.txt; the configs that ran to the end go to `finished`
+# analyze_one DIR CONFIG: the analysis files of DIR/CONFIG.yaml into $A (a sweep's points,
+# finished or in progress, in numeric order; a run, finished or from its checkpoint), with its
+# summary in $A/CONFIG.summary.txt; nothing when nothing of it has run yet
+analyze_one() {
+  local dir=$1 c=$2 o parts name points
+  shopt -s nullglob
+  o=$(out_of "$dir" "$c")
+  if [[ -d "$o" ]]; then
+    points=("$o"/*.nc)
+    for parts in "$o"/.*.nc.parts; do
+      name=$(basename "$parts"); name=${name#.}; name=${name%.parts}
+      [[ -e "$o/$name" ]] || points+=("$o/$name")
+    done
+    (( ${#points[@]} )) || return 0
+    mapfile -t points < <(printf '%s\n' "${points[@]}" | sort -V)
+    granchain analyze "${points[@]}" -o "$A/$c" | tee "$A/$c.summary.txt" || true
+  elif [[ -e "$o" || -d "$(dirname "$o")/.$(basename "$o").parts" ]]; then
+    granchain analyze "$o" -o "$A/${c}_analysis.nc" | tee "$A/$c.summary.txt" || true
+  fi
+}
+
+# run_selected DIR [granchain run arguments...]: run every selected config of DIR in turn and
+# append its wall time to $DOC/wall_times.txt; a config that ran to the end is analyzed at once
+# and gets its $A/CONFIG.complete marker (so a stop or a cron rerun later keeps it), and goes
+# to `finished`
 finished=()
 run_selected() {
   local dir=$1 c s
@@ -18,32 +41,18 @@ run_selected() {
     s=$(date +%s)
     granchain run "$dir/$c.yaml" -o "$(out_of "$dir" "$c")" "${SET[@]}" "$@"
     echo "$c: $(( $(date +%s) - s )) s" >> "$DOC/wall_times.txt"
+    analyze_one "$dir" "$c"
+    date -u +"%Y-%m-%dT%H:%M:%SZ finished and analyzed" > "$A/$c.complete"
     finished+=("$c")
   done
 }
 
-# analyze_selected DIR: analysis files of every selected config of DIR into $A (a sweep's
-# points, finished or in progress, in numeric order; a run, finished or from its checkpoint),
-# with its summary in $A/CONFIG.summary.txt; then a CONFIG.complete marker for each finished one
+# analyze_selected DIR: analyze every selected config of DIR that did not run to the end in
+# this invocation (in progress, or runs were skipped with --figures-only)
 analyze_selected() {
-  local dir=$1 c o parts name points
-  shopt -s nullglob
+  local dir=$1 c f
   for c in "${selected[@]}"; do
-    o=$(out_of "$dir" "$c")
-    if [[ -d "$o" ]]; then
-      points=("$o"/*.nc)
-      for parts in "$o"/.*.nc.parts; do
-        name=$(basename "$parts"); name=${name#.}; name=${name%.parts}
-        [[ -e "$o/$name" ]] || points+=("$o/$name")
-      done
-      (( ${#points[@]} )) || continue
-      mapfile -t points < <(printf '%s\n' "${points[@]}" | sort -V)
-      granchain analyze "${points[@]}" -o "$A/$c" | tee "$A/$c.summary.txt" || true
-    elif [[ -e "$o" || -d "$(dirname "$o")/.$(basename "$o").parts" ]]; then
-      granchain analyze "$o" -o "$A/${c}_analysis.nc" | tee "$A/$c.summary.txt" || true
-    fi
-  done
-  for c in "${finished[@]}"; do  # ran to the end this time: its analysis is the final one
-    date -u +"%Y-%m-%dT%H:%M:%SZ finished and analyzed" > "$A/$c.complete"
+    for f in "${finished[@]}"; do [[ "$f" == "$c" ]] && continue 2; done
+    analyze_one "$dir" "$c"
   done
 }
