@@ -12,8 +12,9 @@
 # Resumable: rerun after an interruption, or from cron, and it continues (finished
 # realizations and points are kept; a second copy running on the same output exits 4).
 # Across machines: a config whose run finished is analyzed at once and leaves
-# docs/open/analysis/CONFIG.complete next to its analysis files (commit them after each); with those committed, a later checkout skips the config and draws
-# from the committed analysis (delete the marker to run it again).
+# docs/open/analysis/CONFIG.complete next to its analysis files (commit them after each);
+# with those committed, a later checkout skips the config and draws from the committed
+# analysis (delete the marker to run it again).
 # Extra arguments are passed to every `granchain run` (e.g. -j 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
