@@ -17,6 +17,17 @@ One row per analysis file (a run, or a point of a sweep folder), with:
   max err    the largest |dE/E| of any realization
 The heading of each table gives the wall time of the config's `granchain run` invocations
 (WALL_TIMES lines "config: N s", summed: a resumed run counts every invocation).
+
+Then, from the amplitude map (question 4: the q4_map_* sweeps), one table of both kinds at
+each amplitude and where each regime boundary lies by these rules (`boundaries`):
+  beta leaves the linear limit   the smallest amplitude whose beta(t_max) band is disjoint
+                                 from the band of the kind's smallest amplitude
+  <P>* leaves the linear limit   the smallest amplitude whose <P>* differs from the smallest
+                                 amplitude's by more than 2 combined standard errors
+  the kinds meet (beta)          the smallest amplitude measured for both kinds from which on
+                                 (at it and every larger one measured for both) their beta
+                                 bands overlap
+each given as "between the amplitude before and this one".
 """
 
 from __future__ import annotations
@@ -25,6 +36,7 @@ import re
 import sys
 from collections import defaultdict
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import xarray as xr
@@ -94,6 +106,79 @@ HEAD = ["run", "R", "N", "t_max", "method dt", "β(t_max) [95%]; β_c [95%] at t
         "β_c = 1 at t [band]", "⟨P⟩*", "gaps: t = 0 / ever near / ever", "max \\|ΔE/E\\|"]
 
 
+class MapPoint(NamedTuple):
+    """One point of the amplitude map: beta(t_max) with its 95% band, <P>* with its error."""
+    kind: str
+    amplitude: float
+    beta: float
+    low: float
+    high: float
+    pstar: float
+    se: float
+
+
+def _between(amps: list[float], k: int | None) -> str:
+    if k is None:
+        return f"not up to {amps[-1]:g}" if amps else "–"
+    return f"{amps[k - 1]:g} – {amps[k]:g}" if k > 0 else f"≤ {amps[0]:g}"
+
+
+def boundaries(points: list[MapPoint]) -> dict[str, str]:
+    """The regime boundaries of the map by the rules of the module docstring."""
+    out = {}
+    kinds = sorted({p.kind for p in points})
+    for kind in kinds:
+        ps = sorted((p for p in points if p.kind == kind), key=lambda p: p.amplitude)
+        amps = [p.amplitude for p in ps]
+        ref = ps[0]
+        k_beta = next((k for k, p in enumerate(ps)
+                       if p.low > ref.high or p.high < ref.low), None)
+        k_p = next((k for k, p in enumerate(ps)
+                    if abs(p.pstar - ref.pstar) > 2 * np.hypot(p.se, ref.se)), None)
+        out[f"{kind}: β leaves the linear limit"] = _between(amps, k_beta)
+        out[f"{kind}: ⟨P⟩* leaves the linear limit"] = _between(amps, k_p)
+    if len(kinds) == 2:
+        a, b = ({p.amplitude: p for p in points if p.kind == kind} for kind in kinds)
+        common = sorted(set(a) & set(b))
+        overlap = [a[x].low <= b[x].high and b[x].low <= a[x].high for x in common]
+        k = len(overlap)
+        while k > 0 and overlap[k - 1]:
+            k -= 1
+        out["the kinds meet (β bands overlap from)"] = (
+            "–" if not common else _between(common, k if k < len(common) else None))
+    return out
+
+
+def map_points(files: list[Path]) -> list[MapPoint]:
+    points = []
+    for f in files:
+        with xr.open_dataset(f) as a:
+            ps = a["participation_star"]
+            points.append(MapPoint(str(a.attrs["excitation"]), float(a.attrs["amplitude"]),
+                                   float(a.attrs["beta_last"]),
+                                   float(a.attrs["beta_last_ci_low"]),
+                                   float(a.attrs["beta_last_ci_high"]), float(ps),
+                                   float(ps.attrs.get("standard_error", np.nan))))
+    return points
+
+
+def map_table(points: list[MapPoint]) -> str:
+    """Markdown: both kinds at each amplitude, then the boundaries."""
+    by = defaultdict(dict)
+    for p in points:
+        by[p.amplitude][p.kind] = p
+    cell = (lambda p: (f"{p.beta:.2f} [{p.low:.2f}, {p.high:.2f}]", f"{p.pstar:.1f} ± {p.se:.1f}")
+            if p else ("–", "–"))
+    lines = ["| amplitude | β displacement | β momentum | ⟨P⟩* displacement | ⟨P⟩* momentum |",
+             "|---|---|---|---|---|"]
+    for amp in sorted(by):
+        (bd, pd), (bm, pm) = cell(by[amp].get("displacement")), cell(by[amp].get("momentum"))
+        lines.append(f"| {amp:g} | {bd} | {bm} | {pd} | {pm} |")
+    lines += ["", "| boundary | amplitude |", "|---|---|"]
+    lines += [f"| {k} | {v} |" for k, v in boundaries(points).items()]
+    return "\n".join(lines)
+
+
 def main(argv: list[str]) -> int:
     root = Path(argv[1]) if len(argv) > 1 else Path("docs/open/analysis")
     walls = wall_times(Path(argv[2]) if len(argv) > 2 else root.parent / "wall_times.txt")
@@ -118,6 +203,10 @@ def main(argv: list[str]) -> int:
         for _, r in sorted(rows, key=lambda x: x[0]):
             print("| " + " | ".join(r) + " |")
         print()
+    q4 = [f for f in files if f.parent.name.startswith("q4_map_")]
+    if q4:
+        print("### q4: the amplitude map, β(t_max) [95%] and ⟨P⟩*\n")
+        print(map_table(map_points(q4)) + "\n")
     return 0
 
 

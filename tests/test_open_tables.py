@@ -25,3 +25,44 @@ def test_crossing_last_one_from_below_and_the_other_cases():
     assert open_tables.crossing(t, np.array([0.9, 0.92, 0.95, 0.99])) == "> 1e+05"  # not yet
     assert open_tables.crossing(t, np.array([1.1, 1.2, 1.3, 1.4])) == "–"  # never below
     assert open_tables.crossing(np.array([10.0, 50.0]), np.array([0.5, 0.6])) == "–"  # t < 1e2
+
+
+def _pt(kind, amp, beta, half, pstar, se=0.5):
+    return open_tables.MapPoint(kind, amp, beta, beta - half, beta + half, pstar, se)
+
+
+def test_map_boundaries_by_hand():
+    D, M = "displacement", "momentum"
+    points = [
+        # displacement: bands [0.53, 0.57], [0.55, 0.59] (overlaps the first), [0.70, 0.74]
+        # (disjoint): beta leaves between 0.1 and 1; <P>*: 8.0, 9.0 (1.0 < 2 * hypot(0.5, 0.5)
+        # = 1.41, but > one combined error 0.71), 10.0 (2.0 > 1.41): also between 0.1 and 1
+        _pt(D, 0.01, 0.55, 0.02, 8.0), _pt(D, 0.1, 0.57, 0.02, 9.0), _pt(D, 1.0, 0.72, 0.02, 10.0),
+        _pt(D, 10.0, 1.50, 0.02, 100.0),
+        # momentum: beta flat at 1.5 up to 1, <P>* leaves at once (8.0 -> 12.0)
+        _pt(M, 0.01, 1.50, 0.02, 8.0), _pt(M, 0.1, 1.51, 0.02, 12.0), _pt(M, 1.0, 1.50, 0.02, 20.0),
+        _pt(M, 10.0, 1.53, 0.02, 110.0),
+    ]
+    b = open_tables.boundaries(points)
+    assert b["displacement: β leaves the linear limit"] == "0.1 – 1"
+    assert b["displacement: ⟨P⟩* leaves the linear limit"] == "0.1 – 1"
+    assert b["momentum: β leaves the linear limit"] == "not up to 10"  # 1.53 - 0.02 < 1.52
+    assert b["momentum: ⟨P⟩* leaves the linear limit"] == "0.01 – 0.1"
+    # the kinds' bands overlap only at 10 ([1.48, 1.52] and [1.51, 1.55]): they meet above 1
+    assert b["the kinds meet (β bands overlap from)"] == "1 – 10"
+
+
+def test_map_boundaries_kinds_meet_needs_every_larger_amplitude():
+    D, M = "displacement", "momentum"
+    # overlap at 1, not at 10, overlap at 100: they meet only from 100 on (between 10 and 100)
+    points = [_pt(D, 1.0, 1.4, 0.05, 20), _pt(M, 1.0, 1.45, 0.05, 30),
+              _pt(D, 10.0, 1.5, 0.01, 100), _pt(M, 10.0, 1.6, 0.01, 110),
+              _pt(D, 100.0, 1.8, 0.01, 500), _pt(M, 100.0, 1.8, 0.01, 510)]
+    assert open_tables.boundaries(points)["the kinds meet (β bands overlap from)"] == "10 – 100"
+    # overlapping everywhere: from the smallest common amplitude on
+    points[3] = _pt(M, 10.0, 1.5, 0.01, 110)
+    assert open_tables.boundaries(points)["the kinds meet (β bands overlap from)"] == "≤ 1"
+    # nowhere (the largest differs): not up to the largest
+    points[5] = _pt(M, 100.0, 1.9, 0.01, 510)
+    assert open_tables.boundaries(points)["the kinds meet (β bands overlap from)"] == \
+        "not up to 100"
