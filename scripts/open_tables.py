@@ -156,8 +156,8 @@ def map_points(files: list[Path]) -> list[MapPoint]:
             ps = a["participation_star"]
             points.append(MapPoint(str(a.attrs["excitation"]), float(a.attrs["amplitude"]),
                                    float(a.attrs["beta_last"]),
-                                   float(a.attrs["beta_last_ci_low"]),
-                                   float(a.attrs["beta_last_ci_high"]), float(ps),
+                                   float(a.attrs.get("beta_last_ci_low", np.nan)),
+                                   float(a.attrs.get("beta_last_ci_high", np.nan)), float(ps),
                                    float(ps.attrs.get("standard_error", np.nan))))
     return points
 
