@@ -1,6 +1,7 @@
 # Shared by reproduce_open.sh and reproduce_chaos.sh (sourced, not run): run the selected
 # configs of a folder and analyze them.  The caller sets RES (run outputs), A (analysis files),
 # DOC (wall_times.txt), SET (extra --set arguments) and the array `selected`.
+shopt -s nullglob  # an empty glob is no file, here and in the caller's figure lists
 
 # out_of DIR CONFIG: the output of DIR/CONFIG.yaml under $RES (a folder for a sweep)
 out_of() {
@@ -9,10 +10,10 @@ out_of() {
 
 # analyze_one DIR CONFIG: the analysis files of DIR/CONFIG.yaml into $A (a sweep's points,
 # finished or in progress, in numeric order; a run, finished or from its checkpoint), with its
-# summary in $A/CONFIG.summary.txt; nothing when nothing of it has run yet
+# summary in $A/CONFIG.summary.txt; nothing when nothing of it has run yet.  Fails when
+# `granchain analyze` does.
 analyze_one() {
   local dir=$1 c=$2 o parts name points
-  shopt -s nullglob
   o=$(out_of "$dir" "$c")
   if [[ -d "$o" ]]; then
     points=("$o"/*.nc)
@@ -22,16 +23,16 @@ analyze_one() {
     done
     (( ${#points[@]} )) || return 0
     mapfile -t points < <(printf '%s\n' "${points[@]}" | sort -V)
-    granchain analyze "${points[@]}" -o "$A/$c" | tee "$A/$c.summary.txt" || true
+    granchain analyze "${points[@]}" -o "$A/$c" | tee "$A/$c.summary.txt"
   elif [[ -e "$o" || -d "$(dirname "$o")/.$(basename "$o").parts" ]]; then
-    granchain analyze "$o" -o "$A/${c}_analysis.nc" | tee "$A/$c.summary.txt" || true
+    granchain analyze "$o" -o "$A/${c}_analysis.nc" | tee "$A/$c.summary.txt"
   fi
 }
 
 # run_selected DIR [granchain run arguments...]: run every selected config of DIR in turn and
 # append its wall time to $DOC/wall_times.txt; a config that ran to the end is analyzed at once
-# and gets its $A/CONFIG.complete marker (so a stop or a cron rerun later keeps it), and goes
-# to `finished`
+# and, if its analysis succeeded, gets its $A/CONFIG.complete marker (so a stop or a cron rerun
+# later keeps it); either way it goes to `finished`
 finished=()
 run_selected() {
   local dir=$1 c s
@@ -41,8 +42,11 @@ run_selected() {
     s=$(date +%s)
     granchain run "$dir/$c.yaml" -o "$(out_of "$dir" "$c")" "${SET[@]}" "$@"
     echo "$c: $(( $(date +%s) - s )) s" >> "$DOC/wall_times.txt"
-    analyze_one "$dir" "$c"
-    date -u +"%Y-%m-%dT%H:%M:%SZ finished and analyzed" > "$A/$c.complete"
+    if analyze_one "$dir" "$c"; then
+      date -u +"%Y-%m-%dT%H:%M:%SZ finished and analyzed" > "$A/$c.complete"
+    else
+      echo "== $c: ran to the end, but its analysis failed: no marker" >&2
+    fi
     finished+=("$c")
   done
 }
@@ -53,6 +57,6 @@ analyze_selected() {
   local dir=$1 c f
   for c in "${selected[@]}"; do
     for f in "${finished[@]}"; do [[ "$f" == "$c" ]] && continue 2; done
-    analyze_one "$dir" "$c"
+    analyze_one "$dir" "$c" || echo "== $c: analysis failed" >&2
   done
 }

@@ -115,6 +115,7 @@ class MapPoint(NamedTuple):
     high: float
     pstar: float
     se: float
+    partial: bool = False  # from a checkpoint: fewer realizations than the spec's
 
 
 def _between(amps: list[float], k: int | None) -> str:
@@ -124,21 +125,28 @@ def _between(amps: list[float], k: int | None) -> str:
 
 
 def boundaries(points: list[MapPoint]) -> dict[str, str]:
-    """The regime boundaries of the map by the rules of the module docstring."""
+    """The regime boundaries of the map by the rules of the module docstring.  A point without
+    a band (or without a standard error) cannot decide a rule and is left out of it; when the
+    smallest amplitude has none the rule is "undetermined"."""
     out = {}
     kinds = sorted({p.kind for p in points})
     for kind in kinds:
         ps = sorted((p for p in points if p.kind == kind), key=lambda p: p.amplitude)
-        amps = [p.amplitude for p in ps]
-        ref = ps[0]
-        k_beta = next((k for k, p in enumerate(ps)
-                       if p.low > ref.high or p.high < ref.low), None)
-        k_p = next((k for k, p in enumerate(ps)
-                    if abs(p.pstar - ref.pstar) > 2 * np.hypot(p.se, ref.se)), None)
-        out[f"{kind}: β leaves the linear limit"] = _between(amps, k_beta)
-        out[f"{kind}: ⟨P⟩* leaves the linear limit"] = _between(amps, k_p)
+        for name, ok, leaves in (
+                ("β", lambda p: np.isfinite(p.low) and np.isfinite(p.high),
+                 lambda p, r: p.low > r.high or p.high < r.low),
+                ("⟨P⟩*", lambda p: np.isfinite(p.pstar) and np.isfinite(p.se),
+                 lambda p, r: abs(p.pstar - r.pstar) > 2 * np.hypot(p.se, r.se))):
+            use = [p for p in ps if ok(p)]
+            if not use or use[0] is not ps[0]:
+                out[f"{kind}: {name} leaves the linear limit"] = "undetermined"
+                continue
+            k = next((k for k, p in enumerate(use) if leaves(p, use[0])), None)
+            out[f"{kind}: {name} leaves the linear limit"] = _between(
+                [p.amplitude for p in use], k)
     if len(kinds) == 2:
-        a, b = ({p.amplitude: p for p in points if p.kind == kind} for kind in kinds)
+        a, b = ({p.amplitude: p for p in points if p.kind == kind
+                 and np.isfinite(p.low) and np.isfinite(p.high)} for kind in kinds)
         common = sorted(set(a) & set(b))
         overlap = [a[x].low <= b[x].high and b[x].low <= a[x].high for x in common]
         k = len(overlap)
@@ -158,7 +166,10 @@ def map_points(files: list[Path]) -> list[MapPoint]:
                                    float(a.attrs["beta_last"]),
                                    float(a.attrs.get("beta_last_ci_low", np.nan)),
                                    float(a.attrs.get("beta_last_ci_high", np.nan)), float(ps),
-                                   float(ps.attrs.get("standard_error", np.nan))))
+                                   float(ps.attrs.get("standard_error", np.nan)),
+                                   int(a.attrs["realizations_used"]) <
+                                   int(a.attrs["realizations_total"])
+                                   or bool(int(a.attrs.get("partial", 0)))))
     return points
 
 
@@ -167,13 +178,15 @@ def map_table(points: list[MapPoint]) -> str:
     by = defaultdict(dict)
     for p in points:
         by[p.amplitude][p.kind] = p
-    cell = (lambda p: (f"{p.beta:.2f} [{p.low:.2f}, {p.high:.2f}]", f"{p.pstar:.1f} ± {p.se:.1f}")
-            if p else ("–", "–"))
+    cell = (lambda p: (f"{p.beta:.2f} [{p.low:.2f}, {p.high:.2f}]" + "*" * p.partial,
+                       f"{p.pstar:.1f} ± {p.se:.1f}" + "*" * p.partial) if p else ("–", "–"))
     lines = ["| amplitude | β displacement | β momentum | ⟨P⟩* displacement | ⟨P⟩* momentum |",
              "|---|---|---|---|---|"]
     for amp in sorted(by):
         (bd, pd), (bm, pm) = cell(by[amp].get("displacement")), cell(by[amp].get("momentum"))
         lines.append(f"| {amp:g} | {bd} | {bm} | {pd} | {pm} |")
+    if any(p.partial for p in points):
+        lines += ["", "\\* a partial ensemble (a run in progress, from its checkpoint)"]
     lines += ["", "| boundary | amplitude |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in boundaries(points).items()]
     return "\n".join(lines)

@@ -66,3 +66,36 @@ def test_map_boundaries_kinds_meet_needs_every_larger_amplitude():
     points[5] = _pt(M, 100.0, 1.9, 0.01, 510)
     assert open_tables.boundaries(points)["the kinds meet (β bands overlap from)"] == \
         "not up to 100"
+
+
+def test_map_boundaries_a_band_that_falls_a_pstar_that_falls_unequal_errors_and_ties():
+    M = "momentum"
+    # beta: reference band [1.49, 1.51]; 1.48 +- 0.01 = [1.47, 1.49] touches it (1.49 is not
+    # below 1.49: no change); 1.46 +- 0.01 = [1.45, 1.47] lies below it: leaves between 1 and 10
+    # <P>*: reference 20 +- 1; 16 +- 1.5 differs by 4.0, 2 * hypot(1.5, 1) = 3.61: it leaves
+    # (with the reference's own error twice, 2 * hypot(1.5, 1.5) = 4.24, it would not);
+    # 22 +- 0.0 differs by 2.0 = 2 * hypot(0, 1) exactly: a tie is not a change
+    points = [_pt(M, 0.01, 1.50, 0.01, 20.0, 1.0), _pt(M, 0.1, 1.48, 0.01, 22.0, 0.0),
+              _pt(M, 1.0, 1.48, 0.01, 16.0, 1.5), _pt(M, 10.0, 1.46, 0.01, 16.0, 1.5)]
+    b = open_tables.boundaries(points)
+    assert b["momentum: β leaves the linear limit"] == "1 – 10"
+    assert b["momentum: ⟨P⟩* leaves the linear limit"] == "0.1 – 1"
+    assert "the kinds meet (β bands overlap from)" not in b  # one kind only
+
+
+def test_map_boundaries_touching_bands_overlap_and_points_without_a_band():
+    D, M = "displacement", "momentum"
+    nan = float("nan")
+    # at 10 the bands [1.48, 1.50] and [1.50, 1.52] touch: they overlap; at 1 they do not
+    points = [_pt(D, 1.0, 1.40, 0.01, 20), _pt(M, 1.0, 1.50, 0.01, 30),
+              _pt(D, 10.0, 1.49, 0.01, 100), _pt(M, 10.0, 1.51, 0.01, 110),
+              # no band at 100 for the momentum kick: left out of the meet rule
+              _pt(D, 100.0, 1.80, 0.01, 500), open_tables.MapPoint(M, 100.0, 1.6, nan, nan, 9, nan)]
+    b = open_tables.boundaries(points)
+    assert b["the kinds meet (β bands overlap from)"] == "1 – 10"
+    assert b["momentum: β leaves the linear limit"] == "not up to 10"  # 100 has no band
+    # no band at the smallest amplitude: the rule cannot be applied
+    points[1] = open_tables.MapPoint(M, 1.0, 1.5, nan, nan, 30, nan)
+    b = open_tables.boundaries(points)
+    assert b["momentum: β leaves the linear limit"] == "undetermined"
+    assert b["momentum: ⟨P⟩* leaves the linear limit"] == "undetermined"
