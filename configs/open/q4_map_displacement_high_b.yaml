@@ -2,8 +2,8 @@
 # describes but never draws: beta(t = 1e4) with its band and <P>* against the displacement
 # amplitude, 13 values log-spaced (3 per decade) from 0.01 to 100 in five sweeps (low, mid_a,
 # mid_b, high_a, high_b: each about an hour of 2 cores, estimated from the low sweep); this one: 21.5, 46.4, 100 (of highly nonlinear, 4.64 - 100)
-# alpha = 2, 100 realizations, N = 2e4, t_max = 1e4 as the paper; dt: the cheapest that keeps
-# 1e-4 with one retry at dt/2 (docs/ACCURACY.md, sixth session: the paper's dt had a 5-1000x margin).  Resumable, also from cron (docs/OPEN.md).
+# alpha = 2, 100 realizations, N = 2e4, t_max = 1e4 as the paper; dt larger than the paper's
+# (it kept 5-100x below 1e-4 at paper scale, docs/ACCURACY.md), one retry at dt/2 over 1e-4 as the net.  Resumable, also from cron (docs/OPEN.md).
 model: hertz
 chain: {N: 20000, alpha: 2.0, precompression: true}
 excitation: {kind: displacement, amplitude: 1.0}
