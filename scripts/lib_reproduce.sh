@@ -3,13 +3,21 @@
 # DOC (wall_times.txt), SET (extra --set arguments) and the array `selected`.
 shopt -s nullglob  # an empty glob is no file, here and in the caller's figure lists
 
+# numeric_order FILES...: the files, one a line, ordered by the number after the first '=' of
+# their names (a sweep point's first parameter: amplitude=0.0215_... before amplitude=0.1_...)
+numeric_order() {
+  local f b
+  for f in "$@"; do b=$(basename "$f"); b=${b#*=}; printf '%s\t%s\n' "${b%%_*}" "$f"; done |
+    sort -g -k1,1 | cut -f2-
+}
+
 # out_of DIR CONFIG: the output of DIR/CONFIG.yaml under $RES (a folder for a sweep)
 out_of() {
   if grep -q '^sweep:' "$1/$2.yaml"; then echo "$RES/$2"; else echo "$RES/$2.nc"; fi
 }
 
 # analyze_one DIR CONFIG: the analysis files of DIR/CONFIG.yaml into $A (a sweep's points,
-# finished or in progress, in numeric order; a run, finished or from its checkpoint), with its
+# finished or in progress, in numeric order (numeric_order); a run, finished or from its checkpoint), with its
 # summary in $A/CONFIG.summary.txt; nothing when nothing of it has run yet.  Fails when
 # `granchain analyze` does.
 analyze_one() {
@@ -22,7 +30,7 @@ analyze_one() {
       [[ -e "$o/$name" ]] || points+=("$o/$name")
     done
     (( ${#points[@]} )) || return 0
-    mapfile -t points < <(printf '%s\n' "${points[@]}" | sort -V)
+    mapfile -t points < <(numeric_order "${points[@]}")
     granchain analyze "${points[@]}" -o "$A/$c" | tee "$A/$c.summary.txt"
   elif [[ -e "$o" || -d "$(dirname "$o")/.$(basename "$o").parts" ]]; then
     granchain analyze "$o" -o "$A/${c}_analysis.nc" | tee "$A/$c.summary.txt"

@@ -71,10 +71,15 @@ def wall_times(path: Path | None) -> dict:
     return total
 
 
+def is_partial(a: xr.Dataset) -> bool:
+    """An analysis of a run in progress (from its checkpoint): fewer realizations than asked."""
+    return (int(a.attrs["realizations_used"]) < int(a.attrs["realizations_total"])
+            or bool(int(a.attrs.get("partial", 0))))
+
+
 def row(name: str, a: xr.Dataset) -> list[str]:
     used, total = int(a.attrs["realizations_used"]), int(a.attrs["realizations_total"])
-    R = f"{used}" if used == total and not int(a.attrs.get("partial", 0)) else \
-        f"{used} of {total}"
+    R = f"{used} of {total}" if is_partial(a) else f"{used}"
     dt = float(a.attrs["dt"])
     retried = int((a["dt_used"].values < dt).sum()) if "dt_used" in a else 0
     method = f"{a.attrs['method']} {dt:g}" + (f" ({retried} retried)" if retried else "")
@@ -167,9 +172,7 @@ def map_points(files: list[Path]) -> list[MapPoint]:
                                    float(a.attrs.get("beta_last_ci_low", np.nan)),
                                    float(a.attrs.get("beta_last_ci_high", np.nan)), float(ps),
                                    float(ps.attrs.get("standard_error", np.nan)),
-                                   int(a.attrs["realizations_used"]) <
-                                   int(a.attrs["realizations_total"])
-                                   or bool(int(a.attrs.get("partial", 0)))))
+                                   is_partial(a)))
     return points
 
 

@@ -59,8 +59,8 @@ plot() {  # plot KIND OUT FILES...: draw those of the files that are there
   granchain plot "${have[@]}" -k "$kind" -o "$DOC/$out"
 }
 D="$A/chaos_displacement" M="$A/chaos_momentum" S="$A/chaos_sonic_vacuum_analysis.nc"
-mapfile -t DS < <(printf '%s\n' "$D"/*_analysis.nc | sort -V)  # in numeric order
-mapfile -t MS < <(printf '%s\n' "$M"/*_analysis.nc | sort -V)
+mapfile -t DS < <(numeric_order "$D"/*_analysis.nc)  # in numeric order
+mapfile -t MS < <(numeric_order "$M"/*_analysis.nc)
 plot lyapunov lyapunov_displacement.png "${DS[@]}" "$S"
 plot lyapunov lyapunov_momentum.png "${MS[@]}"
 # the DVD of one realization per regime: near linear, weakly nonlinear, highly nonlinear, F = 0
