@@ -284,6 +284,16 @@ def test_spec_refuses_what_has_no_tangent():
                                      "observe.dvd": {"times": [1.0]}}))
 
 
+
+def test_stepper_refuses_to_follow_a_vector_with_a_corrector():
+    """The Python API's layer below the spec: Stepper.follow with SABA2C (a corrector)."""
+    spec = _lyap_spec(**{"model": "harmonic", "chain.N": 40})
+    ch = make_chain(spec, 0)
+    w = initial_tangent(spec, ch, 0)
+    with pytest.raises(ValueError, match="SABA2C has no tangent map"):
+        Stepper(ch, "SABA2C", 0.1).follow(w)
+
+
 # -- physics and invariance ------------------------------------------------------------------------
 
 def test_harmonic_chain_is_regular_slope_minus_one():
