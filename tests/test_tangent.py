@@ -294,6 +294,19 @@ def test_stepper_refuses_to_follow_a_vector_with_a_corrector():
         Stepper(ch, "SABA2C", 0.1).follow(w)
 
 
+def test_kernel_refuses_a_corrector_stage_with_a_vector():
+    """The kernel's own guard (integrators._stage), below Stepper.follow: a deviation vector
+    handed to a SABA2C stepper behind follow's back stops at the first corrector stage instead
+    of being carried by a wrong (identity) tangent map."""
+    spec = _lyap_spec(**{"model": "harmonic", "chain.N": 40})
+    ch = make_chain(spec, 0)
+    st = Stepper(ch, "SABA2C", 0.1)
+    st.tangent = initial_tangent(spec, ch, 0)  # what follow would refuse
+    u, p = initial_state(spec, ch)
+    with pytest.raises(ValueError, match="the corrector has no tangent map"):
+        st.advance(u, p, 1)
+
+
 # -- physics and invariance ------------------------------------------------------------------------
 
 def test_harmonic_chain_is_regular_slope_minus_one():
