@@ -2,10 +2,13 @@
 # The paper (Achilleos, Theocharis & Skokos, arXiv:1509.03551) saw beta saturate below 1 for
 # 10^2 < t < 10^3 "but eventually" exceed 1; at t = 1e4 we had 0.96 [0.92, 0.99].
 # t_max = 3e4 with N = 4e4 so that no energy reaches the walls (the linear front moves at
-# about 0.5 sites per unit time); method and dt as for Fig. 5 (docs/ACCURACY.md).
+# about 0.5 sites per unit time).  Method and dt: SABA2C dt = 0.2 with one retry at dt/2 over
+# 1e-4 (docs/ACCURACY.md, "Retries").  A pilot of realizations 0 and 1 to t = 3e4 (seventh
+# session, docs/OPEN.md) gave largest energy errors 7.7e-6 and 2.3e-6 (bounded, not growing)
+# and log10 m2(3e4) within 2e-5 of ABA864 dt = 0.15 (the Fig. 5 method) at 0.59x its time.
 model: hertz
 chain: {N: 40000, alpha: 2.0, precompression: true}
 excitation: {kind: displacement, amplitude: 0.2}
 ensemble: {realizations: 200, seed: 1}
-integration: {method: ABA864, dt: 0.15, t_max: 30000, energy_tolerance: 1.0e-4}
+integration: {method: SABA2C, dt: 0.2, t_max: 30000, energy_tolerance: 1.0e-4, retries: 1}
 output: {path: results/open/q1_u02_long.nc, points_per_decade: 50}
