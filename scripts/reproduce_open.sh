@@ -43,9 +43,9 @@ declare -A CONFIGS=(
   [q2]="q2_u10_3e4 q2_u10_1e5"
   [q3]="q3_gaps_displacement q3_gaps_momentum"
   [q4]="q4_map_displacement_low q4_map_displacement_mid_a q4_map_displacement_mid_b
-        q4_map_displacement_high_a q4_map_displacement_high_b
+        q4_map_displacement_high_a q4_map_displacement_high_b q4_map_displacement_high_c
         q4_map_momentum_low q4_map_momentum_mid_a q4_map_momentum_mid_b
-        q4_map_momentum_high_a q4_map_momentum_high_b"
+        q4_map_momentum_high_a q4_map_momentum_high_b q4_map_momentum_high_c"
 )
 selected=()
 for q in ${only//,/ }; do
