@@ -136,7 +136,7 @@ def _stage(kind, a, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi, ad,
         else:
             kick(model, a * tau, u, p, invm, A, invdelta, K, c, lo, hi, ad * tau)
     else:
-        if tangent:  # unreachable: Stepper.follow and the spec refuse it first
+        if tangent:  # not reachable through the spec or Stepper.follow, which refuse it first
             raise ValueError("the corrector has no tangent map")
         corrector(model, a * tau * tau * tau, u, p, invm, A, invdelta, K, c, k, w, lo, hi,
                   ad * tau)
