@@ -26,7 +26,9 @@ each amplitude and where each regime boundary lies by these rules (`boundaries`)
                                  amplitude's by more than 2 combined standard errors
   the kinds meet (beta)          the smallest amplitude measured for both kinds from which on
                                  (at it and every larger one measured for both) their beta
-                                 bands overlap
+                                 bands overlap (the table also gives the range of
+                                 the amplitudes this looks at: one measured later above
+                                 them can still move it)
 each given as "between the amplitude before and this one".
 """
 
@@ -159,6 +161,9 @@ def boundaries(points: list[MapPoint]) -> dict[str, str]:
             k -= 1
         out["the kinds meet (β bands overlap from)"] = (
             "–" if not common else _between(common, k if k < len(common) else None))
+        # the meet rule looks only at these: a larger amplitude measured later can move it
+        out["both kinds measured (with a band) at"] = (
+            "–" if not common else f"{common[0]:g} – {common[-1]:g} ({len(common)} amplitudes)")
     return out
 
 

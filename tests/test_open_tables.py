@@ -50,6 +50,7 @@ def test_map_boundaries_by_hand():
     assert b["momentum: ⟨P⟩* leaves the linear limit"] == "0.01 – 0.1"
     # the kinds' bands overlap only at 10 ([1.48, 1.52] and [1.51, 1.55]): they meet above 1
     assert b["the kinds meet (β bands overlap from)"] == "1 – 10"
+    assert b["both kinds measured (with a band) at"] == "0.01 – 10 (4 amplitudes)"
 
 
 def test_map_boundaries_kinds_meet_needs_every_larger_amplitude():
@@ -81,6 +82,7 @@ def test_map_boundaries_a_band_that_falls_a_pstar_that_falls_unequal_errors_and_
     assert b["momentum: β leaves the linear limit"] == "1 – 10"
     assert b["momentum: ⟨P⟩* leaves the linear limit"] == "0.1 – 1"
     assert "the kinds meet (β bands overlap from)" not in b  # one kind only
+    assert "both kinds measured (with a band) at" not in b
 
 
 def test_map_boundaries_touching_bands_overlap_and_points_without_a_band():
@@ -93,6 +95,7 @@ def test_map_boundaries_touching_bands_overlap_and_points_without_a_band():
               _pt(D, 100.0, 1.80, 0.01, 500), open_tables.MapPoint(M, 100.0, 1.6, nan, nan, 9, nan)]
     b = open_tables.boundaries(points)
     assert b["the kinds meet (β bands overlap from)"] == "1 – 10"
+    assert b["both kinds measured (with a band) at"] == "1 – 10 (2 amplitudes)"  # not 100
     assert b["momentum: β leaves the linear limit"] == "not up to 10"  # 100 has no band
     # no band at the smallest amplitude: the rule cannot be applied
     points[1] = open_tables.MapPoint(M, 1.0, 1.5, nan, nan, 30, nan)
