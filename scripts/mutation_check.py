@@ -214,6 +214,8 @@ MUTATIONS = [
     (A, "        sel = (x >= x[j] - 1.0 - 1e-9) & (x <= x[j])", "        sel = (x >= x[j] - 0.5 - 1e-9) & (x <= x[j])",
         "decade slope over half a decade"),
     (A, "        while k > 0 and c[k - 1]:", "        while k > 1 and c[k - 1]:", "onset never the first judged time"),
+    (I, '            raise ValueError("the corrector has no tangent map")', "            pass",
+        "kernel guard: a corrector stage carries a vector"),
 ]
 
 

@@ -131,6 +131,10 @@ def _between(amps: list[float], k: int | None) -> str:
     return f"{amps[k - 1]:g} – {amps[k]:g}" if k > 0 else f"≤ {amps[0]:g}"
 
 
+def _has_band(p: MapPoint) -> bool:
+    return bool(np.isfinite(p.low) and np.isfinite(p.high))
+
+
 def boundaries(points: list[MapPoint]) -> dict[str, str]:
     """The regime boundaries of the map by the rules of the module docstring.  A point without
     a band (or without a standard error) cannot decide a rule and is left out of it; when the
@@ -140,7 +144,7 @@ def boundaries(points: list[MapPoint]) -> dict[str, str]:
     for kind in kinds:
         ps = sorted((p for p in points if p.kind == kind), key=lambda p: p.amplitude)
         for name, ok, leaves in (
-                ("β", lambda p: np.isfinite(p.low) and np.isfinite(p.high),
+                ("β", _has_band,
                  lambda p, r: p.low > r.high or p.high < r.low),
                 ("⟨P⟩*", lambda p: np.isfinite(p.pstar) and np.isfinite(p.se),
                  lambda p, r: abs(p.pstar - r.pstar) > 2 * np.hypot(p.se, r.se))):
@@ -152,8 +156,8 @@ def boundaries(points: list[MapPoint]) -> dict[str, str]:
             out[f"{kind}: {name} leaves the linear limit"] = _between(
                 [p.amplitude for p in use], k)
     if len(kinds) == 2:
-        a, b = ({p.amplitude: p for p in points if p.kind == kind
-                 and np.isfinite(p.low) and np.isfinite(p.high)} for kind in kinds)
+        a, b = ({p.amplitude: p for p in points if p.kind == kind and _has_band(p)}
+                for kind in kinds)
         common = sorted(set(a) & set(b))
         overlap = [a[x].low <= b[x].high and b[x].low <= a[x].high for x in common]
         k = len(overlap)

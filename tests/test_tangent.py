@@ -284,7 +284,6 @@ def test_spec_refuses_what_has_no_tangent():
                                      "observe.dvd": {"times": [1.0]}}))
 
 
-
 def test_stepper_refuses_to_follow_a_vector_with_a_corrector():
     """The Python API's layer below the spec: Stepper.follow with SABA2C (a corrector)."""
     spec = _lyap_spec(**{"model": "harmonic", "chain.N": 40})
