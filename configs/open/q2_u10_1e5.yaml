@@ -1,9 +1,10 @@
 # Open question 2 (docs/OPEN.md), the long run: u = 10 displacement to t_max = 1e5.
-# 10 realizations (what about an hour and a half of both cores allows; the issue asks >= 10);
+# 16 realizations (the issue asks >= 10, as many as the time allows: about 85 minutes of both
+# cores on the AMD EPYC of the ninth session, about 10.5 core-minutes a realization);
 # N = 1.5e5 so that nothing reaches the walls; SABA2C 0.05 with one retry as for q2_u10_3e4.yaml.
 model: hertz
 chain: {N: 150000, alpha: 2.0, precompression: true}
 excitation: {kind: displacement, amplitude: 10.0}
-ensemble: {realizations: 10, seed: 1}
+ensemble: {realizations: 16, seed: 1}
 integration: {method: SABA2C, dt: 0.05, t_max: 100000, energy_tolerance: 1.0e-4, retries: 1}
 output: {path: results/open/q2_u10_1e5.nc, points_per_decade: 50}
