@@ -119,6 +119,90 @@ def bootstrap_beta(t: np.ndarray, log10_m2: np.ndarray, points_per_decade: int,
     return np.quantile(b, q, axis=0), np.quantile(b, 1 - q, axis=0)
 
 
+def paired_beta_difference(t: np.ndarray, log10_m2_a: np.ndarray, log10_m2_b: np.ndarray,
+                           points_per_decade: int, params: AnalysisParams
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(grid times, beta_a - beta_b, its band low, high) for two ensembles of the same chains.
+
+    Row i of both arrays must be the same realization (the same radii: seed and N equal), run
+    two ways (two kinds of excitation, two amplitudes).  The bootstrap resamples the rows of
+    both together, so what the two share (the chain's disorder) cancels in the difference: its
+    band is narrower than the two bands of ``bootstrap_beta`` taken as independent.
+    """
+    if log10_m2_a.shape != log10_m2_b.shape:
+        raise AnalysisError(f"paired ensembles differ in shape: {log10_m2_a.shape} and "
+                            f"{log10_m2_b.shape} (realizations, times); both need the same")
+    sm = params.smoothing_decades
+    x, beta_a = beta_curve(t, log10_m2_a.mean(axis=0), points_per_decade, sm)
+    beta_b = beta_curve(t, log10_m2_b.mean(axis=0), points_per_decade, sm)[1]
+    rng = np.random.default_rng(params.seed)
+    R = log10_m2_a.shape[0]
+    diffs = []
+    for _ in range(params.n_bootstrap):
+        idx = rng.integers(0, R, R)
+        diffs.append(beta_curve(t, log10_m2_a[idx].mean(axis=0), points_per_decade, sm)[1]
+                     - beta_curve(t, log10_m2_b[idx].mean(axis=0), points_per_decade, sm)[1])
+    q = (1 - params.confidence) / 2
+    d = np.array(diffs)
+    return 10 ** x, beta_a - beta_b, np.quantile(d, q, axis=0), np.quantile(d, 1 - q, axis=0)
+
+
+def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[AnalysisParams] = None,
+                   names: tuple[str, str] = ("a", "b")) -> dict:
+    """beta_a - beta_b of two run Datasets of the same chains, with its paired bootstrap band,
+    at t_max (one-sided, as ``beta_last``) and where the centred fits last apply (as
+    ``beta_centered``).
+
+    The runs must share seed, N, alpha, the realization indices and the sample times; a
+    realization that blew up in either is left out of both.  Returns a dict of floats
+    (``diff_last``, ``diff_last_ci``, ``t_last``, ``diff_centered``, ``diff_centered_ci``,
+    ``t_centered``) and ``realizations`` (how many were paired).
+    """
+    p = params or AnalysisParams()
+    for ds, name in ((ds_a, names[0]), (ds_b, names[1])):
+        check_run(ds, name)
+    for key in ("seed", "N", "alpha"):
+        va, vb = ds_a.attrs.get(key), ds_b.attrs.get(key)
+        if va != vb:
+            raise AnalysisError(f"{names[0]} and {names[1]} are not the same chains: {key} "
+                                f"{va} against {vb} (pairing needs equal seed, N and alpha)")
+    ra, rb = ds_a["realization"].values, ds_b["realization"].values
+    if not np.array_equal(ra, rb):
+        raise AnalysisError(f"{names[0]} and {names[1]} hold different realizations "
+                            f"({ra.size} and {rb.size}); pairing needs the same indices")
+    t = ds_a["time"].values.astype(np.float64)
+    if not np.array_equal(t, ds_b["time"].values):
+        raise AnalysisError(f"{names[0]} and {names[1]} have different sample times (dt, t_max "
+                            f"or points_per_decade differ); pairing needs the same")
+    ok = np.ones(ra.size, bool)
+    for ds in (ds_a, ds_b):
+        ok &= np.all(np.isfinite(ds["m2"].values) & (ds["m2"].values > 0), axis=1)
+        if "blow_up_time" in ds:
+            ok &= ~np.isfinite(ds["blow_up_time"].values)
+    if ok.sum() < max(2, p.min_realizations_bootstrap):
+        raise AnalysisError(f"only {int(ok.sum())} realization(s) usable in both; a paired "
+                            f"band needs at least {max(2, p.min_realizations_bootstrap)}")
+    spec = yaml_points_per_decade(ds_a)
+    tt, d, lo, hi = paired_beta_difference(t, np.log10(ds_a["m2"].values[ok]),
+                                           np.log10(ds_b["m2"].values[ok]), spec, p)
+    half = int(math.ceil(0.5 * p.smoothing_decades * (tt.size - 1)
+                         / np.log10(tt[-1] / tt[0]))) if tt[-1] > tt[0] else 0
+    kc = centred_index(tt.size, half)
+    return {"realizations": int(ok.sum()),
+            "t_last": float(tt[-1]), "diff_last": float(d[-1]),
+            "diff_last_ci": (float(lo[-1]), float(hi[-1])),
+            "t_centered": float(tt[kc]), "diff_centered": float(d[kc]),
+            "diff_centered_ci": (float(lo[kc]), float(hi[kc]))}
+
+
+def yaml_points_per_decade(ds: xr.Dataset) -> int:
+    """output.points_per_decade of the spec a run Dataset was made from (50 if unset)."""
+    import yaml
+
+    spec = yaml.safe_load(ds.attrs["spec"])
+    return int(spec.get("output", {}).get("points_per_decade", 50))
+
+
 # -- participation, profiles, fronts ------------------------------------------------------------
 
 def time_average(t: np.ndarray, y: np.ndarray, t0: float, t1: float) -> np.ndarray:

@@ -216,6 +216,17 @@ MUTATIONS = [
     (A, "        while k > 0 and c[k - 1]:", "        while k > 1 and c[k - 1]:", "onset never the first judged time"),
     (I, '            raise ValueError("the corrector has no tangent map")', "            pass",
         "kernel guard: a corrector stage carries a vector"),
+    (A, "        diffs.append(beta_curve(t, log10_m2_a[idx].mean(axis=0), points_per_decade, sm)[1]\n"
+        "                     - beta_curve(t, log10_m2_b[idx].mean(axis=0)",
+        "        diffs.append(beta_curve(t, log10_m2_a[idx].mean(axis=0), points_per_decade, sm)[1]\n"
+        "                     - beta_curve(t, log10_m2_b[rng.integers(0, R, R)].mean(axis=0)",
+        "paired beta: the two ensembles resampled apart"),
+    (A, "    return 10 ** x, beta_a - beta_b,", "    return 10 ** x, beta_b - beta_a,",
+        "paired beta: the difference reversed"),
+    (A, '"t_centered": float(tt[kc])', '"t_centered": float(tt[kc - 1])',
+        "paired beta: t_c one grid point early"),
+    (A, "        ok &= np.all(np.isfinite(ds[\"m2\"].values) & (ds[\"m2\"].values > 0), axis=1)",
+        "        pass", "paired beta: a blown-up realization kept"),
 ]
 
 

@@ -236,3 +236,82 @@ def test_pulse_width_is_the_full_width_at_half_maximum_of_the_leading_pulse():
     assert leading_pulse(v, n0) == (320, 788)  # first bead of its top within n_f - 32
     assert pulse_width(v, n0) == 41
     assert pulse_width(-v, n0) == 41  # sign does not matter
+
+
+def _paired_runs(R=64, shift=0.1, seed=3, **over_b):
+    """Runs A and B of the same R chains: realization i of A grows as t^s_i (s_i spread 0.2),
+    of B as 3 t^(s_i - shift), so beta_A - beta_B = shift exactly in every resample."""
+    slopes = 1.0 + 0.2 * np.random.default_rng(seed).standard_normal(R)
+    runs = []
+    for d, over in ((0.0, {}), (shift, over_b)):
+        spec = spec_from_dict(small_spec(**{**LONG, "ensemble.realizations": R, **over}))
+        t = make_schedule(spec).samples * spec.integration.dt
+        res = {i: {"m2": (3.0 if d else 1.0) * t ** (s - d), "participation": 10 + 0 * t,
+                   "center_energy": 1 + 0 * t, "energy": 1 + 0 * t, "energy_error": 0 * t,
+                   "radii": np.ones(52)} for i, s in enumerate(slopes)}
+        runs.append(build_dataset(spec, res))
+    return runs
+
+
+def test_paired_difference_cancels_the_shared_disorder():
+    """The two runs' own bands are each ~ 2 * 1.96 * 0.2 / 8 = 0.1 wide; their difference is
+    0.1 on every chain, so the paired band is [0.1, 0.1]: only joint resampling gives that."""
+    from granular_cli.analysis import compare_paired
+
+    a, b = _paired_runs()
+    p = AnalysisParams(n_bootstrap=100)
+    c = compare_paired(a, b, p)
+    assert c["realizations"] == 64
+    assert c["diff_last"] == pytest.approx(0.1, abs=1e-9)
+    assert c["diff_centered"] == pytest.approx(0.1, abs=1e-9)
+    for lo, hi in (c["diff_last_ci"], c["diff_centered_ci"]):
+        assert lo == pytest.approx(0.1, abs=1e-9) and hi == pytest.approx(0.1, abs=1e-9)
+    own = analyze(a, p)
+    assert own.attrs["beta_last_ci_high"] - own.attrs["beta_last_ci_low"] > 0.05
+    # the times are the analysis file's: t_max, and where the centred fits last apply
+    assert c["t_last"] == pytest.approx(own.attrs["beta_last_time"])
+    assert c["t_centered"] == pytest.approx(own.attrs["beta_centered_time"])
+    # swapped: the sign follows the order
+    assert compare_paired(b, a, p)["diff_last"] == pytest.approx(-0.1, abs=1e-9)
+
+
+def test_paired_difference_drops_a_blown_up_realization_from_both():
+    from granular_cli.analysis import compare_paired
+
+    a, b = _paired_runs(R=8)
+    m2 = b["m2"].values.copy()
+    m2[2, 5:] = np.nan
+    b["m2"] = (b["m2"].dims, m2)
+    c = compare_paired(a, b, AnalysisParams(n_bootstrap=20))
+    assert c["realizations"] == 7 and c["diff_last"] == pytest.approx(0.1, abs=1e-9)
+
+
+@pytest.mark.parametrize("over, what", [({"ensemble.seed": 8}, "seed"),
+                                         ({"chain.alpha": 1.5}, "alpha"),
+                                         ({"integration.t_max": 5e3}, "sample times")])
+def test_paired_difference_refuses_runs_of_other_chains(over, what):
+    from granular_cli.analysis import AnalysisError, compare_paired
+
+    a, b = _paired_runs(R=8, **over)
+    with pytest.raises(AnalysisError, match=what):
+        compare_paired(a, b, AnalysisParams(n_bootstrap=10))
+    with pytest.raises(AnalysisError, match="different realizations"):
+        compare_paired(a, a.isel(realization=slice(0, 6)), AnalysisParams(n_bootstrap=10))
+
+
+def test_paired_kinds_script_prints_the_difference_and_refuses_an_odd_count(tmp_path, capsys):
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location(
+        "paired_kinds", Path(__file__).parent.parent / "scripts" / "paired_kinds.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    a, b = _paired_runs(R=16)
+    a.to_netcdf(tmp_path / "a.nc")
+    b.to_netcdf(tmp_path / "b.nc")
+    assert mod.main(["x", str(tmp_path / "a.nc"), str(tmp_path / "b.nc")]) == 0
+    out = capsys.readouterr().out
+    assert "| 16 | +0.100 [+0.100, +0.100] |" in out
+    assert mod.main(["x", str(tmp_path / "a.nc")]) == 2
+    assert "in pairs" in capsys.readouterr().err
