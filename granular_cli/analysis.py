@@ -119,15 +119,23 @@ def bootstrap_beta(t: np.ndarray, log10_m2: np.ndarray, points_per_decade: int,
     return np.quantile(b, q, axis=0), np.quantile(b, 1 - q, axis=0)
 
 
+def half_window_points(x: np.ndarray, smoothing_decades: float) -> int:
+    """Half a LOWESS window of ``smoothing_decades``, in points of the uniform log10 t grid x."""
+    return int(math.ceil(0.5 * smoothing_decades * (x.size - 1) / (x[-1] - x[0]))) \
+        if x[-1] > x[0] else 0
+
+
 def paired_beta_difference(t: np.ndarray, log10_m2_a: np.ndarray, log10_m2_b: np.ndarray,
                            points_per_decade: int, params: AnalysisParams
                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(grid times, beta_a - beta_b, its band low, high) for two ensembles of the same chains.
+    """(log10 t grid, beta_a - beta_b, its band low, high) for two ensembles of the same chains.
 
-    Row i of both arrays must be the same realization (the same radii: seed and N equal), run
-    two ways (two kinds of excitation, two amplitudes).  The bootstrap resamples the rows of
-    both together, so what the two share (the chain's disorder) cancels in the difference: its
-    band is narrower than the two bands of ``bootstrap_beta`` taken as independent.
+    Row i of both arrays must be the same realization (the same radii: seed, N and alpha
+    equal), run two ways (two kinds of excitation, two amplitudes), sampled at the same times
+    t.  The bootstrap resamples the rows of both together (one index draw for both), so
+    whatever the two runs share chain by chain cancels in the difference: where their
+    chain-to-chain variations are positively correlated, its band is narrower than the two
+    bands of ``bootstrap_beta`` taken as independent.
     """
     if log10_m2_a.shape != log10_m2_b.shape:
         raise AnalysisError(f"paired ensembles differ in shape: {log10_m2_a.shape} and "
@@ -144,7 +152,16 @@ def paired_beta_difference(t: np.ndarray, log10_m2_a: np.ndarray, log10_m2_b: np
                      - beta_curve(t, log10_m2_b[idx].mean(axis=0), points_per_decade, sm)[1])
     q = (1 - params.confidence) / 2
     d = np.array(diffs)
-    return 10 ** x, beta_a - beta_b, np.quantile(d, q, axis=0), np.quantile(d, 1 - q, axis=0)
+    return x, beta_a - beta_b, np.quantile(d, q, axis=0), np.quantile(d, 1 - q, axis=0)
+
+
+def _usable_mask(ds: xr.Dataset) -> np.ndarray:
+    """Realizations whose m2 is finite and positive and that did not blow up."""
+    m2 = ds["m2"].values
+    ok = np.all(np.isfinite(m2) & (m2 > 0), axis=1)
+    if "blow_up_time" in ds:
+        ok &= ~np.isfinite(ds["blow_up_time"].values)
+    return ok
 
 
 def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[AnalysisParams] = None,
@@ -153,54 +170,53 @@ def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[Analysis
     at t_max (one-sided, as ``beta_last``) and where the centred fits last apply (as
     ``beta_centered``).
 
-    The runs must share seed, N, alpha, the realization indices and the sample times; a
-    realization that blew up in either is left out of both.  Returns a dict of floats
-    (``diff_last``, ``diff_last_ci``, ``t_last``, ``diff_centered``, ``diff_centered_ci``,
-    ``t_centered``) and ``realizations`` (how many were paired).
+    The runs must share seed, N and alpha (their specs), the realization indices and the
+    sample times (so dt, t_max and output.points_per_decade too: of the amplitude map's
+    points, the two kinds pair at 9 of 13 amplitudes; at 0.215, 0.464, 46.4 and 100 their dt
+    differ); a realization that blew up in either is left out of both.  Returns a dict:
+    ``realizations`` (how many were paired), ``t_last``, ``diff_last``, ``diff_last_ci``,
+    ``t_centered``, ``diff_centered``, ``diff_centered_ci``.
     """
+    import yaml
+
     p = params or AnalysisParams()
     for ds, name in ((ds_a, names[0]), (ds_b, names[1])):
         check_run(ds, name)
-    for key in ("seed", "N", "alpha"):
-        va, vb = ds_a.attrs.get(key), ds_b.attrs.get(key)
+    sa, sb = yaml.safe_load(ds_a.attrs["spec"]), yaml.safe_load(ds_b.attrs["spec"])
+    for what, va, vb in (("seed", sa["ensemble"].get("seed"), sb["ensemble"].get("seed")),
+                         ("N", sa["chain"]["N"], sb["chain"]["N"]),
+                         ("alpha", sa["chain"].get("alpha"), sb["chain"].get("alpha"))):
         if va != vb:
-            raise AnalysisError(f"{names[0]} and {names[1]} are not the same chains: {key} "
+            raise AnalysisError(f"{names[0]} and {names[1]} are not the same chains: {what} "
                                 f"{va} against {vb} (pairing needs equal seed, N and alpha)")
     ra, rb = ds_a["realization"].values, ds_b["realization"].values
     if not np.array_equal(ra, rb):
-        raise AnalysisError(f"{names[0]} and {names[1]} hold different realizations "
-                            f"({ra.size} and {rb.size}); pairing needs the same indices")
+        k = next((i for i in range(min(ra.size, rb.size)) if ra[i] != rb[i]), min(ra.size, rb.size))
+        first = (f"realization {ra[k]} against {rb[k]} at position {k}"
+                 if k < min(ra.size, rb.size) else f"{ra.size} against {rb.size} realizations")
+        raise AnalysisError(f"{names[0]} and {names[1]} hold different realizations ({first}); "
+                            f"pairing needs the same indices")
     t = ds_a["time"].values.astype(np.float64)
     if not np.array_equal(t, ds_b["time"].values):
-        raise AnalysisError(f"{names[0]} and {names[1]} have different sample times (dt, t_max "
-                            f"or points_per_decade differ); pairing needs the same")
-    ok = np.ones(ra.size, bool)
-    for ds in (ds_a, ds_b):
-        ok &= np.all(np.isfinite(ds["m2"].values) & (ds["m2"].values > 0), axis=1)
-        if "blow_up_time" in ds:
-            ok &= ~np.isfinite(ds["blow_up_time"].values)
-    if ok.sum() < max(2, p.min_realizations_bootstrap):
+        ia, ib = sa["integration"], sb["integration"]
+        raise AnalysisError(f"{names[0]} and {names[1]} have different sample times (dt "
+                            f"{ia.get('dt')} against {ib.get('dt')}, t_max {ia.get('t_max')} "
+                            f"against {ib.get('t_max')}); pairing needs the same dt, t_max and "
+                            f"points_per_decade")
+    ok = _usable_mask(ds_a) & _usable_mask(ds_b)
+    need = max(2, p.min_realizations_bootstrap)
+    if ok.sum() < need:
         raise AnalysisError(f"only {int(ok.sum())} realization(s) usable in both; a paired "
-                            f"band needs at least {max(2, p.min_realizations_bootstrap)}")
-    spec = yaml_points_per_decade(ds_a)
-    tt, d, lo, hi = paired_beta_difference(t, np.log10(ds_a["m2"].values[ok]),
-                                           np.log10(ds_b["m2"].values[ok]), spec, p)
-    half = int(math.ceil(0.5 * p.smoothing_decades * (tt.size - 1)
-                         / np.log10(tt[-1] / tt[0]))) if tt[-1] > tt[0] else 0
-    kc = centred_index(tt.size, half)
+                            f"band needs at least {need}")
+    ppd = int(sa.get("output", {}).get("points_per_decade", 50))
+    x, d, lo, hi = paired_beta_difference(t, np.log10(ds_a["m2"].values[ok]),
+                                          np.log10(ds_b["m2"].values[ok]), ppd, p)
+    kc = centred_index(x.size, half_window_points(x, p.smoothing_decades))
     return {"realizations": int(ok.sum()),
-            "t_last": float(tt[-1]), "diff_last": float(d[-1]),
+            "t_last": float(10 ** x[-1]), "diff_last": float(d[-1]),
             "diff_last_ci": (float(lo[-1]), float(hi[-1])),
-            "t_centered": float(tt[kc]), "diff_centered": float(d[kc]),
+            "t_centered": float(10 ** x[kc]), "diff_centered": float(d[kc]),
             "diff_centered_ci": (float(lo[kc]), float(hi[kc]))}
-
-
-def yaml_points_per_decade(ds: xr.Dataset) -> int:
-    """output.points_per_decade of the spec a run Dataset was made from (50 if unset)."""
-    import yaml
-
-    spec = yaml.safe_load(ds.attrs["spec"])
-    return int(spec.get("output", {}).get("points_per_decade", 50))
 
 
 # -- participation, profiles, fronts ------------------------------------------------------------
@@ -450,8 +466,7 @@ def reduce_beta(ctx: Reduction) -> tuple[dict, dict, dict]:
     lm2 = np.log10(m2)
     mean_lm2 = lm2.mean(axis=0)
     x, beta = beta_curve(t, mean_lm2, ppd, p.smoothing_decades)
-    half = int(math.ceil(0.5 * p.smoothing_decades * (x.size - 1) / (x[-1] - x[0]))) \
-        if x[-1] > x[0] else 0
+    half = half_window_points(x, p.smoothing_decades)
     out = {
         "log10_m2_mean": (("time",), mean_lm2, {"units": "1",
                                                 "long_name": "<log10 m2> over realizations "

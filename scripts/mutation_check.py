@@ -221,12 +221,23 @@ MUTATIONS = [
         "        diffs.append(beta_curve(t, log10_m2_a[idx].mean(axis=0), points_per_decade, sm)[1]\n"
         "                     - beta_curve(t, log10_m2_b[rng.integers(0, R, R)].mean(axis=0)",
         "paired beta: the two ensembles resampled apart"),
-    (A, "    return 10 ** x, beta_a - beta_b,", "    return 10 ** x, beta_b - beta_a,",
+    (A, "    return x, beta_a - beta_b,", "    return x, beta_b - beta_a,",
         "paired beta: the difference reversed"),
-    (A, '"t_centered": float(tt[kc])', '"t_centered": float(tt[kc - 1])',
+    (A, "    return x, beta_a - beta_b, np.quantile(d, q, axis=0), np.quantile(d, 1 - q, axis=0)",
+        "    return x, beta_a - beta_b, np.quantile(d, 1 - q, axis=0), np.quantile(d, q, axis=0)",
+        "paired beta: the band's ends swapped"),
+    (A, "    q = (1 - params.confidence) / 2\n    d = np.array(diffs)",
+        "    q = 0.025\n    d = np.array(diffs)", "paired beta: the band always 95%"),
+    (A, '"t_centered": float(10 ** x[kc])', '"t_centered": float(10 ** x[kc - 1])',
         "paired beta: t_c one grid point early"),
-    (A, "        ok &= np.all(np.isfinite(ds[\"m2\"].values) & (ds[\"m2\"].values > 0), axis=1)",
-        "        pass", "paired beta: a blown-up realization kept"),
+    (A, '"diff_centered": float(d[kc])', '"diff_centered": float(d[-1])',
+        "paired beta: the centred difference read at t_max"),
+    (A, "    ok = np.all(np.isfinite(m2) & (m2 > 0), axis=1)", "    ok = np.ones(m2.shape[0], bool)",
+        "paired beta: a realization with NaN m2 kept"),
+    (A, '    if "blow_up_time" in ds:\n        ok &= ~np.isfinite(ds["blow_up_time"].values)\n    return ok',
+        "    return ok", "paired beta: a blown-up realization kept"),
+    (A, '("N", sa["chain"]["N"], sb["chain"]["N"])', '("N", sa["chain"]["N"], sa["chain"]["N"])',
+        "paired beta: N not compared"),
 ]
 
 

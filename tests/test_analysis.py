@@ -238,68 +238,118 @@ def test_pulse_width_is_the_full_width_at_half_maximum_of_the_leading_pulse():
     assert pulse_width(-v, n0) == 41  # sign does not matter
 
 
-def _paired_runs(R=64, shift=0.1, seed=3, **over_b):
+
+def _paired_runs(R=64, seed=3, curve=0.0, **over_b):
     """Runs A and B of the same R chains: realization i of A grows as t^s_i (s_i spread 0.2),
-    of B as 3 t^(s_i - shift), so beta_A - beta_B = shift exactly in every resample."""
-    slopes = 1.0 + 0.2 * np.random.default_rng(seed).standard_normal(R)
+    of B as 3 t^(s_i - d_i) 10^(-curve (log10 t)^2), d_i = 0.1 + 0.05 N(0, 1).  With curve = 0,
+    beta_A - beta_B over any set of realizations is exactly the mean of their d_i (beta is
+    linear in <log10 m2> and exact on a straight line).  Returns A, B, d."""
+    g = np.random.default_rng(seed)
+    slopes = 1.0 + 0.2 * g.standard_normal(R)
+    d = 0.1 + 0.05 * g.standard_normal(R)
     runs = []
-    for d, over in ((0.0, {}), (shift, over_b)):
+    for b, over in ((False, {}), (True, over_b)):
         spec = spec_from_dict(small_spec(**{**LONG, "ensemble.realizations": R, **over}))
         t = make_schedule(spec).samples * spec.integration.dt
-        res = {i: {"m2": (3.0 if d else 1.0) * t ** (s - d), "participation": 10 + 0 * t,
+        res = {i: {"m2": 3.0 * t ** (s - d[i]) * 10 ** (-curve * np.log10(t) ** 2) if b
+                   else t ** s, "participation": 10 + 0 * t,
                    "center_energy": 1 + 0 * t, "energy": 1 + 0 * t, "energy_error": 0 * t,
-                   "radii": np.ones(52)} for i, s in enumerate(slopes)}
+                   "radii": np.ones(spec.chain.N + 2)} for i, s in enumerate(slopes)}
         runs.append(build_dataset(spec, res))
-    return runs
+    return runs[0], runs[1], d
 
 
-def test_paired_difference_cancels_the_shared_disorder():
-    """The two runs' own bands are each ~ 2 * 1.96 * 0.2 / 8 = 0.1 wide; their difference is
-    0.1 on every chain, so the paired band is [0.1, 0.1]: only joint resampling gives that."""
+def _bootstrap_of_the_mean(d, p):
+    """The paired band by hand: the same index draws as the bootstrap, of the mean of d."""
+    rng = np.random.default_rng(p.seed)
+    m = [d[rng.integers(0, d.size, d.size)].mean() for _ in range(p.n_bootstrap)]
+    q = (1 - p.confidence) / 2
+    return np.quantile(m, q), np.quantile(m, 1 - q)
+
+
+def test_paired_difference_is_the_bootstrap_of_the_per_chain_difference():
     from granular_cli.analysis import compare_paired
 
-    a, b = _paired_runs()
+    a, b, d = _paired_runs()
     p = AnalysisParams(n_bootstrap=100)
     c = compare_paired(a, b, p)
+    lo, hi = _bootstrap_of_the_mean(d, p)
     assert c["realizations"] == 64
-    assert c["diff_last"] == pytest.approx(0.1, abs=1e-9)
-    assert c["diff_centered"] == pytest.approx(0.1, abs=1e-9)
-    for lo, hi in (c["diff_last_ci"], c["diff_centered_ci"]):
-        assert lo == pytest.approx(0.1, abs=1e-9) and hi == pytest.approx(0.1, abs=1e-9)
-    own = analyze(a, p)
-    assert own.attrs["beta_last_ci_high"] - own.attrs["beta_last_ci_low"] > 0.05
-    # the times are the analysis file's: t_max, and where the centred fits last apply
-    assert c["t_last"] == pytest.approx(own.attrs["beta_last_time"])
-    assert c["t_centered"] == pytest.approx(own.attrs["beta_centered_time"])
-    # swapped: the sign follows the order
-    assert compare_paired(b, a, p)["diff_last"] == pytest.approx(-0.1, abs=1e-9)
+    for key in ("last", "centered"):
+        assert c[f"diff_{key}"] == pytest.approx(d.mean(), abs=1e-9)
+        assert c[f"diff_{key}_ci"] == pytest.approx((lo, hi), abs=1e-9)
+    # the paired band is the spread of d (0.05), far narrower than a run's own (slopes 0.2)
+    own = analyze(a, p).attrs
+    assert own["beta_last_ci_high"] - own["beta_last_ci_low"] > 2 * (hi - lo)
+    # swapped: the difference and its band change sign
+    s = compare_paired(b, a, p)
+    assert s["diff_last"] == pytest.approx(-d.mean(), abs=1e-9)
+    assert s["diff_last_ci"] == pytest.approx((-hi, -lo), abs=1e-9)
+    # another confidence level: other quantiles of the same draws
+    p90 = AnalysisParams(n_bootstrap=100, confidence=0.9)
+    assert compare_paired(a, b, p90)["diff_last_ci"] == pytest.approx(
+        _bootstrap_of_the_mean(d, p90), abs=1e-9)
+
+
+def test_paired_difference_is_that_of_the_two_analyses_at_t_max_and_t_c():
+    """With a difference that changes in time (B bends), the value at t_max and at t_c are
+    those of beta_last and beta_centered of the two runs' own analyses."""
+    from granular_cli.analysis import compare_paired
+
+    a, b, _ = _paired_runs(R=16, curve=0.05)
+    p = AnalysisParams(n_bootstrap=50)
+    c = compare_paired(a, b, p)
+    oa, ob = analyze(a, p).attrs, analyze(b, p).attrs
+    assert c["t_last"] == pytest.approx(oa["beta_last_time"])
+    assert c["t_centered"] == pytest.approx(oa["beta_centered_time"])
+    assert c["diff_last"] == pytest.approx(oa["beta_last"] - ob["beta_last"], abs=1e-12)
+    assert c["diff_centered"] == pytest.approx(oa["beta_centered"] - ob["beta_centered"],
+                                               abs=1e-12)
+    assert abs(c["diff_last"] - c["diff_centered"]) > 0.01  # so the two cannot be swapped
+    for key in ("last", "centered"):
+        lo, hi = c[f"diff_{key}_ci"]
+        assert lo < c[f"diff_{key}"] < hi
 
 
 def test_paired_difference_drops_a_blown_up_realization_from_both():
     from granular_cli.analysis import compare_paired
 
-    a, b = _paired_runs(R=8)
+    a, b, d = _paired_runs(R=8)
     m2 = b["m2"].values.copy()
     m2[2, 5:] = np.nan
     b["m2"] = (b["m2"].dims, m2)
+    bu = np.full(8, np.inf)
+    bu[5] = 123.0  # blew up at t = 123, m2 left finite
+    a["blow_up_time"] = (("realization",), bu)
     c = compare_paired(a, b, AnalysisParams(n_bootstrap=20))
-    assert c["realizations"] == 7 and c["diff_last"] == pytest.approx(0.1, abs=1e-9)
+    keep = np.array([i not in (2, 5) for i in range(8)])
+    assert c["realizations"] == 6 and c["diff_last"] == pytest.approx(d[keep].mean(), abs=1e-9)
 
 
-@pytest.mark.parametrize("over, what", [({"ensemble.seed": 8}, "seed"),
-                                         ({"chain.alpha": 1.5}, "alpha"),
-                                         ({"integration.t_max": 5e3}, "sample times")])
+@pytest.mark.parametrize("over, what", [({"ensemble.seed": 8}, "seed 7 against 8"),
+                                         ({"chain.alpha": 1.5}, "alpha 2.0 against 1.5"),
+                                         ({"chain.N": 60}, "N 50 against 60"),
+                                         ({"integration.t_max": 5e3}, "t_max 10000.0 against 5000.0")])
 def test_paired_difference_refuses_runs_of_other_chains(over, what):
     from granular_cli.analysis import AnalysisError, compare_paired
 
-    a, b = _paired_runs(R=8, **over)
+    a, b, _ = _paired_runs(R=8, **over)
     with pytest.raises(AnalysisError, match=what):
         compare_paired(a, b, AnalysisParams(n_bootstrap=10))
-    with pytest.raises(AnalysisError, match="different realizations"):
+
+
+def test_paired_difference_refuses_other_realizations():
+    from granular_cli.analysis import AnalysisError, compare_paired
+
+    a, _, _ = _paired_runs(R=8)
+    with pytest.raises(AnalysisError, match="8 against 6 realizations"):
         compare_paired(a, a.isel(realization=slice(0, 6)), AnalysisParams(n_bootstrap=10))
+    b = a.assign_coords(realization=a["realization"].values + [0, 0, 0, 5, 5, 5, 5, 5])
+    with pytest.raises(AnalysisError, match="realization 3 against 8 at position 3"):
+        compare_paired(a, b, AnalysisParams(n_bootstrap=10))
 
 
-def test_paired_kinds_script_prints_the_difference_and_refuses_an_odd_count(tmp_path, capsys):
+def test_paired_kinds_script_prints_the_difference_and_refuses_bad_input(tmp_path, capsys):
     import importlib.util
     from pathlib import Path
 
@@ -307,11 +357,15 @@ def test_paired_kinds_script_prints_the_difference_and_refuses_an_odd_count(tmp_
         "paired_kinds", Path(__file__).parent.parent / "scripts" / "paired_kinds.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    a, b = _paired_runs(R=16)
+    a, b, d = _paired_runs(R=16)
     a.to_netcdf(tmp_path / "a.nc")
     b.to_netcdf(tmp_path / "b.nc")
     assert mod.main(["x", str(tmp_path / "a.nc"), str(tmp_path / "b.nc")]) == 0
-    out = capsys.readouterr().out
-    assert "| 16 | +0.100 [+0.100, +0.100] |" in out
+    lo, hi = _bootstrap_of_the_mean(d, AnalysisParams())
+    assert f"| 16 | {d.mean():+.3f} [{lo:+.3f}, {hi:+.3f}] |" in capsys.readouterr().out
     assert mod.main(["x", str(tmp_path / "a.nc")]) == 2
     assert "in pairs" in capsys.readouterr().err
+    (tmp_path / "junk.nc").write_text("not netcdf")
+    assert mod.main(["x", str(tmp_path / "a.nc"), str(tmp_path / "junk.nc")]) == 2
+    io = capsys.readouterr()
+    assert io.out == "" and io.err.count("\n") == 1 and "cannot read" in io.err
