@@ -264,7 +264,8 @@ class RunSpec(_Section):
         return yaml.safe_dump(self._dump(), sort_keys=False)
 
     def physics_hash(self) -> str:
-        """sha256 of the resolved spec without output.path: equal hashes mean equal numbers."""
+        """sha256 of the resolved spec without output.path: equal hashes mean equal numbers (on one
+        machine and environment; across machines the last bits can differ: README, "Long runs")."""
         d = self._dump()
         d["output"].pop("path", None)
         d["integration"].pop("window", None)  # bit-identical output either way
