@@ -172,8 +172,8 @@ def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[Analysis
 
     The runs must share seed, N and alpha (their specs), the realization indices and the
     sample times (so dt, t_max and output.points_per_decade too: of the amplitude map's
-    points, the two kinds pair at 9 of 13 amplitudes; at 0.215, 0.464, 46.4 and 100 their dt
-    differ); a realization that blew up in either is left out of both.  Returns a dict:
+    points, the two kinds pair at 9 of the 13 grid amplitudes and at the two `_cross` ones; at
+    0.215, 0.464, 46.4 and 100 their dt differ); a realization that blew up in either is left out of both.  Returns a dict:
     ``realizations`` (how many were paired), ``t_last``, ``diff_last``, ``diff_last_ci``,
     ``t_centered``, ``diff_centered``, ``diff_centered_ci``.
     """
