@@ -46,7 +46,8 @@ declare -A CONFIGS=(
         q4_map_displacement_high_a q4_map_displacement_high_b q4_map_displacement_high_c
         q4_map_momentum_low q4_map_momentum_mid_a q4_map_momentum_mid_b
         q4_map_momentum_high_a q4_map_momentum_high_b q4_map_momentum_high_c
-        q4_map_displacement_cross q4_map_momentum_cross"
+        q4_map_displacement_cross q4_map_momentum_cross
+        q4_map_displacement_fine q4_map_momentum_fine"
 )
 selected=()
 for q in ${only//,/ }; do
