@@ -107,15 +107,16 @@ def beta_curve(t: np.ndarray, mean_log10_m2: np.ndarray, points_per_decade: int,
 def bootstrap_beta(t: np.ndarray, log10_m2: np.ndarray, points_per_decade: int,
                    params: AnalysisParams) -> tuple[np.ndarray, np.ndarray]:
     """Bootstrap band of beta: resample realizations (rows of log10_m2) with replacement."""
+    return bootstrap_band(log10_m2.shape[0], params, lambda idx: beta_curve(
+        t, log10_m2[idx].mean(axis=0), points_per_decade, params.smoothing_decades)[1])
+
+
+def bootstrap_band(R: int, params: AnalysisParams, curve) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) of ``curve(idx)`` over ``params.n_bootstrap`` draws of R realization indices
+    with replacement (rng seeded by ``params.seed``), at ``params.confidence``."""
     rng = np.random.default_rng(params.seed)
-    R = log10_m2.shape[0]
-    betas = []
-    for _ in range(params.n_bootstrap):
-        idx = rng.integers(0, R, R)
-        betas.append(beta_curve(t, log10_m2[idx].mean(axis=0), points_per_decade,
-                                params.smoothing_decades)[1])
+    b = np.array([curve(rng.integers(0, R, R)) for _ in range(params.n_bootstrap)])
     q = (1 - params.confidence) / 2
-    b = np.array(betas)
     return np.quantile(b, q, axis=0), np.quantile(b, 1 - q, axis=0)
 
 
@@ -143,25 +144,10 @@ def paired_beta_difference(t: np.ndarray, log10_m2_a: np.ndarray, log10_m2_b: np
     sm = params.smoothing_decades
     x, beta_a = beta_curve(t, log10_m2_a.mean(axis=0), points_per_decade, sm)
     beta_b = beta_curve(t, log10_m2_b.mean(axis=0), points_per_decade, sm)[1]
-    rng = np.random.default_rng(params.seed)
-    R = log10_m2_a.shape[0]
-    diffs = []
-    for _ in range(params.n_bootstrap):
-        idx = rng.integers(0, R, R)
-        diffs.append(beta_curve(t, log10_m2_a[idx].mean(axis=0), points_per_decade, sm)[1]
-                     - beta_curve(t, log10_m2_b[idx].mean(axis=0), points_per_decade, sm)[1])
-    q = (1 - params.confidence) / 2
-    d = np.array(diffs)
-    return x, beta_a - beta_b, np.quantile(d, q, axis=0), np.quantile(d, 1 - q, axis=0)
-
-
-def _usable_mask(ds: xr.Dataset) -> np.ndarray:
-    """Realizations whose m2 is finite and positive and that did not blow up."""
-    m2 = ds["m2"].values
-    ok = np.all(np.isfinite(m2) & (m2 > 0), axis=1)
-    if "blow_up_time" in ds:
-        ok &= ~np.isfinite(ds["blow_up_time"].values)
-    return ok
+    lo, hi = bootstrap_band(log10_m2_a.shape[0], params, lambda idx: (
+        beta_curve(t, log10_m2_a[idx].mean(axis=0), points_per_decade, sm)[1]
+        - beta_curve(t, log10_m2_b[idx].mean(axis=0), points_per_decade, sm)[1]))
+    return x, beta_a - beta_b, lo, hi
 
 
 def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[AnalysisParams] = None,
@@ -203,7 +189,8 @@ def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[Analysis
                             f"{ia.get('dt')} against {ib.get('dt')}, t_max {ia.get('t_max')} "
                             f"against {ib.get('t_max')}); pairing needs the same dt, t_max and "
                             f"points_per_decade")
-    ok = _usable_mask(ds_a) & _usable_mask(ds_b)
+    ok = _not_blown_up(ds_a) & _not_blown_up(ds_b)
+    ok &= np.all(ds_a["m2"].values > 0, axis=1) & np.all(ds_b["m2"].values > 0, axis=1)
     need = max(2, p.min_realizations_bootstrap)
     if ok.sum() < need:
         raise AnalysisError(f"only {int(ok.sum())} realization(s) usable in both; a paired "
@@ -406,11 +393,17 @@ class Reduction:
     IN_T: str = ", normalized time omega_c t (seconds: times time_unit_s)"
 
 
-def _usable(ds: xr.Dataset, p: AnalysisParams, name: str) -> tuple[xr.Dataset, list]:
-    """The realizations that did not blow up (lazily selected), and those excluded."""
+def _not_blown_up(ds: xr.Dataset) -> np.ndarray:
+    """Mask of the realizations whose m2 is finite throughout and that did not blow up."""
     ok = np.all(np.isfinite(ds["m2"].values), axis=1)
     if "blow_up_time" in ds:
         ok &= ~np.isfinite(ds["blow_up_time"].values)
+    return ok
+
+
+def _usable(ds: xr.Dataset, p: AnalysisParams, name: str) -> tuple[xr.Dataset, list]:
+    """The realizations that did not blow up (lazily selected), and those excluded."""
+    ok = _not_blown_up(ds)
     excluded = [int(i) for i in ds["realization"].values[~ok]]
     if not ok.any():
         raise AnalysisError(f"{name}: every realization blew up; nothing to analyze")
@@ -824,13 +817,10 @@ def reduce_lyapunov(ctx: Reduction) -> tuple[dict, dict, dict]:
             attrs.update(lyapunov_slope_centered_ci_low=float(lo[kc]),
                          lyapunov_slope_centered_ci_high=float(hi[kc]))
     if p.n_bootstrap > 0:
-        rng = np.random.default_rng(p.seed)
-        boots = np.array([lL[rng.integers(0, R, R), k0:].mean(axis=0)
-                          for _ in range(p.n_bootstrap)])
-        q = (1 - p.confidence) / 2
-        for name, qq in (("low", q), ("high", 1 - q)):
+        band = bootstrap_band(R, p, lambda idx: lL[idx, k0:].mean(axis=0))
+        for name, edge in zip(("low", "high"), band):
             v = np.full(t.size, np.nan)
-            v[k0:] = np.quantile(boots, qq, axis=0)
+            v[k0:] = edge
             out[f"log10_lyapunov_ci_{name}"] = (("time",), v, {
                 "units": "1", "long_name": f"<log10 Lambda>, {100 * p.confidence:g}% bootstrap "
                                            f"band over realizations, {name}"})
