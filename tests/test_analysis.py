@@ -318,12 +318,13 @@ def test_paired_difference_drops_a_blown_up_realization_from_both():
     m2 = b["m2"].values.copy()
     m2[2, 5:] = np.nan
     b["m2"] = (b["m2"].dims, m2)
-    bu = np.full(8, np.inf)
-    bu[5] = 123.0  # blew up at t = 123, m2 left finite
-    a["blow_up_time"] = (("realization",), bu)
+    for ds, i in ((a, 5), (b, 6)):  # blew up at t = 123, m2 left finite: one in each run
+        bu = np.full(8, np.inf)
+        bu[i] = 123.0
+        ds["blow_up_time"] = (("realization",), bu)
     c = compare_paired(a, b, AnalysisParams(n_bootstrap=20))
-    keep = np.array([i not in (2, 5) for i in range(8)])
-    assert c["realizations"] == 6 and c["diff_last"] == pytest.approx(d[keep].mean(), abs=1e-9)
+    keep = np.array([i not in (2, 5, 6) for i in range(8)])
+    assert c["realizations"] == 5 and c["diff_last"] == pytest.approx(d[keep].mean(), abs=1e-9)
 
 
 @pytest.mark.parametrize("over, what", [({"ensemble.seed": 8}, "seed 7 against 8"),
