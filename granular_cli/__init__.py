@@ -1,7 +1,7 @@
 """granchain: energy transport in one-dimensional disordered granular chains.
 
 Data path: spec (spec.py) -> chain realization (chain.py) -> integrator (integrators.py, over the
-kernels of forces.py) + observers (observers.py) -> ensemble (ensemble.py) -> netCDF store
+kernels of forces.py) + measures (measures.py) -> ensemble (ensemble.py) -> netCDF store
 (store.py).  The CLI (cli.py) only parses, validates and calls the functions exported here.
 The model and the numerics are described in docs/MODEL.md.
 
@@ -18,10 +18,9 @@ import sys
 
 from ._version import __version__
 
-#: the modules that define numba kernels with cache=True (chain.py has none: it is part of the
-#: kernels' source hash, but imports without numba)
-_KERNEL_MODULES = frozenset(f"{__name__}.{m}" for m in
-                            ("forces", "integrators", "observers", "ensemble"))
+from ._numba_cache import KERNEL_MODULES
+
+_KERNEL_MODULES = frozenset(f"{__name__}.{m}" for m in KERNEL_MODULES)
 
 
 class _KernelLoader(importlib.abc.Loader):
@@ -63,8 +62,9 @@ _EXPORTS = {
             "prepare_output", "run", "run_plan", "status", "summary_table"),
     "sweep": ("Plan", "load_plan"),
     "chain": ("Chain", "Units", "build_chain", "draw_radii", "units"),
-    "ensemble": ("Stepper", "Tangent", "initial_tangent", "make_chain", "make_schedule",
-                 "run_realization", "run_realizations"),
+    "ensemble": ("initial_tangent", "make_chain", "make_schedule", "run_realization",
+                 "run_realizations"),
+    "stepper": ("Stepper", "Tangent"),
     "integrators": ("METHODS", "Method", "get_method"),
     "spec": ("RunSpec", "SpecError", "load_spec", "spec_from_dict"),
     "store": ("build_dataset", "write_atomic"),

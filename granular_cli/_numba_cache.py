@@ -15,7 +15,10 @@ import hashlib
 import os
 from pathlib import Path
 
-_KERNEL_MODULES = ("chain.py", "forces.py", "integrators.py", "observers.py", "ensemble.py")
+#: the modules whose sources the compiled kernels depend on (the one list: the package loads
+#: each of them inside kernel_cache(), and the cache folder is named by a hash of their sources);
+#: chain.py defines no kernel but the model codes the kernels compile in
+KERNEL_MODULES = ("chain", "forces", "integrators", "measures")
 
 
 def kernel_source_hash() -> str:
@@ -23,8 +26,8 @@ def kernel_source_hash() -> str:
 
     h = hashlib.sha256(numba.__version__.encode())
     here = Path(__file__).parent
-    for name in _KERNEL_MODULES:
-        h.update((here / name).read_bytes())
+    for name in KERNEL_MODULES:
+        h.update((here / f"{name}.py").read_bytes())
     return h.hexdigest()[:16]
 
 

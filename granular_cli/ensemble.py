@@ -11,19 +11,18 @@ from __future__ import annotations
 import os
 import sys
 from dataclasses import dataclass
-from typing import Iterable, Iterator, Optional, Protocol, Union
+from typing import Iterable, Iterator, Optional, Protocol
 
 import numpy as np
 
 from .chain import Chain, build_chain, draw_radii, model_code
-from .integrators import CORRECTOR, Method, get_method, integrate
-from .names import TANGENT_METHODS
 from .observables import (BLOWUP_CHECK_STEPS, BLOWUP_ENERGY_ERROR, ROWS, SUGGEST_DT_TOLERANCE,
                           Observation)
-from .observers import total_energy
+from .measures import total_energy
 from .schedule import Schedule, make_schedule
 from .resources import resolve_n_jobs  # noqa: F401 (re-exported)
 from .spec import BACKENDS, RunSpec
+from .stepper import Stepper, Tangent  # noqa: F401 (re-exported)
 
 
 def make_chain(spec: RunSpec, realization: int) -> Chain:
@@ -61,106 +60,6 @@ def initial_tangent(spec: RunSpec, chain: Chain, realization: int) -> "Tangent":
         g /= np.sqrt(np.sum(g * g))
         du[a:b + 1], dp[a:b + 1] = g[0], g[1]
     return Tangent(du, dp)
-
-
-class Stepper:
-    """A method bound to one chain: ``advance(u, p, n)`` integrates n steps and synchronizes.
-
-    ``window=True`` integrates only the active region around the excitation (see
-    integrators.integrate), bit-identical to the whole chain; ``window=False`` integrates
-    beads 1..N always.  ``window`` (the current [lo, hi]) starts at ``start`` (default: the
-    whole chain without a window, bead n0 with one) and only grows.
-    """
-
-    CHECK_EVERY = 16  # steps between window updates
-
-    def __init__(self, chain: Chain, method: Union[str, Method], dt: float, window: bool = False,
-                 start: Optional[int] = None):
-        m = method if isinstance(method, Method) else get_method(method)
-        self.chain, self.method, self.dt = chain, m, dt
-        self._kinds, self._coefs = m.kinds_array, m.coefs_array
-        self._c, self._k, self._w = (np.zeros(chain.N + 2) for _ in range(3))
-        self.windowed = window
-        n = chain.N
-        s = start if start is not None else (n + 1) // 2
-        self.window = np.array([s, s] if window else [1, n], dtype=np.int64)
-        self._check = self.CHECK_EVERY if window else 0
-        self._reach = m.reach_per_step()
-        self.watch_lo = 1
-        self.first_open = np.zeros(0, np.int64)
-        self.tangent: Optional[Tangent] = None
-        self._none = np.zeros(0)
-
-    def watch(self, contacts: np.ndarray, first_open: Optional[np.ndarray] = None) -> None:
-        """Check the consecutive ``contacts`` for an opening before every kick from now on:
-        ``first_open`` (int64, one per contact, -1 = never open) gets the steps done before
-        the step of the first opening (integrators.watch_gaps), counted from advance's
-        ``step0``."""
-        self.watch_lo = int(contacts[0]) if contacts.size else 1
-        self.first_open = (np.full(contacts.size, -1, np.int64) if first_open is None
-                           else first_open)
-
-    def follow(self, tangent: "Tangent") -> None:
-        """Advance the deviation vector ``tangent`` with the orbit from now on, by the tangent
-        map of every stage (integrators._stage); the window grows to cover its support.
-        Methods with a corrector have none."""
-        if any(k == CORRECTOR for k in self.method.kinds):
-            raise ValueError(f"method {self.method.name} has no tangent map here (its "
-                             f"corrector's is singular where a contact closes); tangent "
-                             f"dynamics needs one of {', '.join(TANGENT_METHODS)}")
-        self.tangent = tangent
-        moving = np.flatnonzero((tangent.du[1:-1] != 0.0) | (tangent.dp[1:-1] != 0.0)) + 1
-        if self.windowed and moving.size:  # the window looks for support only inside itself
-            self.window[0] = min(self.window[0], moving[0])
-            self.window[1] = max(self.window[1], moving[-1])
-
-    def advance(self, u: np.ndarray, p: np.ndarray, n_steps: int, step0: int = 0) -> None:
-        """n_steps steps; step0 = the steps done before (it only numbers the gap watch's).
-        A followed deviation vector is renormalized afterwards if its norm left the safe
-        range (Tangent.keep_safe)."""
-        c = self.chain
-        w = self.tangent
-        integrate(self._kinds, self._coefs, int(n_steps), float(self.dt), int(c.model), u, p,
-                  c.invm, c.A, c.invdelta, c.K, self._c, self._k, self._w, self.window,
-                  self._check, self._reach, c.delta, self.watch_lo, self.first_open,
-                  int(step0), self._none if w is None else w.du,
-                  self._none if w is None else w.dp)
-        if w is not None:
-            w.keep_safe()
-
-
-class Tangent:
-    """A deviation vector w = (du, dp) of the orbit (p = m du/dt, normalized units) and the
-    logarithm of the norms divided out of it so far: ln ||w(t)|| / ||w(0)|| = log_norm +
-    ln ||w||, with ||w||^2 = sum_n (du_n^2 + dp_n^2) over beads 1..N (walls are 0).
-
-    w is linear in w(0), so dividing it by its norm changes nothing but the bookkeeping: it is
-    renormalized whenever its norm leaves SAFE (checked after every advance, i.e. at least
-    every BLOWUP_CHECK_STEPS steps) and at every sample (``renormalize``)."""
-
-    SAFE = (1e-100, 1e100)
-
-    def __init__(self, du: np.ndarray, dp: np.ndarray, log_norm: float = 0.0):
-        self.du, self.dp, self.log_norm = du, dp, float(log_norm)
-
-    def norm(self) -> float:
-        return float(np.sqrt(np.dot(self.du, self.du) + np.dot(self.dp, self.dp)))
-
-    def renormalize(self) -> float:
-        """Divide w by its norm and add ln ||w|| to log_norm; return ln ||w(t)|| / ||w(0)||."""
-        n = self.norm()
-        if n > 0 and np.isfinite(n):
-            self.du /= n
-            self.dp /= n
-            self.log_norm += float(np.log(n))
-        else:
-            self.log_norm = np.nan
-        return self.log_norm
-
-    def keep_safe(self) -> None:
-        n = self.norm()
-        if not self.SAFE[0] < n < self.SAFE[1]:
-            self.renormalize()
 
 
 class EnergyToleranceError(RuntimeError):

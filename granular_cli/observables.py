@@ -67,7 +67,7 @@ class Observation:
 
     def __init__(self, spec: RunSpec, chain, u, p, H: float, error: float, t: float,
                  E: np.ndarray):
-        from .observers import energies
+        from .measures import energies
 
         self.spec, self.chain, self.u, self.p, self.n0 = spec, chain, u, p, spec.site
         self.H, self.error, self.t = H, error, t
@@ -79,7 +79,7 @@ class Observation:
     def moments(self) -> tuple[float, float, float]:
         """(sum_n E_n, m2 about n0, P) over beads 1..N."""
         if self._moments is None:
-            from .observers import energy_moments
+            from .measures import energy_moments
             self._moments = energy_moments(self.E, self.n0, 1, self.chain.N)
         return self._moments
 
@@ -281,7 +281,7 @@ class Gaps(Observable):
         return out
 
     def record(self, obs, out, j):
-        from .observers import gap_open
+        from .measures import gap_open
         out["gap_open"][j] = gap_open(obs.chain, obs.u, gap_contacts(obs.spec))
 
     def watch(self, spec):
@@ -346,7 +346,7 @@ class Velocities(Observable):
         return {"velocity": (sched.velocities.size, spec.chain.N + 2)}
 
     def record(self, obs, out, j):
-        from .observers import velocities
+        from .measures import velocities
         out["velocity"][j] = velocities(obs.chain, obs.p)
 
     def coords(self, spec, sched, present):
@@ -396,7 +396,7 @@ class Lyapunov(Observable):
         return {n: np.full(sched.samples.size, np.nan) for n in self.NAMES}
 
     def record(self, obs, out, j):
-        from .observers import centroid, deviation_weights, energy_moments
+        from .measures import centroid, deviation_weights, energy_moments
 
         w = obs.tangent
         ln = w.renormalize()
@@ -430,7 +430,7 @@ class DeviationDistribution(Observable):
                 "dvd_energy_front": (sched.dvd.size, 2)}
 
     def record(self, obs, out, j):
-        from .observers import deviation_weights, front_edges
+        from .measures import deviation_weights, front_edges
 
         xi = deviation_weights(obs.tangent.du, obs.tangent.dp)
         out["dvd"][j] = xi / xi.sum()

@@ -256,7 +256,8 @@ def calibrate(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
     """Time a few hundred steps of realization 0 (over at most ``max_beads`` beads, the whole
     chain every step; with the deviation vector of observe.lyapunov) and extrapolate to the
     ensemble."""
-    from .ensemble import Stepper, initial_state, make_chain, resolve_dt
+    from .ensemble import initial_state, make_chain, resolve_dt
+    from .stepper import Stepper
 
     cal = spec.model_copy(deep=True)
     cal.chain.N = min(spec.chain.N, max_beads)

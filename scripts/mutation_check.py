@@ -37,7 +37,7 @@ DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.
                  "tests/test_forces.py", "tests/test_normalization.py",
                  "tests/test_gaps_fronts.py", "tests/test_tangent.py")
 
-F, O, C, E, S = ("granular_cli/forces.py", "granular_cli/observers.py", "granular_cli/chain.py",
+F, O, C, E, S = ("granular_cli/forces.py", "granular_cli/measures.py", "granular_cli/chain.py",
                  "granular_cli/ensemble.py", "granular_cli/spec.py")
 R = "granular_cli/observables.py"  # the observable rows
 I, A, SC = "granular_cli/integrators.py", "granular_cli/analysis.py", "granular_cli/schedule.py"

@@ -21,7 +21,7 @@ from granular_cli.chain import HARMONIC, HERTZ, HERTZ_F0, build_chain
 from granular_cli.ensemble import run_realization
 from granular_cli.forces import (_contact_forces, _contact_forces_stiffness, corrector, drift,
                                  kick)
-from granular_cli.observers import energies, energy_moments, gap_open, total_energy, velocities
+from granular_cli.measures import energies, energy_moments, gap_open, total_energy, velocities
 
 from conftest import small_spec
 

@@ -14,7 +14,7 @@ from granular_cli import METHODS, Stepper, make_chain, run, run_realization, spe
 from granular_cli.chain import HARMONIC, build_chain
 from granular_cli.cli import main
 from granular_cli.ensemble import initial_state
-from granular_cli.observers import energies, energy_moments
+from granular_cli.measures import energies, energy_moments
 from granular_cli.stability import omega_max_bounds, stability_limit, step_matrix
 
 
