@@ -1,8 +1,9 @@
 """granchain: energy transport in one-dimensional disordered granular chains.
 
-Data path: spec (spec.py) -> chain realization (chain.py) -> integrator (integrators.py, over the
-kernels of forces.py) + measures (measures.py) -> ensemble (ensemble.py) -> netCDF store
-(store.py).  The CLI (cli.py) only parses, validates and calls the functions exported here.
+Data path: spec (spec.py) -> chain realization (chain.py, initial.py) -> integrator
+(integrators.py over the kernels of forces.py, bound to a chain by stepper.py) + observables
+(observe/, over the kernels of measures.py) -> one realization (realization.py) -> the ensemble
+(backends.py) -> netCDF store (store.py) -> analysis (analysis) -> plots (plots.py).  The CLI (cli.py) only parses, validates and calls the functions exported here.
 The model and the numerics are described in docs/MODEL.md.
 
 Nothing heavy is imported with the package itself: the names below are loaded on first use
@@ -62,8 +63,11 @@ _EXPORTS = {
             "prepare_output", "run", "run_plan", "status", "summary_table"),
     "sweep": ("Plan", "load_plan"),
     "chain": ("Chain", "Units", "build_chain", "draw_radii", "units"),
-    "ensemble": ("initial_tangent", "make_chain", "make_schedule", "run_realization",
-                 "run_realizations"),
+    "backends": ("run_realizations",),
+    "initial": ("initial_state", "make_chain"),
+    "observe": ("make_schedule",),
+    "observe.lyapunov": ("initial_tangent",),
+    "realization": ("run_realization",),
     "stepper": ("Stepper", "Tangent"),
     "integrators": ("METHODS", "Method", "get_method"),
     "spec": ("RunSpec", "SpecError", "load_spec", "spec_from_dict"),

@@ -33,7 +33,8 @@ from .store import PartsSource, build_dataset, check_writable, read_spec_hash, w
 
 # numba (ensemble, stability), xarray and statsmodels (analysis) load on first use, so that
 # ``granchain status`` answers at Python start-up speed
-from .resources import resolve_n_jobs
+from .backends import resolve_n_jobs
+from .timestep import check_time_step
 from .sweep import Plan, load_plan, natural_key, write_index
 
 
@@ -259,59 +260,13 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     return result
 
 
-STABILITY_CHECK_REALIZATIONS = 1000  # realizations screened for the stiffest chain
-
-
-def stiffest_realization(spec: RunSpec) -> int:
-    """The realization (of the first STABILITY_CHECK_REALIZATIONS) with the largest Gershgorin
-    bound on its highest frequency at the initial state: the one that limits dt."""
-    from .ensemble import initial_state, make_chain
-    from .stability import gershgorin_omega
-
-    best, worst = 0, -1.0
-    for i in range(min(spec.ensemble.realizations, STABILITY_CHECK_REALIZATIONS)):
-        chain = make_chain(spec, i)
-        w = gershgorin_omega(chain, initial_state(spec, chain)[0])
-        if w > worst:
-            best, worst = i, w
-    return best
-
-
-def check_time_step(spec: RunSpec) -> list[str]:
-    """Refuse (SpecError) a dt beyond the method's linear stability limit for the stiffest
-    realization of the chain at its initial state; warn if dt is past the guaranteed-stable
-    bound.
-    """
-    from .ensemble import initial_state, make_chain
-    from .stability import dt_limit
-
-    if spec.integration.dt == "auto":
-        return []
-    i = stiffest_realization(spec)
-    chain = make_chain(spec, i)
-    u, _ = initial_state(spec, chain)
-    lim = dt_limit(chain, u, spec.integration.method)
-    if lim is None:
-        return []
-    dt = spec.integration.dt
-    if dt > lim.dt_unstable:
-        raise SpecError(f"integration.dt: {dt:g} is beyond the linear stability limit of "
-                        f"{lim.method} for this chain (realization {i} unstable above dt = "
-                        f"{lim.dt_unstable:.3g}: {lim.describe()}); use dt < {lim.dt_safe:.3g}, "
-                        f"and well below it for accuracy")
-    if dt > lim.dt_safe:
-        return [f"integration.dt: {dt:g} is close to the linear stability limit of {lim.method} "
-                f"(stable below {lim.dt_safe:.3g}, unstable above {lim.dt_unstable:.3g})"]
-    return []
-
-
 def _skipped(spec: RunSpec, path: Path) -> RunResult:
     return RunResult(path, "skipped", spec.ensemble.realizations, 0.0, float("nan"))
 
 
 def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler,
                 warn) -> RunResult:
-    from .ensemble import resolve_dt
+    from .timestep import resolve_dt
 
     t0 = time.perf_counter()
     try:
@@ -371,7 +326,8 @@ def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler,
 
 def _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend, scheduler):
     """Run the realizations ``todo``, saving each part as it arrives (adds to ``done``)."""
-    from .ensemble import EnergyToleranceError, iter_realizations, progress_bar
+    from .backends import iter_realizations, progress_bar
+    from .realization import EnergyToleranceError
 
     if not todo:
         return

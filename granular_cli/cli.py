@@ -170,7 +170,9 @@ def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate):
         click.echo(f"{str(path):{width}s}  {done:6d}/{total:<6d} {st}")
     n_done = sum(1 for r in rows if r[3] == "complete")
     click.echo(f"{n_done} of {len(rows)} point(s) complete")
-    from .resources import calibrate, estimate, resolve_n_jobs
+    from .backends import resolve_n_jobs
+    from .calibration import calibrate
+    from .resources import estimate
 
     pending = [pt for pt, r in zip(plan.points, rows) if r[3] != "complete"]
     for pt in pending[:1] if plan.is_sweep else pending:

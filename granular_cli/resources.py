@@ -1,26 +1,24 @@
 """What a run will need, from its spec alone, before any work: memory per worker, peak memory of
 assembling the run file and of analyzing it, disk for the checkpoint parts and the output; and a
-compute-time estimate from a short calibration (``calibrate``).
+compute-time estimate from a short calibration (calibration.py).
 
-The figures are upper bounds built from the array sizes (float64 = 8 bytes): one realization's
-observables (the log-spaced series, the radii, the profiles, gap maps, space-time maps and
-velocity snapshots it records), the chain and integrator arrays (12 arrays of N + 2), and a fixed
-allowance per Python process for the interpreter, numpy, numba and xarray (``BASE_PROCESS``,
-measured by scripts/bench_scale.py).  ``run`` refuses (SpecError, exit 2) what cannot fit in the
+The figures are upper bounds built from the array sizes: one realization's observables, as each
+observable declares them (observe/: its arrays, and what it holds while a realization runs),
+the chain and integrator arrays (12 arrays of N + 2), and a fixed allowance per Python process
+for the interpreter, numpy, numba and xarray (``BASE_PROCESS``, measured by
+scripts/bench_scale.py).  Pure: nothing here runs a kernel (the compute-time estimate that does
+is calibration.py).  ``run`` refuses (SpecError, exit 2) what cannot fit in the
 memory available or on the output's file system; ``granchain status CONFIG.yaml`` prints them.
 """
 
 from __future__ import annotations
 
-import math
 import os
 import shutil
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-import numpy as np
 
 from .spec import RunSpec, SpecError
 
@@ -31,23 +29,12 @@ MiB = 1024 ** 2
 BASE_PROCESS = 300 * MiB
 #: bead arrays a worker holds: radii, invm, A, delta, invdelta, K, u, p, 3 scratch, E
 CHAIN_ARRAYS = 12
+#: bead arrays a saved state holds besides the observables: u, p and slack for the window
+STATE_ARRAYS = 3
 #: the observables of a realization exist up to 3 times in a worker (recorded, pickled for the
 #: parent, saved as a state) and twice in the parent (received, saved as a part)
 WORKER_COPIES = 3
 PARENT_COPIES = 2
-#: the window front moves at about 1.4 times the long-wave sound speed (measured at the paper's
-#: point: 6607 beads per step on average over t <= 1e4, alpha = 2, sound speed 0.47 site per
-#: unit time)
-WINDOW_SPEED_FACTOR = 1.4
-
-
-def resolve_n_jobs(n_jobs: Optional[int], n_tasks: int) -> int:
-    """-1 or None: all cores.  Never more workers than tasks."""
-    if n_jobs is None or n_jobs == -1:
-        n_jobs = os.cpu_count() or 1
-    if n_jobs < 1:
-        raise ValueError(f"n_jobs must be -1 (all cores) or >= 1 (got {n_jobs})")
-    return max(1, min(n_jobs, n_tasks))
 
 
 def _human(b: float) -> str:
@@ -76,10 +63,6 @@ class Estimate:
     def run_memory(self) -> int:
         return self.n_jobs * self.worker_bytes + self.main_bytes
 
-    @property
-    def disk_bytes(self) -> int:
-        return self.parts_bytes + self.output_bytes
-
     def lines(self) -> list[str]:
         return [
             f"memory: {_human(self.worker_bytes)} per worker x {self.n_jobs} + "
@@ -93,49 +76,37 @@ class Estimate:
 
 
 def estimate(spec: RunSpec, n_jobs: int = 1) -> Estimate:
-    """The resource estimate of ``spec`` run by ``n_jobs`` workers (a spec with dt: auto is
-    estimated with the smallest candidate's grid: an upper bound)."""
-    from .schedule import gap_contacts, log_sample_steps, spacetime_beads
+    """The resource estimate of ``spec`` run by ``n_jobs`` workers, summed from what the
+    observables declare (observe/: ``part_bytes``, ``work_bytes``, ``largest_variable_bytes``);
+    a spec with dt: auto is estimated with the smallest candidate's grid: an upper bound."""
+    from . import observe
+    from .timestep import DT_CANDIDATES
 
-    N = spec.chain.N
-    R = spec.ensemble.realizations
     it = spec.integration
-    if it.dt == "auto":
-        from .ensemble import DT_CANDIDATES
-        dt = DT_CANDIDATES[-1]
-    else:
-        dt = it.dt
-    n_steps = max(1, int(round(it.t_max / dt)))
-    ns = log_sample_steps(n_steps, spec.output.points_per_decade).size
-    o = spec.observe
-    bead = 8 * (N + 2)
-    series = 6 * 8 * ns + bead  # m2, P, h_n0, H, error (+ slack) and the radii
-    profiles = len(o.profiles.times) * bead if o.profiles else 0
-    gaps = 0
-    if o.gaps:
-        n_gap = int(math.floor(it.t_max / o.gaps.interval + 1e-9)) + 1  # from t = 0
-        nc = gap_contacts(spec).size  # uint8 snapshots and ever-open flags, float first times
-        gaps = n_gap * nc + nc + 8 * nc
-    maps = vel = 0
-    if o.spacetime:
-        maps = int(math.floor(it.t_max / o.spacetime.interval + 1e-9)) * 8 * \
-            spacetime_beads(spec).size
-    if o.velocities:
-        vel = len(o.velocities.times) * bead
-    n_map = len(set(o.spacetime.realizations)) if o.spacetime else 0
-    n_vel = len(set(o.velocities.realizations)) if o.velocities else 0
-    if o.lyapunov:  # Lyapunov exponent and the DVD's m2, P and centre, the energy's centre
-        series += 5 * 8 * ns + 3 * bead  # + the deviation vector (du, dp) in the state
-    dvd = len(o.dvd.times) * (bead + 16) if o.dvd else 0  # xi_n and the energy's front
-    per_real = series + profiles + gaps + dvd  # every realization
-    largest = per_real + (maps if n_map else 0) + (vel if n_vel else 0)  # the largest one
-    parts = R * per_real + n_map * maps + n_vel * vel
-    state = largest + 3 * bead
-    worker = BASE_PROCESS + CHAIN_ARRAYS * bead + WORKER_COPIES * largest
+    sched = observe.make_schedule(spec, DT_CANDIDATES[-1] if it.dt == "auto" else it.dt)
+    R = spec.ensemble.realizations
+    bead = 8 * (spec.chain.N + 2)
+    per_real = listed = parts = work = series = 0
+    big = bead
+    for row in observe.active(spec):
+        b = row.part_bytes(spec, sched)
+        which = row.realizations(spec)
+        if which is None:  # every realization records it
+            per_real += b
+            parts += R * b
+            if row.schedule == "samples":
+                series += b
+        else:
+            listed += b
+            parts += len(set(which)) * b
+        work += row.work_bytes(spec)
+        big = max(big, row.largest_variable_bytes(spec, sched))
+    largest = per_real + listed  # the largest realization's arrays
+    state = largest + work + STATE_ARRAYS * bead
+    worker = BASE_PROCESS + CHAIN_ARRAYS * bead + work + WORKER_COPIES * largest
     main = BASE_PROCESS + PARENT_COPIES * largest + 64 * R  # + a few numbers per realization
-    big = max(bead, profiles, gaps, maps, vel, dvd)  # the largest single variable of one part
     assembly = BASE_PROCESS + 4 * big + 8 * 8 * R + 64 * MiB  # + netCDF chunk cache
-    analysis = BASE_PROCESS + 3 * big + 5 * 8 * ns * R + 64 * MiB
+    analysis = BASE_PROCESS + 3 * big + series * R + 64 * MiB
     return Estimate(per_real, state, worker, main, assembly, analysis, parts,
                     parts + 64 * 1024, max(1, n_jobs))
 
@@ -209,89 +180,3 @@ def check_resources(spec: RunSpec, output: Path, n_jobs: int,
     return warnings
 
 
-@dataclass(frozen=True)
-class Calibration:
-    bead_steps_per_s: float
-    steps: int
-    beads: int
-    bead_steps: float  # of the whole ensemble (window: estimated)
-    seconds: float  # estimated compute time with n_jobs workers
-    windowed: bool
-
-    def line(self, n_jobs: int) -> str:
-        how = ("the window following the front at ~1.4x the linear sound speed" if self.windowed
-               else "the whole chain every step")
-        return (f"compute: about {_fmt_time(self.seconds)} on {n_jobs} worker(s) "
-                f"({self.bead_steps:.2g} bead-steps at {self.bead_steps_per_s:.3g} per second "
-                f"per worker, measured on {self.steps} steps of realization 0 over "
-                f"{self.beads} beads; {how})")
-
-
-def _fmt_time(s: float) -> str:
-    if s < 120:
-        return f"{s:.0f} s"
-    if s < 7200:
-        return f"{s / 60:.0f} min"
-    return f"{s / 3600:.1f} h"
-
-
-def sound_speed(spec: RunSpec) -> Optional[float]:
-    """Long-wave sound speed (sites per unit normalized time) of realization 0, from the
-    linearized chain: sqrt(k_eff / <m>), 1/k_eff = <1/K_n>; None for F = 0 (no linear sound)."""
-    from .ensemble import make_chain
-
-    if spec.model == "hertz" and not spec.chain.precompression:
-        return None
-    sub = spec.model_copy(deep=True)  # an intensive property: 10^5 beads tell it
-    sub.chain.N = min(spec.chain.N, 100000)
-    sub.excitation.site = None
-    c = make_chain(sub, 0)
-    k = c.K[2:-1] if c.N > 1 else c.K[1:]
-    m = 1.0 / c.invm[1:-1]
-    return float(math.sqrt(1.0 / np.mean(1.0 / k) / np.mean(m)))
-
-
-def calibrate(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
-              max_beads: int = 20000) -> Calibration:
-    """Time a few hundred steps of realization 0 (over at most ``max_beads`` beads, the whole
-    chain every step; with the deviation vector of observe.lyapunov) and extrapolate to the
-    ensemble."""
-    from .ensemble import initial_state, make_chain, resolve_dt
-    from .stepper import Stepper
-
-    cal = spec.model_copy(deep=True)
-    cal.chain.N = min(spec.chain.N, max_beads)
-    cal.excitation.site = None
-    if spec.integration.dt == "auto":  # the pilots on the capped chain choose dt (ValueError)
-        cal = resolve_dt(cal)[0]
-        spec = spec.model_copy(deep=True)
-        spec.integration.dt = cal.integration.dt
-    chain = make_chain(cal, 0)
-    u, p = initial_state(cal, chain)
-    st = Stepper(chain, spec.integration.method, spec.integration.dt, window=False)
-    if spec.observe.lyapunov is not None:  # tangent dynamics: time the steps with it
-        from .ensemble import initial_tangent
-        st.follow(initial_tangent(cal, chain, 0))
-    st.advance(u, p, 2)  # compiled already in most cases; this loads the kernels
-    steps, elapsed = 0, 0.0
-    n = 50
-    while elapsed < min_seconds and steps < 100000:
-        t0 = time.perf_counter()
-        st.advance(u, p, n)
-        elapsed += time.perf_counter() - t0
-        steps += n
-        n *= 2
-    rate = steps * chain.N / max(elapsed, 1e-9)
-    N = spec.chain.N
-    dt = spec.integration.dt
-    n_steps = spec.integration.n_steps
-    c = sound_speed(spec) if spec.integration.window else None
-    if c is not None:  # sum over the steps of min(N, a t + b): the window, then the chain
-        a, b = 2 * WINDOW_SPEED_FACTOR * c, 200.0
-        k_sat = min(n_steps, max(0, int((N - b) / (a * dt))))  # steps before it fills the chain
-        per_real = b * k_sat + a * dt * k_sat * (k_sat + 1) / 2 + float(N) * (n_steps - k_sat)
-    else:
-        per_real = float(N) * n_steps
-    total = per_real * spec.ensemble.realizations
-    jobs = max(1, min(n_jobs, spec.ensemble.realizations))
-    return Calibration(rate, steps, chain.N, total, total / rate / jobs, c is not None)

@@ -14,36 +14,21 @@ import json
 import math
 import re
 from pathlib import Path
-from typing import Annotated, Any, List, Literal, Optional, Union
+from typing import Annotated, Any, Literal, Optional, Union
 
 import yaml
-from .names import BACKENDS, METHOD_NAMES, TANGENT_METHODS  # noqa: F401 (BACKENDS re-exported)
-from pydantic import (BaseModel, ConfigDict, Field, ValidationError, field_validator,
-                      model_validator)
+from pydantic import BaseModel, Field, ValidationError, create_model, field_validator, model_validator
+
+from . import observe
+from .errors import GranchainError
+from .names import BACKENDS, EXIT_BAD_INPUT, METHOD_NAMES
+from .sections import Section as _Section
 
 
-class SpecError(ValueError):
+class SpecError(GranchainError, ValueError):
     """An invalid spec or option.  ``str(err)`` is one line naming the key and what is allowed."""
 
-
-class _Section(BaseModel):
-    """Strict types: a boolean is not a number, a string is not a number (``N: true`` and
-    ``t_max: "1e4"`` are errors); an integral float is accepted where an integer is asked
-    (YAML reads ``N: 2e4`` as 20000.0)."""
-
-    model_config = ConfigDict(extra="forbid", validate_default=True, strict=True)
-
-    @model_validator(mode="before")
-    @classmethod
-    def _integral_floats(cls, data: Any) -> Any:
-        if not isinstance(data, dict):
-            return data
-        out = dict(data)
-        for name, f in cls.model_fields.items():
-            v = out.get(name)
-            if f.annotation in (int, Optional[int]) and isinstance(v, float) and v.is_integer():
-                out[name] = int(v)
-        return out
+    exit_code = EXIT_BAD_INPUT
 
 
 class ChainSpec(_Section):
@@ -138,59 +123,10 @@ class CheckpointSpec(_Section):
         return v
 
 
-class ProfilesSpec(_Section):
-    """Ensemble energy profiles: h_n of every bead at the given times, every realization."""
-
-    times: List[float] = Field(min_length=1)
-
-
-class GapsSpec(_Section):
-    """Gap-open indicator of the contacts near the excited bead on a linear time grid."""
-
-    half_width: int = Field(100, ge=1, description="contacts n0-half_width+1 .. n0+half_width")
-    interval: float = Field(10.0, gt=0, description="spacing of the linear time grid")
-
-
-class SpacetimeSpec(_Section):
-    """Space-time map of E_n (window around n0, linear time grid) for chosen realizations."""
-
-    half_width: int = Field(500, ge=0, description="beads n0-half_width .. n0+half_width")
-    interval: float = Field(10.0, gt=0, description="spacing of the linear time grid")
-    realizations: List[int] = Field([0], min_length=1)
-
-
-class VelocitiesSpec(_Section):
-    """Velocity snapshots du_n/dt of every bead at given times for chosen realizations."""
-
-    times: List[float] = Field(min_length=1)
-    realizations: List[int] = Field([0], min_length=1)
-
-
-class LyapunovSpec(_Section):
-    """Tangent dynamics (docs/CHAOS.md): a deviation vector w = (du, dp) follows the orbit;
-    the finite-time maximum Lyapunov exponent and the moments of the deviation vector
-    distribution at the log-spaced samples."""
-
-    initial: Literal["site", "random"] = Field(
-        "site", description="w(0): du = 1 at n0 (site), or a unit vector of normal deviates "
-                            "over the beads within half_width of n0 (random)")
-    half_width: int = Field(10, ge=0, description="random: beads n0-half_width .. n0+half_width")
-
-
-class DvdSpec(_Section):
-    """Deviation vector distribution xi_n of every bead at the given times, every realization
-    (needs observe.lyapunov)."""
-
-    times: List[float] = Field(min_length=1)
-
-
-class ObserveSpec(_Section):
-    profiles: Optional[ProfilesSpec] = None
-    gaps: Optional[GapsSpec] = None
-    spacetime: Optional[SpacetimeSpec] = None
-    velocities: Optional[VelocitiesSpec] = None
-    lyapunov: Optional[LyapunovSpec] = None
-    dvd: Optional[DvdSpec] = None
+#: the observe sections, one per observable that has one (observe/: each module declares its own)
+ObserveSpec = create_model("ObserveSpec", __base__=_Section,
+                           **{name: (Optional[model], None)
+                              for name, (model, _) in observe.sections().items()})
 
 
 class RunSpec(_Section):
@@ -212,35 +148,8 @@ class RunSpec(_Section):
         if self.model == "harmonic" and not self.chain.precompression:
             raise ValueError("model 'harmonic' needs chain.precompression: true "
                              "(without precompression there is no linear coupling)")
-        t_max, dt, R = self.integration.t_max, self.integration.dt, self.ensemble.realizations
-        obs = self.observe
-        if obs.dvd is not None and obs.lyapunov is None:
-            raise ValueError("observe.dvd needs observe.lyapunov (the deviation vector it "
-                             "distributes), e.g. lyapunov: {initial: site}")
-        if obs.lyapunov is not None and self.integration.method not in TANGENT_METHODS:
-            raise ValueError(f"observe.lyapunov: method {self.integration.method} has no tangent "
-                             f"map (its corrector's is singular where a contact closes); "
-                             f"allowed: {', '.join(TANGENT_METHODS)}")
-        for name in ("profiles", "velocities", "dvd"):
-            sec = getattr(obs, name)
-            if sec is not None:
-                bad = [t for t in sec.times if not (0 < t <= t_max * (1 + 1e-12))]
-                if bad:
-                    raise ValueError(f"observe.{name}.times must lie in (0, t_max={t_max}] "
-                                     f"(got {bad[0]})")
-        for name in ("gaps", "spacetime"):
-            sec = getattr(obs, name)
-            if sec is not None and not ((dt == "auto" or dt <= sec.interval)
-                                        and sec.interval <= t_max):
-                raise ValueError(f"observe.{name}.interval must lie in [dt, t_max] = "
-                                 f"[{dt}, {t_max}] (got {sec.interval})")
-        for name in ("spacetime", "velocities"):
-            sec = getattr(obs, name)
-            if sec is not None:
-                bad = [r for r in sec.realizations if not 0 <= r < R]
-                if bad:
-                    raise ValueError(f"observe.{name}.realizations must be indices in 0..{R - 1} "
-                                     f"(got {bad[0]})")
+        for row in observe.active(self):  # each observable checks its own section
+            row.check(self)
         return self
 
     # -- derived -----------------------------------------------------------------------------
@@ -255,9 +164,9 @@ class RunSpec(_Section):
         """The resolved spec as plain data; observe sections added after 0.3.0 (lyapunov,
         dvd) only where given, so that earlier specs keep their text and hash."""
         d = self.model_dump(mode="json")
-        for key in ("lyapunov", "dvd"):
-            if d["observe"].get(key, 0) is None:
-                del d["observe"][key]
+        for name, (_, row) in observe.sections().items():
+            if not row.dump_when_absent and d["observe"].get(name, 0) is None:
+                del d["observe"][name]
         return d
 
     def to_yaml(self) -> str:

@@ -20,16 +20,16 @@ import numpy as np
 
 from ._version import __version__
 from .chain import units
-from .checkpoint import atomic_write
-from .observables import (IN_TIME, NORMALIZED_TIME, ROWS, Variable,  # noqa: F401
-                          all_variables)
-from .schedule import make_schedule
+from .files import atomic_write
+from . import observe
+from .observe.base import IN_TIME, NORMALIZED_TIME, Variable
+from .observe.status import RECORD
 from .spec import RunSpec
 
 # CF/UDUNITS units: every normalized quantity is dimensionless ("1"); what it is normalized by
 # is said in its long_name (the conversions to SI are global attributes, see docs/MODEL.md §2).
-#: name -> (dims, units, long_name) of every variable a run file can hold (from the rows)
-VARIABLES = {n: (v.dims, v.units, v.long_name) for n, v in all_variables().items()}
+#: name -> (dims, units, long_name) of every variable a run file can hold (from observe/)
+VARIABLES = {n: (v.dims, v.units, v.long_name) for n, v in observe.all_variables().items()}
 
 
 class PartsSource:
@@ -108,47 +108,15 @@ def build_dataset(spec: RunSpec, results, source_spec: RunSpec = None,
     ``spec`` is the spec that ran (dt resolved); ``source_spec`` the user's spec whose hash
     identifies the output (default: ``spec``).
     """
-    lazy = isinstance(results, PartsSource)
-    src = results if lazy else _MemorySource(results)
-    sched = make_schedule(spec)
-    u = units(spec.chain)
+    import xarray as xr
+
+    src = results if isinstance(results, PartsSource) else _MemorySource(results)
+    sched = observe.make_schedule(spec)
     real = np.array(list(src), dtype=np.int64)
-    N, dt = spec.chain.N, spec.integration.dt
-    coords = {
-        "realization": ("realization", real,
-                        {"standard_name": "realization", "long_name": "disorder realization index",
-                         "units": "1"}),
-        "time": ("time", sched.samples * dt,
-                 {"long_name": "time (log-spaced samples)" + IN_TIME, "units": NORMALIZED_TIME,
-                  "seconds_per_unit": u.time_s}),
-        "bead": ("bead", np.arange(N + 2),
-                 {"long_name": "bead index n (0 and N+1 are the walls)", "units": "1"}),
-    }
-    data = {}
-    declared = all_variables(spec)
-
-    def put(name, arr):
-        v = declared[name]
-        data[name] = (v.dims, arr, {"units": v.units, "long_name": v.long_name})
-
-    def stack(v: Variable, which, shape):
-        if not len(which):
-            put(v.name, np.zeros((0, *shape), v.dtype))
-        elif lazy:
-            import dask.array as da
-
-            put(v.name, da.from_array(_PartsVariable(src, which, v.name, shape, v.dtype),
-                                      chunks=(1, *shape), asarray=False, lock=False,
-                                      inline_array=True,
-                                      meta=np.empty((0,) * (1 + len(shape)), v.dtype)))
-        else:
-            put(v.name, np.stack([src.member(i, v.name) for i in which]))
-
-    # what each row declares: arrays stacked over the realizations that record them
+    asm = _Assembly(spec, src, real)
+    coords = _base_coords(spec, sched, real)
     scalars = []
-    for row in ROWS:
-        if not row.active(spec):
-            continue
+    for row in observe.active(spec):  # what each observable declares
         only = row.realizations(spec)
         which = real if only is None else [i for i in only if i in src]
         for name, (dim, values, long_name, unit) in row.coords(spec, sched, which).items():
@@ -157,60 +125,111 @@ def build_dataset(spec: RunSpec, results, source_spec: RunSpec = None,
         for v in row.variables(spec):
             if len(v.dims) == 1:
                 scalars.append(v)
-            else:
-                stack(v, which, shapes[v.name])
-    # per-realization scalars of the rows and of the run's record: one small read of each part
-    names = [v.name for v in scalars] + ["blow_up_time", "blow_up_error", "dt_used"]
-    defaults = {"blow_up_time": np.nan, "wall_energy_max": 0.0, "wall_time": np.nan,
-                "blow_up_error": np.nan, "dt_used": dt}
-    scal = {k: [] for k in names + ["err"]}
-    for i in real:  # one opening of each part
-        got = src.members(i, names + ["energy_error"])
-        for k in names:
-            scal[k].append(float(got.get(k, defaults.get(k, np.nan))))
-        e = np.asarray(got["energy_error"])
-        with np.errstate(invalid="ignore"):
-            scal["err"].append(np.nanmax(np.where(np.isnan(e), -1.0, e)) if e.size else -1.0)
-    col = {k: np.array(v, dtype=np.float64) for k, v in scal.items()}
-    put("blow_up_time", col["blow_up_time"])
-    for v in scalars:
-        put(v.name, col[v.name])
-    emax = np.where(np.isnan(col["blow_up_time"]), col["err"], col["blow_up_error"])
-    put("energy_error_max", emax)
-    put("dt_used", col["dt_used"])
-    tol = spec.integration.energy_tolerance
-    if tol is not None:
-        put("energy_tolerance_exceeded", (~(emax <= tol)).astype(np.uint8))
-        data["energy_tolerance_exceeded"][2]["energy_tolerance"] = tol
+            else:  # arrays stacked over the realizations that record them
+                asm.stack(v, which, shapes[v.name])
+    asm.scalars(scalars)
+    return xr.Dataset(asm.data, coords=coords, attrs=_run_attrs(spec, sched, source_spec,
+                                                               extra_attrs))
 
-    attrs = {
+
+def _base_coords(spec: RunSpec, sched, real: np.ndarray) -> dict:
+    return {
+        "realization": ("realization", real,
+                        {"standard_name": "realization", "long_name": "disorder realization index",
+                         "units": "1"}),
+        "time": ("time", sched.samples * spec.integration.dt,
+                 {"long_name": "time (log-spaced samples)" + IN_TIME, "units": NORMALIZED_TIME,
+                  "seconds_per_unit": units(spec.chain).time_s}),
+        "bead": ("bead", np.arange(spec.chain.N + 2),
+                 {"long_name": "bead index n (0 and N+1 are the walls)", "units": "1"}),
+    }
+
+
+class _Assembly:
+    """The data variables of a run file, as the observables and the run's record declare them:
+    arrays stacked over realizations (lazily from parts), and per-realization scalars read in
+    one opening of each part."""
+
+    def __init__(self, spec: RunSpec, src, real: np.ndarray):
+        self.spec, self.src, self.real = spec, src, real
+        self.lazy = isinstance(src, PartsSource)
+        self.declared = observe.all_variables(spec)
+        self.data = {}
+
+    def put(self, name: str, arr) -> None:
+        v = self.declared[name]
+        self.data[name] = (v.dims, arr, {"units": v.units, "long_name": v.long_name})
+
+    def stack(self, v: Variable, which, shape: tuple) -> None:
+        src = self.src
+        if not len(which):
+            self.put(v.name, np.zeros((0, *shape), v.dtype))
+        elif self.lazy:
+            import dask.array as da
+
+            self.put(v.name, da.from_array(_PartsVariable(src, which, v.name, shape, v.dtype),
+                                           chunks=(1, *shape), asarray=False, lock=False,
+                                           inline_array=True,
+                                           meta=np.empty((0,) * (1 + len(shape)), v.dtype)))
+        else:
+            self.put(v.name, np.stack([src.member(i, v.name) for i in which]))
+
+    def scalars(self, scalars: list) -> None:
+        """The observables' per-realization scalars and the run's record (status.RECORD)."""
+        names = [v.name for v in scalars] + [n for n in RECORD if n != "dt_to_try"]
+        fill = {v.name: v.fill for v in scalars}
+        fill["dt_used"] = self.spec.integration.dt
+        scal = {k: [] for k in names + ["err"]}
+        for i in self.real:  # one opening of each part
+            got = self.src.members(i, names + ["energy_error"])
+            for k in names:
+                scal[k].append(float(got.get(k, fill.get(k, np.nan))))
+            e = np.asarray(got["energy_error"])
+            with np.errstate(invalid="ignore"):
+                scal["err"].append(np.nanmax(np.where(np.isnan(e), -1.0, e)) if e.size else -1.0)
+        col = {k: np.array(v, dtype=np.float64) for k, v in scal.items()}
+        self.put("blow_up_time", col["blow_up_time"])
+        for v in scalars:
+            self.put(v.name, col[v.name])
+        emax = np.where(np.isnan(col["blow_up_time"]), col["err"], col["blow_up_error"])
+        self.put("energy_error_max", emax)
+        self.put("dt_used", col["dt_used"])
+        tol = self.spec.integration.energy_tolerance
+        if tol is not None:
+            self.put("energy_tolerance_exceeded", (~(emax <= tol)).astype(np.uint8))
+            self.data["energy_tolerance_exceeded"][2]["energy_tolerance"] = tol
+
+
+def _run_attrs(spec: RunSpec, sched, source_spec, extra_attrs) -> dict:
+    now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    return {
         "Conventions": "CF-1.10",
         "title": "granchain ensemble run",
         "source": f"granchain {__version__}",
         "granchain_version": __version__,
-        "history": f"{_dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds')} "
-                   f"granchain run",
-        "creation_time": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "history": f"{now} granchain run",
+        "creation_time": now,
         "spec": spec.to_yaml(),
         "spec_hash": (source_spec or spec).physics_hash(),
         "model": spec.model,
         "precompression": int(spec.chain.precompression),
         "alpha": spec.chain.alpha,
-        "N": N,
+        "N": spec.chain.N,
         "excitation": spec.excitation.kind,
         "amplitude": spec.excitation.amplitude,
         "n0": spec.site,
         "method": spec.integration.method,
-        "dt": dt,
-        "t_max": sched.n_steps * dt,
+        "dt": spec.integration.dt,
+        "t_max": sched.n_steps * spec.integration.dt,
         "realizations_total": spec.ensemble.realizations,
         "seed": spec.ensemble.seed,
-        **u.as_attrs(),
+        **units(spec.chain).as_attrs(),
         **(dict(extra_attrs) if extra_attrs else {}),
     }
-    import xarray as xr
 
-    return xr.Dataset(data, coords={k: v for k, v in coords.items()}, attrs=attrs)
+
+#: the dimensions that index realizations: a chunk of the file is one realization
+_REALIZATION_DIMS = observe.realization_dims()
 
 
 def _encoding(ds: xr.Dataset) -> dict:
@@ -218,8 +237,7 @@ def _encoding(ds: xr.Dataset) -> dict:
     for name, var in ds.data_vars.items():
         e = {"zlib": True, "complevel": 4, "shuffle": True}
         if var.ndim >= 1 and var.size > 0:
-            e["chunksizes"] = tuple(1 if d in ("realization", "map_realization",
-                                               "velocity_realization") else n
+            e["chunksizes"] = tuple(1 if d in _REALIZATION_DIMS else n
                                     for d, n in zip(var.dims, var.shape))
         enc[name] = e
     return enc
@@ -243,7 +261,7 @@ CHUNK_CACHE = 4 * 1024 ** 2  # bytes of HDF5 chunk cache per variable (run files
 
 def write_atomic(ds: xr.Dataset, path: str | Path) -> Path:
     """Write ``ds`` to a temp file in the same folder, then rename it onto ``path``
-    (checkpoint.atomic_write).  Dask-backed variables (a run assembled from its checkpoint)
+    (files.atomic_write).  Dask-backed variables (a run assembled from its checkpoint)
     are computed and written one chunk (one realization) at a time."""
     import contextlib
 

@@ -201,5 +201,5 @@ def write_index(plan: Plan, statuses: dict) -> None:
     for k, pt in enumerate(plan.points):
         st, done, total = statuses.get(pt.name, ("pending", 0, pt.spec.ensemble.realizations))
         w.writerow([k, *[pt.params[x] for x in keys], pt.path.name, st, done, total])
-    from .checkpoint import atomic_write
+    from .files import atomic_write
     atomic_write(plan.index_path, lambda tmp: Path(tmp).write_text(buf.getvalue()))

@@ -23,7 +23,8 @@ import numpy as np
 from numba import njit
 
 from granular_cli import METHODS, Stepper, make_chain, spec_from_dict
-from granular_cli.ensemble import Tangent, initial_state
+from granular_cli.initial import initial_state
+from granular_cli.stepper import Tangent
 from granular_cli.names import TANGENT_METHODS
 
 

@@ -29,7 +29,7 @@ import time
 import numpy as np
 
 import granular_cli as gc
-from granular_cli.ensemble import run_realization
+from granular_cli.realization import run_realization
 
 from bench_kernel import machine
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Mutation check of the observers, the force kernels and the normalization (issue 12).
+"""Mutation check of the physics: the force kernels, the observables, the normalization.
 
 For each mutation below (a file, an old text that must occur exactly once, the new text, a
 description), copy the package ``granular_cli/``, ``tests/`` and ``pyproject.toml`` to a
@@ -38,25 +38,28 @@ DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.
                  "tests/test_gaps_fronts.py", "tests/test_tangent.py")
 
 F, O, C, E, S = ("granular_cli/forces.py", "granular_cli/measures.py", "granular_cli/chain.py",
-                 "granular_cli/ensemble.py", "granular_cli/spec.py")
-R = "granular_cli/observables.py"  # the observable rows
-I, A, SC = "granular_cli/integrators.py", "granular_cli/analysis.py", "granular_cli/schedule.py"
+                 "granular_cli/initial.py", "granular_cli/spec.py")
+ST = "granular_cli/stepper.py"
+#: the observables, one module each
+OB, OS, OP, OG, OL = (f"granular_cli/observe/{m}.py"
+                      for m in ("base", "series", "profiles", "gaps", "lyapunov"))
+I, A = "granular_cli/integrators.py", "granular_cli/analysis.py"
 
 #: (file, old text, new text, description)
 MUTATIONS = [
-    # -- the six of issue 12 ------------------------------------------------------------------
-    (R, "energy_moments(self.E, self.n0, 1, self.chain.N)",
-        "energy_moments(self.E, self.n0 + 1, 1, self.chain.N)", "issue: m2 about n0 + 1"),
-    (R, 'out["center_energy"][j] = obs.E[obs.n0] / esum',
+    # -- six classic slips: an index, a criterion, a factor ------------------------------------
+    (OB, "energy_moments(self.E, self.n0, 1, self.chain.N)",
+        "energy_moments(self.E, self.n0 + 1, 1, self.chain.N)", "classic: m2 about n0 + 1"),
+    (OS, 'out["center_energy"][j] = obs.E[obs.n0] / esum',
         'out["center_energy"][j] = obs.E[obs.n0 + 1] / esum',
-        "issue: center_energy read at n0 + 1"),
-    (O, "(chain.delta[contacts] + x < 0.0)", "(x < 0.0)", "issue: gap criterion ignores delta"),
+        "classic: center_energy read at n0 + 1"),
+    (O, "(chain.delta[contacts] + x < 0.0)", "(x < 0.0)", "classic: gap criterion ignores delta"),
     (F, "out[n] = 0.5 * p[n] * p[n] * invm[n] + 0.5 * (vl + vr)",
-        "out[n] = 0.5 * p[n] * p[n] * invm[n] + vl", "issue: E_n takes the whole left contact"),
+        "out[n] = 0.5 * p[n] * p[n] * invm[n] + vl", "classic: E_n takes the whole left contact"),
     (S, "return max(1, self.chain.N // 2)", "return max(1, self.chain.N // 3)",
-        "issue: default site N//3"),
+        "classic: default site N//3"),
     (F, "k[i] = 1.5 * A[i] * s", "k[i] = 1.0 * A[i] * s",
-        "issue: F = 0 stiffness of the loop kernel x 2/3"),
+        "classic: F = 0 stiffness of the loop kernel x 2/3"),
     # -- forces.py: the exact-rest Hertz force g(y) -------------------------------------------
     (F, "y = max(y, -1.0)", "y = max(y, -0.9)", "g: gap clamp at -0.9 instead of -1"),
     (F, "r = d * (d + 2.0) - y", "r = d * (d + 2.0) + y", "g: Newton residual sign"),
@@ -119,7 +122,7 @@ MUTATIONS = [
         "vl = contact_energy(model, u[lo] - u[lo - 1], A[lo]", "E_n: sign of x of contact lo"),
     (F, "vr = contact_energy(model, u[n] - u[n + 1], A[n + 1]",
         "vr = contact_energy(model, u[n] - u[n + 1], A[n]", "E_n: A of contact n for n + 1"),
-    # -- observers.py ----------------------------------------------------------------------------
+    # -- measures.py: the kernels of the observables ---------------------------------------------
     (O, "d = n - n0\n", "d = n - n0 - 1\n", "energy_moments: m2 about n0 + 1"),
     (O, "sx += d * d * e", "sx += abs(d) * e", "energy_moments: |n - n0| for (n - n0)^2"),
     (O, "s2 += e * e", "s2 += e", "energy_moments: sum h instead of sum h^2"),
@@ -152,11 +155,11 @@ MUTATIONS = [
     (C, "invm = 1.0 / r**3", "invm = 1.0 / r**2", "chain: m' = r^2"),
     (C, "if model == HERTZ or model == HARMONIC:", "if model == HERTZ:",
         "chain: harmonic chain without delta"),
-    # -- ensemble.py and observables.py: the initial state and the profiles -----------------------------------------
+    # -- initial.py and observe/: the initial state and the profiles ---------------------------
     (E, "p[n0] = a / chain.invm[n0]", "p[n0] = a", "initial state: momentum p = u-dot"),
-    (R, 'out["energy_profile"][j] = obs.E / obs.E.sum()', 'out["energy_profile"][j] = obs.E',
+    (OP, 'out["energy_profile"][j] = obs.E / obs.E.sum()', 'out["energy_profile"][j] = obs.E',
         "energy profile not normalized"),
-    # -- item 6: the gap watch, the t = 0 gaps, the front, eta ------------------------------------
+    # -- the gap watch, the t = 0 gaps, the front, eta -------------------------------------------
     (I, "watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per, lo, hi + 1)",
         "watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per + 1, lo, hi + 1)",
         "gap watch: step numbered one late"),
@@ -166,7 +169,7 @@ MUTATIONS = [
         "gap watch: ignores delta"),
     (I, "            n = lo + j\n", "            n = lo + j + 1\n",
         "gap watch: contacts shifted by one"),
-    (SC, "gaps=np.r_[0, _linear_steps(", "gaps=np.r_[_linear_steps(",
+    (OG, "return np.r_[0, linear_steps(", "return np.r_[linear_steps(",
         "gap grid without t = 0"),
     (A, "FRONT_THRESHOLD = 1e-6", "FRONT_THRESHOLD = 0.05", "front: the 0.05 threshold of 0.2"),
     (A, "return bool(a[leading_pulse(v, n0)[1]] >= FRONT_PULSE_FRACTION * a.max())",
@@ -178,7 +181,7 @@ MUTATIONS = [
     (A, 'near = np.abs(ds["contact"].values - n0) <= GAP_NEAR',
         'near = np.abs(ds["contact"].values - n0) < GAP_NEAR',
         "gaps near n0: |n - n0| < 4 instead of <= 4"),
-    # -- issue 14: the tangent map, the Lyapunov and DVD rows, their analysis -----------------
+    # -- the tangent map, the Lyapunov and DVD rows, their analysis -----------------
     (F, "        ww[i] = kk[i] * (duu[i - 1] - duu[i])",
         "        ww[i] = kk[i] * (duu[i] - duu[i - 1])", "tangent kick: dc with the wrong sign"),
     (F, "            dpp[i] += h * (ww[i] - ww[i + 1])",
@@ -197,16 +200,16 @@ MUTATIONS = [
         "            drift(0.5 * a * tau, du, dp, invm, lo, hi)", "tangent drift: half the step"),
     (I, "    return du.size > 0 and (du[n] != 0.0 or dp[n] != 0.0)",
         "    return False", "window ignores the deviation vector"),
-    (E, "            self.log_norm += float(np.log(n))", "            self.log_norm += float(np.log10(n))",
+    (ST, "            self.log_norm += float(np.log(n))", "            self.log_norm += float(np.log10(n))",
         "renormalization: log10 instead of ln"),
-    (E, "        if not self.SAFE[0] < n < self.SAFE[1]:", "        if False:",
+    (ST, "        if not self.SAFE[0] < n < self.SAFE[1]:", "        if False:",
         "no renormalization out of the safe range"),
-    (E, "        g /= np.sqrt(np.sum(g * g))", "        g /= np.sum(g * g)",
+    (OL, "        g /= np.sqrt(np.sum(g * g))", "        g /= np.sum(g * g)",
         "random w(0) not a unit vector"),
-    (R, '        out["lyapunov"][j] = ln / obs.t if obs.t > 0 else np.nan',
+    (OL, '        out["lyapunov"][j] = ln / obs.t if obs.t > 0 else np.nan',
         '        out["lyapunov"][j] = ln / (obs.t + 1.0) if obs.t > 0 else np.nan',
         "Lambda divided by t + 1"),
-    (R, "        _, out[\"dvd_m2\"][j], out[\"dvd_participation\"][j] = energy_moments(xi, obs.n0, 1, N)",
+    (OL, "        _, out[\"dvd_m2\"][j], out[\"dvd_participation\"][j] = energy_moments(xi, obs.n0, 1, N)",
         "        _, out[\"dvd_m2\"][j], out[\"dvd_participation\"][j] = energy_moments(xi, obs.n0 + 1, 1, N)",
         "DVD m2 about n0 + 1"),
     (O, "        sx += (n - n0) * E[n]", "        sx += (n - n0 + 1) * E[n]", "centroid shifted by one"),

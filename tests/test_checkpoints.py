@@ -21,7 +21,7 @@ from conftest import small_spec
 from granular_cli import api, run, spec_from_dict
 from granular_cli.checkpoint import Checkpoint, parts_folder, save_verified
 from granular_cli.cli import main
-from granular_cli.ensemble import run_realization
+from granular_cli.realization import run_realization
 from granular_cli.spec import SpecError, load_spec
 
 GRANCHAIN = [sys.executable, "-m", "granular_cli.cli"]
@@ -545,7 +545,7 @@ class _StopAt:
 
 
 def test_a_state_saved_with_the_window_resumes_without_it(tmp_path):
-    from granular_cli.ensemble import StopRequested
+    from granular_cli.realization import StopRequested
     base = {"chain.N": 400, "integration.t_max": 2000.0, "ensemble.realizations": 1}
     with_window = spec_from_dict(small_spec(**base))
     without = spec_from_dict(small_spec(**{**base, "integration.window": False}))

@@ -1,17 +1,16 @@
-"""The worked examples of docs/DESIGN.md work as written: a new observable is one row."""
+"""The worked examples of docs/DESIGN.md work as written: a new observable is one module."""
 
 import numpy as np
 import xarray as xr
 
 from conftest import small_spec
-from granular_cli import analysis, ensemble, observables, run, spec_from_dict, store
-from granular_cli.observables import Observable, Variable
+from granular_cli import analysis, observe, run, spec_from_dict
+from granular_cli.observe import Observable, Variable
 
 
 class MaxShare(Observable):
     name = "max_share"
     schedule = "samples"
-    reducers = ("reduce_max_share",)
 
     def variables(self, spec):
         return (Variable("max_share", ("realization", "time"), "1",
@@ -23,17 +22,18 @@ class MaxShare(Observable):
     def record(self, obs, out, j):
         out["max_share"][j] = obs.E.max() / obs.moments[0]
 
+    @property
+    def reducers(self):
+        return (reduce_max_share,)
+
 
 def reduce_max_share(ctx):
     v = ctx.ds["max_share"].values.mean(axis=0)
     return {"max_share_mean": (("time",), v, {"units": "1", "long_name": "<max_n h_n>"})}, {}, {}
 
 
-def test_a_new_observable_is_one_row_written_checkpointed_and_reduced(tmp_path, monkeypatch):
-    rows = (*observables.ROWS, MaxShare())
-    for mod in (observables, ensemble, store):
-        monkeypatch.setattr(mod, "ROWS", rows)
-    monkeypatch.setattr(analysis, "reduce_max_share", reduce_max_share, raising=False)
+def test_a_new_observable_is_one_module_written_checkpointed_and_reduced(tmp_path, monkeypatch):
+    monkeypatch.setattr(observe, "ROWS", (*observe.ROWS, MaxShare()))  # one new entry
     spec = spec_from_dict(small_spec(**{"ensemble.realizations": 4}))
     out = run(spec, output=tmp_path / "r.nc", n_jobs=1, progress=False).path
     with xr.open_dataset(out) as ds:

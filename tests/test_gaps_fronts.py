@@ -13,9 +13,12 @@ import xarray as xr
 from granular_cli import spec_from_dict
 from granular_cli.analysis import (AnalysisParams, GAP_NEAR, Reduction, fronts, is_pulse_front,
                                    leading_pulse, profile_fits, reduce_gaps)
-from granular_cli.ensemble import Stepper, initial_state, make_chain, run_realization
+from granular_cli.initial import initial_state, make_chain
+from granular_cli.realization import run_realization
+from granular_cli.stepper import Stepper
 from granular_cli.integrators import watch_gaps
-from granular_cli.schedule import gap_contacts, make_schedule
+from granular_cli.observe import make_schedule
+from granular_cli.observe.gaps import gap_contacts
 
 
 # -- the gap watch ------------------------------------------------------------------------------
@@ -134,7 +137,7 @@ def test_realization_records_t0_and_ever_open_displacement():
 
 def test_watch_survives_a_stop_and_resume(tmp_path):
     """A state saved mid-run carries the first-opening times; the resumed run ends equal."""
-    from granular_cli.ensemble import StopRequested
+    from granular_cli.realization import StopRequested
 
     spec = _gappy_spec()
     full = run_realization(spec, 0)

@@ -8,7 +8,7 @@ from scipy.special import jv
 
 from conftest import small_spec
 from granular_cli import METHODS, Method, Stepper, make_chain, run_realization, spec_from_dict
-from granular_cli.ensemble import initial_state
+from granular_cli.initial import initial_state
 from granular_cli.integrators import CORRECTOR, DRIFT, KICK
 from granular_cli.measures import total_energy
 

@@ -18,7 +18,7 @@ import pytest
 
 from granular_cli import spec_from_dict
 from granular_cli.chain import HARMONIC, HERTZ, HERTZ_F0, build_chain
-from granular_cli.ensemble import run_realization
+from granular_cli.realization import run_realization
 from granular_cli.forces import (_contact_forces, _contact_forces_stiffness, corrector, drift,
                                  kick)
 from granular_cli.measures import energies, energy_moments, gap_open, total_energy, velocities

@@ -16,8 +16,11 @@ from scipy.integrate import solve_ivp
 
 from granular_cli import spec_from_dict
 from granular_cli.chain import HERTZ_F0, build_chain
-from granular_cli.ensemble import Stepper, initial_state, make_chain, run_realization
-from granular_cli.schedule import gap_contacts, make_schedule
+from granular_cli.initial import initial_state, make_chain
+from granular_cli.realization import run_realization
+from granular_cli.stepper import Stepper
+from granular_cli.observe import make_schedule
+from granular_cli.observe.gaps import gap_contacts
 
 from conftest import small_spec
 

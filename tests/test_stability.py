@@ -13,7 +13,7 @@ from conftest import small_spec
 from granular_cli import METHODS, Stepper, make_chain, run, run_realization, spec_from_dict
 from granular_cli.chain import HARMONIC, build_chain
 from granular_cli.cli import main
-from granular_cli.ensemble import initial_state
+from granular_cli.initial import initial_state
 from granular_cli.measures import energies, energy_moments
 from granular_cli.stability import omega_max_bounds, stability_limit, step_matrix
 

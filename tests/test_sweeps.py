@@ -101,7 +101,7 @@ def test_status_lists_done_over_total(tmp_path):
     plan = load_plan(spec_file, tmp_path / "s")
     run(plan.points[0].spec, output=plan.points[0].path, n_jobs=1, progress=False)
     from granular_cli.checkpoint import Checkpoint
-    from granular_cli.ensemble import run_realization
+    from granular_cli.realization import run_realization
     ck = Checkpoint(plan.points[1].path, plan.points[1].spec.physics_hash()).open()
     ck.save(2, run_realization(plan.points[1].spec, 2))
     rows = status(spec_file, tmp_path / "s")
@@ -159,7 +159,7 @@ def test_checkpoint_or_output_of_another_spec_is_refused_unless_force(tmp_path):
     other = spec_from_dict(small_spec(**{"ensemble.realizations": 2,
                                          "excitation.amplitude": 2.0}))
     from granular_cli.checkpoint import Checkpoint
-    from granular_cli.ensemble import run_realization
+    from granular_cli.realization import run_realization
     out = tmp_path / "r.nc"
     Checkpoint(out, other.physics_hash()).open().save(0, run_realization(other, 0))
     f = write(tmp_path, small_spec(**{"ensemble.realizations": 2}))
@@ -235,7 +235,7 @@ def test_set_overrides_spec_keys(tmp_path):
 
 def test_a_partial_ensemble_is_analyzed_from_its_checkpoint(tmp_path):
     from granular_cli.checkpoint import Checkpoint
-    from granular_cli.ensemble import run_realization
+    from granular_cli.realization import run_realization
     spec = spec_from_dict(small_spec(**{"ensemble.realizations": 8}))
     out = tmp_path / "r.nc"
     ck = Checkpoint(out, spec.physics_hash()).open(spec_yaml=spec.to_yaml())

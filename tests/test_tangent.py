@@ -20,8 +20,11 @@ from scipy.integrate import solve_ivp
 
 from granular_cli import spec_from_dict
 from granular_cli.chain import HARMONIC, HERTZ, HERTZ_F0
-from granular_cli.ensemble import (Stepper, Tangent, initial_state, initial_tangent, make_chain,
-                                   run_realization, run_realizations)
+from granular_cli.initial import initial_state, make_chain
+from granular_cli.observe.lyapunov import initial_tangent
+from granular_cli.stepper import Stepper, Tangent
+from granular_cli.realization import run_realization
+from granular_cli.backends import run_realizations
 from granular_cli.forces import kick, kick_tangent
 from granular_cli.spec import SpecError
 
@@ -361,7 +364,7 @@ def test_lyapunov_invariant_under_jobs_window_and_resume():
         def save(self, state):
             self.state = {k: np.array(v, copy=True) for k, v in state.items()}
 
-    from granular_cli.ensemble import StopRequested
+    from granular_cli.realization import StopRequested
 
     r = StopOnce()
     with pytest.raises(StopRequested):

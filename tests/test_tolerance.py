@@ -9,7 +9,8 @@ from click.testing import CliRunner
 from conftest import small_spec
 from granular_cli import run, spec_from_dict
 from granular_cli.cli import main
-from granular_cli.ensemble import DT_CANDIDATES, PILOT_SAFETY, resolve_dt, run_realization
+from granular_cli.realization import run_realization
+from granular_cli.timestep import DT_CANDIDATES, PILOT_SAFETY, resolve_dt
 
 
 def test_realizations_over_tolerance_are_flagged(tmp_path):
@@ -93,7 +94,7 @@ def _errors(d, sched):
 def test_retries_rerun_exactly_the_realizations_over_tolerance_at_half_the_dt():
     """A retried realization is the run at dt/2 (same observation times) to the last bit, the
     others the run at dt."""
-    from granular_cli.ensemble import make_schedule
+    from granular_cli.observe import make_schedule
 
     d = small_spec(**{"excitation.amplitude": 3.0})
     full = spec_from_dict(d)
@@ -116,7 +117,7 @@ def test_retries_rerun_exactly_the_realizations_over_tolerance_at_half_the_dt():
 
 
 def test_retries_keep_the_observation_times():
-    from granular_cli.ensemble import make_schedule
+    from granular_cli.observe import make_schedule
 
     s = make_schedule(spec_from_dict(small_spec(**{"observe.profiles.times": [10.0, 30.0]})))
     h = s.halved().halved()

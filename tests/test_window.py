@@ -5,7 +5,7 @@ import pytest
 
 from conftest import small_spec
 from granular_cli import METHODS, Stepper, make_chain, run_realization, spec_from_dict
-from granular_cli.ensemble import initial_state
+from granular_cli.initial import initial_state
 
 CASES = [  # (model, precompression, kind, amplitude)
     ("hertz", True, "displacement", 1.0),

@@ -1,0 +1,114 @@
+"""Where realizations run: in this process, a local joblib (loky) pool, or the workers of a Dask
+distributed cluster; and the progress bar over them.  The numbers are the same either way
+(realization i depends only on the spec and i)."""
+
+from __future__ import annotations
+
+import os
+import sys
+from typing import Iterable, Iterator, Optional
+
+from .names import BACKENDS
+from .spec import RunSpec
+
+
+def resolve_n_jobs(n_jobs: Optional[int], n_tasks: int) -> int:
+    """-1 or None: all cores.  Never more workers than tasks."""
+    if n_jobs is None or n_jobs == -1:
+        n_jobs = os.cpu_count() or 1
+    if n_jobs < 1:
+        raise ValueError(f"n_jobs must be -1 (all cores) or >= 1 (got {n_jobs})")
+    return max(1, min(n_jobs, n_tasks))
+
+
+def _task(spec: RunSpec, i: int, schedule, strict: bool, states=None):
+    """One realization in a worker: (i, observables), or (i, None) if it was stopped (its
+    state saved).  ``states``: a checkpoint.StateStore (saves, stop requests, the parent)."""
+    from .realization import StopRequested, run_realization
+
+    if states is None:
+        return i, run_realization(spec, i, schedule, strict)
+    with states.worker() as w:
+        if w.stop_requested():
+            return i, None
+        try:
+            return i, run_realization(spec, i, schedule, strict, w.realization(i))
+        except StopRequested:
+            return i, None
+
+
+def iter_realizations(spec: RunSpec, todo: Iterable[int], n_jobs: Optional[int] = -1,
+                      strict: bool = False, backend: str = "loky",
+                      scheduler=None, states=None) -> Iterator[tuple[int, Optional[dict]]]:
+    """Yield (index, observables) of the realizations ``todo`` as they finish, in any order.
+
+    ``states`` (a checkpoint.StateStore): realizations resume from and save their states;
+    after a stop request the rest yield (index, None) at once.
+
+    backend "loky": a local joblib pool of ``n_jobs`` processes (1: in this process).
+    backend "dask": the workers of the Dask distributed cluster at ``scheduler`` (an address
+    such as "tcp://host:8786", or a distributed.Client).  The numbers are the same either way.
+    Closing the generator early stops handing out realizations.
+    """
+    from .observe import make_schedule
+
+    todo = list(todo)
+    if not todo:
+        return
+    sched = make_schedule(spec)
+    if backend == "dask":
+        yield from _iter_dask(spec, todo, sched, strict, scheduler, states)
+        return
+    if backend != "loky":
+        raise ValueError(f"unknown backend '{backend}' (allowed: {', '.join(BACKENDS)})")
+    jobs = resolve_n_jobs(n_jobs, len(todo))
+    if jobs == 1:
+        local = states.in_process() if states is not None else None
+        for i in todo:
+            yield _task(spec, i, sched, strict, local)
+        return
+    from joblib import Parallel, delayed
+
+    remote = states.in_workers(parent_pid=os.getpid()) if states is not None else None
+    yield from Parallel(n_jobs=jobs, return_as="generator_unordered")(
+        delayed(_task)(spec, i, sched, strict, remote) for i in todo)
+
+
+def _iter_dask(spec, todo, sched, strict, scheduler, states=None):
+    from distributed import Client, as_completed
+
+    if scheduler is None:
+        raise ValueError("backend dask needs a scheduler address (--scheduler tcp://HOST:PORT)")
+    own = not isinstance(scheduler, Client)
+    client = Client(scheduler) if own else scheduler
+    remote = states.in_workers(parent_pid=None) if states is not None else None
+    futures = client.map(_task, [spec] * len(todo), todo, [sched] * len(todo),
+                         [strict] * len(todo), [remote] * len(todo), pure=False)
+    try:
+        for fut in as_completed(futures):
+            yield fut.result()
+    finally:
+        client.cancel(futures)
+        if own:
+            client.close()
+
+
+def progress_bar(total: int, initial: int = 0, enabled: bool = True):
+    """Realizations done/total, rate and ETA on stderr, shown for runs longer than 2 s."""
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, initial=initial, unit="real", desc="granchain", file=sys.stderr,
+                disable=not enabled, delay=2.0, dynamic_ncols=True)
+
+
+def run_realizations(spec: RunSpec, realizations: Optional[Iterable[int]] = None,
+                     n_jobs: Optional[int] = -1, progress: bool = True,
+                     strict: bool = False) -> dict[int, dict]:
+    """Run the given realizations (default: all) locally; {index: observables}.  No I/O."""
+    todo = list(range(spec.ensemble.realizations) if realizations is None else realizations)
+    results: dict[int, dict] = {}
+    with progress_bar(len(todo), 0, progress) as bar:
+        for i, res in iter_realizations(spec, todo, n_jobs, strict):
+            results[i] = res
+            bar.update(1)
+    return results

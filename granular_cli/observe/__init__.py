@@ -1,0 +1,73 @@
+"""The observables, one module each (docs/DESIGN.md, "Add an observable").
+
+``ROWS`` lists them in the order their variables appear in the run file; the spec's
+``observe`` sections, the schedule, the realization driver, the checkpoints, the store, the
+resource estimate and the analysis all read them from here, and nothing else names an
+observable.  Adding one is a new module and one entry below.
+"""
+
+from __future__ import annotations
+
+from typing import Optional
+
+
+from ..schedule import Schedule, log_sample_steps
+from .base import Observable, Observation, Variable  # noqa: F401 (the interface)
+from .dvd import DeviationDistribution
+from .gaps import Gaps
+from .lyapunov import Lyapunov
+from .profiles import Profiles
+from .radii import Radii
+from .series import Series
+from .spacetime import Spacetime
+from .status import STATUS_VARIABLES
+from .velocities import Velocities
+from .walls import Walls
+
+#: the observables, in the order their variables appear in the run file
+ROWS = (Series(), Radii(), Walls(), Profiles(), Gaps(), Spacetime(), Velocities(), Lyapunov(),
+        DeviationDistribution())
+
+
+def sections() -> dict:
+    """``observe`` section name -> (its pydantic model, the observable), in ROWS order."""
+    return {r.section: (r.Section, r) for r in ROWS if r.section is not None}
+
+
+def active(spec) -> list:
+    """The observables the spec asks for."""
+    return [r for r in ROWS if r.active(spec)]
+
+
+def make_schedule(spec, dt: Optional[float] = None) -> Schedule:
+    """The observation steps of a spec (``dt``: instead of integration.dt, e.g. for an
+    estimate of a dt: auto spec): its log-spaced samples and every active kind."""
+    it = spec.integration
+    dt = it.dt if dt is None else dt
+    n = it.n_steps if dt == it.dt else max(1, int(round(it.t_max / dt)))
+    kinds = {}
+    for r in active(spec):
+        steps = r.schedule_steps(spec, dt, n)
+        if steps is not None:
+            kinds[r.schedule] = steps
+    return Schedule(dt=dt, n_steps=n, samples=log_sample_steps(n, spec.output.points_per_decade),
+                    kinds=kinds)
+
+
+def all_variables(spec=None) -> dict:
+    """name -> Variable of every variable a run file can hold (of ``spec``: those it asks)."""
+    out = {}
+    for row in ROWS:
+        if spec is None or row.active(spec):
+            out.update({v.name: v for v in row.variables(spec)})
+    out.update({v.name: v for v in STATUS_VARIABLES})
+    return out
+
+
+def realization_dims() -> set:
+    """The dimensions that index realizations (the first of every variable)."""
+    return {v.dims[0] for v in all_variables().values()}
+
+
+__all__ = ["ROWS", "STATUS_VARIABLES", "Observable", "Observation", "Variable", "active",
+           "all_variables", "make_schedule", "realization_dims", "sections"]
