@@ -487,7 +487,8 @@ def test_disk_full_on_a_real_small_file_system(tmp_path, small_tmpfs):
     if r.returncode == -signal.SIGSEGV:  # seen with netCDF4 1.7.1 (the floor), not 1.7.5
         import netCDF4
         pytest.xfail(f"netCDF4 {netCDF4.__version__}: HDF5 crashes at interpreter exit after a "
-                     f"disk-full write, after the one-line error (README, development notes)")
+                     f"disk-full write, after the one-line error (docs/USER_GUIDE.md, "
+                     f"development notes)")
     assert r.returncode == 6, r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 2, r.stderr

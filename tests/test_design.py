@@ -48,12 +48,13 @@ def test_a_new_observable_is_one_row_written_checkpointed_and_reduced(tmp_path, 
     np.testing.assert_array_equal(a["max_share_mean"].values, h_max.mean(axis=0))
 
 
-def test_the_readme_layout_lists_every_module_and_script():
+def test_the_user_guide_layout_lists_every_module_and_script():
     from pathlib import Path
     root = Path(__file__).parent.parent
-    text = (root / "README.md").read_text()
-    layout = text[text.index("## Layout"):text.index("## Development notes")]
+    text = (root / "docs" / "USER_GUIDE.md").read_text()
+    start = text.index("\n## Layout\n")
+    layout = text[start:text.index("\n## ", start + 1)]
     modules = [p.name for p in (root / "granular_cli").glob("*.py") if not p.name.startswith("_")]
     scripts = [p.name for p in (root / "scripts").iterdir() if p.suffix in (".py", ".sh")]
     missing = [m for m in modules + scripts if m not in layout]
-    assert not missing, f"not in the README's layout: {missing}"
+    assert not missing, f"not in the user guide's layout: {missing}"

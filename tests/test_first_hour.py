@@ -350,34 +350,34 @@ def test_energy_tolerance_exceeded_is_written_only_with_a_tolerance(tmp_path):
         assert "energy_tolerance_exceeded" in b
 
 
-# -- the README and the docs ------------------------------------------------------------------
+# -- the user guide and the docs --------------------------------------------------------------
 
-README = (ROOT / "README.md").read_text()
+GUIDE = (ROOT / "docs" / "USER_GUIDE.md").read_text()
 
 
-def test_readme_output_table_lists_every_run_variable():
+def test_user_guide_output_table_lists_every_run_variable():
     from granular_cli.store import VARIABLES
 
-    start = README.index("## Output")
-    table = README[start:README.index("\n## ", start + 5)]
+    start = GUIDE.index("## Output")
+    table = GUIDE[start:GUIDE.index("\n## ", start + 5)]
     listed = set(re.findall(r"^\| `(\w+)` \|", table, re.M))
     assert set(VARIABLES) <= listed, set(VARIABLES) - listed
 
 
-def test_readme_mentions_every_option_of_every_command():
+def test_user_guide_mentions_every_option_of_every_command():
     import click
 
     for name, cmd in main.commands.items():
         for p in cmd.params:
             if isinstance(p, click.Option):
                 longest = max(p.opts, key=len)
-                assert longest in README or any(o in README for o in p.opts), (name, p.opts)
+                assert longest in GUIDE or any(o in GUIDE for o in p.opts), (name, p.opts)
     for opt in ("--set", "--seed", "--eta-min", "--eta-max-fraction"):
-        assert opt in README
+        assert opt in GUIDE
 
 
-def test_readme_describes_force_as_rerun_and_overwrite():
-    s = " ".join(README.split())
+def test_user_guide_describes_force_as_rerun_and_overwrite():
+    s = " ".join(GUIDE.split())
     sentence = s[s.index("`--force`:"):].split(". ")[0]
     assert "again" in sentence and "overwrit" in sentence and "left alone" not in sentence
 

@@ -1,0 +1,165 @@
+"""The README is a short door to the user guide; the docs' tables render whole, their links
+resolve, and the repository speaks of the software only."""
+
+import re
+import subprocess
+import typing
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+README = ROOT / "README.md"
+GUIDE = ROOT / "docs" / "USER_GUIDE.md"
+SET_UP = ('python -m pip install -e . && granchain run configs/quickstart.yaml',
+          'python -m pip install -e ".[test]" && python -m pytest -q')
+
+
+def _tracked():
+    out = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True)
+    if out.returncode != 0:
+        pytest.skip("not a git checkout")
+    return [f for f in out.stdout.splitlines() if (ROOT / f).is_file()]
+
+
+# -- the README -------------------------------------------------------------------------------
+
+def test_readme_is_at_most_200_lines():
+    n = len(README.read_text().splitlines())
+    assert n <= 200, f"README.md has {n} lines; at most 200 (the rest goes to docs/USER_GUIDE.md)"
+
+
+def test_readme_has_both_set_up_commands_on_its_first_screen():
+    first = README.read_text().splitlines()[:25]
+    for cmd in SET_UP:
+        assert any(line.strip() == cmd for line in first), f"not in README.md lines 1-25: {cmd}"
+
+
+def test_ci_runs_the_readme_test_command():
+    ci = (ROOT / ".ci" / "run").read_text().splitlines()
+    assert SET_UP[1].split(" && ")[1] in ci and 'python -m pip install -e ".[test]"' in ci
+
+
+# -- the spec-key table -----------------------------------------------------------------------
+
+def table_blocks(text: str) -> list[list[str]]:
+    """The runs of consecutive table lines (lines starting with '|') of a Markdown text."""
+    blocks, block = [], []
+    for line in text.splitlines():
+        if line.startswith("|"):
+            block.append(line)
+        elif block:
+            blocks.append(block)
+            block = []
+    if block:
+        blocks.append(block)
+    return blocks
+
+
+def headerless_key_rows(text: str) -> list[str]:
+    """Key rows (``| `key` | ...``) in a block without a header row and a |---| rule: Markdown
+    renders such a block as text, not as part of the table above it."""
+    bad = []
+    for block in table_blocks(text):
+        has_header = (len(block) >= 2 and not block[0].startswith("| `")
+                      and re.fullmatch(r"\|(\s*:?-+:?\s*\|)+", block[1].strip()))
+        if not has_header:
+            bad += [row for row in block if row.startswith("| `")]
+    return bad
+
+
+def spec_section(text: str) -> str:
+    start = text.index("\n## Run spec keys\n")
+    return text[start:text.index("\n## ", start + 1)]
+
+
+def test_headerless_key_rows_finds_rows_split_off_by_a_blank_line():
+    whole = "| key | default |\n|---|---|\n| `a` | 1 |\n| `b` | 2 |\n"
+    split = "| key | default |\n|---|---|\n| `a` | 1 |\n\n| `b` | 2 |\n"
+    assert headerless_key_rows(whole) == []
+    assert headerless_key_rows(split) == ["| `b` | 2 |"]
+
+
+def _spec_keys():
+    import pydantic
+
+    from granular_cli.spec import RunSpec
+
+    def walk(model, prefix=""):
+        for name, field in model.model_fields.items():
+            kinds = [a for a in typing.get_args(field.annotation) if isinstance(a, type)]
+            sub = [k for k in kinds or [field.annotation]
+                   if isinstance(k, type) and issubclass(k, pydantic.BaseModel)]
+            if sub:
+                yield from walk(sub[0], f"{prefix}{name}.")
+            else:
+                yield prefix + name
+
+    return set(walk(RunSpec))
+
+
+def test_user_guide_spec_keys_are_one_table_with_every_key():
+    section = spec_section(GUIDE.read_text())
+    assert headerless_key_rows(section) == [], "a blank line splits the spec-key table"
+    tables = [b for b in table_blocks(section) if any(r.startswith("| `") for r in b)]
+    assert len(tables) == 1, f"{len(tables)} spec-key tables; one is asked"
+    listed = set(re.findall(r"^\| `([\w.]+)` \|", "\n".join(tables[0]), re.M))
+    keys = _spec_keys()
+    assert keys <= listed, f"spec keys not in the table: {sorted(keys - listed)}"
+    assert "sweep" in listed
+
+
+# -- links ------------------------------------------------------------------------------------
+
+def anchor(heading: str) -> str:
+    """GitHub's anchor of a Markdown heading: lower case, punctuation dropped, spaces to '-'."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
+def anchors(path: Path) -> set[str]:
+    text = re.sub(r"```.*?```", "", path.read_text(), flags=re.S)
+    return {anchor(h) for h in re.findall(r"^#+ (.+)$", text, re.M)}
+
+
+def test_anchor_follows_github():
+    assert anchor("Output (netCDF, CF-1.10)") == "output-netcdf-cf-110"
+    assert anchor("Long runs: checkpoints, resume, memory") == \
+        "long-runs-checkpoints-resume-memory"
+
+
+def _doc_files():
+    return [README, *sorted((ROOT / "docs").rglob("*.md"))]
+
+
+def test_every_relative_link_of_the_docs_resolves():
+    link = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
+    broken = []
+    for doc in _doc_files():
+        text = re.sub(r"```.*?```", "", doc.read_text(), flags=re.S)
+        for i, line in enumerate(text.splitlines(), 1):
+            for target in link.findall(line):
+                if re.match(r"[a-z]+:", target):  # http:, https:, mailto:
+                    continue
+                file, _, frag = target.partition("#")
+                dest = (doc.parent / file).resolve() if file else doc
+                if not dest.exists():
+                    broken.append(f"{doc.relative_to(ROOT)}:{i}: {target} (no such file)")
+                elif frag and dest.suffix == ".md" and frag not in anchors(dest):
+                    broken.append(f"{doc.relative_to(ROOT)}:{i}: {target} (no such heading)")
+    assert not broken, "\n".join(broken)
+
+
+# -- the repository speaks of the software only ----------------------------------------------
+
+def test_no_tracked_file_speaks_of_how_the_project_was_built():
+    # apart, so that this file does not match itself
+    words = re.compile(r"\b" + "sess" + r"ions?\b|\b" + "iss" + r"ue ?\d+", re.I)
+    hits = []
+    for f in _tracked():
+        try:
+            text = (ROOT / f).read_text()
+        except UnicodeDecodeError:
+            continue  # binary (figures)
+        hits += [f"{f}:{i}: {line.strip()[:100]}" for i, line in enumerate(text.splitlines(), 1)
+                 if words.search(line)]
+    assert not hits, "\n".join(hits)
