@@ -1,5 +1,6 @@
 # A quick look: 8 realizations of a 2000-bead disordered Hertz chain (alpha = 2) after a
-# displacement u = 1 of the central bead, to t = 1000.  Runs in seconds on 2 cores.
+# displacement u = 1 of the central bead, to t = 1000.  21 s on the 2-core AMD EPYC development
+# machine (2026-12-18), compiling the kernels included.
 model: hertz
 chain:
   N: 2000

@@ -14,7 +14,7 @@ the background:
 
     nohup nice -n 10 python scripts/check_floors.py > /tmp/floors.log 2>&1 &
 
-Record its result in the README's development notes.
+Record its result in the development notes of docs/USER_GUIDE.md.
 """
 
 from __future__ import annotations

@@ -6,7 +6,8 @@
 #                                        # results/paper_quick/, figures in docs/paper_quick/
 #
 # Resumable: rerun after an interruption and it continues (finished realizations and points are
-# kept, see README "Sweeps from cron"); run it in the background with nohup for the full scale.
+# kept, see docs/USER_GUIDE.md, "Sweeps from cron"); run it in the background with nohup for the
+# full scale.
 #   --figures-only   no runs: analyze what exists (complete points, and points in progress from
 #                    their checkpoints) and draw every figure whose points are there
 #   --from-committed no runs, no analysis: the figures and tables from the committed analysis
