@@ -64,7 +64,7 @@ def sound_speed(spec: RunSpec) -> Optional[float]:
 def calibrate(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
               max_beads: int = 20000) -> Calibration:
     """Time a few hundred steps of realization 0 (over at most ``max_beads`` beads, the whole
-    chain every step; with the deviation vector of observe.lyapunov) and extrapolate to the
+    chain every step; with the deviation vector an observable asks for) and extrapolate to the
     ensemble."""
     from .initial import initial_state, make_chain
     from .stepper import Stepper
@@ -80,9 +80,11 @@ def calibrate(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
     chain = make_chain(cal, 0)
     u, p = initial_state(cal, chain)
     st = Stepper(chain, spec.integration.method, spec.integration.dt, window=False)
-    if spec.observe.lyapunov is not None:  # tangent dynamics: time the steps with it
-        from .observe.lyapunov import initial_tangent
-        st.follow(initial_tangent(cal, chain, 0))
+    from . import observe
+
+    w = observe.initial_tangent(observe.active(cal), cal, chain, 0)
+    if w is not None:  # tangent dynamics: time the steps with it
+        st.follow(w)
     st.advance(u, p, 2)  # compiled already in most cases; this loads the kernels
     steps, elapsed = 0, 0.0
     n = 50

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .spec import ChainSpec
 
 #: model codes shared with the numba kernels (forces.py)
 HERTZ = 0  # Hertz contacts with precompression F > 0 (exact-rest form, docs/MODEL.md §3)
@@ -59,8 +58,8 @@ class Units:
         }
 
 
-def units(chain: ChainSpec) -> Units:
-    """Normalization of docs/MODEL.md §2.  F = 0 runs keep the units computed with force_N."""
+def units(chain) -> Units:
+    """Normalization of docs/MODEL.md §2 for ``chain`` (a spec.ChainSpec).  F = 0 runs keep the units computed with force_N."""
     E, nu, rho, F = chain.youngs_modulus_Pa, chain.poisson_ratio, chain.density_kg_m3, chain.force_N
     Rt = 0.5 * (chain.alpha + 1.0) * chain.radius_m
     A_t = (2.0 / 3.0) * E * math.sqrt(Rt / 2.0) / (1.0 - nu**2)

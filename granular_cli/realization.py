@@ -18,7 +18,6 @@ from .initial import initial_state, make_chain
 from .measures import total_energy
 from .names import EXIT_RUN_FAILED
 from .observe.base import Observation
-from .observe.lyapunov import initial_tangent
 from .observe.status import BLOWUP_CHECK_STEPS, BLOWUP_ENERGY_ERROR, SUGGEST_DT_TOLERANCE
 from .schedule import Schedule
 from .spec import RunSpec
@@ -118,11 +117,11 @@ class Attempt:
         self.stepper = Stepper(chain, spec.integration.method, sched.dt,
                                window=spec.integration.window, start=spec.site)
         self.E0 = total_energy(chain, self.u, self.p)
-        self.tangent = initial_tangent(spec, chain, realization) if spec.observe.lyapunov else None
-        if self.tangent is not None:
-            self.stepper.follow(self.tangent)
         self.tol = spec.integration.energy_tolerance
         self.rows = [r for r in observe.ROWS if r.wanted(spec, realization)]
+        self.tangent = observe.initial_tangent(self.rows, spec, chain, realization)
+        if self.tangent is not None:
+            self.stepper.follow(self.tangent)
         self.out = {"blow_up_time": np.array(np.nan), "blow_up_error": np.array(np.nan),
                     "dt_to_try": np.array(np.nan)}
         self.due = {}  # step -> [(row, index in its schedule)]

@@ -58,6 +58,11 @@ class Estimate:
     parts_bytes: int  # the checkpoint folder of the whole ensemble
     output_bytes: int  # the run file, before compression (an upper bound)
     n_jobs: int
+    size_key: Optional[str] = None  # the spec key of the observable that weighs most
+
+    def size_keys(self) -> str:
+        """What to reduce: chain.N, and the key of the heaviest observable if it has one."""
+        return f"chain.N or {self.size_key}" if self.size_key else "chain.N"
 
     @property
     def run_memory(self) -> int:
@@ -88,8 +93,11 @@ def estimate(spec: RunSpec, n_jobs: int = 1) -> Estimate:
     bead = 8 * (spec.chain.N + 2)
     per_real = listed = parts = work = series = 0
     big = bead
+    heaviest = (0, None)
     for row in observe.active(spec):
         b = row.part_bytes(spec, sched)
+        if row.size_key and b > heaviest[0]:
+            heaviest = (b, row.size_key)
         which = row.realizations(spec)
         if which is None:  # every realization records it
             per_real += b
@@ -108,7 +116,7 @@ def estimate(spec: RunSpec, n_jobs: int = 1) -> Estimate:
     assembly = BASE_PROCESS + 4 * big + 8 * 8 * R + 64 * MiB  # + netCDF chunk cache
     analysis = BASE_PROCESS + 3 * big + series * R + 64 * MiB
     return Estimate(per_real, state, worker, main, assembly, analysis, parts,
-                    parts + 64 * 1024, max(1, n_jobs))
+                    parts + 64 * 1024, max(1, n_jobs), heaviest[1])
 
 
 def available_memory() -> Optional[int]:
@@ -158,10 +166,10 @@ def check_resources(spec: RunSpec, output: Path, n_jobs: int,
     if mem is not None and not local_workers and max(e.main_bytes, e.assembly_bytes) > mem:
         raise SpecError(f"resources: the main process needs about "
                         f"{_human(max(e.main_bytes, e.assembly_bytes))} of memory but "
-                        f"{_human(mem)} is available; reduce chain.N or observe.profiles.times")
+                        f"{_human(mem)} is available; reduce {e.size_keys()}")
     if mem is not None and local_workers and e.run_memory > mem:
-        hint = ("reduce chain.N" + (" or observe.profiles.times" if spec.observe.profiles else "")
-                + (", or run with fewer -j workers" if n_jobs > 1 else ""))
+        hint = (f"reduce {e.size_keys()}" + (", or run with fewer -j workers" if n_jobs > 1
+                                             else ""))
         raise SpecError(f"resources: the run needs about {_human(e.run_memory)} of memory "
                         f"({n_jobs} worker(s) x {_human(e.worker_bytes)} + the main process) but "
                         f"{_human(mem)} is available; {hint}")
@@ -171,8 +179,7 @@ def check_resources(spec: RunSpec, output: Path, n_jobs: int,
     if free is not None and need > free:
         raise SpecError(f"resources: the checkpoint parts need about {_human(need)} on the file "
                         f"system of '{Path(output).parent}' but {_human(free)} is free; reduce "
-                        f"ensemble.realizations, observe.profiles.times or chain.N, or choose "
-                        f"another -o PATH")
+                        f"ensemble.realizations, {e.size_keys()}, or choose another -o PATH")
     if free is not None and need + e.output_bytes > free:
         warnings.append(f"resources: the run file (up to {_human(e.output_bytes)} before "
                         f"compression) may not fit beside the parts on '{Path(output).parent}' "

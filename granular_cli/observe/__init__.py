@@ -54,6 +54,16 @@ def make_schedule(spec, dt: Optional[float] = None) -> Schedule:
                     kinds=kinds)
 
 
+def initial_tangent(rows, spec, chain, realization: int):
+    """The deviation vector one of ``rows`` asks the stepper to carry (tangent dynamics), or
+    None."""
+    for r in rows:
+        w = r.initial_tangent(spec, chain, realization)
+        if w is not None:
+            return w
+    return None
+
+
 def all_variables(spec=None) -> dict:
     """name -> Variable of every variable a run file can hold (of ``spec``: those it asks)."""
     out = {}
@@ -70,4 +80,4 @@ def realization_dims() -> set:
 
 
 __all__ = ["ROWS", "STATUS_VARIABLES", "Observable", "Observation", "Variable", "active",
-           "all_variables", "make_schedule", "realization_dims", "sections"]
+           "all_variables", "initial_tangent", "make_schedule", "realization_dims", "sections"]

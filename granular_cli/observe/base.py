@@ -80,6 +80,7 @@ class Observable:
     Section = None  # the pydantic model of that section (sections.Section)
     dump_when_absent = True  # False: an absent section is left out of the spec's text and hash
     schedule: Optional[str] = None  # the Schedule kind of its steps; None: records nothing
+    size_key: Optional[str] = None  # the spec key to change to make it smaller (resources)
 
     # -- the spec ---------------------------------------------------------------------------
     def check(self, spec) -> None:
@@ -136,6 +137,11 @@ class Observable:
     def unwatched(self, out: dict, dt: float) -> np.ndarray:
         """first_open back from what ``watched`` recorded (a resumed realization)."""
         return np.zeros(0, np.int64)
+
+    def initial_tangent(self, spec, chain, realization: int):
+        """A deviation vector (stepper.Tangent) the stepper should carry along with the orbit
+        by the tangent map, or None: tangent dynamics only where an observable asks for it."""
+        return None
 
     # -- the run file -----------------------------------------------------------------------
     def coords(self, spec, sched, present) -> dict:

@@ -33,6 +33,7 @@ class DeviationDistribution(Observable):
     Section = DvdSpec
     dump_when_absent = False  # added after 0.3.0: earlier specs keep their text and hash
     schedule = "dvd"
+    size_key = "observe.dvd.times"
 
     def check(self, spec):
         if spec.observe.lyapunov is None:

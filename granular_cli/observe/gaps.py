@@ -32,6 +32,7 @@ class Gaps(Observable):
     section = "gaps"
     Section = GapsSpec
     schedule = "gaps"
+    size_key = "observe.gaps.half_width"
 
     def check(self, spec):
         it = spec.integration

@@ -102,6 +102,9 @@ class Lyapunov(Observable):
         out["dvd_centroid"][j] = centroid(xi, obs.n0, 1, N)
         out["energy_centroid"][j] = centroid(obs.E, obs.n0, 1, N)
 
+    def initial_tangent(self, spec, chain, realization):
+        return initial_tangent(spec, chain, realization)
+
     def work_bytes(self, spec):
         return 3 * 8 * (spec.chain.N + 2)  # the deviation vector (du, dp) and its stiffnesses
 

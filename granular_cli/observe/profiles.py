@@ -25,6 +25,7 @@ class Profiles(Observable):
     section = "profiles"
     Section = ProfilesSpec
     schedule = "profiles"
+    size_key = "observe.profiles.times"
 
     def check(self, spec):
         check_times(self.section, spec.observe.profiles.times, spec.integration.t_max)

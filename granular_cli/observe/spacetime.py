@@ -35,6 +35,7 @@ class Spacetime(Observable):
     section = "spacetime"
     Section = SpacetimeSpec
     schedule = "spacetime"
+    size_key = "observe.spacetime.half_width"
 
     def check(self, spec):
         sec, it = spec.observe.spacetime, spec.integration

@@ -28,6 +28,7 @@ class Velocities(Observable):
     section = "velocities"
     Section = VelocitiesSpec
     schedule = "velocities"
+    size_key = "observe.velocities.times"
 
     def check(self, spec):
         sec = spec.observe.velocities

@@ -1,0 +1,116 @@
+"""The shape of the package that docs/DESIGN.md promises: no import circle between its modules,
+no module over 500 lines, no function over 80 lines of body, one list of kernel modules, and
+nothing but observe/ naming an observable."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PKG = Path(__file__).resolve().parent.parent / "granular_cli"
+MODULES = sorted(p for p in PKG.rglob("*.py"))
+
+
+def _name(path: Path) -> str:
+    rel = path.relative_to(PKG.parent).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+def _imports(path: Path) -> set:
+    """Every granular_cli module this file imports, at the top or inside a function."""
+    here = _name(path)
+    package = here if path.name == "__init__.py" else here.rsplit(".", 1)[0]
+    out = set()
+    known = {_name(p) for p in MODULES}
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[:len(base) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            if not mod.startswith("granular_cli"):
+                continue
+            for alias in node.names:  # "from . import observe" names a module
+                sub = f"{mod}.{alias.name}"
+                out.add(sub if sub in known else mod)
+        elif isinstance(node, ast.Import):
+            out.update(a.name for a in node.names if a.name.startswith("granular_cli"))
+    out.discard(here)
+    return {m for m in out if m in known}
+
+
+def test_no_import_circle():
+    graph = {_name(p): _imports(p) for p in MODULES}
+    # a package's __init__ that only re-exports its own modules is not a circle of theirs
+    state, stack, circles = {}, [], []
+
+    def visit(m):
+        state[m] = 1
+        stack.append(m)
+        for n in sorted(graph.get(m, ())):
+            if state.get(n) == 1:
+                circles.append(stack[stack.index(n):] + [n])
+            elif n not in state:
+                visit(n)
+        stack.pop()
+        state[m] = 2
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m)
+    assert not circles, "import circles: " + "; ".join(" -> ".join(c) for c in circles)
+
+
+def test_the_circle_finder_finds_a_circle(tmp_path):
+    a = tmp_path / "granular_cli"
+    a.mkdir()
+    (a / "__init__.py").write_text("")
+    (a / "x.py").write_text("from .y import f\n")
+    (a / "y.py").write_text("def f():\n    from .x import g\n")
+    global PKG, MODULES
+    old = PKG, MODULES
+    PKG, MODULES = a, sorted(a.rglob("*.py"))
+    try:
+        with pytest.raises(AssertionError, match="granular_cli.x -> granular_cli.y"):
+            test_no_import_circle()
+    finally:
+        PKG, MODULES = old
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PKG)))
+def test_modules_and_functions_stay_small(path):
+    text = path.read_text()
+    assert len(text.splitlines()) <= 500, f"{path.name}: {len(text.splitlines())} lines"
+    for node in ast.walk(ast.parse(text)):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            first = node.body[0]
+            start = first.end_lineno + 1 if (isinstance(first, ast.Expr) and isinstance(
+                getattr(first, "value", None), ast.Constant)) else first.lineno  # skip docstring
+            body = node.end_lineno - start + 1
+            assert body <= 80, f"{path.name}:{node.lineno} {node.name}: {body} lines of body"
+
+
+def test_one_list_of_kernel_modules():
+    """The package's import hook and the cache's source hash read the same list, and every
+    module with a numba kernel is on it."""
+    from granular_cli import _KERNEL_MODULES
+    from granular_cli._numba_cache import KERNEL_MODULES
+
+    assert _KERNEL_MODULES == {f"granular_cli.{m}" for m in KERNEL_MODULES}
+    jitted = {_name(p).split(".", 1)[1] for p in MODULES if "@njit" in p.read_text()}
+    assert jitted <= set(KERNEL_MODULES), jitted - set(KERNEL_MODULES)
+
+
+def test_only_observe_names_an_observable():
+    """The driver, the store, the estimate and the spec read what observe/ declares; none of
+    them spells an observable's section or variable."""
+    for name in ("realization.py", "store.py", "resources.py", "spec.py", "backends.py"):
+        text = (PKG / name).read_text()
+        for word in ("profiles", "gaps", "spacetime", "velocities", "lyapunov", "dvd",
+                     "energy_profile", "gap_open", "wall_time"):
+            assert f'"{word}"' not in text and f".{word}" not in text, (name, word)
