@@ -15,10 +15,12 @@ import hashlib
 import os
 from pathlib import Path
 
-#: the modules whose sources the compiled kernels depend on (the one list: the package loads
-#: each of them inside kernel_cache(), and the cache folder is named by a hash of their sources);
-#: chain.py defines no kernel but the model codes the kernels compile in
-KERNEL_MODULES = ("chain", "forces", "integrators", "measures")
+#: the modules that define numba kernels (the one list: the package loads each of them inside
+#: kernel_cache(), and the cache folder is named by a hash of their sources)
+KERNEL_MODULES = ("forces", "integrators", "measures")
+#: hashed with them: chain.py defines no kernel (it imports without numba) but the model codes
+#: the kernels compile in
+_COMPILED_IN = ("chain",)
 
 
 def kernel_source_hash() -> str:
@@ -26,7 +28,7 @@ def kernel_source_hash() -> str:
 
     h = hashlib.sha256(numba.__version__.encode())
     here = Path(__file__).parent
-    for name in KERNEL_MODULES:
+    for name in KERNEL_MODULES + _COMPILED_IN:
         h.update((here / f"{name}.py").read_bytes())
     return h.hexdigest()[:16]
 
