@@ -1,4 +1,4 @@
-"""A new user's first hour (issue 13): start-up imports, CF units, the figures' layout and
+"""A new user's first hour: start-up imports, CF units, the figures' layout and
 labels, sweep folders in analyze and plot, one-line messages for the common mistakes, and a
 README and docs that match the commands and stand on their own."""
 

@@ -1,4 +1,4 @@
-"""The definitions of issue 12 item 6, pinned by hand-computed cases (docs/ANALYSIS.md):
+"""The gap, front and eta definitions, pinned by hand-computed cases (docs/ANALYSIS.md):
 gaps from t = 0 and "ever open" (checked before every kick), the front as the leading edge with
 gamma only for pulse fronts, eta fitted beyond the core with the inner fit kept.
 
