@@ -63,7 +63,10 @@ def set_dotted(d: dict, dotted: str, value: Any) -> None:
     d[parts[-1]] = value
 
 
-def _fmt(v: Any) -> str:
+def format_value(v: Any) -> str:
+    """A parameter value as sweep point names (file names) and figure legends write it:
+    floats in %g (1.0 -> 1, 1e-05), booleans as YAML writes them, other values as text with
+    '/' as '-' and no spaces."""
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):
@@ -108,7 +111,7 @@ def point_names(keys: list[str], params: list[dict]) -> list[str]:
     leaves = [k.split(".")[-1] for k in keys]
     label = {k: (k.replace(".", "-") if leaves.count(k.split(".")[-1]) > 1 else k.split(".")[-1])
              for k in keys}
-    names = ["_".join(f"{label[k]}={_fmt(p[k])}" for k in keys) for p in params]
+    names = ["_".join(f"{label[k]}={format_value(p[k])}" for k in keys) for p in params]
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
         raise SpecError(f"sweep: two points would share the file name '{dup}.nc' "
