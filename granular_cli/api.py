@@ -588,10 +588,15 @@ def summary_table(analyses) -> str:
     return format_summary([summary_row(a) for a in analyses])
 
 
-def plot_files(analysis_files, kind: str, output: Union[str, Path]) -> Path:
-    """Draw plot ``kind`` of the analysis files into ``output`` (.png or .pdf)."""
-    from .plots import plot
+def plot_files(analysis_files, kind: str, output: Union[str, Path], *,
+               dpi: Optional[float] = None, size=None) -> Path:
+    """Draw plot ``kind`` of the analysis files into ``output`` (.png or .pdf), ``size``
+    inches ("6.4x4.8" or (6.4, 4.8); default: the kind's own) at ``dpi`` (default 300)."""
+    from .plots import check_dpi, parse_size, plot
 
+    check_dpi(dpi)  # a bad dpi or size is told before any file is read
+    if size is not None:
+        parse_size(size)
     files = []
     for f in map(Path, analysis_files):  # an analyzed sweep folder stands for its analyses
         if f.is_dir():
@@ -609,4 +614,4 @@ def plot_files(analysis_files, kind: str, output: Union[str, Path]) -> Path:
             raise AnalysisError(f"'{f}' is not a granchain analysis file "
                                 f"(make one with granchain analyze)")
         analyses.append(a)
-    return plot(analyses, kind, output)
+    return plot(analyses, kind, output, dpi=dpi, size=size)

@@ -247,7 +247,11 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
               help="Figure kind.")
 @click.option("-o", "--output", required=True, type=click.Path(),
               help="Figure file, .png or .pdf.")
-def plot_cmd(analyses, kind, output):
+@click.option("--dpi", type=float, default=None,
+              help="Dots per inch (default 300; in a PDF, of the colour maps).")
+@click.option("--size", default=None, metavar="WxH",
+              help="Figure size in inches, e.g. 6.4x4.8 (default: the kind's own).")
+def plot_cmd(analyses, kind, output, dpi, size):
     """Draw one figure of the paper's kinds from analysis files (or the analysis files of
     an analyzed sweep folder)."""
     from .analysis import AnalysisError
@@ -257,7 +261,7 @@ def plot_cmd(analyses, kind, output):
     from .api import storage_failure
 
     try:
-        path = plot_files(analyses, kind, output)
+        path = plot_files(analyses, kind, output, dpi=dpi, size=size)
     except (AnalysisError, PlotError) as exc:
         raise BadInput(str(exc)) from None
     except OSError as exc:

@@ -191,13 +191,25 @@ def _draw(kind, items):
 
 
 @pytest.mark.parametrize("kind", ["pstar", "participation", "center", "m2", "beta", "profile",
-                                  "lyapunov"])
+                                  "lyapunov", "amplitude", "gaps", "spacetime", "velocity",
+                                  "dvd"])
 def test_figures_keep_tick_labels_and_axis_labels_inside(sweep, kind):
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
     fig = _draw(kind, analyses(sweep[1]))
+    assert isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine), kind
     r = fig.canvas.get_renderer()
     W, H = fig.bbox.width, fig.bbox.height
+    for leg in fig.legends:  # legends, titles and text of at least 9 pt inside too
+        b = leg.get_window_extent(r)
+        assert b.x0 >= -0.5 and b.x1 <= W + 0.5 and b.y0 >= -0.5 and b.y1 <= H + 0.5, kind
+    sizes = [t.get_fontsize() for t in fig.findobj(lambda o: hasattr(o, "get_fontsize"))
+             if t.get_visible() and t.get_text()]
+    assert min(sizes) >= 9, (kind, min(sizes))
     for ax in fig.axes:
-        texts = [ax.yaxis.label, ax.xaxis.label]
+        texts = [ax.yaxis.label, ax.xaxis.label] + [ax.title] * bool(ax.get_title())
+        if ax.get_legend() is not None:
+            texts.append(ax.get_legend())
         to_axes = ax.transScale + ax.transLimits  # data -> axes fraction (log axes included)
         for axis, k in ((ax.xaxis, 0), (ax.yaxis, 1)):  # the tick labels inside the view
             texts += [t for t in axis.get_ticklabels(which="both")
@@ -206,7 +218,10 @@ def test_figures_keep_tick_labels_and_axis_labels_inside(sweep, kind):
         for t in texts:
             b = t.get_window_extent(r)
             assert b.x0 >= -0.5 and b.x1 <= W + 0.5 and b.y0 >= -0.5 and b.y1 <= H + 0.5, \
-                (kind, t.get_text(), b, W, H)
+                (kind, getattr(t, "get_text", lambda: "a legend")(), b, W, H)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
 
 
 def test_pstar_draws_one_line_per_amplitude_with_a_legend(sweep):
