@@ -43,7 +43,12 @@ ST = "granular_cli/stepper.py"
 #: the observables, one module each
 OB, OS, OP, OG, OL = (f"granular_cli/observe/{m}.py"
                       for m in ("base", "series", "profiles", "gaps", "lyapunov"))
-I, A = "granular_cli/integrators.py", "granular_cli/analysis.py"
+I = "granular_cli/integrators.py"
+#: the analysis package, one module each: fronts, context (AnalysisParams), gaps, chaos, paired,
+#: profiles, summary, reduce
+AF, AX, AG, AC, AP, APR, AS, AR = (
+    f"granular_cli/analysis/{m}.py"
+    for m in ("fronts", "context", "gaps", "chaos", "paired", "profiles", "summary", "reduce"))
 
 #: (file, old text, new text, description)
 MUTATIONS = [
@@ -171,14 +176,14 @@ MUTATIONS = [
         "gap watch: contacts shifted by one"),
     (OG, "return np.r_[0, linear_steps(", "return np.r_[linear_steps(",
         "gap grid without t = 0"),
-    (A, "FRONT_THRESHOLD = 1e-6", "FRONT_THRESHOLD = 0.05", "front: the 0.05 threshold of 0.2"),
-    (A, "return bool(a[leading_pulse(v, n0)[1]] >= FRONT_PULSE_FRACTION * a.max())",
+    (AF, "FRONT_THRESHOLD = 1e-6", "FRONT_THRESHOLD = 0.05", "front: the 0.05 threshold of 0.2"),
+    (AF, "return bool(a[leading_pulse(v, n0)[1]] >= FRONT_PULSE_FRACTION * a.max())",
         "return bool(a[leading_pulse(v, n0)[1]] >= FRONT_THRESHOLD * a.max())",
         "pulse front: judged by the edge threshold"),
-    (A, "        if v.shape[1] >= 2 and pulse[a].all():",
+    (AF, "        if v.shape[1] >= 2 and pulse[a].all():",
         "        if v.shape[1] >= 2:", "gamma reported for precursor fronts"),
-    (A, "    eta_min: float = 100.0", "    eta_min: float = 10.0", "eta: headline fit over the core"),
-    (A, 'near = np.abs(ds["contact"].values - n0) <= GAP_NEAR',
+    (AX, "    eta_min: float = 100.0", "    eta_min: float = 10.0", "eta: headline fit over the core"),
+    (AG, 'near = np.abs(ds["contact"].values - n0) <= GAP_NEAR',
         'near = np.abs(ds["contact"].values - n0) < GAP_NEAR',
         "gaps near n0: |n - n0| < 4 instead of <= 4"),
     # -- the tangent map, the Lyapunov and DVD rows, their analysis -----------------
@@ -213,32 +218,40 @@ MUTATIONS = [
         "        _, out[\"dvd_m2\"][j], out[\"dvd_participation\"][j] = energy_moments(xi, obs.n0 + 1, 1, N)",
         "DVD m2 about n0 + 1"),
     (O, "        sx += (n - n0) * E[n]", "        sx += (n - n0 + 1) * E[n]", "centroid shifted by one"),
-    (A, "CHAOS_SLOPE = -0.5", "CHAOS_SLOPE = -1.5", "chaos criterion: -1.5 (regular counted chaotic)"),
-    (A, "        sel = (x >= x[j] - 1.0 - 1e-9) & (x <= x[j])", "        sel = (x >= x[j] - 0.5 - 1e-9) & (x <= x[j])",
+    (AC, "CHAOS_SLOPE = -0.5", "CHAOS_SLOPE = -1.5", "chaos criterion: -1.5 (regular counted chaotic)"),
+    (AC, "        sel = (x >= x[j] - 1.0 - 1e-9) & (x <= x[j])", "        sel = (x >= x[j] - 0.5 - 1e-9) & (x <= x[j])",
         "decade slope over half a decade"),
-    (A, "        while k > 0 and c[k - 1]:", "        while k > 1 and c[k - 1]:", "onset never the first judged time"),
+    (AC, "        while k > 0 and c[k - 1]:", "        while k > 1 and c[k - 1]:", "onset never the first judged time"),
     (I, '            raise ValueError("the corrector has no tangent map")', "            pass",
         "kernel guard: a corrector stage carries a vector"),
-    (A, "        - beta_curve(t, log10_m2_b[idx].mean(axis=0), points_per_decade, sm)[1]))",
+    (AP, "        - beta_curve(t, log10_m2_b[idx].mean(axis=0), points_per_decade, sm)[1]))",
         "        - beta_curve(t, log10_m2_b[(idx + 1) % idx.size].mean(axis=0), points_per_decade, sm)[1]))",
         "paired beta: the two ensembles resampled apart"),
-    (A, "    return x, beta_a - beta_b,", "    return x, beta_b - beta_a,",
+    (AP, "    return x, beta_a - beta_b,", "    return x, beta_b - beta_a,",
         "paired beta: the difference reversed"),
-    (A, "    return x, beta_a - beta_b, lo, hi", "    return x, beta_a - beta_b, hi, lo",
+    (AP, "    return x, beta_a - beta_b, lo, hi", "    return x, beta_a - beta_b, hi, lo",
         "paired beta: the band's ends swapped"),
-    (A, "    lo, hi = bootstrap_band(log10_m2_a.shape[0], params, lambda idx: (",
+    (AP, "    lo, hi = bootstrap_band(log10_m2_a.shape[0], params, lambda idx: (",
         "    lo, hi = bootstrap_band(log10_m2_a.shape[0], AnalysisParams(n_bootstrap=params.n_bootstrap, seed=params.seed), lambda idx: (",
         "paired beta: the band always 95%"),
-    (A, '"t_centered": float(10 ** x[kc])', '"t_centered": float(10 ** x[kc - 1])',
+    (AP, '"t_centered": float(10 ** x[kc])', '"t_centered": float(10 ** x[kc - 1])',
         "paired beta: t_c one grid point early"),
-    (A, '"diff_centered": float(d[kc])', '"diff_centered": float(d[-1])',
+    (AP, '"diff_centered": float(d[kc])', '"diff_centered": float(d[-1])',
         "paired beta: the centred difference read at t_max"),
-    (A, "    ok = _not_blown_up(ds_a) & _not_blown_up(ds_b)", "    ok = _not_blown_up(ds_a) & True",
+    (AP, "    ok = _not_blown_up(ds_a) & _not_blown_up(ds_b)", "    ok = _not_blown_up(ds_a) & True",
         "paired beta: the second run's blow-ups kept"),
-    (A, "    ok = _not_blown_up(ds_a) & _not_blown_up(ds_b)", "    ok = _not_blown_up(ds_a) | True",
+    (AP, "    ok = _not_blown_up(ds_a) & _not_blown_up(ds_b)", "    ok = _not_blown_up(ds_a) | True",
         "paired beta: no blow-up left out"),
-    (A, '("N", sa["chain"]["N"], sb["chain"]["N"])', '("N", sa["chain"]["N"], sa["chain"]["N"])',
+    (AP, '("N", sa["chain"]["N"], sb["chain"]["N"])', '("N", sa["chain"]["N"], sa["chain"]["N"])',
         "paired beta: N not compared"),
+    # -- the narrow eta flag and the provenance of an analysis (tests/test_analysis_driver.py) --
+    (APR, "r.max() < ETA_NARROW_FACTOR * r.min())", "r.max() <= ETA_NARROW_FACTOR * r.min())",
+        "eta narrow: a factor of exactly 2 counted narrow"),
+    (APR, "r.max() < ETA_NARROW_FACTOR * r.min())", "r_max < ETA_NARROW_FACTOR * r_min)",
+        "eta narrow: judged on the nominal range, not on the sites fitted"),
+    (AS, "                   if f]", "                   if True]",
+        "eta narrow: the summary warns at every profile time"),
+    (AR, 'f"{before}\\n{line}" if before else line', "line", "history: the run's lines dropped"),
 ]
 
 

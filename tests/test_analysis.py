@@ -211,6 +211,9 @@ def test_analyze_then_plot_every_kind(tmp_path):
     res = r.invoke(main, ["analyze", str(run_nc), "--bootstrap", "20"])
     assert res.exit_code == 0, res.output
     assert "beta" in res.output and "<P>*" in res.output
+    # eta_inner at t = 50 from 10 to 12.5 sites (narrow), at t = 100 from 10 to 25; no eta fit
+    warnings = [ln for ln in res.output.splitlines() if ln.startswith("warning")]
+    assert len(warnings) == 1 and "eta_inner at t = 50 fitted" in warnings[0], res.output
     an = tmp_path / "run_analysis.nc"
     with xr.open_dataset(an) as a:
         for v in a.data_vars:

@@ -262,11 +262,11 @@ def test_the_mean_over_realizations_reads_in_blocks_and_equals_numpy(monkeypatch
     from granular_cli import analysis
     v = xr.DataArray(np.array([[[1.0, 2.0]], [[3.0, 5.0]], [[8.0, 14.0]]]),
                      dims=("realization", "t", "n"))
-    monkeypatch.setattr(analysis, "REDUCE_BLOCK_BYTES", 16)  # one realization per block
+    monkeypatch.setattr(analysis.numerics, "REDUCE_BLOCK_BYTES", 16)  # one realization per block
     np.testing.assert_array_equal(analysis.mean_over_realizations(v), [[4.0, 7.0]])
     rng = np.random.default_rng(1)
     w = xr.DataArray(rng.random((9, 3, 7)), dims=("realization", "t", "n"))
-    monkeypatch.setattr(analysis, "REDUCE_BLOCK_BYTES", 3 * 7 * 8 * 2)
+    monkeypatch.setattr(analysis.numerics, "REDUCE_BLOCK_BYTES", 3 * 7 * 8 * 2)
     assert np.array_equal(analysis.mean_over_realizations(w), w.values.mean(axis=0))
 
 

@@ -1,0 +1,36 @@
+"""Analysis of ensemble runs (docs/MODEL.md §6, docs/ANALYSIS.md): beta, <P>, <P>*, energy
+profiles and their slopes, gap probabilities, velocity fronts, the Lyapunov exponent and the
+DVD.  Pure functions over arrays and xarray Datasets; no files.
+
+numerics   FD8 and the end stencils, the log10 t grid, LOWESS, beta and its bootstrap band,
+           the OLS power-law fit, time averages, the mean over realizations
+spreading  beta, <P>, <P>*, the centre energy, the energy error: their reducers
+profiles   the energy profiles and eta (with the narrow-range flag); the space-time maps
+fronts     the leading pulse of the velocity snapshots, gamma
+gaps       the gap probabilities
+chaos      Lambda, its slope, the chaos criterion and onset; the DVD
+paired     beta_a - beta_b of two runs of the same chains (compare_paired)
+summary    the summary table and the run label
+context    the parameters and the reducers' context (Reduction)
+reduce     the run checks, the usable realizations and ``analyze``
+"""
+
+from ..errors import AnalysisError  # noqa: F401 (defined without xarray: errors.py)
+from .numerics import (FD8, REDUCE_BLOCK_BYTES, band_variables, beta_curve,  # noqa: F401
+                       bootstrap_band, bootstrap_beta, centred_index, derivative_fd8,
+                       fit_power_law, half_window_points, log_grid, mean_over_realizations,
+                       smooth_lowess, time_average, var_attrs)
+from .context import AnalysisParams, Reduction  # noqa: F401
+from .spreading import (beta_end_attrs, participation_star, reduce_beta,  # noqa: F401
+                        reduce_center_energy, reduce_energy_error, reduce_participation)
+from .profiles import (ETA_NARROW_FACTOR, narrow_fit, profile_fits, profile_slope,  # noqa: F401
+                       reduce_profiles, reduce_spacetime, symmetrized_profile)
+from .fronts import (FRONT_PULSE_FRACTION, FRONT_THRESHOLD, FRONT_WIDTH, fronts,  # noqa: F401
+                     is_pulse_front, leading_pulse, pulse_width, reduce_velocities,
+                     velocity_front)
+from .gaps import GAP_NEAR, reduce_gaps  # noqa: F401
+from .chaos import (CHAOS_MIN_SAMPLES, CHAOS_SLOPE, DVD_MAP_MARGIN, chaos_onset,  # noqa: F401
+                    decade_judged, decade_slopes, reduce_dvd, reduce_lyapunov)
+from .summary import format_summary, run_label, summary_row  # noqa: F401
+from .reduce import REQUIRED_RUN_VARIABLES, analyze, check_run  # noqa: F401
+from .paired import compare_paired, paired_beta_difference  # noqa: F401

@@ -1,0 +1,109 @@
+"""The summary table of analysis Datasets (``granchain analyze`` prints it) and the legend
+label of a run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+import xarray as xr
+
+from .chaos import CHAOS_SLOPE
+from .profiles import ETA_NARROW_FACTOR
+
+
+def run_label(attrs: dict) -> str:
+    """Legend label of a run from its parameters: model, alpha, u or u-dot, F = 0."""
+    model = attrs.get("model", "?")
+    amp = attrs.get("amplitude", float("nan"))
+    sym = "u" if attrs.get("excitation") == "displacement" else "u̇"
+    parts = [model if model == "harmonic" else "Hertz", f"α={attrs.get('alpha', float('nan')):g}"]
+    if model != "harmonic":
+        parts.append(f"{sym}={amp:g}")
+    else:
+        parts.append("displacement" if sym == "u" else "momentum")
+    if not int(attrs.get("precompression", 1)):
+        parts.append("F=0")
+    return " ".join(parts)
+
+
+def _narrow_eta_times(a: xr.Dataset) -> dict:
+    """{"eta": [t, ...], "eta_inner": [...]}: the profile times whose fit is flagged narrow
+    (variables eta_narrow, eta_inner_narrow; older analysis files have none)."""
+    return {name: [float(t) for t, f in zip(a["profile_time"].values, a[f"{name}_narrow"].values)
+                   if f]
+            for name in ("eta", "eta_inner") if f"{name}_narrow" in a}
+
+
+def summary_row(a: xr.Dataset) -> dict:
+    """One row of the summary table of an analysis Dataset."""
+    return {
+        "run": a.attrs.get("source_run", "?"),
+        "label": a.attrs.get("label", ""),
+        "R": int(a.attrs.get("realizations_used", 0)),
+        "t": a.attrs.get("beta_last_time", float("nan")),
+        "beta": a.attrs.get("beta_last", float("nan")),
+        "ci": (a.attrs.get("beta_last_ci_low", float("nan")),
+               a.attrs.get("beta_last_ci_high", float("nan"))),
+        "beta_c": a.attrs.get("beta_centered", float("nan")),
+        "t_c": a.attrs.get("beta_centered_time", float("nan")),
+        "P*": float(a["participation_star"]),
+        "P*_se": float(a["participation_star"].attrs.get("standard_error", float("nan"))),
+        "max_err": a.attrs.get("energy_error_max", float("nan")),
+        "lyapunov": a.attrs.get("lyapunov_last", float("nan")),
+        "lyapunov_slope": a.attrs.get("lyapunov_slope_centered", float("nan")),
+        "chaotic": a.attrs.get("chaotic_fraction_last", float("nan")),
+        "P_dvd": a.attrs.get("dvd_participation_last", float("nan")),
+        "dvd_distance": a.attrs.get("dvd_energy_distance_relative_last", float("nan")),
+        "eta_narrow": _narrow_eta_times(a),
+    }
+
+
+def format_summary(rows: Sequence[dict]) -> str:
+    """The summary table: beta at t_max (``beta*``: one-sided, it trails a beta that still
+    changes) with its band, and beta where the centred stencil last applies (``beta_c`` at
+    ``t_c``); then one warning line for each run with an eta fitted over too narrow a range."""
+    head = (f"{'run':28s} {'parameters':28s} {'R':>4s} {'t':>8s} {'beta*':>6s} "
+            f"{'beta* band':>15s} {'t_c':>8s} {'beta_c':>6s} {'<P>*':>12s} "
+            f"{'max energy err':>14s}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        band = f"[{r['ci'][0]:.2f}, {r['ci'][1]:.2f}]" if np.isfinite(r["ci"][0]) else "-"
+        pst = f"{r['P*']:.1f}±{r['P*_se']:.1f}" if np.isfinite(r["P*_se"]) else f"{r['P*']:.1f}"
+        lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} {r['R']:4d} "
+                     f"{r['t']:8.3g} {r['beta']:6.2f} {band:>15s} {r.get('t_c', np.nan):8.3g} "
+                     f"{r.get('beta_c', np.nan):6.2f} {pst:>12s} {r['max_err']:14.2e}")
+    # the runs with tangent dynamics (Lambda(t_max) is NaN where some realization still has
+    # Lambda <= 0 at t_max; its chaotic fraction is still defined)
+    chaos = [r for r in rows if np.isfinite(r.get("lyapunov", np.nan))
+             or np.isfinite(r.get("chaotic", np.nan))]
+    if chaos:  # the runs with tangent dynamics: Lambda(t_max), its slope and chaotic fraction
+        lines.append("")
+        h2 = (f"{'run':28s} {'parameters':28s} {'Lambda(t_max)':>13s} {'slope_c':>8s} "
+              f"{'chaotic':>8s} {'P_dvd':>8s} {'dvd-E/sqrt(m2)':>14s}")
+        lines += [h2, "-" * len(h2)]
+        for r in chaos:
+            lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} "
+                         f"{r['lyapunov']:13.3e} {r['lyapunov_slope']:8.2f} {r['chaotic']:8.2f} "
+                         f"{r['P_dvd']:8.1f} {r['dvd_distance']:14.2f}")
+    lines.append("beta* at t_max comes from one-sided LOWESS and stencils and trails a beta that "
+                 "still changes; beta_c is beta where the centred ones last apply (t_c)")
+    if chaos:
+        lines.append(f"Lambda(t_max) = 10^<log10 Lambda>; slope_c: d<log10 Lambda>/d log10 t where "
+                     f"centred (-1 regular, -> 0 chaotic); chaotic: fraction with a decade slope "
+                     f"> {CHAOS_SLOPE:g} at t_max; P_dvd: <P> of the deviation vector "
+                     f"distribution; dvd-E: <|its centroid - the energy's|> / sqrt(m2), at t_max")
+    lines += [w for w in map(_narrow_eta_warning, rows) if w]
+    return "\n".join(lines)
+
+
+def _narrow_eta_warning(r: dict) -> str:
+    """The warning line of a summary row whose eta fits are flagged narrow, else ''."""
+    flagged = [f"{name} at t = {', '.join(f'{t:g}' for t in times)}"
+               for name, times in r.get("eta_narrow", {}).items() if times]
+    if not flagged:
+        return ""
+    return (f"warning: {Path(str(r['run'])).name}: {'; '.join(flagged)} fitted over less than a "
+            f"factor {ETA_NARROW_FACTOR:g} in |n - n0|, too narrow a range to trust (the "
+            f"*_narrow flags; docs/ANALYSIS.md)")
