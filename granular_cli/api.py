@@ -64,6 +64,15 @@ def plural(n: int, word: str) -> str:
     return f"{n} {word}{'' if n == 1 else 's'}"
 
 
+def shown(items, limit: int = 10) -> str:
+    """A list for a message, cut after ``limit`` items with a count of the rest:
+    '[0, 1, 2]'; 16 items: '[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, ... and 6 more]'."""
+    items = list(items)
+    head = ", ".join(str(i) for i in items[:limit])
+    more = len(items) - limit
+    return f"[{head}, ... and {more} more]" if more > 0 else f"[{head}]"
+
+
 @dataclass
 class RunResult:
     path: Path
@@ -91,17 +100,41 @@ class RunResult:
              f"largest energy_error {self.max_energy_error:.2e}")
         if self.tolerance is not None:
             s += (f"; {len(self.exceeded)} realization(s) over energy_tolerance "
-                  f"{self.tolerance:g}" + (f": {list(self.exceeded)[:10]}" if self.exceeded
+                  f"{self.tolerance:g}" + (f": {shown(self.exceeded)}" if self.exceeded
                                            else ""))
         if self.retried:
             s += (f"; {len(self.retried)} realization(s) rerun with a smaller dt: "
-                  f"{list(self.retried)[:10]}")
+                  f"{shown(self.retried)}")
         if self.reached_wall:
             s += (f"; energy reached a wall in {len(self.reached_wall)} realization(s): "
-                  f"{list(self.reached_wall)[:10]}")
+                  f"{shown(self.reached_wall)}")
         if self.blown_up:
             s += f"; {len(self.blown_up)} realization(s) blew up"
         return s
+
+    def warning_lines(self) -> list[str]:
+        """One line per kind of trouble, printed on stderr even with -q: realizations over
+        integration.energy_tolerance (also after their smaller-dt reruns), energy at a wall,
+        blow-ups."""
+        lines = []
+        R = self.realizations
+        if self.exceeded:
+            again = sorted(set(self.exceeded) & set(self.retried))
+            after = (f", {len(again)} of them also after rerunning with a smaller dt "
+                     f"(integration.retries)" if again else "")
+            lines.append(f"{self.path}: {len(self.exceeded)} of {plural(R, 'realization')} "
+                         f"exceeded energy_tolerance {self.tolerance:g}{after}: "
+                         f"{shown(self.exceeded)} (energy_tolerance_exceeded in the output); "
+                         f"use a smaller integration.dt")
+        if self.reached_wall:
+            lines.append(f"{self.path}: energy reached a wall in {len(self.reached_wall)} of "
+                         f"{plural(R, 'realization')}: {shown(self.reached_wall)} (wall_time in "
+                         f"the output); the chain is too short for t_max")
+        if self.blown_up:
+            lines.append(f"{self.path}: {len(self.blown_up)} of {plural(R, 'realization')} blew "
+                         f"up: {shown(b[0] for b in self.blown_up)} (blow_up_time in the "
+                         f"output)")
+        return lines
 
     def problems(self) -> list[str]:
         """One line per blown-up realization (the run's other realizations are kept)."""

@@ -72,7 +72,8 @@ def main() -> None:
               help="netCDF output file, or folder for a sweep (overrides output.path).")
 @click.option("-j", "--n-jobs", type=int, default=-1, show_default=True,
               help="Worker processes; -1 uses all cores.")
-@click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary.")
+@click.option("-q", "--quiet", is_flag=True,
+              help="No progress bar or summary (warnings are still printed).")
 @click.option("--force", is_flag=True,
               help="Overwrite an output or discard a checkpoint made from a different spec.")
 @click.option("--strict", is_flag=True,
@@ -118,11 +119,9 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
         raise Busy(str(exc)) from None
     except Interrupted as exc:
         raise Stopped(str(exc)) from None
-    for r in results:
-        if r.reached_wall:
-            click.echo(f"warning: {r.path}: energy reached a wall in realization(s) "
-                       f"{list(r.reached_wall)[:10]} (wall_time in the output); the chain is too "
-                       f"short for t_max", err=True)
+    for r in results:  # never silenced by -q (only the progress bar and the summary are)
+        for line in r.warning_lines():
+            warn(line)
     if not quiet:
         for r in results:
             click.echo(r.summary())
