@@ -527,7 +527,29 @@ def _open_run(path: Path, kind: str = "run") -> "xr.Dataset":
     try:
         return xr.open_dataset(path) if kind == "run" else xr.load_dataset(path)
     except Exception as exc:
-        raise AnalysisError(f"'{path}' is not a netCDF file ({type(exc).__name__})") from None
+        raise AnalysisError(f"'{path}' {_not_readable(path, exc)}") from None
+
+
+#: the first bytes of a netCDF file: classic/64-bit offset ("CDF") or netCDF-4 (HDF5)
+NETCDF_SIGNATURES = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF\r\n\x1a\n")
+
+
+def _not_readable(path: Path, exc: BaseException) -> str:
+    """Why a file could not be opened as netCDF, in words."""
+    if isinstance(exc, PermissionError):
+        return "cannot be read: permission denied"
+    try:
+        with open(path, "rb") as f:
+            head = f.read(8)
+    except OSError as e:
+        return f"cannot be read: {e.strerror or e}"
+    if not head:
+        return "is an empty file, not a netCDF file"
+    if not head.startswith(NETCDF_SIGNATURES):
+        return ("is not a netCDF file (it does not begin with a netCDF or HDF5 signature); "
+                "give a run file written by granchain run")
+    return ("is a netCDF file that cannot be read: truncated or damaged (e.g. a copy that did "
+            "not finish); make it again")
 
 
 def default_analysis_path(run_path: Union[str, Path]) -> Path:

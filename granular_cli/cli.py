@@ -40,6 +40,19 @@ def _stderr_is_terminal() -> bool:
 _NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
 
 
+def _set_without_equals(argv, exc) -> str:
+    """The hint for `--set KEY VALUE` (click: "unexpected extra argument"), else ''."""
+    if not isinstance(exc, click.UsageError) or "extra argument" not in exc.format_message():
+        return ""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    for i, a in enumerate(argv[:-2]):
+        if a == "--set" and "=" not in argv[i + 1] and not argv[i + 2].startswith("-"):
+            key, value = argv[i + 1], argv[i + 2]
+            return (f"--set takes KEY=VALUE as one word (got '--set {key} {value}'); "
+                    f"use --set {key}={value}")
+    return ""
+
+
 class OneLineErrors(click.Group):
     """A click group whose errors (bad options included) are one line on stderr, no usage."""
 
@@ -51,7 +64,8 @@ class OneLineErrors(click.Group):
             click.echo(exc.format_message())
             sys.exit(0)
         except click.ClickException as exc:
-            click.echo(f"error: {exc.format_message()}", err=True)
+            hint = _set_without_equals(args[0] if args else kwargs.get("args"), exc)
+            click.echo(f"error: {hint or exc.format_message()}", err=True)
             sys.exit(EXIT_BAD_INPUT if isinstance(exc, click.UsageError) else exc.exit_code)
         except (click.exceptions.Abort, KeyboardInterrupt):
             click.echo("error: interrupted; finished realizations and saved states are kept: "

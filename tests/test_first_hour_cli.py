@@ -90,3 +90,41 @@ def test_quiet_warns_of_blow_ups(tmp_path):
     w = [ln for ln in warnings_of(res) if "blew up" in ln]
     assert len(w) == 1 and "of 3 realizations blew up" in w[0], res.stderr
     assert "error: realization" in res.stderr
+
+
+# -- 6. one-line hints ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("cmd", ["run", "status"])
+def test_set_key_space_value_hints_key_equals_value(tmp_path, cmd):
+    f = write(tmp_path, small_spec())
+    res = CliRunner().invoke(main, [cmd, str(f), "--set", "chain.N", "2000", "-o",
+                                    str(tmp_path / "o.nc")])
+    assert res.exit_code == 2
+    lines = res.output.strip().splitlines()
+    assert len(lines) == 1, res.output
+    assert lines[0] == ("error: --set takes KEY=VALUE as one word (got '--set chain.N 2000'); "
+                        "use --set chain.N=2000")
+    assert not (tmp_path / "o.nc").exists()
+
+
+def test_other_extra_arguments_keep_clicks_message(tmp_path):
+    f = write(tmp_path, small_spec())
+    res = CliRunner().invoke(main, ["status", str(f), "extra", "--set", "chain.N=20"])
+    assert res.exit_code == 2 and "unexpected extra argument (extra)" in res.output
+    assert "KEY=VALUE" not in res.output
+
+
+@pytest.mark.parametrize("content,words", [
+    (b"", "is an empty file, not a netCDF file"),
+    (b"hello, not a netCDF file", "does not begin with a netCDF or HDF5 signature"),
+    (b"\x89HDF\r\n\x1a\n" + b"\0" * 40, "truncated or damaged"),
+    (b"CDF\x01" + b"\0" * 3, "truncated or damaged"),
+])
+def test_unreadable_run_file_says_what_is_wrong_in_words(tmp_path, content, words):
+    f = tmp_path / "bad.nc"
+    f.write_bytes(content)
+    res = CliRunner().invoke(main, ["analyze", str(f)])
+    assert res.exit_code == 2
+    lines = res.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: '{f}' ") and words in lines[0]
+    assert "Error)" not in lines[0] and "Traceback" not in res.output
