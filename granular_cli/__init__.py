@@ -20,7 +20,9 @@ from ._version import __version__
 
 from ._numba_cache import KERNEL_MODULES
 
-_KERNEL_MODULES = frozenset(f"{__name__}.{m}" for m in KERNEL_MODULES)
+#: chain.py is hashed (the kernels compile in its model codes) but defines no numba function:
+#: it loads without numba, so that `granchain status` (the wall forecast) stays quick
+_KERNEL_MODULES = frozenset(f"{__name__}.{m}" for m in KERNEL_MODULES if m != "chain")
 
 
 class _KernelLoader(importlib.abc.Loader):

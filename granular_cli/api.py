@@ -268,9 +268,10 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     path, complete = prepare_output(spec, output, force, create=False)
     if complete:
         return _skipped(spec, path)
-    from .resources import check_resources
+    from .resources import check_resources, wall_warnings
     warnings = check_resources(spec, path, resolve_n_jobs(n_jobs, spec.ensemble.realizations),
                                local_workers=backend == "loky")  # before anything large exists
+    warnings += wall_warnings(spec)
     warnings += check_time_step(spec)  # refuses before anything is created
     collected = []
     warn = warn or collected.append

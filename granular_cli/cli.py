@@ -183,7 +183,12 @@ def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate):
         click.echo(f"{str(path):{width}s}  {done:6d}/{total:<6d} {st}")
     n_done = sum(1 for r in rows if r[3] == "complete")
     click.echo(f"{n_done} of {len(rows)} point(s) complete")
-    from .resources import calibrate, estimate, resolve_n_jobs
+    from .resources import calibrate, estimate, resolve_n_jobs, wall_forecast
+
+    for pt, r in zip(plan.points, rows):  # before the estimate: it is the first thing to fix
+        f = wall_forecast(pt.spec) if r[3] != "complete" else None
+        if f is not None and f.reaches:
+            click.echo(f"warning: {pt.path}: {f.line()}", err=True)
 
     pending = [pt for pt, r in zip(plan.points, rows) if r[3] != "complete"]
     for pt in pending[:1] if plan.is_sweep else pending:
@@ -192,6 +197,9 @@ def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate):
         click.echo(f"estimate{label}:")
         for line in estimate(pt.spec, jobs).lines():
             click.echo(f"  {line}")
+        if wall_forecast(pt.spec) is None:
+            click.echo("  walls: not forecast (F = 0, no long-wave sound speed to bound the "
+                       "front); wall_time in the run file tells afterwards")
         if not no_calibrate:
             try:
                 click.echo(f"  {calibrate(pt.spec, jobs).line(jobs)}")

@@ -238,14 +238,13 @@ def _fmt_time(s: float) -> str:
 def sound_speed(spec: RunSpec) -> Optional[float]:
     """Long-wave sound speed (sites per unit normalized time) of realization 0, from the
     linearized chain: sqrt(k_eff / <m>), 1/k_eff = <1/K_n>; None for F = 0 (no linear sound)."""
-    from .ensemble import make_chain
+    from .chain import build_chain, draw_radii, model_code  # no numba: status stays quick
 
     if spec.model == "hertz" and not spec.chain.precompression:
         return None
-    sub = spec.model_copy(deep=True)  # an intensive property: 10^5 beads tell it
-    sub.chain.N = min(spec.chain.N, 100000)
-    sub.excitation.site = None
-    c = make_chain(sub, 0)
+    ch = spec.chain  # an intensive property: 10^5 beads tell it (realization 0's radii)
+    c = build_chain(draw_radii(min(ch.N, 100000), ch.alpha, spec.ensemble.seed, 0), ch.alpha,
+                    model_code(spec.model, ch.precompression))
     k = c.K[2:-1] if c.N > 1 else c.K[1:]
     m = 1.0 / c.invm[1:-1]
     return float(math.sqrt(1.0 / np.mean(1.0 / k) / np.mean(m)))
@@ -295,3 +294,71 @@ def calibrate(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
     total = per_real * spec.ensemble.realizations
     jobs = max(1, min(n_jobs, spec.ensemble.realizations))
     return Calibration(rate, steps, chain.N, total, total / rate / jobs, c is not None)
+
+
+#: the forecast keeps the walls this much farther than front speed x t_max
+WALL_MARGIN = 0.1
+
+
+def round_up(x: float) -> int:
+    """The smallest round number >= x: two significant digits (4345 -> 4400, 95 -> 95)."""
+    if x <= 10:
+        return max(1, math.ceil(x))
+    step = 10 ** (math.floor(math.log10(x)) - 1)
+    return int(math.ceil(x / step - 1e-9) * step)
+
+
+@dataclass(frozen=True)
+class WallForecast:
+    """Where the energy front will be at t_max, before any run: it moves at about
+    WINDOW_SPEED_FACTOR x the long-wave sound speed (resources.sound_speed)."""
+    speed: float  # sites per unit normalized time
+    site: int  # the excited bead n0
+    distance: int  # sites from n0 to the nearer wall (walls at 0 and N + 1)
+    reach: float  # front speed x t_max x (1 + WALL_MARGIN), sites
+    t_wall: float  # distance / speed
+    t_max: float
+    suggested_N: Optional[int]  # the smallest round N with both walls beyond ``reach``;
+    #                             None if the given excitation.site is itself too close to 0
+
+    @property
+    def reaches(self) -> bool:
+        return self.distance <= self.reach
+
+    def line(self) -> str:
+        fix = (f"chain.N: {self.suggested_N} would keep both walls beyond front speed x t_max "
+               f"+ {WALL_MARGIN:.0%}" if self.suggested_N is not None else
+               f"excitation.site must be above {math.ceil(self.reach)} (or leave it out: the "
+               f"middle bead)")
+        return (f"walls: the energy front (about {self.speed:.2g} sites per unit time, "
+                f"{WINDOW_SPEED_FACTOR:g}x the long-wave sound speed) reaches the nearer wall, "
+                f"{self.distance} sites from n0 = {self.site}, at about t = {self.t_wall:.2g}, "
+                f"before t_max = {self.t_max:g} or within {WALL_MARGIN:.0%} of it: the samples "
+                f"after that see the walls (wall_time in the output); {fix}")
+
+
+def wall_forecast(spec: RunSpec) -> Optional[WallForecast]:
+    """The forecast of ``spec``; None where there is no long-wave sound (F = 0: Hertz
+    without precompression).  There the spreading is nonlinear and its speed depends on the
+    amplitude (no bound from the spec alone), so nothing is forecast; the run's wall_time
+    says afterwards whether energy reached a wall."""
+    c = sound_speed(spec)
+    if c is None or c <= 0:
+        return None
+    v = WINDOW_SPEED_FACTOR * c
+    N, n0, t_max = spec.chain.N, spec.site, spec.integration.t_max
+    reach = v * t_max * (1 + WALL_MARGIN)
+    distance = min(n0, N + 1 - n0)
+    if spec.excitation.site is None:  # n0 = N // 2: both walls beyond reach for N >= 2 reach
+        suggested = round_up(2 * math.floor(reach) + 2)
+    elif n0 > reach:  # the right wall N + 1 - n0 > reach
+        suggested = round_up(n0 + math.floor(reach))
+    else:
+        suggested = None
+    return WallForecast(v, n0, distance, reach, distance / v, t_max, suggested)
+
+
+def wall_warnings(spec: RunSpec) -> list[str]:
+    """[the forecast's line] if the energy front is forecast to reach a wall by t_max."""
+    f = wall_forecast(spec)
+    return [f.line()] if f is not None and f.reaches else []

@@ -128,3 +128,77 @@ def test_unreadable_run_file_says_what_is_wrong_in_words(tmp_path, content, word
     lines = res.output.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: '{f}' ") and words in lines[0]
     assert "Error)" not in lines[0] and "Traceback" not in res.output
+
+
+# -- 3. the walls, forecast before the run -----------------------------------------------------
+
+def paper_point(**over):
+    d = yaml.safe_load((ROOT / "configs" / "paper_point.yaml").read_text())
+    d["observe"] = {}
+    from granular_cli.sweep import set_dotted
+    for k, v in over.items():
+        set_dotted(d, k, v)
+    return d
+
+
+def test_round_up_gives_two_significant_digits():
+    from granular_cli.resources import round_up
+    assert [round_up(x) for x in (3.2, 95, 100, 101, 4345, 8727, 20000, 20001)] == \
+        [4, 95, 100, 110, 4400, 8800, 20000, 21000]
+
+
+def test_forecast_uses_front_speed_of_1_4_sound_speeds_and_the_nearer_wall():
+    """Harmonic chain of equal beads (alpha = 1: all radii 1): K = 1/4, m = 1, so the sound
+    speed is 1/2 site per unit time and the front 0.7; n0 = 30 of N = 100: nearer wall 30 sites
+    away, at t = 30 / 0.7; t_max = 40 reaches 0.7 * 40 * 1.1 = 30.8 sites."""
+    from granular_cli import spec_from_dict
+    from granular_cli.resources import wall_forecast
+    s = spec_from_dict(small_spec(**{"model": "harmonic", "chain.alpha": 1.0, "chain.N": 100,
+                                     "excitation.site": 30, "integration.t_max": 40.0}))
+    f = wall_forecast(s)
+    assert f.speed == pytest.approx(0.7) and f.distance == 30 and f.site == 30
+    assert f.t_wall == pytest.approx(30 / 0.7) and f.reach == pytest.approx(30.8)
+    assert f.reaches and f.suggested_N is None and "excitation.site must be above 31" in f.line()
+    s.integration.t_max = 38.0  # reach 29.26 < 30; right wall: N + 1 - 30 > 29.26 from N = 59
+    f = wall_forecast(s)
+    assert not f.reaches and f.suggested_N == 59
+    s.excitation.site = None  # n0 = 50, both walls beyond 29.26 from N = 2 * 29 + 2 = 60
+    assert wall_forecast(s).suggested_N == 60 and wall_forecast(s).distance == 50
+
+
+def test_no_forecast_without_linear_sound():
+    from granular_cli import spec_from_dict
+    from granular_cli.resources import wall_forecast
+    assert wall_forecast(spec_from_dict(small_spec(**{"chain.precompression": False}))) is None
+
+
+def test_status_and_run_warn_of_walls_at_n_3000_t_6000_and_not_at_the_paper_point(tmp_path):
+    """A measured run of N = 3000 to t = 6000 (paper point otherwise) reached a wall at
+    t = 3162 in every realization; N = 2e4 to t = 1e4 (the paper's point) reaches none."""
+    short = write(tmp_path, paper_point(**{"chain.N": 3000, "integration.t_max": 6000}), "a.yaml")
+    res = CliRunner().invoke(main, ["status", str(short), "--no-calibrate",
+                                    "-o", str(tmp_path / "a.nc")])
+    assert res.exit_code == 0, res.output
+    w = warnings_of(res)
+    assert len(w) == 1 and "reaches the nearer wall, 1500 sites from n0 = 1500" in w[0], w
+    assert "chain.N: 8800 would keep both walls" in w[0]  # 2 * 1.4 * 0.472 * 6000 * 1.1
+    paper = write(tmp_path, paper_point(), "p.yaml")
+    res = CliRunner().invoke(main, ["status", str(paper), "--no-calibrate",
+                                    "-o", str(tmp_path / "p.nc")])
+    assert res.exit_code == 0 and warnings_of(res) == [] and "walls" not in res.output
+
+
+@pytest.mark.parametrize("t_max,walls", [(300.0, True), (80.0, False)])
+def test_the_forecast_matches_wall_time_of_a_real_run(tmp_path, t_max, walls):
+    """N = 200, n0 = 100, front ~0.66 sites per unit time: forecast at the walls near
+    t = 150, so by t_max = 300 but not by 80 (80 * 0.66 * 1.1 = 58 sites)."""
+    d = small_spec(**{"integration.t_max": t_max})
+    out = tmp_path / "o.nc"
+    res = CliRunner().invoke(main, ["run", str(write(tmp_path, d)), "-o", str(out), "-q",
+                                    "-j", "1"])
+    assert res.exit_code == 0, res.output
+    forecast = [ln for ln in warnings_of(res) if "reaches the nearer wall" in ln]
+    assert len(forecast) == int(walls), res.stderr
+    with xr.open_dataset(out) as ds:
+        assert np.isfinite(ds["wall_time"].values).all() == walls
+        assert np.isnan(ds["wall_time"].values).all() != walls

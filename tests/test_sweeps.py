@@ -141,7 +141,9 @@ def test_killed_run_resumes_to_the_same_file(tmp_path, sig, code):
     assert proc.returncode == code, output
     if sig == signal.SIGTERM:
         assert "run the same command again to resume" in output
-        assert len(output.strip().splitlines()) == 1
+        # one line besides the up-front wall forecast (front at 1.4x the sound speed: t ~ 2300)
+        assert len([ln for ln in output.strip().splitlines()
+                    if not ln.startswith("warning: walls:")]) == 1
     assert not out.exists()
     kept = len(list(parts_folder(out).glob("r*.npz")))
     assert 2 <= kept < 6
