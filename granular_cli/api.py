@@ -237,7 +237,8 @@ class _RaiseOnSignals(_OnSignals):
 def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = None,
         n_jobs: Optional[int] = -1, progress: bool = True, force: bool = False,
         strict: bool = False, wait: bool = False, backend: Optional[str] = None,
-        scheduler=None, warn: Optional[Callable[[str], None]] = None) -> RunResult:
+        scheduler=None, warn: Optional[Callable[[str], None]] = None,
+        label: Optional[str] = None) -> RunResult:
     """Run the ensemble of ``spec`` (a RunSpec or a YAML path) and write its netCDF file.
 
     Finished realizations are checkpointed beside the output as they arrive; running again
@@ -251,7 +252,8 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     through.  Bad checkpoint files are reported through ``warn`` (one line each; default:
     collected in the result's ``warnings``), set aside and recomputed.  Disk full, I/O and
     permission errors raise StorageFailure (one line); a resource estimate over what is
-    available raises SpecError before any work.
+    available raises SpecError before any work.  ``label``: the progress's name (a sweep
+    point's, e.g. "amplitude=0.1"; default "granchain").
     """
     if not isinstance(spec, RunSpec):
         spec = load_spec(spec)
@@ -285,7 +287,7 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
                 return _skipped(spec, path)
             remove_stale_temps(path.parent, path.name)  # of a write that was killed
             result = _run_locked(spec, path, n_jobs, progress, force, strict, backend,
-                                 scheduler, warn)
+                                 scheduler, warn, label or "granchain")
     except OSError as exc:
         raise storage_failure(exc, path, parts_folder(path) if parts_folder(path).exists()
                               else None) from None
@@ -344,7 +346,7 @@ def _skipped(spec: RunSpec, path: Path) -> RunResult:
 
 
 def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler,
-                warn) -> RunResult:
+                warn, label="granchain") -> RunResult:
     from .ensemble import resolve_dt
 
     t0 = time.perf_counter()
@@ -372,7 +374,8 @@ def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler,
                         started=time.time())
     for attempt in range(2):  # a second pass only if a part went bad during assembly
         todo = [i for i in range(R) if i not in done]
-        _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend, scheduler)
+        _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend, scheduler,
+                 label)
         try:
             ds = build_dataset(ran, PartsSource(ckpt, range(R)), source_spec=spec,
                                extra_attrs=extra)
@@ -403,14 +406,15 @@ def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler,
                      choice is not None, exceeded, tol, resumed, blown, walls, retried)
 
 
-def _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend, scheduler):
+def _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend, scheduler,
+             label="granchain"):
     """Run the realizations ``todo``, saving each part as it arrives (adds to ``done``)."""
     from .ensemble import EnergyToleranceError, iter_realizations, progress_bar
 
     if not todo:
         return
     with _StopOnSignals(on_stop=ckpt.request_stop) as stop, \
-            progress_bar(R, len(done), progress) as bar:
+            progress_bar(R, len(done), progress, label, "assembling the run file...") as bar:
         gen = iter_realizations(ran, todo, n_jobs, strict, backend, scheduler, states)
         try:
             for i, res in gen:  # after a stop request the rest return (i, None) at once
@@ -485,7 +489,8 @@ def run_plan(plan: Plan, **kwargs) -> list[RunResult]:
     index()
     try:
         for pt in plan.points:
-            results.append(run(pt.spec, output=pt.path, **kwargs))
+            results.append(run(pt.spec, output=pt.path, label=pt.name if plan.is_sweep else None,
+                               **kwargs))
             index()
     finally:
         index()

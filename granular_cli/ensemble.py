@@ -298,12 +298,70 @@ def _iter_dask(spec, todo, sched, strict, scheduler, states=None):
             client.close()
 
 
-def progress_bar(total: int, initial: int = 0, enabled: bool = True):
-    """Realizations done/total, rate and ETA on stderr, shown for runs longer than 2 s."""
-    from tqdm.auto import tqdm
+class Progress:
+    """Realizations done/total of one run (or sweep point) on stderr.
 
-    return tqdm(total=total, initial=initial, unit="real", desc="granchain", file=sys.stderr,
-                disable=not enabled, delay=2.0, dynamic_ncols=True)
+    On a terminal: a bar labelled ``label`` with the time taken and left, shown for runs longer than
+    2 s, and once all are done the line "LABEL: <then>" (e.g. "assembling the run file...")
+    while the caller goes on.  Elsewhere (a log file, a pipe): no bar, one line when all are
+    done, "LABEL: 16 realizations in 12.3 s" (+ "; <then>").  Nothing when not ``enabled``.
+    """
+
+    DELAY = 2.0  # s before the bar appears
+
+    def __init__(self, total: int, initial: int = 0, enabled: bool = True,
+                 label: str = "granchain", then: Optional[str] = None, file=None,
+                 terminal: Optional[bool] = None):
+        import time
+
+        self.total, self.initial, self.n = total, initial, initial
+        self.enabled, self.label, self.then = enabled, label, then
+        self.file = file if file is not None else sys.stderr
+        isatty = getattr(self.file, "isatty", None)
+        self.terminal = terminal if terminal is not None else bool(isatty and isatty())
+        self._t0 = time.perf_counter()
+        self._bar = None
+        if enabled and self.terminal:
+            from tqdm.auto import tqdm
+
+            self._bar = tqdm(total=total, initial=initial, unit="realizations", desc=label,
+                             file=self.file, delay=self.DELAY, dynamic_ncols=True,
+                             bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} {unit} "
+                                        "[{elapsed}<{remaining}]")
+
+    def update(self, n: int = 1) -> None:
+        self.n += n
+        if self._bar is not None:
+            self._bar.update(n)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self) -> None:
+        import time
+
+        if self._bar is not None:
+            self._bar.close()
+        if not self.enabled or self.n < self.total:  # stopped: the caller says why
+            return
+        elapsed = time.perf_counter() - self._t0
+        then = f"; {self.then}" if self.then else ""
+        if not self.terminal:
+            resumed = f" ({self.initial} from the checkpoint)" if self.initial else ""
+            n = self.total
+            print(f"{self.label}: {n} realization{'' if n == 1 else 's'}{resumed} in "
+                  f"{elapsed:.1f} s{then}", file=self.file, flush=True)
+        elif self.then and elapsed >= self.DELAY:  # the bar was shown: say what comes next
+            print(f"{self.label}: {self.then}", file=self.file, flush=True)
+
+
+def progress_bar(total: int, initial: int = 0, enabled: bool = True, label: str = "granchain",
+                 then: Optional[str] = None) -> Progress:
+    """Progress of ``total`` realizations (``initial`` done already) on stderr: see Progress."""
+    return Progress(total, initial, enabled, label, then)
 
 
 def run_realizations(spec: RunSpec, realizations: Optional[Iterable[int]] = None,

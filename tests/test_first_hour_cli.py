@@ -202,3 +202,45 @@ def test_the_forecast_matches_wall_time_of_a_real_run(tmp_path, t_max, walls):
     with xr.open_dataset(out) as ds:
         assert np.isfinite(ds["wall_time"].values).all() == walls
         assert np.isnan(ds["wall_time"].values).all() != walls
+
+
+# -- 5. the progress: the sweep point, realizations, the assembly, and logs ----------------------
+
+def test_progress_in_a_log_is_one_line_per_point_naming_it_and_the_assembly(tmp_path):
+    """CliRunner's stderr is not a terminal: no bar (no carriage return), one line a point."""
+    d = small_spec(**{"ensemble.realizations": 2})
+    d["sweep"] = {"excitation.amplitude": [0.5, 1.0]}
+    res = CliRunner().invoke(main, ["run", str(write(tmp_path, d)), "-o", str(tmp_path / "s"),
+                                    "-j", "1"])
+    assert res.exit_code == 0, res.output
+    assert "\r" not in res.stderr and "%|" not in res.stderr
+    lines = [ln for ln in res.stderr.splitlines() if "realizations in" in ln]
+    assert len(lines) == 2, res.stderr
+    for ln, a in zip(lines, ("0.5", "1")):
+        assert ln.startswith(f"amplitude={a}: 2 realizations in ")
+        assert ln.endswith(" s; assembling the run file...")
+    quiet = CliRunner().invoke(main, ["run", str(write(tmp_path, d)), "-o",
+                                      str(tmp_path / "q"), "-j", "1", "-q"])
+    assert quiet.exit_code == 0 and "realizations in" not in quiet.stderr
+
+
+def test_progress_on_a_terminal_is_a_labelled_bar_then_the_assembly(monkeypatch):
+    import io
+
+    from granular_cli.ensemble import Progress, progress_bar
+    monkeypatch.setattr(Progress, "DELAY", 0.0)
+    f = io.StringIO()
+    with Progress(4, 1, True, "amplitude=0.1", "assembling the run file...", file=f,
+                  terminal=True) as bar:
+        bar.update(3)
+    out = f.getvalue()
+    assert "amplitude=0.1" in out and "4/4" in out and " realizations" in out
+    assert out.splitlines()[-1] == "amplitude=0.1: assembling the run file..."
+    f = io.StringIO()
+    with Progress(4, 1, True, "granchain", file=f, terminal=False) as bar:
+        bar.update(2)  # stopped at 3 of 4: the caller says why
+    assert f.getvalue() == ""
+    with Progress(3, 1, True, "x", file=f, terminal=False) as bar:
+        bar.update(2)
+    assert f.getvalue().startswith("x: 3 realizations (1 from the checkpoint) in ")
+    assert progress_bar(2, 0, False).close() is None
