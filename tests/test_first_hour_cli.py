@@ -244,3 +244,69 @@ def test_progress_on_a_terminal_is_a_labelled_bar_then_the_assembly(monkeypatch)
         bar.update(2)
     assert f.getvalue().startswith("x: 3 realizations (1 from the checkpoint) in ")
     assert progress_bar(2, 0, False).close() is None
+
+
+# -- 4. the compute estimate of status: start-up, kernels, workers, observers, the run file -----
+
+def test_effective_workers_are_the_free_cores(monkeypatch):
+    import granular_cli.resources as res
+    monkeypatch.setattr(res.os, "cpu_count", lambda: 16)
+    monkeypatch.setattr(res.os, "getloadavg", lambda: (1.0, 1.0, 1.0))  # only this process
+    assert res.effective_workers(8) == 8 and res.effective_workers(32) == 16
+    monkeypatch.setattr(res.os, "getloadavg", lambda: (7.5, 1.0, 1.0))  # 6.5 cores busy
+    assert res.effective_workers(16) == 9.5
+    monkeypatch.setattr(res.os, "cpu_count", lambda: 2)  # two cores, both busy elsewhere
+    assert res.effective_workers(2) == 1.0
+
+
+def test_calibration_adds_start_up_kernels_workers_observers_and_the_run_file(monkeypatch):
+    import granular_cli.resources as res
+    from granular_cli import spec_from_dict
+    monkeypatch.setattr(res, "_process_age", lambda: 100.0)
+    monkeypatch.setattr(res, "effective_workers", lambda n: 1.0)
+    spec = spec_from_dict(small_spec(**{"ensemble.realizations": 4}))
+    c = res.calibrate(spec, 1, min_seconds=0.05)
+    assert c.startup_s >= 100 and c.workers_s == 0
+    parts = res.estimate(spec, 1).parts_bytes
+    assert c.assembly_s == pytest.approx(res.ASSEMBLY_BASE_S + parts / res.ASSEMBLY_BYTES_PER_S)
+    assert c.steps_s == pytest.approx(c.bead_steps / c.bead_steps_per_s)
+    assert c.seconds == pytest.approx(c.startup_s + c.kernels_s + c.steps_s + c.observers_s
+                                      + c.assembly_s)
+    two = res.calibrate(spec, 2, min_seconds=0.05)  # one effective core: two workers start
+    assert two.workers_s >= 2 * 100  # one after the other, each an interpreter like this one
+    assert two.steps_s == pytest.approx(two.bead_steps / two.bead_steps_per_s)  # not halved
+    assert "start-up" in c.line(1) and "run file" in c.line(1) and "observers" in c.line(1)
+
+
+def test_observers_scale_with_the_samples_and_the_blow_up_checks(monkeypatch):
+    """observers_s counts each sample and each check every BLOWUP_CHECK_STEPS steps: ten times
+    the samples per decade cost more."""
+    import granular_cli.resources as res
+    from granular_cli import spec_from_dict
+    few = res.calibrate(spec_from_dict(small_spec(**{"output.points_per_decade": 2})), 1,
+                        min_seconds=0.05)
+    many = res.calibrate(spec_from_dict(small_spec(**{"output.points_per_decade": 200,
+                                                      "observe.profiles.times": [10.0, 20.0]})),
+                         1, min_seconds=0.05)
+    assert many.observers_s > few.observers_s > 0
+
+
+def test_cold_cache_says_the_kernels_were_compiled(monkeypatch):
+    import granular_cli._numba_cache as nc
+    import granular_cli.resources as res
+    from granular_cli import spec_from_dict
+    monkeypatch.setattr(nc, "cache_is_cold", lambda: True)
+    c = res.calibrate(spec_from_dict(small_spec()), 1, min_seconds=0.05)
+    assert c.compiled and "compiling the kernels" in c.line(1)
+    monkeypatch.setattr(nc, "cache_is_cold", lambda: False)
+    c = res.calibrate(spec_from_dict(small_spec()), 1, min_seconds=0.05)
+    assert not c.compiled and "loading the kernels" in c.line(1)
+
+
+def test_process_age_is_the_time_since_this_process_started():
+    import time
+
+    from granular_cli.resources import _process_age
+    a = _process_age()
+    time.sleep(0.2)
+    assert 0 < a < 3600 and _process_age() - a == pytest.approx(0.2, abs=0.05)
