@@ -46,7 +46,9 @@ def same_data(a_path, b_path):
 
 
 def one_error_line(output):
-    lines = [ln for ln in output.strip().splitlines() if ln.strip()]
+    """One error line (besides the up-front wall forecast of these long runs of short chains)."""
+    lines = [ln for ln in output.strip().splitlines()
+             if ln.strip() and not ln.startswith("warning: walls:")]
     assert "Traceback" not in output
     assert len(lines) == 1, output
     assert lines[0].startswith("error: "), output
