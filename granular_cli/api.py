@@ -65,6 +65,15 @@ def plural(n: int, word: str) -> str:
     return f"{n} {word}{'' if n == 1 else 's'}"
 
 
+def shown(items, limit: int = 10) -> str:
+    """A list for a message, cut after ``limit`` items with a count of the rest:
+    '[0, 1, 2]'; 16 items: '[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, ... and 6 more]'."""
+    items = list(items)
+    head = ", ".join(str(i) for i in items[:limit])
+    more = len(items) - limit
+    return f"[{head}, ... and {more} more]" if more > 0 else f"[{head}]"
+
+
 @dataclass
 class RunResult:
     path: Path
@@ -92,17 +101,41 @@ class RunResult:
              f"largest energy_error {self.max_energy_error:.2e}")
         if self.tolerance is not None:
             s += (f"; {len(self.exceeded)} realization(s) over energy_tolerance "
-                  f"{self.tolerance:g}" + (f": {list(self.exceeded)[:10]}" if self.exceeded
+                  f"{self.tolerance:g}" + (f": {shown(self.exceeded)}" if self.exceeded
                                            else ""))
         if self.retried:
             s += (f"; {len(self.retried)} realization(s) rerun with a smaller dt: "
-                  f"{list(self.retried)[:10]}")
+                  f"{shown(self.retried)}")
         if self.reached_wall:
             s += (f"; energy reached a wall in {len(self.reached_wall)} realization(s): "
-                  f"{list(self.reached_wall)[:10]}")
+                  f"{shown(self.reached_wall)}")
         if self.blown_up:
             s += f"; {len(self.blown_up)} realization(s) blew up"
         return s
+
+    def warning_lines(self) -> list[str]:
+        """One line per kind of trouble, printed on stderr even with -q: realizations over
+        integration.energy_tolerance (also after their smaller-dt reruns), energy at a wall,
+        blow-ups."""
+        lines = []
+        R = self.realizations
+        if self.exceeded:
+            again = sorted(set(self.exceeded) & set(self.retried))
+            after = (f", {len(again)} of them also after rerunning with a smaller dt "
+                     f"(integration.retries)" if again else "")
+            lines.append(f"{self.path}: {len(self.exceeded)} of {plural(R, 'realization')} "
+                         f"exceeded energy_tolerance {self.tolerance:g}{after}: "
+                         f"{shown(self.exceeded)} (energy_tolerance_exceeded in the output); "
+                         f"use a smaller integration.dt")
+        if self.reached_wall:
+            lines.append(f"{self.path}: energy reached a wall in {len(self.reached_wall)} of "
+                         f"{plural(R, 'realization')}: {shown(self.reached_wall)} (wall_time in "
+                         f"the output); the chain is too short for t_max")
+        if self.blown_up:
+            lines.append(f"{self.path}: {len(self.blown_up)} of {plural(R, 'realization')} blew "
+                         f"up: {shown(b[0] for b in self.blown_up)} (blow_up_time in the "
+                         f"output)")
+        return lines
 
     def problems(self) -> list[str]:
         """One line per blown-up realization (the run's other realizations are kept)."""
@@ -205,7 +238,8 @@ class _RaiseOnSignals(_OnSignals):
 def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = None,
         n_jobs: Optional[int] = -1, progress: bool = True, force: bool = False,
         strict: bool = False, wait: bool = False, backend: Optional[str] = None,
-        scheduler=None, warn: Optional[Callable[[str], None]] = None) -> RunResult:
+        scheduler=None, warn: Optional[Callable[[str], None]] = None,
+        label: Optional[str] = None) -> RunResult:
     """Run the ensemble of ``spec`` (a RunSpec or a YAML path) and write its netCDF file.
 
     Finished realizations are checkpointed beside the output as they arrive; running again
@@ -219,7 +253,8 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     through.  Bad checkpoint files are reported through ``warn`` (one line each; default:
     collected in the result's ``warnings``), set aside and recomputed.  Disk full, I/O and
     permission errors raise StorageFailure (one line); a resource estimate over what is
-    available raises SpecError before any work.
+    available raises SpecError before any work.  ``label``: the progress's name (a sweep
+    point's, e.g. "amplitude=0.1"; default "granchain").
     """
     if not isinstance(spec, RunSpec):
         spec = load_spec(spec)
@@ -236,9 +271,11 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     path, complete = prepare_output(spec, output, force, create=False)
     if complete:
         return _skipped(spec, path)
+    from .forecast import wall_warnings
     from .resources import check_resources
     warnings = check_resources(spec, path, resolve_n_jobs(n_jobs, spec.ensemble.realizations),
                                local_workers=backend == "loky")  # before anything large exists
+    warnings += wall_warnings(spec)
     warnings += check_time_step(spec)  # refuses before anything is created
     collected = []
     warn = warn or collected.append
@@ -252,7 +289,7 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
                 return _skipped(spec, path)
             remove_stale_temps(path.parent, path.name)  # of a write that was killed
             result = _run_locked(spec, path, n_jobs, progress, force, strict, backend,
-                                 scheduler, warn)
+                                 scheduler, warn, label or "granchain")
     except OSError as exc:
         raise storage_failure(exc, path, parts_folder(path) if parts_folder(path).exists()
                               else None) from None
@@ -265,7 +302,7 @@ def _skipped(spec: RunSpec, path: Path) -> RunResult:
 
 
 def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler,
-                warn) -> RunResult:
+                warn, label="granchain") -> RunResult:
     from .timestep import resolve_dt
 
     t0 = time.perf_counter()
@@ -293,7 +330,8 @@ def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler,
                         started=time.time())
     for attempt in range(2):  # a second pass only if a part went bad during assembly
         todo = [i for i in range(R) if i not in done]
-        _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend, scheduler)
+        _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend, scheduler,
+                 label)
         try:
             ds = build_dataset(ran, PartsSource(ckpt, range(R)), source_spec=spec,
                                extra_attrs=extra)
@@ -324,7 +362,8 @@ def _run_locked(spec, path, n_jobs, progress, force, strict, backend, scheduler,
                      choice is not None, exceeded, tol, resumed, blown, walls, retried)
 
 
-def _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend, scheduler):
+def _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend, scheduler,
+             label="granchain"):
     """Run the realizations ``todo``, saving each part as it arrives (adds to ``done``)."""
     from .backends import iter_realizations, progress_bar
     from .realization import EnergyToleranceError
@@ -332,7 +371,7 @@ def _compute(ran, todo, done, ckpt, states, R, n_jobs, progress, strict, backend
     if not todo:
         return
     with _StopOnSignals(on_stop=ckpt.request_stop) as stop, \
-            progress_bar(R, len(done), progress) as bar:
+            progress_bar(R, len(done), progress, label, "assembling the run file...") as bar:
         gen = iter_realizations(ran, todo, n_jobs, strict, backend, scheduler, states)
         try:
             for i, res in gen:  # after a stop request the rest return (i, None) at once
@@ -407,7 +446,8 @@ def run_plan(plan: Plan, **kwargs) -> list[RunResult]:
     index()
     try:
         for pt in plan.points:
-            results.append(run(pt.spec, output=pt.path, **kwargs))
+            results.append(run(pt.spec, output=pt.path, label=pt.name if plan.is_sweep else None,
+                               **kwargs))
             index()
     finally:
         index()
@@ -450,7 +490,29 @@ def _open_run(path: Path, kind: str = "run") -> "xr.Dataset":
     try:
         return xr.open_dataset(path) if kind == "run" else xr.load_dataset(path)
     except Exception as exc:
-        raise AnalysisError(f"'{path}' is not a netCDF file ({type(exc).__name__})") from None
+        raise AnalysisError(f"'{path}' {_not_readable(path, exc)}") from None
+
+
+#: the first bytes of a netCDF file: classic/64-bit offset ("CDF") or netCDF-4 (HDF5)
+NETCDF_SIGNATURES = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF\r\n\x1a\n")
+
+
+def _not_readable(path: Path, exc: BaseException) -> str:
+    """Why a file could not be opened as netCDF, in words."""
+    if isinstance(exc, PermissionError):
+        return "cannot be read: permission denied"
+    try:
+        with open(path, "rb") as f:
+            head = f.read(8)
+    except OSError as e:
+        return f"cannot be read: {e.strerror or e}"
+    if not head:
+        return "is an empty file, not a netCDF file"
+    if not head.startswith(NETCDF_SIGNATURES):
+        return ("is not a netCDF file (it does not begin with a netCDF or HDF5 signature); "
+                "give a run file written by granchain run")
+    return ("is a netCDF file that cannot be read: truncated or damaged (e.g. a copy that did "
+            "not finish); make it again")
 
 
 def default_analysis_path(run_path: Union[str, Path]) -> Path:

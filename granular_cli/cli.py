@@ -40,6 +40,19 @@ def _stderr_is_terminal() -> bool:
 _NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
 
 
+def _set_without_equals(argv, exc) -> str:
+    """The hint for `--set KEY VALUE` (click: "unexpected extra argument"), else ''."""
+    if not isinstance(exc, click.UsageError) or "extra argument" not in exc.format_message():
+        return ""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    for i, a in enumerate(argv[:-2]):
+        if a == "--set" and "=" not in argv[i + 1] and not argv[i + 2].startswith("-"):
+            key, value = argv[i + 1], argv[i + 2]
+            return (f"--set takes KEY=VALUE as one word (got '--set {key} {value}'); "
+                    f"use --set {key}={value}")
+    return ""
+
+
 class OneLineErrors(click.Group):
     """A click group whose errors (bad options included) are one line on stderr, no usage."""
 
@@ -51,7 +64,8 @@ class OneLineErrors(click.Group):
             click.echo(exc.format_message())
             sys.exit(0)
         except click.ClickException as exc:
-            click.echo(f"error: {exc.format_message()}", err=True)
+            hint = _set_without_equals(args[0] if args else kwargs.get("args"), exc)
+            click.echo(f"error: {hint or exc.format_message()}", err=True)
             sys.exit(EXIT_BAD_INPUT if isinstance(exc, click.UsageError) else exc.exit_code)
         except (click.exceptions.Abort, KeyboardInterrupt):
             click.echo("error: interrupted; finished realizations and saved states are kept: "
@@ -72,7 +86,8 @@ def main() -> None:
               help="netCDF output file, or folder for a sweep (overrides output.path).")
 @click.option("-j", "--n-jobs", type=int, default=-1, show_default=True,
               help="Worker processes; -1 uses all cores.")
-@click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary.")
+@click.option("-q", "--quiet", is_flag=True,
+              help="No progress bar or summary (warnings are still printed).")
 @click.option("--force", is_flag=True,
               help="Overwrite an output or discard a checkpoint made from a different spec.")
 @click.option("--strict", is_flag=True,
@@ -118,11 +133,9 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
         raise Busy(str(exc)) from None
     except Interrupted as exc:
         raise Stopped(str(exc)) from None
-    for r in results:
-        if r.reached_wall:
-            click.echo(f"warning: {r.path}: energy reached a wall in realization(s) "
-                       f"{list(r.reached_wall)[:10]} (wall_time in the output); the chain is too "
-                       f"short for t_max", err=True)
+    for r in results:  # never silenced by -q (only the progress bar and the summary are)
+        for line in r.warning_lines():
+            warn(line)
     if not quiet:
         for r in results:
             click.echo(r.summary())
@@ -172,7 +185,13 @@ def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate):
     click.echo(f"{n_done} of {len(rows)} point(s) complete")
     from .backends import resolve_n_jobs
     from .calibration import calibrate
+    from .forecast import wall_forecast
     from .resources import estimate
+
+    for pt, r in zip(plan.points, rows):  # before the estimate: it is the first thing to fix
+        f = wall_forecast(pt.spec) if r[3] != "complete" else None
+        if f is not None and f.reaches:
+            click.echo(f"warning: {pt.path}: {f.line()}", err=True)
 
     pending = [pt for pt, r in zip(plan.points, rows) if r[3] != "complete"]
     for pt in pending[:1] if plan.is_sweep else pending:
@@ -181,6 +200,9 @@ def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate):
         click.echo(f"estimate{label}:")
         for line in estimate(pt.spec, jobs).lines():
             click.echo(f"  {line}")
+        if wall_forecast(pt.spec) is None:
+            click.echo("  walls: not forecast (F = 0, no long-wave sound speed to bound the "
+                       "front); wall_time in the run file tells afterwards")
         if not no_calibrate:
             try:
                 click.echo(f"  {calibrate(pt.spec, jobs).line(jobs)}")

@@ -67,7 +67,7 @@ def test_sweep_product_expansion_naming_and_index(tmp_path, monkeypatch):
     def no_integration(*args, **kwargs):
         raise AssertionError("a complete point was integrated again")
 
-    monkeypatch.setattr("granular_cli.ensemble._attempt", no_integration)
+    monkeypatch.setattr("granular_cli.realization.Attempt.run", no_integration)
     res = CliRunner().invoke(main, ["run", str(tmp_path / "spec.yaml"), "-o",
                                     str(tmp_path / "sw"), "-j", "1"])
     assert res.exit_code == 0 and res.output.count("already complete") == 6, res.output
@@ -141,7 +141,9 @@ def test_killed_run_resumes_to_the_same_file(tmp_path, sig, code):
     assert proc.returncode == code, output
     if sig == signal.SIGTERM:
         assert "run the same command again to resume" in output
-        assert len(output.strip().splitlines()) == 1
+        # one line besides the up-front wall forecast (front at 1.4x the sound speed: t ~ 2300)
+        assert len([ln for ln in output.strip().splitlines()
+                    if not ln.startswith("warning: walls:")]) == 1
     assert not out.exists()
     kept = len(list(parts_folder(out).glob("r*.npz")))
     assert 2 <= kept < 6

@@ -238,7 +238,7 @@ def test_lyapunov_rows_by_hand(monkeypatch):
     """A stepper that does nothing to the orbit but multiplies w by e^(t) between samples and
     sets it to a hand-made vector: Lambda = ln ||w|| / t = 1 + ln 5 / t ... and the DVD
     moments of du = 3 at n0 + 2, dp = 4 at n0 - 1 (xi = 0.36, 0.64)."""
-    import granular_cli.ensemble as ens
+    import granular_cli.stepper as ens
 
     spec = _lyap_spec(**{"chain.N": 40, "integration.dt": 1.0, "integration.t_max": 10.0,
                          "excitation.kind": "momentum",
