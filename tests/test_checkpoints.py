@@ -212,7 +212,7 @@ def test_a_checkpoint_of_another_version_is_refused_unless_force(tmp_path, refer
     part = ck.folder / "r000002.npz"
     with np.load(part) as z:
         arrays = {k: z[k] for k in z.files if k != "_meta"}
-    import granular_cli.checkpoint as cp
+    import granular_cli.files as cp
     real = cp.__version__
     cp.__version__ = "0.0.9"
     try:

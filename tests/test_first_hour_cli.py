@@ -142,7 +142,7 @@ def paper_point(**over):
 
 
 def test_round_up_gives_two_significant_digits():
-    from granular_cli.resources import round_up
+    from granular_cli.forecast import round_up
     assert [round_up(x) for x in (3.2, 95, 100, 101, 4345, 8727, 20000, 20001)] == \
         [4, 95, 100, 110, 4400, 8800, 20000, 21000]
 
@@ -249,7 +249,7 @@ def test_progress_on_a_terminal_is_a_labelled_bar_then_the_assembly(monkeypatch)
 # -- 4. the compute estimate of status: start-up, kernels, workers, observers, the run file -----
 
 def test_effective_workers_are_the_free_cores(monkeypatch):
-    import granular_cli.resources as res
+    import granular_cli.calibration as res
     monkeypatch.setattr(res.os, "cpu_count", lambda: 16)
     monkeypatch.setattr(res.os, "getloadavg", lambda: (1.0, 1.0, 1.0))  # only this process
     assert res.effective_workers(8) == 8 and res.effective_workers(32) == 16
@@ -260,7 +260,7 @@ def test_effective_workers_are_the_free_cores(monkeypatch):
 
 
 def test_calibration_adds_start_up_kernels_workers_observers_and_the_run_file(monkeypatch):
-    import granular_cli.resources as res
+    import granular_cli.calibration as res
     from granular_cli import spec_from_dict
     monkeypatch.setattr(res, "_process_age", lambda: 100.0)
     monkeypatch.setattr(res, "effective_workers", lambda n: 1.0)
@@ -281,7 +281,7 @@ def test_calibration_adds_start_up_kernels_workers_observers_and_the_run_file(mo
 def test_observers_scale_with_the_samples_and_the_blow_up_checks(monkeypatch):
     """observers_s counts each sample and each check every BLOWUP_CHECK_STEPS steps: ten times
     the samples per decade cost more."""
-    import granular_cli.resources as res
+    import granular_cli.calibration as res
     from granular_cli import spec_from_dict
     few = res.calibrate(spec_from_dict(small_spec(**{"output.points_per_decade": 2})), 1,
                         min_seconds=0.05)
@@ -293,7 +293,7 @@ def test_observers_scale_with_the_samples_and_the_blow_up_checks(monkeypatch):
 
 def test_cold_cache_says_the_kernels_were_compiled(monkeypatch):
     import granular_cli._numba_cache as nc
-    import granular_cli.resources as res
+    import granular_cli.calibration as res
     from granular_cli import spec_from_dict
     monkeypatch.setattr(nc, "cache_is_cold", lambda: True)
     c = res.calibrate(spec_from_dict(small_spec()), 1, min_seconds=0.05)
@@ -306,7 +306,7 @@ def test_cold_cache_says_the_kernels_were_compiled(monkeypatch):
 def test_process_age_is_the_time_since_this_process_started():
     import time
 
-    from granular_cli.resources import _process_age
+    from granular_cli.calibration import _process_age
     a = _process_age()
     time.sleep(0.2)
     assert 0 < a < 3600 and _process_age() - a == pytest.approx(0.2, abs=0.05)

@@ -13,6 +13,7 @@ not come from granchain's kernels.
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -32,7 +33,7 @@ from conftest import small_spec
 
 
 def _lyap_spec(**over):
-    base = {"integration.method": "ABA864", "integration.dt": 0.05, "observe.lyapunov": {}}
+    base = {"integration.method": "ABA864", "integration.dt": 0.05, "observe.lyapunov": {"initial": "site"}}
     base.update(over)
     return spec_from_dict(small_spec(**base))
 
@@ -439,3 +440,12 @@ def test_reduce_lyapunov_by_hand():
     assert out["dvd_energy_distance_relative"][1] == pytest.approx(1.0)
     assert attrs["dvd_participation_last"] == 7.0 and attrs["participation_last"] == 5.0
     assert attrs["lyapunov_last"] == pytest.approx(10 ** mean[-1])
+
+
+def test_the_default_initial_vector_is_the_one_the_docs_recommend():
+    """docs/CHAOS.md recommends a random w(0) (a single-site vector needs a transient to turn
+    into the most unstable direction): that is what observe.lyapunov gives without initial."""
+    spec = spec_from_dict(small_spec(**{"integration.method": "ABA864",
+                                        "observe.lyapunov": {}}))
+    assert spec.observe.lyapunov.initial == "random"
+    assert "random" in (Path(__file__).parent.parent / "docs" / "CHAOS.md").read_text()
