@@ -8,28 +8,8 @@ import click
 
 from ._version import __version__
 
-from .names import (BACKENDS, EXIT_BAD_INPUT, EXIT_BUSY, EXIT_INTERRUPTED,  # the README's
-                    EXIT_RUN_FAILED, EXIT_STORAGE, PLOT_KINDS)               # exit code table
-
-
-class BadInput(click.ClickException):
-    exit_code = EXIT_BAD_INPUT
-
-
-class Failed(click.ClickException):
-    exit_code = EXIT_RUN_FAILED
-
-
-class Busy(click.ClickException):
-    exit_code = EXIT_BUSY
-
-
-class Stopped(click.ClickException):
-    exit_code = EXIT_INTERRUPTED
-
-
-class StorageFailed(click.ClickException):
-    exit_code = EXIT_STORAGE
+from .errors import GranchainError
+from .names import BACKENDS, EXIT_BAD_INPUT, EXIT_INTERRUPTED, PLOT_KINDS
 
 
 def _stderr_is_terminal() -> bool:
@@ -54,7 +34,9 @@ def _set_without_equals(argv, exc) -> str:
 
 
 class OneLineErrors(click.Group):
-    """A click group whose errors (bad options included) are one line on stderr, no usage."""
+    """A click group whose errors are one line on stderr, no usage, no traceback: bad options
+    (click's, exit 2) and every GranchainError the API raises, with the exit code it carries
+    (the user guide's table).  Anything else is a bug: its traceback, exit 1."""
 
     def main(self, *args, **kwargs):
         kwargs["standalone_mode"] = False
@@ -67,6 +49,9 @@ class OneLineErrors(click.Group):
             hint = _set_without_equals(args[0] if args else kwargs.get("args"), exc)
             click.echo(f"error: {hint or exc.format_message()}", err=True)
             sys.exit(EXIT_BAD_INPUT if isinstance(exc, click.UsageError) else exc.exit_code)
+        except GranchainError as exc:
+            click.echo(f"error: {exc}", err=True)
+            sys.exit(exc.exit_code)
         except (click.exceptions.Abort, KeyboardInterrupt):
             click.echo("error: interrupted; finished realizations and saved states are kept: "
                        "run the same command again to resume", err=True)
@@ -109,30 +94,17 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
     and points already complete are skipped.
     """
     from ._numba_cache import cache_is_cold
-    from .api import Interrupted, RunFailure, StorageFailure, run_plan
-    from .checkpoint import OutputBusy
-    from .spec import SpecError
+    from .api import RunFailure, run_plan
     from .sweep import load_plan, parse_overrides
 
     def warn(line):
         click.echo(f"warning: {line}", err=True)
 
-    try:
-        plan = load_plan(spec_file, output, parse_overrides(overrides))
-        if not quiet and _stderr_is_terminal() and cache_is_cold():
-            click.echo("compiling kernels (once per install) ...", err=True)
-        results = run_plan(plan, n_jobs=n_jobs, progress=not quiet, force=force, strict=strict,
-                           wait=wait, backend=backend, scheduler=scheduler, warn=warn)
-    except StorageFailure as exc:
-        raise StorageFailed(str(exc)) from None
-    except SpecError as exc:
-        raise BadInput(str(exc)) from None
-    except RunFailure as exc:
-        raise Failed(str(exc)) from None
-    except OutputBusy as exc:
-        raise Busy(str(exc)) from None
-    except Interrupted as exc:
-        raise Stopped(str(exc)) from None
+    plan = load_plan(spec_file, output, parse_overrides(overrides))
+    if not quiet and _stderr_is_terminal() and cache_is_cold():
+        click.echo("compiling kernels (once per install) ...", err=True)
+    results = run_plan(plan, n_jobs=n_jobs, progress=not quiet, force=force, strict=strict,
+                       wait=wait, backend=backend, scheduler=scheduler, warn=warn)
     for r in results:  # never silenced by -q (only the progress bar and the summary are)
         for line in r.warning_lines():
             warn(line)
@@ -150,7 +122,7 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
     if problems:
         for line in problems[:-1]:
             click.echo(f"error: {line}", err=True)
-        raise Failed(problems[-1])
+        raise RunFailure(problems[-1])
 
 
 @main.command("status")
@@ -170,14 +142,10 @@ def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate):
     It takes the YAML spec the outputs are made from, not a run file.
     """
     from .api import status
-    from .spec import SpecError
     from .sweep import load_plan, parse_overrides
 
-    try:
-        plan = load_plan(spec_file, output, parse_overrides(overrides))
-        rows = status(plan)
-    except SpecError as exc:
-        raise BadInput(str(exc)) from None
+    plan = load_plan(spec_file, output, parse_overrides(overrides))
+    rows = status(plan)
     width = max(len(str(r[2])) for r in rows)
     for name, params, path, st, done, total in rows:
         click.echo(f"{str(path):{width}s}  {done:6d}/{total:<6d} {st}")
@@ -234,7 +202,7 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
     checkpoint.
     """
     from .analysis import AnalysisError, AnalysisParams
-    from .api import AnalysisIncomplete, analyze_files, plural, storage_failure, summary_table
+    from .api import AnalysisIncomplete, analyze_files, plural, summary_table
 
     params = AnalysisParams(smoothing_decades=smoothing_decades, n_bootstrap=n_bootstrap,
                             seed=seed, eta_min=eta_min, eta_max_fraction=eta_max_fraction,
@@ -244,10 +212,6 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
         done = analyze_files(runs, output, params)
     except AnalysisIncomplete as exc:  # a sweep folder with foreign or broken files
         done, failures = exc.done, exc.failures
-    except AnalysisError as exc:
-        raise BadInput(str(exc)) from None
-    except OSError as exc:
-        raise StorageFailed(str(storage_failure(exc, output or "the analysis file"))) from None
     if not quiet and done:
         click.echo(summary_table([a for _, a in done]))
         for path, a in done:
@@ -260,8 +224,8 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
     for line in failures[:-1]:
         click.echo(f"error: {line}", err=True)
     if failures:
-        raise BadInput(f"{failures[-1]} (left out; {plural(len(done), 'other run file')} "
-                       f"analyzed)")
+        raise AnalysisError(f"{failures[-1]} (left out; {plural(len(done), 'other run file')} "
+                            f"analyzed)")
 
 
 @main.command("plot")
@@ -278,18 +242,9 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
 def plot_cmd(analyses, kind, output, dpi, size):
     """Draw one figure of the paper's kinds from analysis files (or the analysis files of
     an analyzed sweep folder)."""
-    from .analysis import AnalysisError
     from .api import plot_files
-    from .plots import PlotError
 
-    from .api import storage_failure
-
-    try:
-        path = plot_files(analyses, kind, output, dpi=dpi, size=size)
-    except (AnalysisError, PlotError) as exc:
-        raise BadInput(str(exc)) from None
-    except OSError as exc:
-        raise StorageFailed(str(storage_failure(exc, output))) from None
+    path = plot_files(analyses, kind, output, dpi=dpi, size=size)
     click.echo(f"wrote {path}")
 
 

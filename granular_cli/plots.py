@@ -11,6 +11,8 @@ from the excited bead n0 (``n - n0``).
 
 from __future__ import annotations
 
+from .errors import GranchainError
+from .names import EXIT_BAD_INPUT
 import functools
 import math
 from pathlib import Path
@@ -48,8 +50,10 @@ def _plt():
     return plt
 
 
-class PlotError(ValueError):
+class PlotError(GranchainError, ValueError):
     """An analysis file lacks what a plot kind needs, or a bad size or dpi; one line."""
+
+    exit_code = EXIT_BAD_INPUT
 
 
 def parse_size(size) -> tuple[float, float]:

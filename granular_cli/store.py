@@ -7,6 +7,7 @@ conversions and the creation time.
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import os
 import tempfile
@@ -259,32 +260,37 @@ CHUNK_CACHE = 4 * 1024 ** 2  # bytes of HDF5 chunk cache per variable (run files
 #                              and reduced one realization chunk at a time: no reuse)
 
 
+@contextlib.contextmanager
+def chunk_cache(nbytes: int = CHUNK_CACHE):
+    """Within this context the netCDF library caches ``nbytes`` of HDF5 chunks per variable:
+    run files are written and reduced one realization chunk at a time, each once, so HDF5's
+    default (64 MiB per variable) would only make the memory grow with R."""
+    import netCDF4
+
+    cache = netCDF4.get_chunk_cache()
+    netCDF4.set_chunk_cache(nbytes, cache[1], cache[2])
+    try:
+        yield
+    finally:
+        netCDF4.set_chunk_cache(*cache)
+
+
 def write_atomic(ds: xr.Dataset, path: str | Path) -> Path:
     """Write ``ds`` to a temp file in the same folder, then rename it onto ``path``
     (files.atomic_write).  Dask-backed variables (a run assembled from its checkpoint)
     are computed and written one chunk (one realization) at a time."""
-    import contextlib
-
     def write(tmp):
         ctx = contextlib.nullcontext()
         if any(getattr(v.data, "dask", None) is not None for v in ds.variables.values()):
             import dask
             ctx = dask.config.set(scheduler="synchronous")  # one chunk in memory at a time
-        import netCDF4
-
-        cache = netCDF4.get_chunk_cache()
-        # each chunk (one realization) is written once, in order: a small chunk cache (HDF5's
-        # default holds 64 MiB per variable) keeps the writer's memory independent of R
-        netCDF4.set_chunk_cache(CHUNK_CACHE, cache[1], cache[2])
-        with ctx:
+        with ctx, chunk_cache():  # each chunk (one realization) written once, in order
             try:
                 ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
             except OSError:
                 raise
             except RuntimeError as exc:  # the netCDF/HDF5 library says only "HDF error"
                 raise _library_write_error(exc, Path(tmp), Path(path)) from None
-            finally:
-                netCDF4.set_chunk_cache(*cache)
     return atomic_write(path, write)
 
 

@@ -458,7 +458,7 @@ def test_a_permission_error_names_the_path_and_exits_6(tmp_path, reference, monk
     def denied(ds, path):
         raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(path))
 
-    monkeypatch.setattr(api, "write_atomic", denied)
+    monkeypatch.setattr("granular_cli.pipeline.write_atomic", denied)
     res = CliRunner().invoke(main, ["run", str(spec_file), "-o", str(tmp_path / "r.nc"), "-q",
                                     "-j", "1"])
     assert res.exit_code == 6

@@ -1,0 +1,364 @@
+"""The run pipeline: spec -> checks before any work -> the output's lock -> checkpoint ->
+realizations over the backend -> run file; and the status of a spec's outputs, point by point.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Optional, Union
+
+import numpy as np
+
+from .backends import resolve_n_jobs
+from .checkpoint import (BadPart, Checkpoint, CheckpointMismatch, OutputLock, StateStore,
+                         VersionMismatch, parts_folder, remove_stale_temps)
+from .names import BACKENDS
+from .outcome import Interrupted, RunFailure, RunResult, storage_failure
+from .spec import RunSpec, SpecError, load_spec
+from .store import PartsSource, build_dataset, check_writable, read_spec_hash, write_atomic
+from .sweep import Plan, load_plan, write_index
+from .timestep import check_time_step
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """How to run (not what: that is the spec): workers, progress, overwriting, strictness,
+    waiting for another process, where realizations run, where warnings go, the progress's
+    label."""
+
+    n_jobs: Optional[int] = -1
+    progress: bool = True
+    force: bool = False
+    strict: bool = False
+    wait: bool = False
+    backend: str = "loky"
+    scheduler: object = None
+    warn: Callable[[str], None] = print
+    label: str = "granchain"
+
+    @classmethod
+    def of(cls, spec: RunSpec, n_jobs, progress, force, strict, wait, backend, scheduler, warn,
+           label) -> "RunOptions":
+        """The options of a run of ``spec``, checked (SpecError, one line): the backend and
+        scheduler default to the spec's ensemble section."""
+        try:
+            resolve_n_jobs(n_jobs, 1)
+        except ValueError as exc:
+            raise SpecError(f"--n-jobs: {exc}") from None
+        backend = backend or spec.ensemble.backend
+        scheduler = scheduler or spec.ensemble.scheduler
+        if backend not in BACKENDS:
+            raise SpecError(f"--backend: must be one of {', '.join(BACKENDS)} (got '{backend}')")
+        if backend == "dask" and scheduler is None:
+            raise SpecError("--backend dask needs --scheduler ADDRESS (or ensemble.scheduler)")
+        return cls(n_jobs, progress, force, strict, wait, backend, scheduler, warn,
+                   label or "granchain")
+
+
+def prepare_output(spec: RunSpec, output: Optional[Union[str, Path]] = None,
+                   force: bool = False, create: bool = True) -> tuple[Path, bool]:
+    """Resolve and check the output path before any work.  Returns (path, already_complete).
+
+    An existing file made from the same spec (same spec_hash) is complete; any other existing
+    file is refused unless ``force``.  ``create``: make the folder and check it is writable.
+    Raises SpecError with a one-line message.
+    """
+    path = Path(output if output is not None else spec.output.path)
+    if path.is_dir():
+        raise SpecError(f"output '{path}' is a folder; give a file name such as {path / 'run.nc'}")
+    if path.exists():
+        h = read_spec_hash(path)
+        if h == spec.physics_hash() and not force:
+            return path, True
+        if not force:
+            what = "a run of a different spec" if h else "not a granchain run file"
+            raise SpecError(f"output '{path}' exists and is {what}; "
+                            f"choose another -o PATH or pass --force to overwrite it")
+    if not create:
+        return path, False
+    try:
+        check_writable(path)
+    except OSError as exc:
+        raise SpecError(f"output folder '{path.parent}' is not writable "
+                        f"({exc.strerror or exc}); choose another -o PATH") from None
+    return path, False
+
+
+class _OnSignals:
+    """While active (in the main thread), SIGINT and SIGTERM call ``_handler`` instead of
+    killing the process; the previous handlers come back on exit, so these nest."""
+
+    def __enter__(self):
+        self._old = {}
+        if threading.current_thread() is threading.main_thread():
+            for s in (signal.SIGINT, signal.SIGTERM):
+                self._old[s] = signal.signal(s, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        for s, h in self._old.items():
+            signal.signal(s, h)
+
+    def _handler(self, signum, frame):
+        raise NotImplementedError
+
+
+class _StopOnSignals(_OnSignals):
+    """While realizations run: a signal sets ``requested`` and calls ``on_stop`` (which tells
+    the workers: they save their states and return); a second SIGINT raises KeyboardInterrupt
+    as usual."""
+
+    def __init__(self, on_stop=None):
+        self.requested = None
+        self.on_stop = on_stop
+
+    def _handler(self, signum, frame):
+        if self.requested is not None and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        self.requested = signal.Signals(signum).name
+        if self.on_stop is not None:
+            self.on_stop()
+
+
+class _RaiseOnSignals(_OnSignals):
+    """Outside the computation (dt pilots, scanning, assembly): a signal raises Interrupted at
+    once (a half-written file is removed; parts are kept), so the exit code is 5 there too.
+    _compute's _StopOnSignals takes over while realizations run."""
+
+    def _handler(self, signum, frame):
+        raise Interrupted(f"stopped by {signal.Signals(signum).name} (finished realizations are "
+                          f"kept); run the same command again to resume")
+
+
+def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = None,
+        n_jobs: Optional[int] = -1, progress: bool = True, force: bool = False,
+        strict: bool = False, wait: bool = False, backend: Optional[str] = None,
+        scheduler=None, warn: Optional[Callable[[str], None]] = None,
+        label: Optional[str] = None) -> RunResult:  # noqa: PLR0913 (the user's keywords)
+    """Run the ensemble of ``spec`` (a RunSpec or a YAML path) and write its netCDF file.
+
+    Finished realizations are checkpointed beside the output as they arrive; running again
+    after a kill resumes, and an output already complete for this spec is left alone.
+    ``strict``: with integration.energy_tolerance, stop at the first realization over it
+    (RunFailure, nothing written); otherwise such realizations are flagged in the output.
+    ``wait``: wait for another process working on the same output instead of OutputBusy.
+    ``backend``/``scheduler`` override ensemble.backend/scheduler ("loky" or "dask").
+    SIGINT/SIGTERM: every running realization saves its state, the run raises Interrupted
+    (exit 5); the rerun continues each from its state, bit-identical to a run that went
+    through.  Bad checkpoint files are reported through ``warn`` (one line each; default:
+    collected in the result's ``warnings``), set aside and recomputed.  Disk full, I/O and
+    permission errors raise StorageFailure (one line); a resource estimate over what is
+    available raises SpecError before any work.  ``label``: the progress's name (a sweep
+    point's, e.g. "amplitude=0.1"; default "granchain").
+    """
+    if not isinstance(spec, RunSpec):
+        spec = load_spec(spec)
+    collected = []
+    opts = RunOptions.of(spec, n_jobs, progress, force, strict, wait, backend, scheduler,
+                         warn or collected.append, label)
+    path, complete = prepare_output(spec, output, force, create=False)
+    if complete:
+        return _skipped(spec, path)
+    for w in _checks_before_work(spec, path, opts):
+        opts.warn(w)
+    path, _ = prepare_output(spec, output, force)
+    try:
+        with OutputLock(path, wait=wait), _RaiseOnSignals():
+            path, complete = prepare_output(spec, output, force)  # another process may have won
+            if complete:
+                return _skipped(spec, path)
+            remove_stale_temps(path.parent, path.name)  # of a write that was killed
+            result = _run_locked(spec, path, opts)
+    except OSError as exc:
+        raise storage_failure(exc, path, parts_folder(path) if parts_folder(path).exists()
+                              else None) from None
+    result.warnings = tuple(collected)
+    return result
+
+
+def _checks_before_work(spec: RunSpec, path: Path, opts: "RunOptions") -> list[str]:
+    """Refuse what cannot work before anything large exists (resources, dt), and return the
+    warnings of what will go wrong (the walls, a dt close to the stability limit)."""
+    from .forecast import wall_warnings
+    from .resources import check_resources
+
+    warnings = check_resources(spec, path, resolve_n_jobs(opts.n_jobs, spec.ensemble.realizations),
+                               local_workers=opts.backend == "loky")
+    warnings += wall_warnings(spec)
+    warnings += check_time_step(spec)
+    return warnings
+
+
+def _skipped(spec: RunSpec, path: Path) -> RunResult:
+    return RunResult(path, "skipped", spec.ensemble.realizations, 0.0, float("nan"))
+
+
+def _run_locked(spec: RunSpec, path: Path, opts: RunOptions) -> RunResult:
+    """The run, holding the output's lock: dt, the checkpoint, the realizations not yet done,
+    the run file assembled from the parts (twice, if a part went bad meanwhile)."""
+    from .timestep import resolve_dt
+
+    t0 = time.perf_counter()
+    try:
+        ran, choice = resolve_dt(spec)
+    except ValueError as exc:
+        raise RunFailure(str(exc)) from None
+    extra = {}
+    if choice is not None:
+        extra = {"dt_auto": 1, "dt_pilot_t_max": choice.pilot_t_max,
+                 "dt_pilot_energy_error": choice.pilot_error,
+                 "dt_pilot_tried": "; ".join(f"dt={d:g}: {e:.2e}" for d, e in choice.tried)}
+    R = spec.ensemble.realizations
+    try:
+        ckpt = Checkpoint(path, spec.physics_hash(), discard_other_versions=opts.force)
+        ckpt.open(opts.force, ran.to_yaml())
+        done = ckpt.scan() & set(range(R))
+    except (CheckpointMismatch, VersionMismatch) as exc:  # the API's one error for bad input
+        raise SpecError(str(exc)) from None
+    _report_bad(ckpt, path, "is", opts.warn)
+    resumed = len(done)
+    states = StateStore(str(ckpt.folder), spec.physics_hash(), spec.checkpoint.interval,
+                        started=time.time())
+    for attempt in range(2):  # a second pass only if a part went bad during assembly
+        todo = [i for i in range(R) if i not in done]
+        _compute(ran, todo, done, ckpt, states, opts)
+        try:
+            ds = build_dataset(ran, PartsSource(ckpt, range(R)), source_spec=spec,
+                               extra_attrs=extra)
+            write_atomic(ds, path)
+            break
+        except BadPart as exc:
+            if attempt:
+                raise RunFailure(f"the checkpoint of '{path}' keeps going bad ({exc}); check the "
+                                 f"disk") from None
+            done = ckpt.scan() & set(range(R))
+            _report_bad(ckpt, path, "went", opts.warn)
+    result = _result_of(ds, ran, ckpt, path, time.perf_counter() - t0, choice is not None,
+                        resumed)
+    ckpt.remove()
+    return result
+
+
+def _report_bad(ckpt: Checkpoint, path: Path, verb: str, warn) -> None:
+    for bad, why in ckpt.bad:
+        warn(f"checkpoint file '{bad.name.split('.')[0]}.npz' of '{path}' {verb} bad ({why}); "
+             f"moved to '{bad}', recomputing it")
+
+
+def _result_of(ds, ran: RunSpec, ckpt: Checkpoint, path: Path, wall_s: float, auto: bool,
+               resumed: int) -> RunResult:
+    """What the written run file says of its realizations: over tolerance, blown up, at a
+    wall, rerun with a smaller dt."""
+    tol = ran.integration.energy_tolerance
+    exceeded = tuple(int(i) for i in ds["realization"].values[
+        ds["energy_tolerance_exceeded"].values.astype(bool)]) if tol is not None else ()
+    real = ds["realization"].values
+    bt = ds["blow_up_time"].values
+    blown = tuple((int(i), float(bt[k]), float(ds["energy_error_max"].values[k]),
+                   float(ckpt.member(int(i), "dt_to_try")))
+                  for k, i in enumerate(real) if np.isfinite(bt[k]))
+    walls = tuple(int(i) for k, i in enumerate(real) if np.isfinite(ds["wall_time"].values[k]))
+    retried = tuple(int(i) for k, i in enumerate(real)
+                    if ds["dt_used"].values[k] < ran.integration.dt)
+    max_err = float(np.max(ds["energy_error_max"].values))
+    return RunResult(path, "written", ran.ensemble.realizations, wall_s, max_err,
+                     ran.integration.dt, auto, exceeded, tol, resumed, blown, walls, retried)
+
+
+def _compute(ran: RunSpec, todo: list, done: set, ckpt: Checkpoint, states: StateStore,
+             opts: RunOptions) -> None:
+    """Run the realizations ``todo``, saving each part as it arrives (adds to ``done``)."""
+    from .backends import iter_realizations, progress_bar
+    from .realization import EnergyToleranceError
+
+    if not todo:
+        return
+    R = ran.ensemble.realizations
+    with _StopOnSignals(on_stop=ckpt.request_stop) as stop, \
+            progress_bar(R, len(done), opts.progress, opts.label,
+                         "assembling the run file...") as bar:
+        gen = iter_realizations(ran, todo, opts.n_jobs, opts.strict, opts.backend,
+                                opts.scheduler, states)
+        try:
+            for i, res in gen:  # after a stop request the rest return (i, None) at once
+                if res is None:
+                    continue
+                ckpt.save(i, res)
+                done.add(i)
+                bar.update(1)
+        except EnergyToleranceError as exc:
+            raise RunFailure(str(exc)) from None
+        except OSError:
+            raise
+        except Exception:
+            if not stop.requested:  # a worker hit by the same signal: treat as the stop
+                raise
+        finally:
+            gen.close()
+            if stop.requested:
+                ckpt.clear_stop()
+    if len(done) < R:
+        saved = len(ckpt.states())
+        mid = f", {saved} unfinished one(s) saved mid-way" if saved else ""
+        raise Interrupted(f"stopped by {stop.requested or 'an interruption'} after {len(done)} "
+                          f"of {R} realizations{mid} (kept in {ckpt.folder}); run the same "
+                          f"command again to resume")
+
+
+# -- sweeps and status -----------------------------------------------------------------------
+
+def point_status(spec: RunSpec, path: Path) -> tuple[str, int, int]:
+    """(status, realizations done, total) of one run output: complete, partial, pending,
+    different spec (an output or checkpoint of another spec is in the way); ", N bad" is added
+    where checkpoint parts fail their verification (they will be recomputed).  Reads only."""
+    R = spec.ensemble.realizations
+    h = spec.physics_hash()
+    if path.exists():
+        return ("complete", R, R) if read_spec_hash(path) == h else ("different spec", 0, R)
+    ck = Checkpoint(path, h, discard_other_versions=True)
+    if ck.folder.exists():
+        if ck.stored_hash() != h:
+            return "different spec", 0, R
+        good = ck.scan(move_bad=False) & set(range(R))
+        n = len(good)
+        st = "partial" if n else "pending"
+        if ck.bad:
+            st += f", {len(ck.bad)} bad"
+        mid = len(ck.states() - good - ck.bad_states)
+        if mid:
+            st += f", {mid} saved mid-way"
+        return st, n, R
+    return "pending", 0, R
+
+
+def status(plan_or_file, output: Optional[Union[str, Path]] = None) -> list[tuple]:
+    """[(point name, params, path, status, done, total)] of a spec or sweep file / Plan."""
+    plan = plan_or_file if isinstance(plan_or_file, Plan) else load_plan(plan_or_file, output)
+    return [(pt.name, pt.params, pt.path, *point_status(pt.spec, pt.path))
+            for pt in plan.points]
+
+
+def run_plan(plan: Plan, **kwargs) -> list[RunResult]:
+    """Run every point of a plan (a sweep or one spec) in order; complete points are
+    skipped.  A sweep's index.csv is rewritten after each point (also on interruption)."""
+    results = []
+
+    def index():
+        try:
+            write_index(plan, {pt.name: point_status(pt.spec, pt.path) for pt in plan.points})
+        except OSError as exc:
+            raise storage_failure(exc, plan.index_path) from None
+
+    index()
+    try:
+        for pt in plan.points:
+            results.append(run(pt.spec, output=pt.path, label=pt.name if plan.is_sweep else None,
+                               **kwargs))
+            index()
+    finally:
+        index()
+    return results
