@@ -22,9 +22,106 @@ def test_drift_and_kick_coefficients_each_sum_to_one(name):
     assert list(m.coefs) == list(reversed(m.coefs))
 
 
-def test_saba2c_corrector_coefficient():
+# -- the SABA2C corrector on the harmonic oscillator q'' = -w^2 q (m = 1, p scaled by w) ----------
+# With x = tau w a drift of coefficient c is [[1, c x], [0, 1]], a kick of coefficient d is
+# [[1, 0], [-d x, 1]] and the corrector p -= g tau^3 H M^-1 f (H = w^2, f = -w^2 q) is the kick
+# p += g tau^3 w^4 q: [[1, 0], [g x^3, 1]].  The exact flow is the rotation by x.
+
+def _stage_polys(kind, c):
+    from numpy.polynomial import Polynomial as Poly
+    one, zero, x = Poly([1.0]), Poly([0.0]), Poly([0.0, 1.0])
+    if kind == DRIFT:
+        return [[one, c * x], [zero, one]]
+    if kind == KICK:
+        return [[one, zero], [-c * x, one]]
+    return [[one, zero], [c * x ** 3, one]]
+
+
+def _one_step(kinds, coefs):
+    """The one-step matrix of a stage table, each entry a polynomial in x (the first stage
+    acts first)."""
+    from numpy.polynomial import Polynomial as Poly
+    M = [[Poly([1.0]), Poly([0.0])], [Poly([0.0]), Poly([1.0])]]
+    for kind, c in zip(kinds, coefs):
+        S = _stage_polys(kind, c)
+        M = [[S[i][0] * M[0][j] + S[i][1] * M[1][j] for j in range(2)] for i in range(2)]
+    return M
+
+
+def _taylor(poly, n):
+    c = np.zeros(n + 1)
+    c[:min(n + 1, poly.coef.size)] = poly.coef[:n + 1]
+    return c
+
+
+_ROTATION = [[[1, 0, -1 / 2, 0, 1 / 24], [0, 1, 0, -1 / 6, 0]],  # cos x, sin x
+             [[0, -1, 0, 1 / 6, 0], [1, 0, -1 / 2, 0, 1 / 24]]]  # -sin x, cos x (to x^4)
+
+
+def test_saba2c_corrector_coefficient_is_the_one_that_cancels_the_x3_error():
+    """The one corrector coefficient g at both ends of SABA2 (Laskar & Robutel 2001:
+    c1 = 1/2 - sqrt 3/6, c2 = sqrt 3/3, d = 1/2) that makes the one-step matrix agree with the
+    rotation through x^4 (fourth order).  The x^3 term of its lower-left entry is m3 + 2 g (the
+    two end kicks g x^3 add; their products with the rest are O(x^4) or beyond) and must be
+    1/6, that of -sin x: g = (1/6 - m3) / 2, m3 that of SABA2 (by hand
+    m3 = 1/6 - (2 - sqrt 3)/12, so g = (2 - sqrt 3)/24).  The code's table carries that g at
+    both ends."""
+    s3 = math.sqrt(3)
+    c1, c2 = 0.5 - s3 / 6, s3 / 3
+    saba2 = _one_step((DRIFT, KICK, DRIFT, KICK, DRIFT), (c1, 0.5, c2, 0.5, c1))
+    m3 = _taylor(saba2[1][0], 4)[3]
+    assert m3 == pytest.approx(1 / 6 - (2 - s3) / 12, abs=1e-15)  # SABA2 alone: off at x^3
+    g = (_ROTATION[1][0][3] - m3) / 2
+    assert g == pytest.approx((2 - s3) / 24, abs=1e-15)
+    corrected = _one_step((CORRECTOR, DRIFT, KICK, DRIFT, KICK, DRIFT, CORRECTOR),
+                          (g, c1, 0.5, c2, 0.5, c1, g))
+    for i in range(2):
+        for j in range(2):  # every entry: the rotation's Taylor series through x^4
+            np.testing.assert_allclose(_taylor(corrected[i][j], 4), _ROTATION[i][j], atol=1e-15)
     m = METHODS["SABA2C"]
-    assert m.coefficient_sum(CORRECTOR) == pytest.approx(2 * (2 - math.sqrt(3)) / 24, rel=1e-15)
+    assert m.kinds[0] == m.kinds[-1] == CORRECTOR
+    assert [c for k, c in zip(m.kinds, m.coefs) if k == CORRECTOR] == pytest.approx([g, g],
+                                                                                     abs=1e-16)
+
+
+@pytest.mark.parametrize("name,order", [("SABA2C", 4), ("SABA2", 2)])
+def test_local_error_of_the_code_tables_on_the_oscillator(name, order):
+    """The one-step matrix built from the code's stage table (its kinds and coefficients)
+    against the rotation: the local error falls as x^(order + 1)."""
+    m = METHODS[name]
+    M = _one_step(m.kinds, m.coefs)
+    xs = np.array([0.2, 0.1, 0.05, 0.025])
+    err = []
+    for x in xs:
+        R = np.array([[math.cos(x), math.sin(x)], [-math.sin(x), math.cos(x)]])
+        err.append(np.abs(np.array([[M[i][j](x) for j in range(2)] for i in range(2)]) - R).max())
+    slope = np.polyfit(np.log(xs), np.log(err), 1)[0]
+    assert slope == pytest.approx(order + 1, abs=0.15)
+
+
+@pytest.mark.parametrize("name,order", [("SABA2C", 4), ("SABA2", 2), ("ABA2", 2)])
+def test_energy_error_order_on_one_harmonic_bead(name, order):
+    """One bead between two walls (N = 1, harmonic): an oscillator of w^2 = (K1 + K2) / m.
+    The kernels' energy error over three periods, largest of the samples (every 5 steps,
+    so end stages merge in between), falls as (tau w)^order: SABA2C's corrector makes the
+    order 4, without it (SABA2) it is 2."""
+    spec = spec_from_dict(small_spec(**{"chain.N": 1, "model": "harmonic",
+                                        "excitation.kind": "momentum",
+                                        "excitation.amplitude": 1.0}))
+    chain = make_chain(spec, 0)
+    w = math.sqrt((chain.K[1] + chain.K[2]) * chain.invm[1])
+    xs = np.array([0.4, 0.2, 0.1, 0.05])
+    errs = []
+    for x in xs:
+        u, p = initial_state(spec, chain)
+        e0 = total_energy(chain, u, p)
+        st, err = Stepper(chain, name, x / w), 0.0
+        for _ in range(int(3 * 2 * math.pi / x / 5) + 1):
+            st.advance(u, p, 5)
+            err = max(err, abs(total_energy(chain, u, p) / e0 - 1))
+        errs.append(err)
+    slope = np.polyfit(np.log(xs), np.log(errs), 1)[0]
+    assert slope == pytest.approx(order, abs=0.15)
 
 
 @pytest.mark.parametrize("name,dt,tol", [("SABA2C", 0.05, 1e-7), ("SABA2", 0.02, 5e-5),
