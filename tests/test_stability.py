@@ -206,24 +206,45 @@ def test_tiny_time_steps_stay_at_rounding_level(method):
 
 @pytest.mark.parametrize("model,precompression", [("hertz", True), ("hertz", False),
                                                   ("harmonic", True)])
-def test_stability_stiffnesses_are_the_kernel_and_the_law(model, precompression):
-    """stability._stiffnesses (the corrector's loop kernel) and the law of MODEL.md §3."""
-    from granular_cli.forces import _contact_forces_stiffness
+def test_stability_stiffnesses_are_the_law_and_the_derivative_of_the_force(model, precompression):
+    """stability._stiffnesses against the law of MODEL.md §3, k = (3/2) A [delta + x]_+^(1/2)
+    (= K' at rest, 0 in a gap; harmonic: K), and against a central difference of the contact
+    forces (forces._contact_forces, the kick's loop) at a state with contacts compressed,
+    stretched, in a gap and exactly at rest."""
+    from granular_cli.forces import _contact_forces
     from granular_cli.stability import _stiffnesses
 
     spec = spec_from_dict(small_spec(**{"model": model, "chain.precompression": precompression}))
     chain = make_chain(spec, 0)
     u = np.random.default_rng(0).normal(0, 0.8, chain.N + 2)
     u[[0, -1]] = 0.0
+    u[40:60] = u[40]  # contacts 41..59 exactly at rest
     k = _stiffnesses(chain, u)
-    kk, c = np.zeros(chain.N + 2), np.zeros(chain.N + 2)
-    _contact_forces_stiffness(chain.model, u, chain.A, chain.invdelta, chain.K, c, kk)
-    x = u[:-1] - u[1:]
+    x = u[:-1] - u[1:]  # x[c - 1]: contact c = 1..N+1
+    d = chain.delta[1:]
     if model == "harmonic":
         law = chain.K[1:]
-    else:  # (3/2) A [delta + x]_+^(1/2)
-        law = 1.5 * chain.A[1:] * np.sqrt(np.maximum(chain.delta[1:] + x, 0.0))
-    assert (law == 0).any() == (model == "hertz")  # the random state opens gaps
-    np.testing.assert_array_equal(k[1:], kk[1:])
+    else:
+        law = 1.5 * chain.A[1:] * np.sqrt(np.maximum(d + x, 0.0))
+    at_rest = x == 0.0
+    gap = (d + x < 0) if model == "hertz" else np.zeros(x.size, bool)  # harmonic: no gaps
+    assert at_rest.sum() == 19 and gap.any() == (model == "hertz")
     np.testing.assert_allclose(k[1:], law, rtol=1e-12, atol=0)
     assert k[0] == 0.0
+    if model == "hertz" and precompression:  # at rest: K' = (3/2) A' delta'^(1/2)
+        np.testing.assert_allclose(k[1:][at_rest], chain.K[1:][at_rest], rtol=1e-12)
+    # dF/dx by a central difference: u_n - h n moves every x_c by +h (walls included)
+    h = 1e-7
+    ramp = h * np.arange(chain.N + 2)
+    fp, fm = np.zeros(chain.N + 2), np.zeros(chain.N + 2)
+    _contact_forces(chain.model, u - ramp, chain.A, chain.invdelta, chain.K, fp)
+    _contact_forces(chain.model, u + ramp, chain.A, chain.invdelta, chain.K, fm)
+    fd = (fp - fm)[1:] / (2 * h)
+    smooth = np.abs(d + x) > 1e-3 * np.maximum(d, 1.0)  # not at a gap's edge, where k ~ x^1/2
+    if not precompression:
+        smooth &= ~at_rest  # F = 0: at rest is a gap's edge
+    assert smooth.sum() > 0.8 * smooth.size
+    scale = np.abs(k[1:]).max()
+    np.testing.assert_allclose(k[1:][smooth], fd[smooth], rtol=1e-6, atol=1e-7 * scale)
+    if model == "hertz":
+        assert np.all(fd[gap & smooth] == 0.0) and np.all(k[1:][gap] == 0.0)
