@@ -67,9 +67,25 @@ def test_dt_auto_picks_the_largest_candidate_whose_pilot_passes(tmp_path):
     assert resolve_dt(with_retries)[1].tried == choice.tried
 
 
-def test_dt_auto_needs_a_tolerance():
-    with pytest.raises(Exception, match="energy_tolerance"):
+def test_dt_auto_needs_a_tolerance(tmp_path):
+    """A SpecError (not any exception), one line naming the key and a value it takes; that
+    value is then accepted.  The command line: that line, exit 2."""
+    from granular_cli.spec import SpecError
+
+    with pytest.raises(SpecError) as err:
         spec_from_dict(small_spec(**{"integration.dt": "auto"}))
+    msg = str(err.value)
+    assert "\n" not in msg.strip()
+    assert "dt: auto needs integration.energy_tolerance (e.g. 1e-4)" in msg
+    ok = spec_from_dict(small_spec(**{"integration.dt": "auto",
+                                      "integration.energy_tolerance": 1e-4}))
+    assert ok.integration.dt == "auto" and ok.integration.energy_tolerance == 1e-4
+    f = tmp_path / "s.yaml"
+    f.write_text(yaml.safe_dump(small_spec(**{"integration.dt": "auto"})))
+    res = CliRunner().invoke(main, ["run", str(f), "-o", str(tmp_path / "r.nc"), "-q"])
+    assert res.exit_code == 2 and "Traceback" not in res.output
+    lines = res.output.strip().splitlines()
+    assert len(lines) == 1 and "integration.energy_tolerance (e.g. 1e-4)" in lines[0]
 
 
 def test_dt_auto_skips_unstable_candidates_and_blown_up_pilots():
