@@ -239,14 +239,14 @@ def test_pulse_width_is_the_full_width_at_half_maximum_of_the_leading_pulse():
 
 
 
-def _paired_runs(R=64, seed=3, curve=0.0, **over_b):
+def _paired_runs(R=64, seed=3, curve=0.0, spread=0.05, **over_b):
     """Runs A and B of the same R chains: realization i of A grows as t^s_i (s_i spread 0.2),
-    of B as 3 t^(s_i - d_i) 10^(-curve (log10 t)^2), d_i = 0.1 + 0.05 N(0, 1).  With curve = 0,
-    beta_A - beta_B over any set of realizations is exactly the mean of their d_i (beta is
-    linear in <log10 m2> and exact on a straight line).  Returns A, B, d."""
+    of B as 3 t^(s_i - d_i) 10^(-curve (log10 t)^2), d_i = 0.1 + spread N(0, 1).  With
+    curve = 0, beta_A - beta_B over any set of realizations is exactly the mean of their d_i
+    (beta is linear in <log10 m2> and exact on a straight line).  Returns A, B, d."""
     g = np.random.default_rng(seed)
     slopes = 1.0 + 0.2 * g.standard_normal(R)
-    d = 0.1 + 0.05 * g.standard_normal(R)
+    d = 0.1 + spread * g.standard_normal(R)
     runs = []
     for b, over in ((False, {}), (True, over_b)):
         spec = spec_from_dict(small_spec(**{**LONG, "ensemble.realizations": R, **over}))
@@ -259,36 +259,142 @@ def _paired_runs(R=64, seed=3, curve=0.0, **over_b):
     return runs[0], runs[1], d
 
 
-def _bootstrap_of_the_mean(d, p):
-    """The paired band by hand: the same index draws as the bootstrap, of the mean of d."""
-    rng = np.random.default_rng(p.seed)
-    m = [d[rng.integers(0, d.size, d.size)].mean() for _ in range(p.n_bootstrap)]
-    q = (1 - p.confidence) / 2
-    return np.quantile(m, q), np.quantile(m, 1 - q)
+# paired_beta_difference on arrays: 2 decades of t at 5 points per decade (fast), rows = chains
+T_SHORT = np.logspace(0, 2, 11)
+PPD_SHORT = 5
 
 
-def test_paired_difference_is_the_bootstrap_of_the_per_chain_difference():
+def _lines(slopes):
+    """log10 m2 of chains growing as t^slope_i: rows of straight lines in log10 t."""
+    return np.outer(slopes, np.log10(T_SHORT))
+
+
+def _z(confidence):
+    from scipy.stats import norm
+    return norm.ppf(0.5 + confidence / 2)
+
+
+def test_paired_difference_is_the_mean_per_chain_difference_inside_its_band():
+    """The point value is the mean of d_i exactly; its band contains it, at both times; a
+    band at 90% lies inside the 95% one; swapping the runs negates value and band."""
     from granular_cli.analysis import compare_paired
 
     a, b, d = _paired_runs()
     p = AnalysisParams(n_bootstrap=100)
     c = compare_paired(a, b, p)
-    lo, hi = _bootstrap_of_the_mean(d, p)
     assert c["realizations"] == 64
     for key in ("last", "centered"):
+        lo, hi = c[f"diff_{key}_ci"]
         assert c[f"diff_{key}"] == pytest.approx(d.mean(), abs=1e-9)
-        assert c[f"diff_{key}_ci"] == pytest.approx((lo, hi), abs=1e-9)
-    # the paired band is the spread of d (0.05), far narrower than a run's own (slopes 0.2)
-    own = analyze(a, p).attrs
-    assert own["beta_last_ci_high"] - own["beta_last_ci_low"] > 2 * (hi - lo)
-    # swapped: the difference and its band change sign
+        assert lo < d.mean() < hi
+        assert hi - lo > 0.2 * 0.05 / np.sqrt(64)  # not a degenerate band
+    c90 = compare_paired(a, b, AnalysisParams(n_bootstrap=100, confidence=0.9))
+    for key in ("last", "centered"):
+        lo, hi = c[f"diff_{key}_ci"]
+        lo9, hi9 = c90[f"diff_{key}_ci"]
+        assert lo <= lo9 < hi9 <= hi and (lo, hi) != (lo9, hi9)
     s = compare_paired(b, a, p)
     assert s["diff_last"] == pytest.approx(-d.mean(), abs=1e-9)
-    assert s["diff_last_ci"] == pytest.approx((-hi, -lo), abs=1e-9)
-    # another confidence level: other quantiles of the same draws
-    p90 = AnalysisParams(n_bootstrap=100, confidence=0.9)
-    assert compare_paired(a, b, p90)["diff_last_ci"] == pytest.approx(
-        _bootstrap_of_the_mean(d, p90), abs=1e-9)
+    lo, hi = c["diff_last_ci"]
+    assert s["diff_last_ci"] == pytest.approx((-hi, -lo), abs=1e-12)
+
+
+def test_paired_band_of_a_constant_difference_has_zero_width():
+    """d_i = 0.1 for every chain: every resample's difference is 0.1, so is the band, however
+    much the chains themselves differ (slopes spread 0.2)."""
+    from granular_cli.analysis import compare_paired
+
+    a, b, _ = _paired_runs(R=16, spread=0.0)
+    c = compare_paired(a, b, AnalysisParams(n_bootstrap=50))
+    for key in ("last", "centered"):
+        assert c[f"diff_{key}"] == pytest.approx(0.1, abs=1e-12)
+        assert c[f"diff_{key}_ci"] == pytest.approx((0.1, 0.1), abs=1e-12)
+    own = analyze(a, AnalysisParams(n_bootstrap=50)).attrs
+    assert own["beta_last_ci_high"] - own["beta_last_ci_low"] > 0.05
+
+
+def test_paired_band_is_linear_in_the_data_and_blind_to_what_the_chains_share():
+    """beta is linear in log10 m2: scaling both runs by lam scales value and band by lam (a
+    negative lam swaps the band's ends); adding any per-chain curve to both runs changes
+    neither (the pairing cancels it), while each run's own band changes."""
+    from granular_cli.analysis import bootstrap_beta, paired_beta_difference
+
+    g = np.random.default_rng(5)
+    R = 20
+    la = _lines(1 + 0.2 * g.standard_normal(R)) + 0.05 * g.standard_normal((R, T_SHORT.size))
+    lb = _lines(0.8 + 0.2 * g.standard_normal(R)) + 0.05 * g.standard_normal((R, T_SHORT.size))
+    p = AnalysisParams(n_bootstrap=60, smoothing_decades=1.0)
+    x, d, lo, hi = paired_beta_difference(T_SHORT, la, lb, PPD_SHORT, p)
+    assert np.all(lo <= d) and np.all(d <= hi) and np.all(hi - lo > 0.01)
+    for lam in (3.0, -2.0):
+        _, d2, lo2, hi2 = paired_beta_difference(T_SHORT, lam * la, lam * lb, PPD_SHORT, p)
+        np.testing.assert_allclose(d2, lam * d, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(lo2, lam * (lo if lam > 0 else hi), rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(hi2, lam * (hi if lam > 0 else lo), rtol=1e-9, atol=1e-12)
+    shared = np.outer(g.standard_normal(R), np.log10(T_SHORT) ** 2) + g.standard_normal((R, 1))
+    _, d3, lo3, hi3 = paired_beta_difference(T_SHORT, la + shared, lb + shared, PPD_SHORT, p)
+    for u, v in ((d3, d), (lo3, lo), (hi3, hi)):
+        np.testing.assert_allclose(u, v, rtol=1e-9, atol=1e-12)
+    own, own_shared = (bootstrap_beta(T_SHORT, y, PPD_SHORT, p) for y in (la, la + shared))
+    assert np.abs(own_shared[1] - own[1]).max() > 0.05
+
+
+@pytest.mark.parametrize("correlated", [True, False])
+def test_paired_band_width_is_that_of_the_mean_difference(correlated):
+    """Chains whose slopes in A and B share a spread of 0.2 (correlated) differ by
+    d_i ~ 0.1 + 0.05 N(0, 1): the 95% band is the normal one of a mean, 2 z sd(d) / sqrt R
+    (percentile bootstrap of a mean, sd of the mean with divisor R; 10 %: 1000 resamples put
+    a 3 % sd on the width, and a 90 % band would be 16 % narrower),
+    and far narrower than the two runs' own bands combined as independent,
+    sqrt(w_a^2 + w_b^2) ~ 2 z 0.2 sqrt 2 / sqrt R.  Independent chains (B's slopes drawn
+    anew): the paired band is that combination."""
+    from granular_cli.analysis import bootstrap_beta, paired_beta_difference
+
+    g = np.random.default_rng(11)
+    R = 64
+    sa = 1 + 0.2 * g.standard_normal(R)
+    sb = (sa if correlated else 1 + 0.2 * g.standard_normal(R)) - (
+        0.1 + 0.05 * g.standard_normal(R))
+    la, lb = _lines(sa), _lines(sb)
+    p = AnalysisParams(n_bootstrap=1000, smoothing_decades=1.0)
+    _, d, lo, hi = paired_beta_difference(T_SHORT, la, lb, PPD_SHORT, p)
+    diff = sa - sb
+    assert d[-1] == pytest.approx(diff.mean(), abs=1e-12)
+    normal = 2 * _z(0.95) * diff.std() / np.sqrt(R)
+    assert hi[-1] - lo[-1] == pytest.approx(normal, rel=0.1)
+    wa, wb = (np.subtract(*bootstrap_beta(T_SHORT, y, PPD_SHORT, p)[::-1])[-1] for y in (la, lb))
+    combined = np.hypot(wa, wb)
+    if correlated:
+        assert hi[-1] - lo[-1] < 0.4 * combined
+    else:
+        assert hi[-1] - lo[-1] == pytest.approx(combined, rel=0.2)
+
+
+def test_paired_band_covers_the_true_mean_difference_at_its_confidence():
+    """S = 150 synthetic ensembles of R = 30 chains, d_i ~ N(0.1, 0.05^2): the 95% band
+    contains 0.1 in a fraction p of them.  The percentile bootstrap of a mean of normal data
+    covers about as the plug-in interval mean +- z s_R / sqrt R (s_R with divisor R, i.e.
+    |t_(R-1)| < z sqrt((R - 1) / R)): p0 = 0.936.  The count is binomial (sd
+    sqrt(p0 (1 - p0) / S) = 0.020); the percentile band runs a little short of p0 at R = 30
+    and 100 resamples narrow it a little more (over 400 other seeds: 0.92 with 4000
+    resamples, 0.90 with 100), allowed for by 0.03 below: p0 - 3 sd - 0.03 < p < p0 + 3 sd."""
+    from scipy.stats import t as student
+
+    from granular_cli.analysis import paired_beta_difference
+
+    S, R, mu = 150, 30, 0.1
+    p = AnalysisParams(n_bootstrap=100, smoothing_decades=1.0)
+    hits = 0
+    for seed in range(S):
+        g = np.random.default_rng(1000 + seed)
+        sa = 1 + 0.2 * g.standard_normal(R)
+        sb = sa - (mu + 0.05 * g.standard_normal(R))
+        _, _, lo, hi = paired_beta_difference(T_SHORT, _lines(sa), _lines(sb), PPD_SHORT, p)
+        hits += bool(lo[-1] <= mu <= hi[-1])
+    p0 = 2 * student.cdf(_z(0.95) * np.sqrt((R - 1) / R), R - 1) - 1
+    assert p0 == pytest.approx(0.936, abs=0.001)
+    sd = np.sqrt(p0 * (1 - p0) / S)
+    assert p0 - 3 * sd - 0.03 < hits / S < p0 + 3 * sd
 
 
 def test_paired_difference_is_that_of_the_two_analyses_at_t_max_and_t_c():
@@ -362,8 +468,15 @@ def test_paired_kinds_script_prints_the_difference_and_refuses_bad_input(tmp_pat
     a.to_netcdf(tmp_path / "a.nc")
     b.to_netcdf(tmp_path / "b.nc")
     assert mod.main(["x", str(tmp_path / "a.nc"), str(tmp_path / "b.nc")]) == 0
-    lo, hi = _bootstrap_of_the_mean(d, AnalysisParams())
-    assert f"| 16 | {d.mean():+.3f} [{lo:+.3f}, {hi:+.3f}] |" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    import re
+    m = re.search(r"\| 16 \| ([+-]\d\.\d{3}) \[([+-]\d\.\d{3}), ([+-]\d\.\d{3})\] \|", out)
+    assert m, out
+    diff, lo, hi = map(float, m.groups())
+    assert diff == pytest.approx(d.mean(), abs=5e-4)  # the mean of d_i, to the 3 digits shown
+    assert lo < diff < hi
+    # the 95% band of a mean of 16 values, about 2 z sd(d) / 4 (200 resamples, 3 digits)
+    assert hi - lo == pytest.approx(2 * _z(0.95) * d.std() / 4, rel=0.3)
     assert mod.main(["x", str(tmp_path / "a.nc")]) == 2
     assert "in pairs" in capsys.readouterr().err
     (tmp_path / "junk.nc").write_text("not netcdf")
