@@ -272,20 +272,104 @@ def test_the_mean_over_realizations_reads_in_blocks_and_equals_numpy(monkeypatch
 
 # -- 2. resource estimate -----------------------------------------------------------------------
 
-def test_the_estimate_is_the_array_sizes_of_the_spec():
-    from granular_cli.resources import BASE_PROCESS, CHAIN_ARRAYS, estimate
-    # N = 98: 100 beads with the walls, 800 bytes a bead array; t_max / dt = 100 steps at
-    # 10 points per decade: steps 1, 1.26, ... 100 rounded and unique -> 18 samples
-    spec = spec_from_dict(small_spec(**{"chain.N": 98, "integration.t_max": 10.0,
-                                        "integration.dt": 0.1, "output.points_per_decade": 10,
-                                        "ensemble.realizations": 10,
-                                        "observe": {"profiles": {"times": [5.0, 10.0]}}}))
-    e = estimate(spec, 2)
-    series = 6 * 8 * 18 + 800
-    assert e.realization_bytes == series + 2 * 800
-    assert e.parts_bytes == 10 * (series + 1600)
-    assert e.worker_bytes == BASE_PROCESS + CHAIN_ARRAYS * 800 + 3 * (series + 1600)
-    assert e.run_memory == 2 * e.worker_bytes + e.main_bytes
+# one of each observe section (velocities and spacetime: realization 0 only); lyapunov and dvd
+# need a method with a tangent map
+_SECTIONS = {
+    "profiles": {"profiles": {"times": [2.0, 5.0, 10.0]}},
+    "gaps": {"gaps": {"half_width": 50, "interval": 1.0}},
+    "spacetime": {"spacetime": {"half_width": 100, "interval": 1.0, "realizations": [0]}},
+    "velocities": {"velocities": {"times": [5.0, 10.0], "realizations": [0]}},
+    "lyapunov": {"lyapunov": {}},
+    "dvd": {"lyapunov": {}, "dvd": {"times": [5.0, 10.0]}},
+}
+_LYAPUNOV_PARTS = pytest.mark.xfail(strict=True, reason=(
+    "resources.estimate adds the deviation vector (3 bead arrays) to every finished "
+    "realization's observables (series += 5 * 8 * ns + 3 * bead), but a part holds only the "
+    "Lyapunov series: du, dp are in the saved state alone; realization_bytes and parts_bytes "
+    "of a Lyapunov run are ~4x its parts' arrays"))
+
+
+def _resource_spec(N, section, R=2):
+    obs = _SECTIONS.get(section, {})
+    return spec_from_dict(small_spec(**{
+        "chain.N": N, "integration.t_max": 10.0, "integration.dt": 0.1,
+        "integration.method": "SABA2" if "lyapunov" in obs else "SABA2C",
+        "ensemble.realizations": R, "output.points_per_decade": 20, "observe": obs}))
+
+
+def _array_bytes(result):
+    return sum(np.asarray(v).nbytes for v in result.values())
+
+
+def _parts(N, section):
+    """(estimate, bytes of the arrays of every realization's observables)."""
+    from granular_cli.resources import estimate
+
+    spec = _resource_spec(N, section)
+    return estimate(spec), sum(_array_bytes(run_realization(spec, i)) for i in range(2))
+
+
+@pytest.mark.parametrize("section", [
+    None, "profiles", "gaps", "spacetime", "velocities",
+    pytest.param("lyapunov", marks=_LYAPUNOV_PARTS), pytest.param("dvd", marks=_LYAPUNOV_PARTS)])
+@pytest.mark.parametrize("N", [400, 4000])
+def test_the_parts_estimate_bounds_the_arrays_of_the_realizations(N, section):
+    """Two realizations run in-process, the arrays they return measured (what their parts
+    hold): parts_bytes covers them and stays within 25 % of them (the estimate counts array
+    sizes: one spare log series and a few scalars are its only slack); so does
+    realization_bytes for one realization where all are alike."""
+    e, m = _parts(N, section)
+    assert m <= e.parts_bytes <= 1.25 * m
+    if section not in ("spacetime", "velocities"):  # those two: realization 0 only
+        one = _array_bytes(run_realization(_resource_spec(N, section), 1))
+        assert one <= e.realization_bytes <= 1.25 * one
+
+
+@pytest.mark.parametrize("section,base", [
+    ("profiles", None), ("gaps", None), ("spacetime", None), ("velocities", None),
+    pytest.param("lyapunov", None, marks=_LYAPUNOV_PARTS), ("dvd", "lyapunov")])
+@pytest.mark.parametrize("N", [400, 4000])
+def test_the_parts_estimate_of_each_observable_is_its_arrays(N, section, base):
+    """The bytes a section adds to parts_bytes cover the bytes it adds to the realizations'
+    arrays and stay within 25 % of them: a section forgotten (0), counted twice (2x) or sized
+    by the wrong dimension (N against a window of 201 beads or 101 contacts, at two N) falls
+    outside.  dvd against lyapunov, which it needs."""
+    e0, m0 = _parts(N, base)
+    e, m = _parts(N, section)
+    assert m - m0 > 0
+    assert m - m0 <= e.parts_bytes - e0.parts_bytes <= 1.25 * (m - m0)
+
+
+def _worker_peak(N, section):
+    """Peak of the numpy allocations (tracemalloc) while realization 0 runs in this process,
+    and the bytes of the observables it returns."""
+    import tracemalloc
+
+    spec = _resource_spec(N, section)
+    run_realization(spec, 1)  # compiled, caches warm
+    tracemalloc.start()
+    try:
+        r = run_realization(spec, 0)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    return peak, _array_bytes(r)
+
+
+@pytest.mark.parametrize("section", [None, "profiles", "velocities", "dvd"])
+def test_the_worker_estimate_bounds_the_peak_memory_of_a_realization(section):
+    """From N = 2000 to 20000 (the fixed allowance per process cancels in the difference) the
+    worker estimate grows at least as much as the measured peak of a realization run
+    in-process, and at most 1.5 x as much as that peak plus two more copies of its
+    observables: a worker holds the chain arrays once and its observables up to three times
+    (recorded, pickled, saved as a state), the in-process run the chain and one copy."""
+    from granular_cli.resources import estimate
+
+    (p1, o1), (p2, o2) = _worker_peak(2000, section), _worker_peak(20000, section)
+    w1, w2 = (estimate(_resource_spec(N, section)).worker_bytes for N in (2000, 20000))
+    measured = p2 - p1
+    assert measured > 8 * 8 * 18000  # u, p and the chain arrays at least: tracemalloc sees them
+    assert measured <= w2 - w1 <= 1.5 * (measured + 2 * (o2 - o1))
 
 
 def test_run_refuses_what_does_not_fit_memory_or_disk(tmp_path, monkeypatch):
