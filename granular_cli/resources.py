@@ -85,13 +85,16 @@ def estimate(spec: RunSpec, n_jobs: int = 1) -> Estimate:
     observables declare (observe/: ``part_bytes``, ``work_bytes``, ``largest_variable_bytes``);
     a spec with dt: auto is estimated with the smallest candidate's grid: an upper bound."""
     from . import observe
+    from .observe.status import RECORD
     from .timestep import DT_CANDIDATES
 
     it = spec.integration
     sched = observe.make_schedule(spec, DT_CANDIDATES[-1] if it.dt == "auto" else it.dt)
     R = spec.ensemble.realizations
     bead = 8 * (spec.chain.N + 2)
-    per_real = listed = parts = work = series = 0
+    per_real = 8 * len(RECORD)  # the run's own record of each realization (observe/status.py)
+    parts = R * per_real
+    listed = work = series = 0
     big = bead
     heaviest = (0, None)
     for row in observe.active(spec):

@@ -284,13 +284,6 @@ _SECTIONS = {
     "lyapunov": {"lyapunov": {}},
     "dvd": {"lyapunov": {}, "dvd": {"times": [5.0, 10.0]}},
 }
-_LYAPUNOV_PARTS = pytest.mark.xfail(strict=True, reason=(
-    "resources.estimate adds the deviation vector (3 bead arrays) to every finished "
-    "realization's observables (series += 5 * 8 * ns + 3 * bead), but a part holds only the "
-    "Lyapunov series: du, dp are in the saved state alone; realization_bytes and parts_bytes "
-    "of a Lyapunov run are ~4x its parts' arrays"))
-
-
 def _resource_spec(N, section, R=2):
     obs = _SECTIONS.get(section, {})
     return spec_from_dict(small_spec(**{
@@ -313,7 +306,7 @@ def _parts(N, section):
 
 @pytest.mark.parametrize("section", [
     None, "profiles", "gaps", "spacetime", "velocities",
-    pytest.param("lyapunov", marks=_LYAPUNOV_PARTS), pytest.param("dvd", marks=_LYAPUNOV_PARTS)])
+    "lyapunov", "dvd"])
 @pytest.mark.parametrize("N", [400, 4000])
 def test_the_parts_estimate_bounds_the_arrays_of_the_realizations(N, section):
     """Two realizations run in-process, the arrays they return measured (what their parts
@@ -329,7 +322,7 @@ def test_the_parts_estimate_bounds_the_arrays_of_the_realizations(N, section):
 
 @pytest.mark.parametrize("section,base", [
     ("profiles", None), ("gaps", None), ("spacetime", None), ("velocities", None),
-    pytest.param("lyapunov", None, marks=_LYAPUNOV_PARTS), ("dvd", "lyapunov")])
+    ("lyapunov", None), ("dvd", "lyapunov")])
 @pytest.mark.parametrize("N", [400, 4000])
 def test_the_parts_estimate_of_each_observable_is_its_arrays(N, section, base):
     """The bytes a section adds to parts_bytes cover the bytes it adds to the realizations'
