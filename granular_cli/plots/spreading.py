@@ -1,0 +1,212 @@
+"""The spreading figures: m2, beta, P, <P>* against alpha, the amplitude map, h_n0."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+from ..sweep import format_value
+from .base import (_band_patch, _need, _plt, _timeseries)
+
+
+def plot_m2(analyses):
+    band = (lambda a, s: a["log10_m2_mean"].values + s * a["log10_m2_std"].values)
+    return _timeseries(analyses, "time", "log10_m2_mean", lambda a: band(a, -1),
+                       lambda a: band(a, 1), r"$\langle \log_{10} m_2 \rangle$",
+                       band="± 1 standard deviation over realizations")[0]
+
+
+#: the reference values of beta (m2 ~ t^beta) drawn on the beta plot: (beta, line style,
+#: meaning); the linear chain's exponents after a single-bead excitation (docs/MODEL.md §6)
+BETA_REFERENCES = ((0.5, ":", "β = 0.5: sub-diffusive (linear chain, displacement)"),
+                   (1.5, "-.", "β = 1.5: super-diffusive (linear chain, momentum)"),
+                   (1.0, "--", "β = 1: diffusive"),
+                   (2.0, "-", "β = 2: ballistic"))  # the legend's two columns
+
+
+def plot_beta(analyses):
+    ci = (lambda a, v: a[v].values if v in a else None)
+    levels = sorted({float(a.attrs.get("bootstrap_confidence", 0.95)) for a in analyses
+                     if "beta_ci_low" in a})
+    band = ("" if not levels else
+            "/".join(f"{100 * c:g}%" for c in levels) + " bootstrap band over realizations")
+    fig, ax = _timeseries(analyses, "beta_time", "beta", lambda a: ci(a, "beta_ci_low"),
+                          lambda a: ci(a, "beta_ci_high"),
+                          r"$\beta = d\langle\log_{10} m_2\rangle / d\log_{10} t$",
+                          refs=BETA_REFERENCES, band=band, figsize=(6.4, 4.8))
+    shaded = None
+    for a in analyses:  # shade the end of the grid that LOWESS sees one-sided
+        x = np.log10(a["beta_time"].values)
+        k = int(a.attrs.get("beta_end_points", 0))
+        if 0 < k < x.size:
+            shaded = ax.axvspan(x[-k], x[-1], color="0.9", zorder=0,
+                                label="one-sided smoothing (last half window)")
+    if shaded is not None:
+        leg = ax.get_legend()
+        ax.legend(handles=[*leg.legend_handles, shaded])
+    return fig
+
+
+def plot_participation(analyses):
+    band = (lambda a, s: a["participation_mean"].values + s * a["participation_sem"].values)
+    return _timeseries(analyses, "time", "participation_mean", lambda a: band(a, -1),
+                       lambda a: band(a, 1), r"$\langle P \rangle$", logy=True,
+                       band="± 1 standard error over realizations")[0]
+
+
+#: the paper's regime boundaries in the amplitude (displacement u; momentum u-dot ~ 10 for the
+#: highly nonlinear one), drawn by plot_amplitude
+REGIME_BOUNDARIES = ((0.1, ":", "near linear | weakly nonlinear (0.1)"),
+                     (1.0, "--", "weakly | highly nonlinear (u ~ 1)"),
+                     (10.0, "-.", "momentum: highly nonlinear (u̇ ~ 10)"))
+
+
+def plot_amplitude(analyses):
+    """beta(t_max) with its band, <P>* and (where the runs watched gaps) the fraction of
+    realizations with a gap near n0, against the excitation amplitude: one line per kind of
+    excitation (or other parameter that differs), the paper's regime boundaries marked."""
+    from matplotlib.lines import Line2D
+
+    plt = _plt()
+    have = _need(analyses, "participation_star", "amplitude", "analysis files of runs")
+    gaps = all("gap_ever_near" in a.attrs for a in have)
+    fig, axes = plt.subplots(3 if gaps else 2, 1, figsize=(6, 9 if gaps else 6.8),
+                             sharex=True, layout="constrained")
+    groups = pstar_groups(have, "excitation.amplitude", ignore=("integration.", "ensemble."))
+    tmax = max(float(a["time"].values[-1]) for a in have)
+    for label, group in groups:
+        amp = np.array([float(a.attrs.get("amplitude", np.nan)) for a in group])
+        o = np.argsort(amp)
+        g = [group[i] for i in o]
+        amp = amp[o]
+        b = np.array([float(a.attrs.get("beta_last", np.nan)) for a in g])
+        lo = np.array([float(a.attrs.get("beta_last_ci_low", np.nan)) for a in g])
+        hi = np.array([float(a.attrs.get("beta_last_ci_high", np.nan)) for a in g])
+        (line,) = axes[0].plot(amp, b, "o-", ms=4, label=label or rf"$\beta(t = {tmax:g})$")
+        axes[0].fill_between(amp, lo, hi, color=line.get_color(), alpha=0.25, lw=0)
+        ps = np.array([float(a["participation_star"]) for a in g])
+        se = np.array([float(a["participation_star"].attrs.get("standard_error", np.nan))
+                       for a in g])
+        axes[1].errorbar(amp, ps, yerr=se, marker="o", ms=4, capsize=3, color=line.get_color())
+        if gaps:
+            axes[2].plot(amp, [float(a.attrs["gap_ever_near"]) for a in g], "o-", ms=4,
+                         color=line.get_color())
+    color = axes[0].lines[0].get_color() if len(groups) == 1 else "0.3"
+    levels = sorted({float(a.attrs.get("bootstrap_confidence", 0.95)) for a in have})
+    handles = axes[0].get_legend_handles_labels()[0]
+    handles.append(_band_patch("/".join(f"{100 * c:g}%" for c in levels)
+                               + " bootstrap band over realizations"))
+    handles.append(Line2D([], [], color="0.8", lw=0.8, label="β = 0.5, 1, 1.5"))
+    axes[0].legend(handles=handles)
+    axes[1].legend(loc="best", handles=[Line2D([], [], color=color, marker="o", ms=4,
+                                   label=r"$\langle P \rangle^*$, bars: ± 1 standard error "
+                                         "over realizations")])
+    if gaps:
+        axes[2].legend(loc="best", handles=[Line2D([], [], color=color, marker="o", ms=4,
+                                       label="fraction of realizations with a gap at "
+                                             r"$|n - n_0| \leq 4$ (ever)")])
+    bounds = []
+    for ax in axes:
+        ax.set_xscale("log")
+        for x, ls, text in REGIME_BOUNDARIES:
+            ln = ax.axvline(x, ls=ls, lw=0.8, color="0.5", label=text)
+            if ax is axes[0]:
+                bounds.append(ln)
+    fig.legend(handles=bounds, loc="outside lower center", ncols=2,
+               title="the paper's regime boundaries")
+    axes[0].set_ylabel(rf"$\beta(t = {tmax:g})$")
+    for y in (0.5, 1.0, 1.5):
+        axes[0].axhline(y, lw=0.8, color="0.8")
+    axes[1].set_yscale("log")
+    axes[1].set_ylabel(r"$\langle P \rangle^*$")
+    if gaps:
+        axes[2].set_ylabel("realizations with a gap\nnear $n_0$ (ever)")
+        axes[2].set_ylim(-0.03, 1.03)
+    axes[-1].set_xlabel(r"amplitude $u$ or $\dot u$")
+    return fig
+
+
+def plot_center(analyses):
+    return _timeseries(analyses, "time", "center_energy_mean",
+                       ylabel=r"$\langle h_{n_0} \rangle$", logy=True)[0]
+
+
+#: spec keys that never tell runs apart in a figure (where and how they ran, what they observe)
+_NOT_PARAMETERS = ("output.", "observe.", "ensemble.backend", "ensemble.scheduler",
+                   "integration.window")
+
+
+def _flat(d, prefix=""):
+    out = {}
+    for k, v in (d or {}).items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def _run_parameters(a: xr.Dataset) -> dict:
+    """The run's spec as dotted key -> value (from the 'spec' attribute the run file carries)."""
+    import yaml
+
+    try:
+        spec = yaml.safe_load(a.attrs.get("spec", "")) or {}
+    except yaml.YAMLError:
+        spec = {}
+    flat = _flat(spec) if isinstance(spec, dict) else {}
+    return {k: v for k, v in flat.items() if not k.startswith(_NOT_PARAMETERS)}
+
+
+def pstar_groups(analyses, across: str = "chain.alpha",
+                 ignore: tuple = ()) -> list[tuple[str, list]]:
+    """Group analyses into lines of <P>* against ``across``: one group per combination of the
+    other parameters that differ between the runs (e.g. the amplitudes of a sweep), labelled
+    ``leaf=value`` in sweep-file style (sweep.format_value); [("", all)] when nothing else
+    differs.  Keys that start with one of ``ignore`` never split a line (e.g. the dt that goes
+    with each amplitude of a sweep)."""
+    params = [_run_parameters(a) for a in analyses]
+    keys = sorted({k for p in params for k in p})
+    varying = [k for k in keys if k != across and not k.startswith(ignore or ("\0",))
+               and len({repr(p.get(k)) for p in params}) > 1]
+    groups: dict = {}
+    for a, p in zip(analyses, params):
+        label = ", ".join(f"{k.split('.')[-1]}={format_value(p.get(k))}" for k in varying)
+        groups.setdefault(tuple(repr(p.get(k)) for k in varying), (label, []))[1].append(a)
+    return list(groups.values())
+
+
+#: at most this many alpha values are each a tick of the pstar plot (more: matplotlib's ticks)
+PSTAR_ALPHA_TICKS = 12
+
+
+def plot_pstar(analyses):
+    """<P>* against alpha (Fig. 2d): one line per combination of the other parameters; the
+    ticks are the alphas of the runs (a single alpha: one tick, the axis a half unit either
+    side)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5, 4), layout="constrained")
+    groups = pstar_groups(analyses)
+    alphas = set()
+    for label, group in groups:
+        al = np.array([float(a.attrs.get("alpha", np.nan)) for a in group])
+        ps = np.array([float(a["participation_star"]) for a in group])
+        se = np.array([float(a["participation_star"].attrs.get("standard_error", np.nan))
+                       for a in group])
+        o = np.argsort(al)
+        ax.errorbar(al[o], ps[o], yerr=se[o], marker="o", capsize=3, label=label or None)
+        alphas |= {x for x in al.tolist() if math.isfinite(x)}
+    ax.set_yscale("log")
+    ticks = sorted(alphas)
+    if 0 < len(ticks) <= PSTAR_ALPHA_TICKS:
+        ax.set_xticks(ticks, [format_value(x) for x in ticks])
+        ax.set_xticks([], minor=True)
+        if len(ticks) == 1:
+            ax.set_xlim(ticks[0] - 0.5, ticks[0] + 0.5)
+    ax.set_xlabel(r"$\alpha$")
+    ax.set_ylabel(r"$\langle P \rangle^*$")
+    if len(groups) > 1:
+        ax.legend()
+    return fig
