@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
@@ -80,6 +82,18 @@ def draw_radii(N: int, alpha: float, seed: int, realization: int) -> np.ndarray:
     return 1.0 + (alpha - 1.0) * rng.random(N + 2)
 
 
+class ChainArrays(NamedTuple):
+    """The chain as the numba kernels take it (forces.py, integrators.py, measures.py): the
+    model code and the arrays of ``Chain``, in one argument."""
+
+    model: int  # HERTZ, HERTZ_F0 or HARMONIC
+    invm: np.ndarray  # 1/m'_n of beads 0..N+1 (0 at the walls)
+    A: np.ndarray  # A'_n of contacts 1..N+1 (index 0 unused)
+    delta: np.ndarray  # delta'_n (0 when F = 0)
+    invdelta: np.ndarray  # 1/delta'_n
+    K: np.ndarray  # K'_n
+
+
 @dataclass
 class Chain:
     """One realization in normalized units, as flat float64 arrays for the kernels.
@@ -100,6 +114,16 @@ class Chain:
     @property
     def N(self) -> int:
         return self.radii.size - 2
+
+    @cached_property
+    def kernel(self) -> ChainArrays:
+        """The arrays as the kernels take them (built once; the arrays are shared, not copied)."""
+        return ChainArrays(int(self.model), self.invm, self.A, self.delta, self.invdelta, self.K)
+
+    @property
+    def masses(self) -> np.ndarray:
+        """m'_n of beads 1..N, in units of m~ (docs/MODEL.md §2)."""
+        return 1.0 / self.invm[1:-1]
 
 
 def model_code(model: str, precompression: bool) -> int:
@@ -126,8 +150,3 @@ def build_chain(radii: np.ndarray, alpha: float, model: int) -> Chain:
     invm = 1.0 / r**3
     invm[0] = invm[-1] = 0.0
     return Chain(model, np.asarray(radii, dtype=np.float64), invm, A, delta, invdelta, K)
-
-
-def masses(chain: Chain) -> np.ndarray:
-    """m'_n of beads 1..N (normalized)."""
-    return 1.0 / chain.invm[1:-1]

@@ -11,17 +11,40 @@ the contact force is (1/6)[1 + y]_+^(3/2), and only its change
 (computed division-free, see g_hertz)
 enters the bead force f_n = (g(y_n) - g(y_{n+1})) / 6.  g(0) = 0 exactly, so a chain at rest
 stays exactly at rest, and there is no cancellation for tiny y.
+
+Arguments: the chain as one ``chain.ChainArrays`` (model code, invm, A, delta, invdelta, K), the
+scratch arrays as one ``Scratch`` and a deviation vector as one ``Deviation``; the outer kernels
+unpack them on entry, the loop kernels (``_contact_forces`` ...) take plain arrays.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
+import numpy as np
 from numba import njit
 
 from .chain import HERTZ, HERTZ_F0
 
 _SIXTH = 1.0 / 6.0
+
+
+class Scratch(NamedTuple):
+    """Scratch arrays of length N+2 the kernels overwrite: contact forces c, stiffnesses k,
+    and w (the corrector's M^-1 f, the tangent kick's force changes)."""
+
+    c: np.ndarray
+    k: np.ndarray
+    w: np.ndarray
+
+
+class Deviation(NamedTuple):
+    """A deviation vector (du, dp) of beads 0..N+1 (tangent dynamics, docs/CHAOS.md); arrays
+    of size 0: none."""
+
+    du: np.ndarray
+    dp: np.ndarray
 
 
 @njit(inline="always")
@@ -116,9 +139,12 @@ def _contact_forces_stiffness(model, u, A, invdelta, K, c, k):
 
 
 @njit(**_JIT)
-def kick(model, h, u, p, invm, A, invdelta, K, c, lo, hi, hd=0.0):
+def kick(chain, h, u, p, scratch, lo, hi, hd=0.0):
     """p_n += h f_n(u) for n = lo..hi (one sqrt per contact); then, if hd != 0, the drift
-    u_n += hd p_n / m_n that follows it, fused into the same pass.  ``c`` is scratch."""
+    u_n += hd p_n / m_n that follows it, fused into the same pass.  ``chain``: ChainArrays;
+    ``scratch``: Scratch (only c is used)."""
+    model, invm, A, invdelta, K = chain.model, chain.invm, chain.A, chain.invdelta, chain.K
+    c = scratch.c
     a, b = lo - 1, hi + 2
     uu, pp, cc, mm = u[a:b], p[a:b], c[a:b], invm[a:b]
     _contact_forces(model, uu, A[a:b], invdelta[a:b], K[a:b], cc)
@@ -133,12 +159,16 @@ def kick(model, h, u, p, invm, A, invdelta, K, c, lo, hi, hd=0.0):
 
 
 @njit(**_JIT)
-def kick_tangent(model, h, u, p, du, dp, invm, A, invdelta, K, c, k, w, lo, hi, hd=0.0):
+def kick_tangent(chain, h, u, p, dev, scratch, lo, hi, hd=0.0):
     """The kick and its tangent map at the same u (docs/CHAOS.md), one sqrt per contact:
     p_n += h f_n(u) as ``kick``, and dp_n += h (dc_n - dc_{n+1}) = -h (H(u) du)_n with
     dc_i = k_i (du_{i-1} - du_i) the change of contact force i (k_i = 0 across an open gap,
     and for F = 0 wherever a contact does not touch); then, if hd != 0, the drift that
-    follows, for (u, p) and for (du, dp), fused into the same pass.  c, k, w are scratch."""
+    follows, for (u, p) and for (du, dp), fused into the same pass.  ``chain``: ChainArrays;
+    ``dev``: the Deviation (du, dp); ``scratch``: Scratch (c, k, w)."""
+    model, invm, A, invdelta, K = chain.model, chain.invm, chain.A, chain.invdelta, chain.K
+    du, dp = dev.du, dev.dp
+    c, k, w = scratch.c, scratch.k, scratch.w
     a, b = lo - 1, hi + 2
     uu, pp, cc, mm = u[a:b], p[a:b], c[a:b], invm[a:b]
     duu, dpp, kk, ww = du[a:b], dp[a:b], k[a:b], w[a:b]
@@ -176,13 +206,15 @@ def drift(h, u, p, invm, lo, hi):
 
 
 @njit(**_JIT)
-def corrector(model, h3, u, p, invm, A, invdelta, K, c, k, w, lo, hi, hd=0.0):
+def corrector(chain, h3, u, p, scratch, lo, hi, hd=0.0):
     """SABA corrector kick p <- p - h3 * H(u) M^-1 f(u) (docs/MODEL.md §4), then the drift hd.
 
     H is the tridiagonal Hessian of V: (H w)_n = k_n (w_n - w_{n-1}) + k_{n+1} (w_n - w_{n+1})
     with w = M^-1 f and w = 0 at the walls (or at the rest sites just outside lo..hi).
-    ``c``, ``k``, ``w`` are scratch arrays.
+    ``chain``: ChainArrays; ``scratch``: Scratch (c, k, w).
     """
+    model, invm, A, invdelta, K = chain.model, chain.invm, chain.A, chain.invdelta, chain.K
+    c, k, w = scratch.c, scratch.k, scratch.w
     a, b = lo - 1, hi + 2
     uu, pp, mm, cc, kk, ww = u[a:b], p[a:b], invm[a:b], c[a:b], k[a:b], w[a:b]
     _contact_forces_stiffness(model, uu, A[a:b], invdelta[a:b], K[a:b], cc, kk)
@@ -201,8 +233,10 @@ def corrector(model, h3, u, p, invm, A, invdelta, K, c, k, w, lo, hi, hd=0.0):
 
 
 @njit(**_JIT)
-def bead_energies(model, u, p, invm, A, delta, invdelta, K, out, lo, hi):
-    """E_n = p_n^2 / (2 m_n) + (V_n + V_{n+1}) / 2 for n = lo..hi (Eq. 3); others untouched."""
+def bead_energies(chain, u, p, out, lo, hi):
+    """E_n = p_n^2 / (2 m_n) + (V_n + V_{n+1}) / 2 for n = lo..hi (Eq. 3); others untouched.
+    ``chain``: ChainArrays."""
+    model, invm, A, delta, invdelta, K = chain
     vl = contact_energy(model, u[lo - 1] - u[lo], A[lo], delta[lo], invdelta[lo], K[lo])
     for n in range(lo, hi + 1):
         vr = contact_energy(model, u[n] - u[n + 1], A[n + 1], delta[n + 1], invdelta[n + 1],

@@ -14,12 +14,17 @@ follows a kick or a corrector is fused into that stage's last pass over the bead
 Tangent dynamics (docs/CHAOS.md): the same loop carries a deviation vector (du, dp) through the
 exact tangent map of every stage — a drift du += c tau M^-1 dp, a kick dp -= c tau H(u) du at
 the u of that kick — for the methods without a corrector (names.TANGENT_METHODS).
+
+The kernels take their arrays as named tuples: the method's table (``Stages``), the chain
+(chain.ChainArrays), the scratch arrays and the deviation vector (forces.Scratch,
+forces.Deviation), the active window (``Window``) and the gap watch (``Watch``).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -27,8 +32,34 @@ from numba import njit
 from .forces import corrector, drift, kick, kick_tangent
 from .names import METHOD_NAMES
 
+#: stage kinds (compile-time constants in the kernels)
 DRIFT, KICK, CORRECTOR = 0, 1, 2
-_KIND_NAMES = {DRIFT: "drift", KICK: "kick", CORRECTOR: "corrector"}
+
+
+class Stages(NamedTuple):
+    """A method's stage table as the kernels take it: kinds (int64) and coefficients."""
+
+    kinds: np.ndarray
+    coefs: np.ndarray
+
+
+class Window(NamedTuple):
+    """The active window: ``win`` = [lo, hi] (int64, updated in place), grown every
+    ``check_every`` steps (0: never, the beads win[0]..win[1] always) by ``reach`` sites per
+    step (Method.reach_per_step) plus margins."""
+
+    win: np.ndarray
+    check_every: int
+    reach: int
+
+
+class Watch(NamedTuple):
+    """The gap watch: contacts lo .. lo + first_open.size - 1 (first_open int64, -1 = never
+    open; size 0: no watch), numbered from step0 steps done before the call."""
+
+    lo: int
+    first_open: np.ndarray
+    step0: int
 
 
 @dataclass(frozen=True)
@@ -40,12 +71,9 @@ class Method:
     reference: str
 
     @property
-    def kinds_array(self) -> np.ndarray:
-        return np.array(self.kinds, dtype=np.int64)
-
-    @property
-    def coefs_array(self) -> np.ndarray:
-        return np.array(self.coefs, dtype=np.float64)
+    def stages(self) -> Stages:
+        """The stage table as the kernels take it (integrate)."""
+        return Stages(np.array(self.kinds, dtype=np.int64), np.array(self.coefs, dtype=np.float64))
 
     def __post_init__(self):
         if self.kinds != tuple(reversed(self.kinds)) or len(self.kinds) < 3:
@@ -64,9 +92,6 @@ class Method:
     def reach_per_step(self) -> int:
         """Sites a disturbance can advance per step: 1 per kick, 2 per corrector (unmerged)."""
         return sum(1 if k == KICK else 2 if k == CORRECTOR else 0 for k in self.kinds)
-
-    def describe(self) -> str:
-        return " ".join(f"{_KIND_NAMES[k]}({c:.6g})" for k, c in zip(self.kinds, self.coefs))
 
 
 _C1 = 0.5 - math.sqrt(3.0) / 6.0
@@ -118,28 +143,27 @@ def get_method(name: str) -> Method:
 
 
 @njit(cache=True)
-def _stage(kind, a, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi, ad, du, dp):
-    """Apply one stage (coefficient a); a kick or corrector also applies the drift ad that
-    follows it, fused into its last pass (ad = 0: none).  With a deviation vector (du, dp of
-    size > 0) the stage's tangent map is applied to it too: a drift moves du by a tau M^-1 dp,
-    a kick moves dp by -a tau H(u) du at the u of that kick (forces.kick_tangent).  The
-    corrector has no tangent here (Stepper refuses SABA2C with one)."""
-    tangent = du.size > 0
-    if kind == 0:
-        drift(a * tau, u, p, invm, lo, hi)
+def _stage(kind, h, hd, chain, u, p, scratch, dev, lo, hi):
+    """Apply one stage of step h (a tau for a drift or kick, a tau^3 for a corrector, a its
+    coefficient); a kick or corrector also applies the drift of step hd that follows it, fused
+    into its last pass (hd = 0: none).  With a deviation vector ``dev`` (arrays of size > 0)
+    the stage's tangent map is applied to it too: a drift moves du by h M^-1 dp, a kick moves
+    dp by -h H(u) du at the u of that kick (forces.kick_tangent).  The corrector has no tangent
+    here (Stepper refuses SABA2C with one)."""
+    tangent = dev.du.size > 0
+    if kind == DRIFT:
+        drift(h, u, p, chain.invm, lo, hi)
         if tangent:
-            drift(a * tau, du, dp, invm, lo, hi)
-    elif kind == 1:
+            drift(h, dev.du, dev.dp, chain.invm, lo, hi)
+    elif kind == KICK:
         if tangent:
-            kick_tangent(model, a * tau, u, p, du, dp, invm, A, invdelta, K, c, k, w, lo, hi,
-                         ad * tau)
+            kick_tangent(chain, h, u, p, dev, scratch, lo, hi, hd)
         else:
-            kick(model, a * tau, u, p, invm, A, invdelta, K, c, lo, hi, ad * tau)
+            kick(chain, h, u, p, scratch, lo, hi, hd)
     else:
         if tangent:  # not reachable through the spec or Stepper.follow, which refuse it first
             raise ValueError("the corrector has no tangent map")
-        corrector(model, a * tau * tau * tau, u, p, invm, A, invdelta, K, c, k, w, lo, hi,
-                  ad * tau)
+        corrector(chain, h, u, p, scratch, lo, hi, hd)
 
 
 @njit(cache=True)
@@ -159,24 +183,24 @@ def _stream(kinds, coefs, i, total):
 
 
 @njit(cache=True)
-def _moves(u, p, du, dp, n):
-    """Is bead n away from rest: u, p (or the deviation vector du, dp, if any) non-zero?"""
+def _moves(u, p, dev, n):
+    """Is bead n away from rest: u, p (or the deviation vector dev, if any) non-zero?"""
     if u[n] != 0.0 or p[n] != 0.0:
         return True
-    return du.size > 0 and (du[n] != 0.0 or dp[n] != 0.0)
+    return dev.du.size > 0 and (dev.du[n] != 0.0 or dev.dp[n] != 0.0)
 
 
 @njit(cache=True)
-def _support_window(u, p, lo, hi, N, margin, du, dp):
+def _support_window(u, p, dev, lo, hi, N, margin):
     """Grow [lo, hi] to cover every non-zero u or p (and du, dp) in it, plus ``margin`` sites
     each side.  The deviation vector obeys the same light cone as the orbit."""
     a = lo
-    while a <= hi and not _moves(u, p, du, dp, a):
+    while a <= hi and not _moves(u, p, dev, a):
         a += 1
     if a > hi:  # nothing moves: keep the window
         return lo, hi
     b = hi
-    while not _moves(u, p, du, dp, b):
+    while not _moves(u, p, dev, b):
         b -= 1
     return max(1, min(lo, a - margin)), min(N, max(hi, b + margin))
 
@@ -195,28 +219,32 @@ def watch_gaps(u, delta, lo, first_open, step, a, b):
 
 
 @njit(cache=True)
-def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, k, w, win,
-              check_every, reach, delta, watch_lo, first_open, step0, du, dp):
-    """Advance (u, p) by n_steps steps of size tau with the method (kinds, coefs).
+def integrate(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev):
+    """Advance (u, p) by n_steps steps of size tau with the method ``stages`` (Stages).
 
-    Acts on the beads win[0]..win[1] and returns with the state synchronized.  With
-    check_every > 0 the window is an active region: every check_every steps it grows to cover
-    the non-zero sites plus the distance a disturbance can travel before the next check
-    (``reach`` sites per step, see Method.reach_per_step).  Sites outside it are exactly at
+    ``chain``: chain.ChainArrays; ``scratch``: forces.Scratch, arrays of length N+2.  Acts on
+    the beads window.win[0]..win[1] and returns with the state synchronized.  With
+    window.check_every > 0 the window is an active region: every check_every steps it grows to
+    cover the non-zero sites plus the distance a disturbance can travel before the next check
+    (window.reach sites per step, see Method.reach_per_step).  Sites outside it are exactly at
     rest (exact-rest forces) and would stay exactly 0 if integrated, so the result is
-    bit-identical to integrating the whole chain.  win is updated in place.  ``c``, ``k``,
-    ``w`` are scratch arrays of length N+2.
+    bit-identical to integrating the whole chain.  window.win is updated in place.
 
-    Gap watch: before every kick, the contacts watch_lo .. watch_lo + first_open.size - 1 are
-    checked at the u that kick uses (watch_gaps); a contact seen open for the first time gets
-    first_open = the number of steps done before the step it happens in (step0 for the first
-    step of this call: its time is then the start of that step, within one tau of the kick).
-    first_open of size 0: no watch.  It only reads u: the numbers are the same.
+    Gap watch (``watch``, a Watch): before every kick, the contacts watch.lo ..
+    watch.lo + first_open.size - 1 are checked at the u that kick uses (watch_gaps); a contact
+    seen open for the first time gets first_open = the number of steps done before the step it
+    happens in (watch.step0 for the first step of this call: its time is then the start of
+    that step, within one tau of the kick).  first_open of size 0: no watch.  It only reads u:
+    the numbers are the same.
 
-    Tangent dynamics: with du, dp of size N+2 (size 0: none) the deviation vector is advanced
-    by the tangent map of every stage (see _stage), and the window covers its support too.
-    The orbit's numbers are the same with or without it.
+    Tangent dynamics: with a deviation vector ``dev`` (forces.Deviation) of arrays of size N+2
+    (size 0: none) it is advanced by the tangent map of every stage (see _stage), and the
+    window covers its support too.  The orbit's numbers are the same with or without it.
     """
+    kinds, coefs = stages
+    win, check_every, reach = window
+    watch_lo, first_open, step0 = watch
+    delta = chain.delta
     if n_steps <= 0:
         return
     N = u.size - 2
@@ -228,17 +256,18 @@ def integrate(kinds, coefs, n_steps, tau, model, u, p, invm, A, invdelta, K, c, 
     i = 0
     while i < total:
         if check_every > 0 and i >= next_check:
-            lo, hi = _support_window(u, p, lo, hi, N, margin, du, dp)
+            lo, hi = _support_window(u, p, dev, lo, hi, N, margin)
             next_check += check_every * per
         kind, a = _stream(kinds, coefs, i, total)
-        if kind == 1 and first_open.size > 0:  # a kick is stage i >= 1, of step (i - 1) // per
+        if kind == KICK and first_open.size > 0:  # a kick is stage i >= 1, of step (i - 1) // per
             watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per, lo, hi + 1)
         ad = 0.0
-        if kind != 0 and i + 1 < total:
+        if kind != DRIFT and i + 1 < total:
             kind2, a2 = _stream(kinds, coefs, i + 1, total)
-            if kind2 == 0:  # fuse the following drift into this kick / corrector
+            if kind2 == DRIFT:  # fuse the following drift into this kick / corrector
                 ad = a2
-        _stage(kind, a, tau, model, u, p, invm, A, invdelta, K, c, k, w, lo, hi, ad, du, dp)
+        h = a * tau * tau * tau if kind == CORRECTOR else a * tau
+        _stage(kind, h, ad * tau, chain, u, p, scratch, dev, lo, hi)
         i += 2 if ad != 0.0 else 1
     win[0] = lo
     win[1] = hi

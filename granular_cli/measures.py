@@ -31,8 +31,10 @@ def energy_moments(E, n0, lo, hi):
 
 
 @njit(cache=True)
-def hamiltonian(model, u, p, invm, A, delta, invdelta, K, lo, hi):
-    """H = sum_{n=lo..hi} p_n^2/(2 m_n) + sum_{c=lo..hi+1} V_c: the conserved energy."""
+def hamiltonian(chain, u, p, lo, hi):
+    """H = sum_{n=lo..hi} p_n^2/(2 m_n) + sum_{c=lo..hi+1} V_c: the conserved energy.
+    ``chain``: chain.ChainArrays."""
+    model, invm, A, delta, invdelta, K = chain
     h = 0.0
     for n in range(lo, hi + 1):
         h += 0.5 * p[n] * p[n] * invm[n]
@@ -45,14 +47,12 @@ def energies(chain: Chain, u: np.ndarray, p: np.ndarray, out: np.ndarray | None 
     """Bead energies E_n, n = 0..N+1 (zero at the walls), in normalized energy units."""
     if out is None:
         out = np.zeros(u.size)
-    bead_energies(chain.model, u, p, chain.invm, chain.A, chain.delta, chain.invdelta, chain.K,
-                  out, 1, chain.N)
+    bead_energies(chain.kernel, u, p, out, 1, chain.N)
     return out
 
 
 def total_energy(chain: Chain, u: np.ndarray, p: np.ndarray) -> float:
-    return hamiltonian(chain.model, u, p, chain.invm, chain.A, chain.delta, chain.invdelta,
-                       chain.K, 1, chain.N)
+    return hamiltonian(chain.kernel, u, p, 1, chain.N)
 
 
 def gap_open(chain: Chain, u: np.ndarray, contacts: np.ndarray) -> np.ndarray:

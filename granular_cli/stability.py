@@ -68,7 +68,7 @@ def _stiffnesses(chain: Chain, u: np.ndarray) -> np.ndarray:
 def _tridiagonal(chain: Chain, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Diagonal d and off-diagonal e of S = M^-1/2 K(u) M^-1/2 (symmetric, tridiagonal)."""
     k = _stiffnesses(chain, u)
-    m = 1.0 / chain.invm[1:-1]
+    m = chain.masses
     s = 1.0 / np.sqrt(m)
     return (k[1:-1] + k[2:]) / m, -k[2:-1] * s[:-1] * s[1:]
 

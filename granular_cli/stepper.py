@@ -12,7 +12,8 @@ from typing import Optional, Union
 import numpy as np
 
 from .chain import Chain
-from .integrators import CORRECTOR, Method, get_method, integrate
+from .forces import Deviation, Scratch
+from .integrators import CORRECTOR, Method, Watch, Window, get_method, integrate
 from .names import TANGENT_METHODS
 
 
@@ -31,18 +32,18 @@ class Stepper:
                  start: Optional[int] = None):
         m = method if isinstance(method, Method) else get_method(method)
         self.chain, self.method, self.dt = chain, m, dt
-        self._kinds, self._coefs = m.kinds_array, m.coefs_array
-        self._c, self._k, self._w = (np.zeros(chain.N + 2) for _ in range(3))
-        self.windowed = window
         n = chain.N
         s = start if start is not None else (n + 1) // 2
         self.window = np.array([s, s] if window else [1, n], dtype=np.int64)
+        self.windowed = window
+        self._stages = m.stages
+        self._scratch = Scratch(*(np.zeros(n + 2) for _ in range(3)))
         self._check = self.CHECK_EVERY if window else 0
         self._reach = m.reach_per_step()
         self.watch_lo = 1
         self.first_open = np.zeros(0, np.int64)
         self.tangent: Optional[Tangent] = None
-        self._none = np.zeros(0)
+        self._none = Deviation(np.zeros(0), np.zeros(0))
 
     def watch(self, contacts: np.ndarray, first_open: Optional[np.ndarray] = None) -> None:
         """Check the consecutive ``contacts`` for an opening before every kick from now on:
@@ -71,13 +72,11 @@ class Stepper:
         """n_steps steps; step0 = the steps done before (it only numbers the gap watch's).
         A followed deviation vector is renormalized afterwards if its norm left the safe
         range (Tangent.keep_safe)."""
-        c = self.chain
         w = self.tangent
-        integrate(self._kinds, self._coefs, int(n_steps), float(self.dt), int(c.model), u, p,
-                  c.invm, c.A, c.invdelta, c.K, self._c, self._k, self._w, self.window,
-                  self._check, self._reach, c.delta, self.watch_lo, self.first_open,
-                  int(step0), self._none if w is None else w.du,
-                  self._none if w is None else w.dp)
+        integrate(self._stages, int(n_steps), float(self.dt), self.chain.kernel, u, p,
+                  self._scratch, Window(self.window, self._check, self._reach),
+                  Watch(self.watch_lo, self.first_open, int(step0)),
+                  self._none if w is None else Deviation(w.du, w.dp))
         if w is not None:
             w.keep_safe()
 

@@ -41,6 +41,7 @@ F, O, C, E, S = ("granular_cli/forces.py", "granular_cli/measures.py", "granular
                  "granular_cli/ensemble.py", "granular_cli/spec.py")
 R = "granular_cli/observables.py"  # the observable rows
 I, A, SC = "granular_cli/integrators.py", "granular_cli/analysis.py", "granular_cli/schedule.py"
+ST = "granular_cli/stepper.py"  # Stepper and Tangent
 
 #: (file, old text, new text, description)
 MUTATIONS = [
@@ -160,7 +161,7 @@ MUTATIONS = [
     (I, "watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per, lo, hi + 1)",
         "watch_gaps(u, delta, watch_lo, first_open, step0 + (i - 1) // per + 1, lo, hi + 1)",
         "gap watch: step numbered one late"),
-    (I, "if kind == 1 and first_open.size > 0:", "if kind == 0 and first_open.size > 0:",
+    (I, "if kind == KICK and first_open.size > 0:", "if kind == DRIFT and first_open.size > 0:",
         "gap watch: at the drifts instead of the kicks"),
     (I, "if delta[n] + u[n - 1] - u[n] < 0.0:", "if u[n - 1] - u[n] < 0.0:",
         "gap watch: ignores delta"),
@@ -193,13 +194,13 @@ MUTATIONS = [
     (F, "            pp[i] = pp[i] + h * (cc[i] - cc[i + 1])  # the orbit's kick, as in kick",
         "            pp[i] = pp[i] + h * (cc[i] - cc[i - 1])  # the orbit's kick, as in kick",
         "kick with tangent (unfused): the orbit's contacts shifted"),
-    (I, "            drift(a * tau, du, dp, invm, lo, hi)",
-        "            drift(0.5 * a * tau, du, dp, invm, lo, hi)", "tangent drift: half the step"),
-    (I, "    return du.size > 0 and (du[n] != 0.0 or dp[n] != 0.0)",
+    (I, "            drift(h, dev.du, dev.dp, chain.invm, lo, hi)",
+        "            drift(0.5 * h, dev.du, dev.dp, chain.invm, lo, hi)", "tangent drift: half the step"),
+    (I, "    return dev.du.size > 0 and (dev.du[n] != 0.0 or dev.dp[n] != 0.0)",
         "    return False", "window ignores the deviation vector"),
-    (E, "            self.log_norm += float(np.log(n))", "            self.log_norm += float(np.log10(n))",
+    (ST, "            self.log_norm += float(np.log(n))", "            self.log_norm += float(np.log10(n))",
         "renormalization: log10 instead of ln"),
-    (E, "        if not self.SAFE[0] < n < self.SAFE[1]:", "        if False:",
+    (ST, "        if not self.SAFE[0] < n < self.SAFE[1]:", "        if False:",
         "no renormalization out of the safe range"),
     (E, "        g /= np.sqrt(np.sum(g * g))", "        g /= np.sum(g * g)",
         "random w(0) not a unit vector"),

@@ -19,8 +19,8 @@ import pytest
 from granular_cli import spec_from_dict
 from granular_cli.chain import HARMONIC, HERTZ, HERTZ_F0, build_chain
 from granular_cli.ensemble import run_realization
-from granular_cli.forces import (_contact_forces, _contact_forces_stiffness, corrector, drift,
-                                 kick)
+from granular_cli.forces import (Scratch, _contact_forces, _contact_forces_stiffness, corrector,
+                                 drift, kick)
 from granular_cli.measures import energies, energy_moments, gap_open, total_energy, velocities
 
 from conftest import small_spec
@@ -255,10 +255,6 @@ def test_velocities_are_p_over_m():
 
 # -- the loop kernels the integrator runs ------------------------------------------------------
 
-def _arrays(c):
-    return c.invm, c.A, c.invdelta, c.K
-
-
 @pytest.mark.parametrize("model", MODELS)
 def test_contact_force_and_stiffness_loops_by_hand(model):
     c, h = code_chain(model), Hand(RADII, ALPHA, model)
@@ -300,16 +296,15 @@ def test_contact_laws_literal_homogeneous():
 def test_kick_adds_h_times_the_hand_force(model):
     c, h = code_chain(model), Hand(RADII, ALPHA, model)
     u, p = np.array(STATES[model]), np.array(P_STATE)
-    invm, A, invdelta, K = _arrays(c)
-    scratch = np.zeros(7)
-    kick(model, 0.3, u, p, invm, A, invdelta, K, scratch, 1, 5)
+    scratch = Scratch(*(np.zeros(7) for _ in range(3)))
+    kick(c.kernel, 0.3, u, p, scratch, 1, 5)
     for n in range(1, 6):
         assert p[n] == pytest.approx(P_STATE[n] + 0.3 * h.force(STATES[model], n), rel=REL)
     np.testing.assert_array_equal(u, STATES[model])  # no drift asked
     assert p[0] == 0.0 and p[6] == 0.0
     # the fused drift: u_n += hd p_n / m_n with the new p
     u, p = np.array(STATES[model]), np.array(P_STATE)
-    kick(model, 0.3, u, p, invm, A, invdelta, K, scratch, 1, 5, -0.7)
+    kick(c.kernel, 0.3, u, p, scratch, 1, 5, -0.7)
     for n in range(1, 6):
         pn = P_STATE[n] + 0.3 * h.force(STATES[model], n)
         assert p[n] == pytest.approx(pn, rel=REL)
@@ -321,13 +316,12 @@ def test_kick_adds_h_times_the_hand_force(model):
 def test_kick_and_drift_touch_only_the_window(model):
     c, h = code_chain(model), Hand(RADII, ALPHA, model)
     u, p = np.array(STATES[model]), np.array(P_STATE)
-    invm, A, invdelta, K = _arrays(c)
-    kick(model, 1.0, u, p, invm, A, invdelta, K, np.zeros(7), 2, 4)
+    kick(c.kernel, 1.0, u, p, Scratch(np.zeros(7), np.zeros(7), np.zeros(7)), 2, 4)
     for n in range(1, 6):
         expect = P_STATE[n] + (h.force(STATES[model], n) if 2 <= n <= 4 else 0.0)
         assert p[n] == pytest.approx(expect, rel=REL)
     u, p = np.array(STATES[model]), np.array(P_STATE)
-    drift(0.25, u, p, invm, 3, 5)
+    drift(0.25, u, p, c.invm, 3, 5)
     for n in range(1, 6):
         expect = STATES[model][n] + (0.25 * P_STATE[n] / h.m[n] if n >= 3 else 0.0)
         assert u[n] == pytest.approx(expect, rel=1e-14)
@@ -342,9 +336,7 @@ def test_corrector_is_minus_h3_hessian_times_acceleration(model, hd):
     c, h = code_chain(model), Hand(RADII, ALPHA, model)
     U = STATES[model]
     u, p = np.array(U), np.array(P_STATE)
-    invm, A, invdelta, K = _arrays(c)
-    z = [np.zeros(7) for _ in range(3)]
-    corrector(model, 0.8, u, p, invm, A, invdelta, K, *z, 1, 5, hd)
+    corrector(c.kernel, 0.8, u, p, Scratch(*(np.zeros(7) for _ in range(3))), 1, 5, hd)
     w = [0.0] + [h.force(U, n) / h.m[n] for n in range(1, 6)] + [0.0]
     k = [0.0] + [h.stiffness(U, n) for n in range(1, 7)]
     big = 0
@@ -362,8 +354,7 @@ def test_corrector_literal_harmonic_homogeneous():
     1..3, H w = (1/4)(2 w_n - w_{n-1} - w_{n+1}) = (-5/16, 1/4, -1/16)."""
     c = build_chain(np.ones(5), 1.0, HARMONIC)
     u, p = np.array([0.0, 1.0, 0.0, 0.0, 0.0]), np.zeros(5)
-    corrector(HARMONIC, 1.0, u, p, c.invm, c.A, c.invdelta, c.K,
-              np.zeros(5), np.zeros(5), np.zeros(5), 1, 3)
+    corrector(c.kernel, 1.0, u, p, Scratch(np.zeros(5), np.zeros(5), np.zeros(5)), 1, 3)
     np.testing.assert_allclose(p, [0.0, 5 / 16, -1 / 4, 1 / 16, 0.0], rtol=1e-14, atol=1e-17)
 
 

@@ -19,10 +19,10 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from granular_cli import spec_from_dict
-from granular_cli.chain import HARMONIC, HERTZ, HERTZ_F0
+from granular_cli.chain import HARMONIC, HERTZ, HERTZ_F0, ChainArrays
 from granular_cli.ensemble import (Stepper, Tangent, initial_state, initial_tangent, make_chain,
                                    run_realization, run_realizations)
-from granular_cli.forces import kick, kick_tangent
+from granular_cli.forces import Deviation, Scratch, kick, kick_tangent
 from granular_cli.spec import SpecError
 
 from conftest import small_spec
@@ -61,7 +61,8 @@ def test_kick_tangent_hand_three_beads():
     invm = np.ones(n)
     z = np.zeros(n)
     c, k, w = np.zeros(n), np.zeros(n), np.zeros(n)
-    kick_tangent(HARMONIC, 0.5, u, p, du, dp, invm, z, z, K, c, k, w, 1, 3)
+    kick_tangent(ChainArrays(HARMONIC, invm, z, z, z, K), 0.5, u, p, Deviation(du, dp),
+                 Scratch(c, k, w), 1, 3)
     # bead 1: 1*(0 - 1) - 2*(1 - (-2)) = -7;  bead 2: 2*(1 + 2) - 3*(-2 - 0.5) = 13.5
     # bead 3: 3*(-2 - 0.5) - 4*(0.5 - 0) = -9.5
     assert dp[1:4] == pytest.approx([0.1 - 3.5, 0.2 + 6.75, 0.3 - 4.75], abs=1e-15)
@@ -74,6 +75,7 @@ def test_kick_tangent_is_the_derivative_of_the_kick(model, prec):
     (k = 0 there) and, for F = 0, at contacts that do not touch."""
     spec = _lyap_spec(**{"chain.N": 12, "chain.precompression": prec})
     ch = make_chain(spec, 0)
+    assert ch.kernel.model == model
     rng = np.random.default_rng(4)
     u = np.zeros(14)
     u[1:13] = 0.3 * rng.standard_normal(12)
@@ -81,17 +83,16 @@ def test_kick_tangent_is_the_derivative_of_the_kick(model, prec):
     du = np.zeros(14)
     du[1:13] = rng.standard_normal(12)
     h, eps = 0.3, 1e-6
-    s = [np.zeros(14) for _ in range(3)]
+    s = Scratch(*(np.zeros(14) for _ in range(3)))
 
     def kicked(uu):
         pp = np.zeros(14)
-        kick(model, h, uu.copy(), pp, ch.invm, ch.A, ch.invdelta, ch.K, s[0], 1, 12)
+        kick(ch.kernel, h, uu.copy(), pp, s, 1, 12)
         return pp
 
     fd = (kicked(u + eps * du) - kicked(u - eps * du)) / (2 * eps)
     p, dp = np.zeros(14), np.zeros(14)
-    kick_tangent(model, h, u.copy(), p, du.copy(), dp, ch.invm, ch.A, ch.invdelta, ch.K,
-                 *s, 1, 12)
+    kick_tangent(ch.kernel, h, u.copy(), p, Deviation(du.copy(), dp), s, 1, 12)
     assert np.abs(dp - fd).max() < 1e-7 * max(1.0, np.abs(fd).max())
     assert np.abs(fd).max() > 0.01
     assert np.array_equal(p, kicked(u))  # the orbit's kick is the same
