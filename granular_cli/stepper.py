@@ -22,8 +22,9 @@ class Stepper:
 
     ``window=True`` integrates only the active region around the excitation (see
     integrators.integrate), bit-identical to the whole chain; ``window=False`` integrates
-    beads 1..N always.  ``window`` (the current [lo, hi]) starts at ``start`` (default: the
-    whole chain without a window, bead n0 with one) and only grows.
+    beads 1..N always.  With the window, ``start`` (the excited bead, 1..N) is required: the
+    window (the current [lo, hi]) starts as [start, start] and only grows, and it looks for
+    motion only inside itself, so an excitation outside it would never be integrated.
     """
 
     CHECK_EVERY = 16  # steps between window updates
@@ -33,8 +34,16 @@ class Stepper:
         m = method if isinstance(method, Method) else get_method(method)
         self.chain, self.method, self.dt = chain, m, dt
         n = chain.N
-        s = start if start is not None else (n + 1) // 2
-        self.window = np.array([s, s] if window else [1, n], dtype=np.int64)
+        if window:
+            if start is None:
+                raise ValueError("Stepper(window=True) needs start, the excited bead (1..N): "
+                                 "the window grows only from there")
+            if isinstance(start, bool) or not isinstance(start, (int, np.integer)) \
+                    or not 1 <= start <= n:
+                raise ValueError(f"start must be a bead 1..N = 1..{n}, got {start!r}")
+            self.window = np.array([start, start], dtype=np.int64)
+        else:
+            self.window = np.array([1, n], dtype=np.int64)
         self.windowed = window
         self._stages = m.stages
         self._scratch = Scratch(*(np.zeros(n + 2) for _ in range(3)))

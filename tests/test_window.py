@@ -54,3 +54,37 @@ def test_window_grows_with_the_front_and_stays_small():
     nz = np.flatnonzero((u != 0) | (p != 0))
     assert lo < nz.min() and hi > nz.max()  # the window covers every moving site
     assert hi - lo < 1000  # and only a fraction of the chain
+
+
+def test_window_needs_its_start():
+    """The window grows only from its start: without one (or with one off the chain) an
+    excitation elsewhere would never be integrated, so the Stepper refuses."""
+    chain = make_chain(spec_from_dict(small_spec(**{"chain.N": 41})), 0)
+    with pytest.raises(ValueError, match="start"):
+        Stepper(chain, "ABA2", 0.1, window=True)
+    for bad in (0, 42, -1):
+        with pytest.raises(ValueError, match="start"):
+            Stepper(chain, "ABA2", 0.1, window=True, start=bad)
+    assert list(Stepper(chain, "ABA2", 0.1, window=True, start=41).window) == [41, 41]
+    assert list(Stepper(chain, "ABA2", 0.1).window) == [1, 41]  # no window: no start needed
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+@pytest.mark.parametrize("kind", ["displacement", "momentum"])
+def test_window_started_off_centre_is_bit_identical(method, kind):
+    """Excitation at bead 3 of N = 41 (the centre is 21): the window started there gives the
+    whole chain's u and p to the bit, after the front has reached both walls."""
+    spec = spec_from_dict(small_spec(**{"chain.N": 41, "excitation.site": 3,
+                                        "excitation.kind": kind, "excitation.amplitude": 2.0}))
+    chain = make_chain(spec, 0)
+    u0, p0 = initial_state(spec, chain)
+    assert np.flatnonzero((u0 != 0) | (p0 != 0)).tolist() == [3]
+    on, off = Stepper(chain, method, 0.1, window=True, start=3), Stepper(chain, method, 0.1)
+    (ua, pa), (ub, pb) = (u0.copy(), p0.copy()), (u0.copy(), p0.copy())
+    for _ in range(4):  # t = 80 in four calls: the window is kept between them
+        on.advance(ua, pa, 200)
+        off.advance(ub, pb, 200)
+        np.testing.assert_array_equal(ua, ub)
+        np.testing.assert_array_equal(pa, pb)
+    assert list(on.window) == [1, 41]
+    assert np.count_nonzero(ua[1:-1]) == 41  # every bead moved
