@@ -235,7 +235,7 @@ def corrector(chain, h3, u, p, scratch, lo, hi, hd=0.0):
 @njit(**_JIT)
 def bead_energies(chain, u, p, out, lo, hi):
     """E_n = p_n^2 / (2 m_n) + (V_n + V_{n+1}) / 2 for n = lo..hi (Eq. 3); others untouched.
-    ``chain``: ChainArrays."""
+    ``chain``: ChainArrays, or the plain tuple of its fields (measures.energies passes that)."""
     model, invm, A, delta, invdelta, K = chain
     vl = contact_energy(model, u[lo - 1] - u[lo], A[lo], delta[lo], invdelta[lo], K[lo])
     for n in range(lo, hi + 1):

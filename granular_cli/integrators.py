@@ -29,7 +29,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .forces import corrector, drift, kick, kick_tangent
+from .chain import ChainArrays
+from .forces import Deviation, Scratch, corrector, drift, kick, kick_tangent
 from .names import METHOD_NAMES
 
 #: stage kinds (compile-time constants in the kernels)
@@ -271,3 +272,13 @@ def integrate(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev):
         i += 2 if ad != 0.0 else 1
     win[0] = lo
     win[1] = hi
+
+
+@njit(cache=True)
+def integrate_plain(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev):
+    """``integrate`` for calls from Python (Stepper.advance): the same arguments, with each
+    named tuple passed as a plain tuple of its fields in their order (``tuple(chain.kernel)``
+    ...), rebuilt here at no cost.  numba types a named tuple argument at every call ~10x
+    slower than a plain tuple (~2 us each, six per call: docs/PERFORMANCE.md)."""
+    integrate(Stages(*stages), n_steps, tau, ChainArrays(*chain), u, p, Scratch(*scratch),
+              Window(*window), Watch(*watch), Deviation(*dev))

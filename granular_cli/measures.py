@@ -33,7 +33,8 @@ def energy_moments(E, n0, lo, hi):
 @njit(cache=True)
 def hamiltonian(chain, u, p, lo, hi):
     """H = sum_{n=lo..hi} p_n^2/(2 m_n) + sum_{c=lo..hi+1} V_c: the conserved energy.
-    ``chain``: chain.ChainArrays."""
+    ``chain``: chain.ChainArrays, or the plain tuple of its fields (faster to call from Python,
+    see integrators.integrate_plain)."""
     model, invm, A, delta, invdelta, K = chain
     h = 0.0
     for n in range(lo, hi + 1):
@@ -47,12 +48,12 @@ def energies(chain: Chain, u: np.ndarray, p: np.ndarray, out: np.ndarray | None 
     """Bead energies E_n, n = 0..N+1 (zero at the walls), in normalized energy units."""
     if out is None:
         out = np.zeros(u.size)
-    bead_energies(chain.kernel, u, p, out, 1, chain.N)
+    bead_energies(tuple(chain.kernel), u, p, out, 1, chain.N)  # plain: a faster call
     return out
 
 
 def total_energy(chain: Chain, u: np.ndarray, p: np.ndarray) -> float:
-    return hamiltonian(chain.kernel, u, p, 1, chain.N)
+    return hamiltonian(tuple(chain.kernel), u, p, 1, chain.N)  # plain: a faster call
 
 
 def gap_open(chain: Chain, u: np.ndarray, contacts: np.ndarray) -> np.ndarray:

@@ -13,7 +13,7 @@ import numpy as np
 
 from .chain import Chain
 from .forces import Deviation, Scratch
-from .integrators import CORRECTOR, Method, Watch, Window, get_method, integrate
+from .integrators import CORRECTOR, Method, get_method, integrate_plain
 from .names import TANGENT_METHODS
 
 
@@ -45,14 +45,16 @@ class Stepper:
         else:
             self.window = np.array([1, n], dtype=np.int64)
         self.windowed = window
-        self._stages = m.stages
-        self._scratch = Scratch(*(np.zeros(n + 2) for _ in range(3)))
+        # the kernel tuples as plain tuples (integrators.integrate_plain: faster calls)
+        self._stages = tuple(m.stages)
+        self._chain = tuple(chain.kernel)
+        self._scratch = tuple(Scratch(*(np.zeros(n + 2) for _ in range(3))))
         self._check = self.CHECK_EVERY if window else 0
         self._reach = m.reach_per_step()
         self.watch_lo = 1
         self.first_open = np.zeros(0, np.int64)
         self.tangent: Optional[Tangent] = None
-        self._none = Deviation(np.zeros(0), np.zeros(0))
+        self._none = tuple(Deviation(np.zeros(0), np.zeros(0)))
 
     def watch(self, contacts: np.ndarray, first_open: Optional[np.ndarray] = None) -> None:
         """Check the consecutive ``contacts`` for an opening before every kick from now on:
@@ -82,10 +84,10 @@ class Stepper:
         A followed deviation vector is renormalized afterwards if its norm left the safe
         range (Tangent.keep_safe)."""
         w = self.tangent
-        integrate(self._stages, int(n_steps), float(self.dt), self.chain.kernel, u, p,
-                  self._scratch, Window(self.window, self._check, self._reach),
-                  Watch(self.watch_lo, self.first_open, int(step0)),
-                  self._none if w is None else Deviation(w.du, w.dp))
+        integrate_plain(self._stages, int(n_steps), float(self.dt), self._chain, u, p,
+                        self._scratch, (self.window, self._check, self._reach),  # Window
+                        (self.watch_lo, self.first_open, int(step0)),  # Watch
+                        self._none if w is None else (w.du, w.dp))  # Deviation
         if w is not None:
             w.keep_safe()
 
