@@ -12,7 +12,8 @@ from typing import Optional, Union
 import numpy as np
 
 from .chain import Chain
-from .integrators import CORRECTOR, Method, get_method, integrate
+from .forces import Deviation, Scratch
+from .integrators import CORRECTOR, Method, get_method, integrate_plain
 from .names import TANGENT_METHODS
 
 
@@ -21,8 +22,9 @@ class Stepper:
 
     ``window=True`` integrates only the active region around the excitation (see
     integrators.integrate), bit-identical to the whole chain; ``window=False`` integrates
-    beads 1..N always.  ``window`` (the current [lo, hi]) starts at ``start`` (default: the
-    whole chain without a window, bead n0 with one) and only grows.
+    beads 1..N always.  With the window, ``start`` (the excited bead, 1..N) is required: the
+    window (the current [lo, hi]) starts as [start, start] and only grows, and it looks for
+    motion only inside itself, so an excitation outside it would never be integrated.
     """
 
     CHECK_EVERY = 16  # steps between window updates
@@ -31,18 +33,28 @@ class Stepper:
                  start: Optional[int] = None):
         m = method if isinstance(method, Method) else get_method(method)
         self.chain, self.method, self.dt = chain, m, dt
-        self._kinds, self._coefs = m.kinds_array, m.coefs_array
-        self._c, self._k, self._w = (np.zeros(chain.N + 2) for _ in range(3))
-        self.windowed = window
         n = chain.N
-        s = start if start is not None else (n + 1) // 2
-        self.window = np.array([s, s] if window else [1, n], dtype=np.int64)
+        if window:
+            if start is None:
+                raise ValueError("Stepper(window=True) needs start, the excited bead (1..N): "
+                                 "the window grows only from there")
+            if isinstance(start, bool) or not isinstance(start, (int, np.integer)) \
+                    or not 1 <= start <= n:
+                raise ValueError(f"start must be a bead 1..N = 1..{n}, got {start!r}")
+            self.window = np.array([start, start], dtype=np.int64)
+        else:
+            self.window = np.array([1, n], dtype=np.int64)
+        self.windowed = window
+        # the kernel tuples as plain tuples (integrators.integrate_plain: faster calls)
+        self._stages = tuple(m.stages)
+        self._chain = tuple(chain.kernel)
+        self._scratch = tuple(Scratch(*(np.zeros(n + 2) for _ in range(3))))
         self._check = self.CHECK_EVERY if window else 0
         self._reach = m.reach_per_step()
         self.watch_lo = 1
         self.first_open = np.zeros(0, np.int64)
         self.tangent: Optional[Tangent] = None
-        self._none = np.zeros(0)
+        self._none = tuple(Deviation(np.zeros(0), np.zeros(0)))
 
     def watch(self, contacts: np.ndarray, first_open: Optional[np.ndarray] = None) -> None:
         """Check the consecutive ``contacts`` for an opening before every kick from now on:
@@ -71,13 +83,11 @@ class Stepper:
         """n_steps steps; step0 = the steps done before (it only numbers the gap watch's).
         A followed deviation vector is renormalized afterwards if its norm left the safe
         range (Tangent.keep_safe)."""
-        c = self.chain
         w = self.tangent
-        integrate(self._kinds, self._coefs, int(n_steps), float(self.dt), int(c.model), u, p,
-                  c.invm, c.A, c.invdelta, c.K, self._c, self._k, self._w, self.window,
-                  self._check, self._reach, c.delta, self.watch_lo, self.first_open,
-                  int(step0), self._none if w is None else w.du,
-                  self._none if w is None else w.dp)
+        integrate_plain(self._stages, int(n_steps), float(self.dt), self._chain, u, p,
+                        self._scratch, (self.window, self._check, self._reach),  # Window
+                        (self.watch_lo, self.first_open, int(step0)),  # Watch
+                        self._none if w is None else (w.du, w.dp))  # Deviation
         if w is not None:
             w.keep_safe()
 
