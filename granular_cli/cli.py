@@ -212,6 +212,11 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
         done = analyze_files(runs, output, params)
     except AnalysisIncomplete as exc:  # a sweep folder with foreign or broken files
         done, failures = exc.done, exc.failures
+    if quiet:  # the summary's warnings are printed anyway
+        from .analysis import narrow_eta_warnings
+
+        for line in narrow_eta_warnings([a for _, a in done]):
+            click.echo(line, err=True)
     if not quiet and done:
         click.echo(summary_table([a for _, a in done]))
         for path, a in done:

@@ -29,7 +29,7 @@ def sound_speed(spec: RunSpec) -> Optional[float]:
     c = build_chain(draw_radii(min(ch.N, 100000), ch.alpha, spec.ensemble.seed, 0), ch.alpha,
                     model_code(spec.model, ch.precompression))
     k = c.K[2:-1] if c.N > 1 else c.K[1:]
-    m = 1.0 / c.invm[1:-1]
+    m = c.masses
     return float(math.sqrt(1.0 / np.mean(1.0 / k) / np.mean(m)))
 
 

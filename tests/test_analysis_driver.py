@@ -94,3 +94,21 @@ def test_the_summary_warns_once_for_a_narrow_eta_and_not_for_a_wide_one():
     assert warnings == [warnings[0]] and warnings[0].startswith("warning: n.nc: eta at t = 500 ")
     assert "factor 2" in warnings[0] and "10000" not in warnings[0]
     assert "warning" not in format_summary([summary_row(wide)])
+
+
+def test_the_narrow_eta_warning_is_printed_with_q_too(tmp_path):
+    """Warnings are never silenced by -q: a narrow eta fit is told on stderr."""
+    from click.testing import CliRunner
+
+    from granular_cli import run, spec_from_dict
+    from granular_cli.cli import main
+    from conftest import small_spec
+
+    spec = spec_from_dict(small_spec(**{"chain.N": 400, "integration.t_max": 500.0,
+                                        "ensemble.realizations": 2,
+                                        "observe.profiles": {"times": [500.0]}}))
+    out = run(spec, output=tmp_path / "r.nc", n_jobs=1, progress=False).path
+    res = CliRunner().invoke(main, ["analyze", str(out), "--bootstrap", "0", "-q"])
+    assert res.exit_code == 0, res.output
+    warned = [line for line in res.output.splitlines() if line.startswith("warning:")]
+    assert len(warned) == 1 and "too narrow a range" in warned[0], res.output

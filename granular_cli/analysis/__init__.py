@@ -31,6 +31,6 @@ from .fronts import (FRONT_PULSE_FRACTION, FRONT_THRESHOLD, FRONT_WIDTH, fronts,
 from .gaps import GAP_NEAR, reduce_gaps  # noqa: F401
 from .chaos import (CHAOS_MIN_SAMPLES, CHAOS_SLOPE, DVD_MAP_MARGIN, chaos_onset,  # noqa: F401
                     decade_judged, decade_slopes, reduce_dvd, reduce_lyapunov)
-from .summary import format_summary, run_label, summary_row  # noqa: F401
+from .summary import format_summary, narrow_eta_warnings, run_label, summary_row  # noqa: F401
 from .reduce import REQUIRED_RUN_VARIABLES, analyze, check_run  # noqa: F401
 from .paired import compare_paired, paired_beta_difference  # noqa: F401

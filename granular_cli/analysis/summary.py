@@ -98,6 +98,12 @@ def format_summary(rows: Sequence[dict]) -> str:
     return "\n".join(lines)
 
 
+def narrow_eta_warnings(analyses) -> list[str]:
+    """The summary's warning lines of the analyses whose eta fits are flagged narrow (the
+    CLI prints them also where the summary is not: warnings are never silenced by -q)."""
+    return [w for w in (_narrow_eta_warning(summary_row(a)) for a in analyses) if w]
+
+
 def _narrow_eta_warning(r: dict) -> str:
     """The warning line of a summary row whose eta fits are flagged narrow, else ''."""
     flagged = [f"{name} at t = {', '.join(f'{t:g}' for t in times)}"
