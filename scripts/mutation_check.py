@@ -35,7 +35,19 @@ ROOT = Path(__file__).resolve().parent.parent
 
 DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.py",
                  "tests/test_forces.py", "tests/test_normalization.py",
-                 "tests/test_gaps_fronts.py", "tests/test_tangent.py")
+                 "tests/test_gaps_fronts.py", "tests/test_tangent.py",
+                 "tests/test_window.py")
+#: the tests of a mutation of the analysis package (its reducers and comparisons)
+ANALYSIS_TESTS = ("tests/test_gaps_fronts.py", "tests/test_tangent.py", "tests/test_analysis.py",
+                  "tests/test_analysis_driver.py")
+
+
+def tests_for(path: str, given=None) -> tuple:
+    """The tests run on a mutation of ``path``: those given, else the analysis tests for the
+    analysis package and the physics tests (DEFAULT_TESTS) for the rest."""
+    if given:
+        return tuple(given)
+    return ANALYSIS_TESTS if path.startswith("granular_cli/analysis/") else DEFAULT_TESTS
 
 F, O, C, E, S = ("granular_cli/forces.py", "granular_cli/measures.py", "granular_cli/chain.py",
                  "granular_cli/initial.py", "granular_cli/spec.py")
@@ -252,6 +264,11 @@ MUTATIONS = [
     (AS, "                   if f]", "                   if True]",
         "eta narrow: the summary warns at every profile time"),
     (AR, 'f"{before}\\n{line}" if before else line', "line", "history: the run's lines dropped"),
+    # -- the window's start -------------------------------------------------------------------
+    (ST, "            if start is None:\n", "            if False:\n",
+     "window: a missing start is not refused"),
+    (ST, "                    or not 1 <= start <= n:", "                    or not 0 <= start <= n:",
+     "window: a start at the wall is accepted"),
 ]
 
 
@@ -325,7 +342,8 @@ def main(argv=None) -> int:
     ap.add_argument("-k", default=None, help="only mutations whose description contains this")
     ap.add_argument("-j", "--jobs", type=int, default=1, help="mutations run in parallel")
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds per mutation")
-    ap.add_argument("--tests", nargs="+", default=list(DEFAULT_TESTS))
+    ap.add_argument("--tests", nargs="+", default=None,
+                    help="the tests of every mutation (default: tests_for its file)")
     ap.add_argument("--from", dest="first", type=int, default=1,
                     help="only mutations numbered from this one on (--list shows the numbers)")
     ap.add_argument("--list", action="store_true", help="list the mutations and exit")
@@ -349,7 +367,8 @@ def main(argv=None) -> int:
           f"({platform.machine()}, {os.cpu_count()} cores), Python {platform.python_version()}")
     print("command: " + shlex.join(["python", "scripts/mutation_check.py",
                                     *(sys.argv[1:] if argv is None else argv)]))
-    print("tests: " + " ".join(args.tests))
+    print("tests: " + (" ".join(args.tests) if args.tests else
+                       f"{' '.join(DEFAULT_TESTS)}; for analysis/: {' '.join(ANALYSIS_TESTS)}"))
     print(f"{len(todo)} mutations, fresh GRANCHAIN_CACHE_DIR each, timeout {args.timeout:g} s",
           flush=True)
     with tempfile.TemporaryDirectory(prefix="granchain-mutants-") as tmp:
@@ -361,7 +380,9 @@ def main(argv=None) -> int:
             if not where.startswith(str(base / "baseline")):
                 print(f"the copy imports granular_cli from {where}, not from the copy")
                 return 2
-            rc, last = run_tests(base / "baseline", args.tests, args.timeout, base / "cache00")
+            every = sorted(set(tests_for("", args.tests)) | set(tests_for("granular_cli/analysis/",
+                                                                          args.tests)))
+            rc, last = run_tests(base / "baseline", every, args.timeout, base / "cache00")
             print(f"baseline (no mutation): {'pass' if rc == 0 else 'FAIL'}: {last}", flush=True)
             if rc != 0:
                 return 2
@@ -369,7 +390,8 @@ def main(argv=None) -> int:
         rows = []
         print(f"{'#':>3}  {'result':8s} {'s':>5}  {'file':28s} mutation  (how)")
         with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-            futs = [pool.submit(one, i, m, args.tests, args.timeout, base) for i, m in todo]
+            futs = [pool.submit(one, i, m, tests_for(m[0], args.tests), args.timeout, base)
+                    for i, m in todo]
             for fut in futs:
                 r = fut.result()
                 rows.append(r)
