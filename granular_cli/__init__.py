@@ -3,7 +3,8 @@
 Data path: spec (spec.py) -> chain realization (chain.py, initial.py) -> integrator
 (integrators.py over the kernels of forces.py, bound to a chain by stepper.py) + observables
 (observe/, over the kernels of measures.py) -> one realization (realization.py) -> the ensemble
-(backends.py) -> netCDF store (store.py) -> analysis (analysis) -> plots (plots.py).  The CLI (cli.py) only parses, validates and calls the functions exported here.
+(backends.py) -> netCDF store (store.py) -> analysis (analysis/) -> plots (plots/).  The
+CLI (cli.py) only parses, validates and calls the functions exported here (api.py).
 The model and the numerics are described in docs/MODEL.md.
 
 Nothing heavy is imported with the package itself: the names below are loaded on first use

@@ -5,6 +5,7 @@ import xarray as xr
 
 from conftest import small_spec
 from granular_cli import analysis, observe, run, spec_from_dict
+from granular_cli.analysis.numerics import var_attrs
 from granular_cli.observe import Observable, Variable
 
 
@@ -29,7 +30,7 @@ class MaxShare(Observable):
 
 def reduce_max_share(ctx):
     v = ctx.ds["max_share"].values.mean(axis=0)
-    return {"max_share_mean": (("time",), v, {"units": "1", "long_name": "<max_n h_n>"})}, {}, {}
+    return {"max_share_mean": (("time",), v, var_attrs("<max_n h_n>"))}, {}, {}
 
 
 def test_a_new_observable_is_one_module_written_checkpointed_and_reduced(tmp_path, monkeypatch):
@@ -55,6 +56,61 @@ def test_the_user_guide_layout_lists_every_module_and_script():
     start = text.index("\n## Layout\n")
     layout = text[start:text.index("\n## ", start + 1)]
     modules = [p.name for p in (root / "granular_cli").glob("*.py") if not p.name.startswith("_")]
+    modules += [f"{p.name}/" for p in (root / "granular_cli").iterdir()
+                if (p / "__init__.py").exists()]  # the packages
     scripts = [p.name for p in (root / "scripts").iterdir() if p.suffix in (".py", ".sh")]
     missing = [m for m in modules + scripts if m not in layout]
     assert not missing, f"not in the user guide's layout: {missing}"
+
+
+# -- the worked example of an integrator: velocity Verlet, kick-drift-kick -----------------------
+
+def test_a_new_integrator_is_one_row_of_its_table():
+    from granular_cli.initial import initial_state, make_chain
+    from granular_cli.integrators import DRIFT, KICK, Method
+    from granular_cli.measures import total_energy
+    from granular_cli.stability import step_matrix
+    from granular_cli.stepper import Stepper
+
+    bab2 = Method("BAB2", 2, (KICK, DRIFT, KICK), (0.5, 1.0, 0.5), "velocity Verlet")
+    spec = spec_from_dict(small_spec(**{"model": "harmonic", "chain.N": 60,
+                                        "excitation.kind": "momentum"}))
+    chain = make_chain(spec, 0)
+
+    def error(dt, window):
+        u, p = initial_state(spec, chain)
+        E0 = total_energy(chain, u, p)
+        st = Stepper(chain, bab2, dt, window=window, start=spec.site if window else None)
+        st.advance(u, p, int(round(20.0 / dt)))
+        return abs(total_energy(chain, u, p) - E0) / E0, u.copy()
+
+    (e1, u1), (e2, _) = error(0.1, False), error(0.05, False)
+    assert 3.5 < e1 / e2 < 4.5  # second order: the error falls as dt^2
+    assert np.array_equal(error(0.1, True)[1], u1)  # the window changes no bit
+    # the linear stability limit of kick-drift-kick is x = omega dt = 2, as for ABA2:
+    # trace/2 of its one-step matrix is 1 - x^2/2 (derived by hand)
+    for x in (0.5, 1.9, 2.1):
+        assert np.isclose(np.trace(step_matrix(bab2, x)) / 2, 1 - x * x / 2)
+
+
+# -- the worked example of a plot kind -----------------------------------------------------------
+
+def test_a_new_plot_kind_is_one_function_and_one_entry(tmp_path, monkeypatch):
+    from granular_cli import plots
+    from granular_cli.plots.base import _timeseries
+
+    def plot_max_share(analyses):
+        return _timeseries(analyses, "time", "max_share_mean",
+                           ylabel=r"$\langle \max_n h_n \rangle$", logy=True)[0]
+
+    monkeypatch.setattr(observe, "ROWS", (*observe.ROWS, MaxShare()))
+    monkeypatch.setitem(plots.KINDS, "max_share", plots._styled(plot_max_share))
+    spec = spec_from_dict(small_spec(**{"ensemble.realizations": 4}))
+    out = run(spec, output=tmp_path / "r.nc", n_jobs=1, progress=False).path
+    with xr.open_dataset(out) as ds:
+        a = analysis.analyze(ds, analysis.AnalysisParams(n_bootstrap=0))
+    png = plots.plot([a], "max_share", tmp_path / "max_share.png", dpi=50)
+    assert png.stat().st_size > 0
+    fig = plot_max_share([a])
+    line = fig.axes[0].lines[0]
+    np.testing.assert_allclose(line.get_ydata(), a["max_share_mean"].values)
