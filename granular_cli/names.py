@@ -15,6 +15,9 @@ BACKENDS = ("loky", "dask")
 PLOT_KINDS = ("m2", "beta", "participation", "pstar", "amplitude", "center", "profile", "gaps",
               "spacetime", "velocity", "lyapunov", "dvd")
 
+#: log-spaced samples per decade of t (output.points_per_decade) unless the spec says
+DEFAULT_POINTS_PER_DECADE = 50
+
 #: exit codes of the CLI (the README's table)
 EXIT_OK = 0
 EXIT_BUG = 1  # an unexpected failure: a traceback, please report it

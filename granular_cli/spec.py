@@ -21,7 +21,7 @@ from pydantic import BaseModel, Field, ValidationError, create_model, field_vali
 
 from . import observe
 from .errors import GranchainError
-from .names import BACKENDS, EXIT_BAD_INPUT, METHOD_NAMES
+from .names import BACKENDS, DEFAULT_POINTS_PER_DECADE, EXIT_BAD_INPUT, METHOD_NAMES
 from .sections import Section as _Section
 
 
@@ -105,7 +105,7 @@ class IntegrationSpec(_Section):
 
 class OutputSpec(_Section):
     path: str = Field("results/run.nc", description="netCDF output file")
-    points_per_decade: int = Field(50, ge=1, le=10000, description="log-spaced samples per decade")
+    points_per_decade: int = Field(DEFAULT_POINTS_PER_DECADE, ge=1, le=10000, description="log-spaced samples per decade")
 
 
 class CheckpointSpec(_Section):

@@ -114,3 +114,18 @@ def test_only_observe_names_an_observable():
         for word in ("profiles", "gaps", "spacetime", "velocities", "lyapunov", "dvd",
                      "energy_profile", "gap_open", "wall_time"):
             assert f'"{word}"' not in text and f".{word}" not in text, (name, word)
+
+
+def test_the_points_per_decade_default_is_stated_once():
+    """The user guide's default (50) is the spec's and the analysis's fallback for a run file
+    whose spec lacks it: one constant."""
+    from granular_cli import spec_from_dict
+    from granular_cli.names import DEFAULT_POINTS_PER_DECADE
+
+    assert DEFAULT_POINTS_PER_DECADE == 50
+    assert spec_from_dict({}).output.points_per_decade == 50
+    guide = (PKG.parent / "docs" / "USER_GUIDE.md").read_text()
+    assert "| `output.points_per_decade` | 50 |" in guide
+    for name in ("reduce.py", "paired.py"):
+        text = (PKG / "analysis" / name).read_text()
+        assert '"points_per_decade", DEFAULT_POINTS_PER_DECADE' in text

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..schedule import FLOOR_SLACK
 from .context import Reduction
 from .numerics import (band_variables, beta_curve, bootstrap_band, bootstrap_beta,
                        centred_index, half_window_points, mean_over_realizations, var_attrs)
@@ -21,8 +22,8 @@ def decade_judged(t: np.ndarray) -> np.ndarray:
     """The sample times whose decade [t / 10, t] lies within the samples and holds at least
     CHAOS_MIN_SAMPLES of them: where the chaos criterion can judge."""
     x = np.log10(t)
-    return np.array([x[j] - 1.0 >= x[0] - 1e-9 and
-                     np.sum((x >= x[j] - 1.0 - 1e-9) & (x <= x[j])) >= CHAOS_MIN_SAMPLES
+    return np.array([x[j] - 1.0 >= x[0] - FLOOR_SLACK and
+                     np.sum((x >= x[j] - 1.0 - FLOOR_SLACK) & (x <= x[j])) >= CHAOS_MIN_SAMPLES
                      for j in range(t.size)], dtype=bool)
 
 
@@ -36,7 +37,7 @@ def decade_slopes(t: np.ndarray, log10_lyapunov: np.ndarray) -> np.ndarray:
     for j in range(t.size):
         if not judged[j]:
             continue
-        sel = (x >= x[j] - 1.0 - 1e-9) & (x <= x[j])
+        sel = (x >= x[j] - 1.0 - FLOOR_SLACK) & (x <= x[j])
         xs = x[sel] - x[sel].mean()
         ys = log10_lyapunov[:, sel]
         ok = np.all(np.isfinite(ys), axis=1)

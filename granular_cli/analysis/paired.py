@@ -9,6 +9,7 @@ import numpy as np
 import xarray as xr
 
 from ..errors import AnalysisError
+from ..names import DEFAULT_POINTS_PER_DECADE
 from .context import AnalysisParams
 from .numerics import beta_curve, bootstrap_band, centred_index, half_window_points
 from .reduce import _not_blown_up, check_run
@@ -83,7 +84,7 @@ def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[Analysis
     if ok.sum() < need:
         raise AnalysisError(f"only {int(ok.sum())} realization(s) usable in both; a paired "
                             f"band needs at least {need}")
-    ppd = int(sa.get("output", {}).get("points_per_decade", 50))
+    ppd = int(sa.get("output", {}).get("points_per_decade", DEFAULT_POINTS_PER_DECADE))
     x, d, lo, hi = paired_beta_difference(t, np.log10(ds_a["m2"].values[ok]),
                                           np.log10(ds_b["m2"].values[ok]), ppd, p)
     kc = centred_index(x.size, half_window_points(x, p.smoothing_decades))

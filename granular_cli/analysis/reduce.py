@@ -12,6 +12,7 @@ import xarray as xr
 
 from .._version import __version__
 from ..errors import AnalysisError
+from ..names import DEFAULT_POINTS_PER_DECADE
 from .context import AnalysisParams, Reduction
 from .summary import run_label
 
@@ -73,7 +74,7 @@ def analyze(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
     check_run(ds, name)
     ds, excluded = _usable(ds, p, name)
     spec = yaml.safe_load(ds.attrs["spec"])
-    ctx = Reduction(ds, p, name, int(spec.get("output", {}).get("points_per_decade", 50)),
+    ctx = Reduction(ds, p, name, int(spec.get("output", {}).get("points_per_decade", DEFAULT_POINTS_PER_DECADE)),
                     int(ds.attrs.get("n0", spec["chain"]["N"] // 2)),
                     ds["time"].values.astype(np.float64), ds.sizes["realization"])
     out, coords, attrs = {}, {}, {}
