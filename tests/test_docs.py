@@ -163,3 +163,12 @@ def test_no_tracked_file_speaks_of_how_the_project_was_built():
         hits += [f"{f}:{i}: {line.strip()[:100]}" for i, line in enumerate(text.splitlines(), 1)
                  if words.search(line)]
     assert not hits, "\n".join(hits)
+
+
+def test_the_lyapunov_default_is_the_one_the_docs_recommend():
+    """docs/CHAOS.md says prefer random; the spec's default and the user guide's say random."""
+    from granular_cli.observe.lyapunov import DEFAULT_INITIAL
+
+    assert DEFAULT_INITIAL == "random"
+    assert "Prefer `random`" in (ROOT / "docs" / "CHAOS.md").read_text()
+    assert "| `observe.lyapunov.initial` | `random` |" in (ROOT / "docs" / "USER_GUIDE.md").read_text()

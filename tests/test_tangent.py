@@ -13,7 +13,6 @@ not come from granchain's kernels.
 """
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -449,4 +448,3 @@ def test_the_default_initial_vector_is_the_one_the_docs_recommend():
     spec = spec_from_dict(small_spec(**{"integration.method": "ABA864",
                                         "observe.lyapunov": {}}))
     assert spec.observe.lyapunov.initial == "random"
-    assert "random" in (Path(__file__).parent.parent / "docs" / "CHAOS.md").read_text()
