@@ -2,8 +2,8 @@
 """Mutation check of the physics: the force kernels, the observables, the normalization.
 
 For each mutation below (a file, an old text that must occur exactly once, the new text, a
-description), copy the package ``granular_cli/``, ``tests/`` and ``pyproject.toml`` to a
-fresh temporary folder, apply that one mutation, and run the tests that pin the physics
+description), copy the package ``granular_cli/``, ``tests/``, ``scripts/`` and
+``pyproject.toml`` to a fresh temporary folder, apply that one mutation, and run the tests that pin the physics
 (``python -m pytest -q -x`` in the copy's folder, so that the copy's package is imported) with
 a per-mutation timeout and a fresh numba cache (``GRANCHAIN_CACHE_DIR``, see
 granular_cli/_numba_cache.py), so that no compiled kernel of another mutation is ever reused.
@@ -295,6 +295,7 @@ def copy_tree(dst: Path) -> None:
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc", ".pytest_cache")
     shutil.copytree(ROOT / "granular_cli", dst / "granular_cli", ignore=ignore)
     shutil.copytree(ROOT / "tests", dst / "tests", ignore=ignore)
+    shutil.copytree(ROOT / "scripts", dst / "scripts", ignore=ignore)  # tests run some of them
     shutil.copy2(ROOT / "pyproject.toml", dst / "pyproject.toml")
 
 
