@@ -265,6 +265,11 @@ MUTATIONS = [
     (AS, "                   if f]", "                   if True]",
         "eta narrow: the summary warns at every profile time"),
     (AR, 'f"{before}\\n{line}" if before else line', "line", "history: the run's lines dropped"),
+    # -- the paired <P>* and Lambda ------------------------------------------------------------
+    (AP, "    d = a - b\n", "    d = b - a\n", "paired <P>*: the difference reversed"),
+    (AP, "0.5 * t[-1], t[-1])", "0.25 * t[-1], t[-1])", "paired <P>*: averaged from t_max / 4"),
+    (AP, "np.log10(la[pos]), np.log10(lb[pos])", "np.log(la[pos]), np.log(lb[pos])",
+     "paired Lambda: natural logarithm"),
     # -- the window's start -------------------------------------------------------------------
     (ST, "            if start is None:\n", "            if False:\n",
      "window: a missing start is not refused"),

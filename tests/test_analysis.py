@@ -486,3 +486,74 @@ def test_paired_kinds_script_prints_the_difference_and_refuses_bad_input(tmp_pat
     assert mod.main(["x", str(tmp_path / "a.nc"), str(tmp_path / "junk.nc")]) == 2
     io = capsys.readouterr()
     assert io.out == "" and io.err.count("\n") == 1 and "cannot read" in io.err
+
+
+def _pstar_runs(pa, pb, lyap=None, R=8):
+    """Two run Datasets of the same 8 chains whose participation numbers are the functions
+    pa(i, t), pb(i, t) of the chain i and the sample times t (m2 = t for both); ``lyap``:
+    (lambda_a, lambda_b) per chain at every time, as tangent-dynamics runs."""
+    runs = []
+    for k, P in enumerate((pa, pb)):
+        over = {"ensemble.realizations": R, "integration.method": "ABA864"}
+        if lyap is not None:
+            over["observe.lyapunov"] = {}
+        spec = spec_from_dict(small_spec(**{**LONG, **over}))
+        t = make_schedule(spec).samples * spec.integration.dt
+        res = {}
+        for i in range(R):
+            res[i] = {"m2": t.copy(), "participation": P(i, t), "center_energy": 1 + 0 * t,
+                      "energy": 1 + 0 * t, "energy_error": 0 * t,
+                      "radii": np.ones(spec.chain.N + 2)}
+            if lyap is not None:
+                res[i].update({n: 0 * t for n in ("dvd_m2", "dvd_participation",
+                                                  "dvd_centroid", "energy_centroid")})
+                res[i]["lyapunov"] = lyap[k][i] + 0 * t
+        runs.append(build_dataset(spec, res))
+    return runs
+
+
+def test_paired_pstar_is_the_mean_difference_of_each_chains_time_average():
+    """P_a = (10 + i) t / t_max and P_b = (7 + i) t / t_max: averaged over [t_max/2, t_max]
+    (exact for a line: 3/4 of the value at t_max) the chains' <P>* differ by 3 * 3/4 = 2.25 each,
+    so the paired difference is 2.25 with a band of zero width; the means are (10 + 3.5) * 0.75
+    and (7 + 3.5) * 0.75 (chains 0..7), as the runs' own analyses give them."""
+    from granular_cli.analysis import compare_paired
+
+    T = 1e4  # LONG's t_max
+    a, b = _pstar_runs(lambda i, t: (10 + i) * t / T, lambda i, t: (7 + i) * t / T)
+    c = compare_paired(a, b, AnalysisParams(n_bootstrap=50))
+    assert c["pstar_diff"] == pytest.approx(2.25, abs=1e-9)
+    assert c["pstar_diff_ci"] == pytest.approx((2.25, 2.25), abs=1e-9)
+    assert c["pstar_a"] == pytest.approx(13.5 * 0.75, rel=1e-12)
+    assert c["pstar_b"] == pytest.approx(10.5 * 0.75, rel=1e-12)
+    own = analyze(a, AnalysisParams(n_bootstrap=0))["participation_star"]
+    assert c["pstar_a"] == pytest.approx(float(own), rel=1e-12)
+    assert "log10_lyapunov_diff" not in c  # no tangent dynamics: nothing said of Lambda
+
+
+def test_paired_pstar_band_is_the_bootstrap_of_the_per_chain_differences():
+    """Per-chain differences 0, 1, ..., 7 (constant in time): the value is their mean 3.5 and
+    the band lies strictly inside [0, 7] around it; swapping the runs negates both."""
+    from granular_cli.analysis import compare_paired
+
+    a, b = _pstar_runs(lambda i, t: 20.0 + i + 0 * t, lambda i, t: 20.0 + 0 * t)
+    p = AnalysisParams(n_bootstrap=200)
+    c, s = compare_paired(a, b, p), compare_paired(b, a, p)
+    lo, hi = c["pstar_diff_ci"]
+    assert c["pstar_diff"] == pytest.approx(3.5, abs=1e-12) and 0 < lo < 3.5 < hi < 7
+    assert s["pstar_diff"] == pytest.approx(-3.5, abs=1e-12)
+    assert s["pstar_diff_ci"] == pytest.approx((-hi, -lo), abs=1e-12)
+
+
+def test_paired_lyapunov_is_the_difference_of_log10_lambda_at_t_max():
+    """Lambda_a = 2e-3 and Lambda_b = 1e-3 on every chain: <log10 Lambda_a> - <log10 Lambda_b>
+    = log10 2 exactly, band of zero width; the means are log10 2e-3 and -3."""
+    from granular_cli.analysis import compare_paired
+
+    a, b = _pstar_runs(lambda i, t: 5 + 0 * t, lambda i, t: 5 + 0 * t,
+                       lyap=([2e-3] * 8, [1e-3] * 8))
+    c = compare_paired(a, b, AnalysisParams(n_bootstrap=50))
+    assert c["log10_lyapunov_diff"] == pytest.approx(np.log10(2), abs=1e-12)
+    assert c["log10_lyapunov_diff_ci"] == pytest.approx((np.log10(2),) * 2, abs=1e-12)
+    assert c["log10_lyapunov_a"] == pytest.approx(np.log10(2e-3), abs=1e-12)
+    assert c["log10_lyapunov_b"] == pytest.approx(-3.0, abs=1e-12)

@@ -11,7 +11,8 @@ import xarray as xr
 from ..errors import AnalysisError
 from ..names import DEFAULT_POINTS_PER_DECADE
 from .context import AnalysisParams
-from .numerics import beta_curve, bootstrap_band, centred_index, half_window_points
+from .numerics import (beta_curve, bootstrap_band, centred_index, half_window_points,
+                       time_average)
 from .reduce import _not_blown_up, check_run
 
 
@@ -50,7 +51,11 @@ def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[Analysis
     points, the two kinds pair at 9 of the 13 grid amplitudes and at the two `_cross` ones; at
     0.215, 0.464, 46.4 and 100 their dt differ); a realization that blew up in either is left
     out of both.  Returns a dict: ``realizations`` (how many were paired), ``t_last``,
-    ``diff_last``, ``diff_last_ci``, ``t_centered``, ``diff_centered``, ``diff_centered_ci``.
+    ``diff_last``, ``diff_last_ci``, ``t_centered``, ``diff_centered``, ``diff_centered_ci``
+    (beta); ``pstar_a``, ``pstar_b``, ``pstar_diff``, ``pstar_diff_ci`` (<P>*: each chain's P
+    averaged over [t_max / 2, t_max], the difference of the means with the band of the same
+    paired bootstrap); where both runs have tangent dynamics, the same of log10 Lambda(t_max)
+    (``log10_lyapunov_*``, over the chains with Lambda > 0 in both).
     """
     import yaml
 
@@ -88,9 +93,28 @@ def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[Analysis
     x, d, lo, hi = paired_beta_difference(t, np.log10(ds_a["m2"].values[ok]),
                                           np.log10(ds_b["m2"].values[ok]), ppd, p)
     kc = centred_index(x.size, half_window_points(x, p.smoothing_decades))
-    return {"realizations": int(ok.sum()),
-            "t_last": float(10 ** x[-1]), "diff_last": float(d[-1]),
-            "diff_last_ci": (float(lo[-1]), float(hi[-1])),
-            "t_centered": float(10 ** x[kc]), "diff_centered": float(d[kc]),
-            "diff_centered_ci": (float(lo[kc]), float(hi[kc]))}
+    out = {"realizations": int(ok.sum()),
+           "t_last": float(10 ** x[-1]), "diff_last": float(d[-1]),
+           "diff_last_ci": (float(lo[-1]), float(hi[-1])),
+           "t_centered": float(10 ** x[kc]), "diff_centered": float(d[kc]),
+           "diff_centered_ci": (float(lo[kc]), float(hi[kc]))}
+    # <P>*: each chain's P time-averaged over [t_max / 2, t_max], as the analysis's <P>*
+    pa, pb = (time_average(t, ds["participation"].values[ok], 0.5 * t[-1], t[-1])
+              for ds in (ds_a, ds_b))
+    out.update(_paired_mean("pstar", pa, pb, p))
+    if "lyapunov" in ds_a and "lyapunov" in ds_b:  # <log10 Lambda(t_max)>, chains with Lambda > 0
+        la, lb = ds_a["lyapunov"].values[ok, -1], ds_b["lyapunov"].values[ok, -1]
+        pos = (la > 0) & (lb > 0)
+        if pos.sum() >= need:
+            out.update(_paired_mean("log10_lyapunov", np.log10(la[pos]), np.log10(lb[pos]), p))
+    return out
+
+
+def _paired_mean(name: str, a: np.ndarray, b: np.ndarray, params: AnalysisParams) -> dict:
+    """<a>, <b>, <a> - <b> and its paired bootstrap band (one index draw for both), for one
+    number per chain: keys name_a, name_b, name_diff, name_diff_ci."""
+    d = a - b
+    lo, hi = bootstrap_band(d.size, params, lambda idx: d[idx].mean())
+    return {f"{name}_a": float(a.mean()), f"{name}_b": float(b.mean()),
+            f"{name}_diff": float(d.mean()), f"{name}_diff_ci": (float(lo), float(hi))}
 
