@@ -1,0 +1,91 @@
+#!/usr/bin/env bash
+# The trade between models (docs/MODELS.md), from configs/models/: Hertz, fput4, fput3 and
+# harmonic on the same chains after a displacement and a momentum excitation, u = 0.01 ... 10;
+# runs, analysis, figures, the paired tables (scripts/models_tables.py) and the wall times.
+#
+#   scripts/reproduce_models.sh            # the stated scale (N = 2e4, t_max = 1e4, 100
+#                                          # realizations: hours of 2 cores); runs in
+#                                          # results/models/, analyses, figures and tables in
+#                                          # docs/models/
+#   scripts/reproduce_models.sh --quick    # the whole study in minutes: N = 3000, t_max = 1000,
+#                                          # 16 realizations; all under results/models_quick/
+#   --figures-only   no runs: analyze what exists, draw the figures, make the tables
+#   --only PATTERN   only the configs whose name matches (e.g. --only displacement_)
+# Resumable: rerun after an interruption and it continues (finished realizations and points
+# are kept).  A config that ran to the end leaves ANALYSIS/CONFIG.complete; with it committed,
+# a later checkout skips the config (delete the marker to run it again).  The paired tables
+# need the run files (results/...), which are not committed: a checkout with the markers but
+# without the runs keeps the committed tables.  Extra arguments go to every `granchain run`.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+quick=0 runs=1 only=""
+while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do
+  case "$1" in
+    --quick) quick=1 ;;
+    --figures-only) runs=0 ;;
+    --only) only=$2; shift ;;
+    *) break ;;
+  esac
+  shift
+done
+if (( quick )); then
+  RES=results/models_quick; DOC=results/models_quick/figures; A=results/models_quick/analysis
+  SET=(--set chain.N=3000 --set ensemble.realizations=16 --set integration.t_max=1000)
+else
+  RES=results/models; DOC=docs/models; A=docs/models/analysis; SET=()
+fi
+mkdir -p "$RES" "$DOC" "$A"
+start=$(date +%s)
+CONFIGS=()
+for kind in displacement momentum; do
+  for model in hertz fput4 fput3 harmonic; do CONFIGS+=("${kind}_${model}"); done
+done
+
+selected=()
+for c in "${CONFIGS[@]}"; do
+  [[ -z "$only" || "$c" == *$only* ]] || continue
+  if [[ -e "$A/$c.complete" ]]; then
+    echo "== $c: complete ($A/$c.complete; delete it to run again)"
+  else
+    selected+=("$c")
+  fi
+done
+source scripts/lib_reproduce.sh
+if (( runs )); then
+  # the per-point wall times ("POINT: R realizations in S s") go to the log, after a line
+  # naming their config
+  chosen=("${selected[@]}")
+  for c in "${chosen[@]}"; do
+    selected=("$c")
+    echo "== $c" >> "$DOC/run_log.txt"
+    run_selected configs/models "$@" 2> >(tee -a "$DOC/run_log.txt" >&2)
+  done
+  selected=("${chosen[@]}")
+fi
+
+echo "== analyze"
+analyze_selected configs/models
+
+echo "== figures"
+plot() {  # plot KIND OUT FILES...: draw those of the files that are there
+  local kind=$1 out=$2; shift 2
+  local have=()
+  for f in "$@"; do [[ -e "$f" ]] && have+=("$f"); done
+  if (( ! ${#have[@]} )); then echo "skip $out (nothing analyzed yet)"; return 0; fi
+  granchain plot "${have[@]}" -k "$kind" -o "$DOC/$out" --dpi 150
+}
+for kind in displacement momentum; do
+  for model in hertz fput4 fput3 harmonic; do
+    mapfile -t F < <(numeric_order "$A/${kind}_${model}"/*_analysis.nc)
+    plot amplitude "amplitude_${kind}_${model}.png" "${F[@]}"
+  done
+done
+
+echo "== tables"
+if compgen -G "$RES/*/*.nc" > /dev/null; then
+  python scripts/models_tables.py "$RES" --log "$DOC/run_log.txt" > "$DOC/tables.md"
+else
+  echo "no run files under $RES: the tables are kept as they are"
+fi
+echo "== done in $(( $(date +%s) - start )) s; figures and tables in $DOC"
