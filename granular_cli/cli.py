@@ -9,7 +9,7 @@ import click
 from ._version import __version__
 
 from .errors import GranchainError
-from .names import BACKENDS, EXIT_BAD_INPUT, EXIT_INTERRUPTED, PLOT_KINDS
+from .names import BACKENDS, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK, PLOT_KINDS
 
 
 def _stderr_is_terminal() -> bool:
@@ -44,7 +44,7 @@ class OneLineErrors(click.Group):
             rv = super().main(*args, **kwargs)
         except _NO_ARGS_IS_HELP as exc:  # a bare `granchain` (click >= 8.2): usage, no error
             click.echo(exc.format_message())
-            sys.exit(0)
+            sys.exit(EXIT_OK)
         except click.ClickException as exc:
             hint = _set_without_equals(args[0] if args else kwargs.get("args"), exc)
             click.echo(f"error: {hint or exc.format_message()}", err=True)
@@ -56,7 +56,7 @@ class OneLineErrors(click.Group):
             click.echo("error: interrupted; finished realizations and saved states are kept: "
                        "run the same command again to resume", err=True)
             sys.exit(EXIT_INTERRUPTED)
-        sys.exit(rv if isinstance(rv, int) else 0)
+        sys.exit(rv if isinstance(rv, int) else EXIT_OK)
 
 
 @click.group(cls=OneLineErrors, context_settings={"help_option_names": ["-h", "--help"]})

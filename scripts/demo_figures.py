@@ -84,7 +84,7 @@ def main():
         (path, an), = gc.analyze_files([res.path], runs / f"{name}_analysis.nc")
         analyses[name] = path
     for fname, kind, names in FIGURES:
-        print("wrote", gc.plot_files([analyses[n] for n in names], kind, out / fname))
+        print("wrote", gc.plot_files([analyses[n] for n in names], kind, out / fname, dpi=120))
     import xarray as xr
     table = gc.summary_table([xr.load_dataset(p) for p in analyses.values()])
     print(table)
