@@ -12,6 +12,7 @@ and every contact carries the static force A'_n delta'_n^(3/2) = 1/6.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -19,11 +20,16 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .names import FPUT_MODELS
 
 #: model codes shared with the numba kernels (forces.py)
 HERTZ = 0  # Hertz contacts with precompression F > 0 (exact-rest form, docs/MODEL.md §3)
 HERTZ_F0 = 1  # Hertz contacts without precompression: the sonic vacuum, delta = 0
 HARMONIC = 2  # linearized chain, Eq. 5
+FPUT3 = 3  # the Hertz force expanded about the precompression to x^2: K2 x + K3 x^2 (MODEL.md §7)
+FPUT4 = 4  # ... and to x^3: K2 x + K3 x^2 + K4 x^3 (K4 < 0: unbounded below)
+#: the codes of the FPUT laws, by their names in the spec (names.FPUT_MODELS)
+FPUT_CODES = dict(zip(FPUT_MODELS, (FPUT3, FPUT4)))
 
 
 @dataclass(frozen=True)
@@ -85,12 +91,14 @@ class ChainArrays(NamedTuple):
     """The chain as the numba kernels take it (forces.py, integrators.py, measures.py): the
     model code and the arrays of ``Chain``, in one argument."""
 
-    model: int  # HERTZ, HERTZ_F0 or HARMONIC
+    model: int  # HERTZ, HERTZ_F0, HARMONIC, FPUT3 or FPUT4
     invm: np.ndarray  # 1/m'_n of beads 0..N+1 (0 at the walls)
     A: np.ndarray  # A'_n of contacts 1..N+1 (index 0 unused)
     delta: np.ndarray  # delta'_n (0 when F = 0)
     invdelta: np.ndarray  # 1/delta'_n
-    K: np.ndarray  # K'_n
+    K: np.ndarray  # K'_n (= K2 of the FPUT laws)
+    K3: np.ndarray  # K3_n = K'_n / (4 delta'_n), the FPUT laws' x^2 coefficient (0 when F = 0)
+    K4: np.ndarray  # K4_n = -K'_n / (24 delta'_n^2), fput4's x^3 coefficient (0 when F = 0)
 
 
 @dataclass
@@ -99,7 +107,8 @@ class Chain:
 
     Bead arrays (length N+2): ``invm`` = 1/m'_n (0 at the walls).  Contact arrays (length N+2,
     index 0 unused): ``A`` = A'_n, ``delta`` = delta'_n (0 when F = 0), ``invdelta`` = 1/delta'_n,
-    ``K`` = K'_n.  ``model`` is one of HERTZ, HERTZ_F0, HARMONIC.
+    ``K`` = K'_n, and the FPUT coefficients ``K3``, ``K4`` (fput_coefficients: computed from K
+    and invdelta when not given).  ``model`` is one of HERTZ, HERTZ_F0, HARMONIC, FPUT3, FPUT4.
     """
 
     model: int
@@ -109,6 +118,12 @@ class Chain:
     delta: np.ndarray
     invdelta: np.ndarray
     K: np.ndarray
+    K3: np.ndarray = None
+    K4: np.ndarray = None
+
+    def __post_init__(self):
+        if self.K3 is None or self.K4 is None:
+            self.K3, self.K4 = fput_coefficients(self.K, self.invdelta)
 
     @property
     def N(self) -> int:
@@ -117,7 +132,8 @@ class Chain:
     @cached_property
     def kernel(self) -> ChainArrays:
         """The arrays as the kernels take them (built once; the arrays are shared, not copied)."""
-        return ChainArrays(int(self.model), self.invm, self.A, self.delta, self.invdelta, self.K)
+        return ChainArrays(int(self.model), self.invm, self.A, self.delta, self.invdelta, self.K,
+                           self.K3, self.K4)
 
     @property
     def masses(self) -> np.ndarray:
@@ -128,11 +144,18 @@ class Chain:
 def model_code(model: str, precompression: bool) -> int:
     if model == "harmonic":
         return HARMONIC
+    if model in FPUT_CODES:
+        if not precompression:
+            raise ValueError(f"model '{model}' needs precompression: there is no expansion "
+                             f"about F = 0")
+        return FPUT_CODES[model]
     return HERTZ if precompression else HERTZ_F0
 
 
 def build_chain(radii: np.ndarray, alpha: float, model: int) -> Chain:
     """Normalized chain arrays from radii in units of R (docs/MODEL.md §2)."""
+    if model in FPUT_CODES.values():  # the Hertz chain's arrays (K3, K4 follow from them)
+        return dataclasses.replace(build_chain(radii, alpha, HERTZ), model=model)
     r = np.asarray(radii, dtype=np.float64) / (0.5 * (alpha + 1.0))  # R_n / R~
     n = r.size
     a = np.zeros(n)
@@ -149,3 +172,13 @@ def build_chain(radii: np.ndarray, alpha: float, model: int) -> Chain:
     invm = 1.0 / r**3
     invm[0] = invm[-1] = 0.0
     return Chain(model, np.asarray(radii, dtype=np.float64), invm, A, delta, invdelta, K)
+
+
+def fput_coefficients(K: np.ndarray, invdelta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(K3, K4) of the FPUT laws from the Hertz chain's K' and 1/delta' (docs/MODEL.md §7):
+    A'(delta' + x)^(3/2) = A' delta'^(3/2) + K2 x + K3 x^2 + K4 x^3 + O(x^4) with K2 = K',
+    K3 = K2 / (4 delta'), K4 = -K2 / (24 delta'^2).  Plain products of the two arrays, so that
+    they follow however K and invdelta are computed; 0 where invdelta is (F = 0)."""
+    K3 = K * invdelta / 4.0
+    K4 = -(K * invdelta * invdelta) / 24.0
+    return K3, K4

@@ -12,9 +12,19 @@ the contact force is (1/6)[1 + y]_+^(3/2), and only its change
 enters the bead force f_n = (g(y_n) - g(y_{n+1})) / 6.  g(0) = 0 exactly, so a chain at rest
 stays exactly at rest, and there is no cancellation for tiny y.
 
-Arguments: the chain as one ``chain.ChainArrays`` (model code, invm, A, delta, invdelta, K), the
-scratch arrays as one ``Scratch`` and a deviation vector as one ``Deviation``; the outer kernels
-unpack them on entry, the loop kernels (``_contact_forces`` ...) take plain arrays.
+The FPUT laws (docs/MODEL.md §7) are the Hertz force expanded about the precompression, its
+static part cancelled as above: c = K2 x + K3 x^2 (FPUT3) or K2 x + K3 x^2 + K4 x^3 (FPUT4), with
+K2 = K', K3, K4 from chain.fput_coefficients; c(0) = 0 exactly, and a contact never opens.
+
+A law is a row of each loop kernel, as a method is a row of integrators._TABLE: one
+branch-free loop per model (the model test outside the loops) for the force
+(``_contact_forces``), the force and stiffness (``_contact_forces_stiffness``: the corrector,
+the tangent map, stability.py) and the contact energy (``contact_energy``); the kick, the
+corrector, the tangent kick and the stage loop are shared by every law.
+
+Arguments: the chain as one ``chain.ChainArrays`` (model code, invm, A, delta, invdelta, K, K3,
+K4), the scratch arrays as one ``Scratch`` and a deviation vector as one ``Deviation``; the outer
+kernels unpack them on entry, the loop kernels (``_contact_forces`` ...) take plain arrays.
 """
 
 from __future__ import annotations
@@ -25,7 +35,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .chain import HERTZ, HERTZ_F0
+from .chain import FPUT3, FPUT4, HERTZ, HERTZ_F0
 
 _SIXTH = 1.0 / 6.0
 
@@ -73,8 +83,9 @@ def g_and_root(y):
 
 
 @njit(inline="always")
-def contact_energy(model, x, A, delta, invdelta, K):
-    """Potential V of one contact (Eq. 4), zero at rest, cancellation-free (docs/MODEL.md §3)."""
+def contact_energy(model, x, A, delta, invdelta, K, K3, K4):
+    """Potential V of one contact (Eq. 4), zero at rest, cancellation-free (docs/MODEL.md §3);
+    FPUT: V = K2 x^2/2 + K3 x^3/3 (+ K4 x^4/4), with x^2 taken out (docs/MODEL.md §7)."""
     if model == HERTZ:
         y = x * invdelta
         if y > -1.0:
@@ -86,6 +97,10 @@ def contact_energy(model, x, A, delta, invdelta, K):
         if x > 0.0:
             return 0.4 * A * x * x * math.sqrt(x)
         return 0.0
+    elif model == FPUT3:
+        return x * x * (0.5 * K + x * K3 / 3.0)
+    elif model == FPUT4:
+        return x * x * (0.5 * K + x * (K3 / 3.0 + 0.25 * K4 * x))
     return 0.5 * K * x * x
 
 
@@ -99,7 +114,7 @@ _JIT = dict(cache=True, error_model="numpy")  # IEEE division: no zero checks, v
 
 
 @njit(**_JIT)
-def _contact_forces(model, u, A, invdelta, K, c):
+def _contact_forces(model, u, A, invdelta, K, K3, K4, c):
     """c[i] = force of contact i = 1..m-1 of the views (HERTZ: without the static 1/6).
 
     One branch-free loop per model (the model test is outside the loops).
@@ -112,14 +127,23 @@ def _contact_forces(model, u, A, invdelta, K, c):
         for i in range(1, m):
             x = max(u[i - 1] - u[i], 0.0)
             c[i] = A[i] * x * math.sqrt(x)
+    elif model == FPUT3:
+        for i in range(1, m):
+            x = u[i - 1] - u[i]
+            c[i] = x * (K[i] + K3[i] * x)
+    elif model == FPUT4:
+        for i in range(1, m):
+            x = u[i - 1] - u[i]
+            c[i] = x * (K[i] + x * (K3[i] + K4[i] * x))
     else:
         for i in range(1, m):
             c[i] = K[i] * (u[i - 1] - u[i])
 
 
 @njit(**_JIT)
-def _contact_forces_stiffness(model, u, A, invdelta, K, c, k):
-    """_contact_forces and the stiffnesses k[i] = dc/dx (0 in a gap)."""
+def _contact_forces_stiffness(model, u, A, invdelta, K, K3, K4, c, k):
+    """_contact_forces and the stiffnesses k[i] = dc/dx (0 in a gap; FPUT: K2 + 2 K3 x
+    (+ 3 K4 x^2))."""
     m = u.size
     if model == HERTZ:
         for i in range(1, m):
@@ -132,6 +156,16 @@ def _contact_forces_stiffness(model, u, A, invdelta, K, c, k):
             s = math.sqrt(x)
             c[i] = A[i] * x * s
             k[i] = 1.5 * A[i] * s
+    elif model == FPUT3:
+        for i in range(1, m):
+            x = u[i - 1] - u[i]
+            c[i] = x * (K[i] + K3[i] * x)
+            k[i] = K[i] + 2.0 * K3[i] * x
+    elif model == FPUT4:
+        for i in range(1, m):
+            x = u[i - 1] - u[i]
+            c[i] = x * (K[i] + x * (K3[i] + K4[i] * x))
+            k[i] = K[i] + x * (2.0 * K3[i] + 3.0 * K4[i] * x)
     else:
         for i in range(1, m):
             c[i] = K[i] * (u[i - 1] - u[i])
@@ -144,10 +178,11 @@ def kick(chain, h, u, p, scratch, lo, hi, hd=0.0):
     u_n += hd p_n / m_n that follows it, fused into the same pass.  ``chain``: ChainArrays;
     ``scratch``: Scratch (only c is used)."""
     model, invm, A, invdelta, K = chain.model, chain.invm, chain.A, chain.invdelta, chain.K
+    K3, K4 = chain.K3, chain.K4
     c = scratch.c
     a, b = lo - 1, hi + 2
     uu, pp, cc, mm = u[a:b], p[a:b], c[a:b], invm[a:b]
-    _contact_forces(model, uu, A[a:b], invdelta[a:b], K[a:b], cc)
+    _contact_forces(model, uu, A[a:b], invdelta[a:b], K[a:b], K3[a:b], K4[a:b], cc)
     if hd != 0.0:
         for i in range(1, uu.size - 1):
             pi = pp[i] + h * (cc[i] - cc[i + 1])
@@ -167,12 +202,14 @@ def kick_tangent(chain, h, u, p, dev, scratch, lo, hi, hd=0.0):
     follows, for (u, p) and for (du, dp), fused into the same pass.  ``chain``: ChainArrays;
     ``dev``: the Deviation (du, dp); ``scratch``: Scratch (c, k, w)."""
     model, invm, A, invdelta, K = chain.model, chain.invm, chain.A, chain.invdelta, chain.K
+    K3, K4 = chain.K3, chain.K4
     du, dp = dev.du, dev.dp
     c, k, w = scratch.c, scratch.k, scratch.w
     a, b = lo - 1, hi + 2
     uu, pp, cc, mm = u[a:b], p[a:b], c[a:b], invm[a:b]
     duu, dpp, kk, ww = du[a:b], dp[a:b], k[a:b], w[a:b]
-    _contact_forces_stiffness(model, uu, A[a:b], invdelta[a:b], K[a:b], cc, kk)
+    _contact_forces_stiffness(model, uu, A[a:b], invdelta[a:b], K[a:b], K3[a:b], K4[a:b], cc,
+                              kk)
     m = uu.size
     for i in range(1, m):
         ww[i] = kk[i] * (duu[i - 1] - duu[i])
@@ -214,10 +251,12 @@ def corrector(chain, h3, u, p, scratch, lo, hi, hd=0.0):
     ``chain``: ChainArrays; ``scratch``: Scratch (c, k, w).
     """
     model, invm, A, invdelta, K = chain.model, chain.invm, chain.A, chain.invdelta, chain.K
+    K3, K4 = chain.K3, chain.K4
     c, k, w = scratch.c, scratch.k, scratch.w
     a, b = lo - 1, hi + 2
     uu, pp, mm, cc, kk, ww = u[a:b], p[a:b], invm[a:b], c[a:b], k[a:b], w[a:b]
-    _contact_forces_stiffness(model, uu, A[a:b], invdelta[a:b], K[a:b], cc, kk)
+    _contact_forces_stiffness(model, uu, A[a:b], invdelta[a:b], K[a:b], K3[a:b], K4[a:b], cc,
+                              kk)
     m = uu.size
     ww[0] = 0.0
     ww[m - 1] = 0.0
@@ -236,10 +275,11 @@ def corrector(chain, h3, u, p, scratch, lo, hi, hd=0.0):
 def bead_energies(chain, u, p, out, lo, hi):
     """E_n = p_n^2 / (2 m_n) + (V_n + V_{n+1}) / 2 for n = lo..hi (Eq. 3); others untouched.
     ``chain``: ChainArrays, or the plain tuple of its fields (measures.energies passes that)."""
-    model, invm, A, delta, invdelta, K = chain
-    vl = contact_energy(model, u[lo - 1] - u[lo], A[lo], delta[lo], invdelta[lo], K[lo])
+    model, invm, A, delta, invdelta, K, K3, K4 = chain
+    vl = contact_energy(model, u[lo - 1] - u[lo], A[lo], delta[lo], invdelta[lo], K[lo], K3[lo],
+                        K4[lo])
     for n in range(lo, hi + 1):
         vr = contact_energy(model, u[n] - u[n + 1], A[n + 1], delta[n + 1], invdelta[n + 1],
-                            K[n + 1])
+                            K[n + 1], K3[n + 1], K4[n + 1])
         out[n] = 0.5 * p[n] * p[n] * invm[n] + 0.5 * (vl + vr)
         vl = vr

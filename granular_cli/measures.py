@@ -35,12 +35,13 @@ def hamiltonian(chain, u, p, lo, hi):
     """H = sum_{n=lo..hi} p_n^2/(2 m_n) + sum_{c=lo..hi+1} V_c: the conserved energy.
     ``chain``: chain.ChainArrays, or the plain tuple of its fields (faster to call from Python,
     see integrators.integrate_plain)."""
-    model, invm, A, delta, invdelta, K = chain
+    model, invm, A, delta, invdelta, K, K3, K4 = chain
     h = 0.0
     for n in range(lo, hi + 1):
         h += 0.5 * p[n] * p[n] * invm[n]
     for c in range(lo, hi + 2):
-        h += contact_energy(model, u[c - 1] - u[c], A[c], delta[c], invdelta[c], K[c])
+        h += contact_energy(model, u[c - 1] - u[c], A[c], delta[c], invdelta[c], K[c], K3[c],
+                            K4[c])
     return h
 
 

@@ -5,6 +5,10 @@ The tables keyed by these names (integrators.METHODS, plots.KINDS) are built fro
 name here without its table entry fails at import, and an entry without a name is never used.
 """
 
+#: contact laws (spec key ``model``; chain.py's model codes, docs/MODEL.md §1, §7): Hertz (Eq. 1),
+#: the linearized chain (Eq. 5) and the Hertz force expanded about the precompression
+FPUT_MODELS = ("fput3", "fput4")
+MODEL_NAMES = ("hertz", "harmonic") + FPUT_MODELS
 #: splitting integrators (integrators.py; docs/MODEL.md §4, docs/ACCURACY.md)
 METHOD_NAMES = ("SABA2C", "SABA2", "ABA2", "ABA864", "YOSHIDA4")
 #: the methods with a tangent map (observe.lyapunov): those without a corrector

@@ -21,7 +21,8 @@ from pydantic import BaseModel, Field, ValidationError, create_model, field_vali
 
 from . import observe
 from .errors import GranchainError
-from .names import BACKENDS, DEFAULT_POINTS_PER_DECADE, EXIT_BAD_INPUT, METHOD_NAMES
+from .names import (BACKENDS, DEFAULT_POINTS_PER_DECADE, EXIT_BAD_INPUT, FPUT_MODELS,
+                    METHOD_NAMES, MODEL_NAMES)
 from .sections import Section as _Section
 
 
@@ -130,7 +131,7 @@ ObserveSpec = create_model("ObserveSpec", __base__=_Section,
 
 
 class RunSpec(_Section):
-    model: Literal["hertz", "harmonic"] = "hertz"
+    model: Literal[MODEL_NAMES] = "hertz"
     chain: ChainSpec = ChainSpec()
     excitation: ExcitationSpec = ExcitationSpec()
     ensemble: EnsembleSpec = EnsembleSpec()
@@ -148,6 +149,10 @@ class RunSpec(_Section):
         if self.model == "harmonic" and not self.chain.precompression:
             raise ValueError("model 'harmonic' needs chain.precompression: true "
                              "(without precompression there is no linear coupling)")
+        if self.model in FPUT_MODELS and not self.chain.precompression:
+            raise ValueError(f"model '{self.model}' needs chain.precompression: true (it expands "
+                             "the Hertz force about the precompression; there is no expansion "
+                             "about F = 0)")
         for row in observe.active(self):  # each observable checks its own section
             row.check(self)
         return self

@@ -60,7 +60,7 @@ def _stiffnesses(chain: Chain, u: np.ndarray) -> np.ndarray:
 
     c, k = np.zeros(chain.N + 2), np.zeros(chain.N + 2)
     _contact_forces_stiffness(chain.model, np.ascontiguousarray(u, dtype=np.float64), chain.A,
-                              chain.invdelta, chain.K, c, k)
+                              chain.invdelta, chain.K, chain.K3, chain.K4, c, k)
     k[0] = 0.0
     return k
 

@@ -77,7 +77,7 @@ def test_a_cache_without_compiled_kernels_is_cold(tmp_path):
             "from granular_cli import forces\n"
             "import numpy as np\n"
             "u = np.zeros(5); out = np.zeros(5); z = np.ones(5)\n"
-            "forces._contact_forces(0, u, z, z, z, out)\n"
+            "forces._contact_forces(0, u, z, z, z, z, z, out)\n"
             "print('AFTER', cache_is_cold())\n")
     env = dict(os.environ, GRANCHAIN_CACHE_DIR=str(tmp_path))
     env.pop("NUMBA_CACHE_DIR", None)

@@ -15,15 +15,15 @@ from granular_cli.forces import _contact_forces, _contact_forces_stiffness, cont
 
 @njit(cache=True)
 def _energy(model, x, A, delta, invdelta, K):
-    return contact_energy(model, x, A, delta, invdelta, K)
+    return contact_energy(model, x, A, delta, invdelta, K, 0.0, 0.0)
 
 
 def _law(model, x, A, delta, invdelta, K):
     u = np.array([x, 0.0])
     Aa, inv, Ka = np.array([0.0, A]), np.array([0.0, invdelta]), np.array([0.0, K])
-    c, k, c2 = np.zeros(2), np.zeros(2), np.zeros(2)
-    _contact_forces_stiffness(model, u, Aa, inv, Ka, c, k)
-    _contact_forces(model, u, Aa, inv, Ka, c2)
+    c, k, c2, z = np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)
+    _contact_forces_stiffness(model, u, Aa, inv, Ka, z, z, c, k)
+    _contact_forces(model, u, Aa, inv, Ka, z, z, c2)
     assert c2[1] == c[1]  # the kick's loop and the corrector's loop agree exactly
     return c[1], k[1], _energy(model, x, A, delta, invdelta, K)
 

@@ -260,8 +260,8 @@ def test_contact_force_and_stiffness_loops_by_hand(model):
     c, h = code_chain(model), Hand(RADII, ALPHA, model)
     u = np.array(STATES[model])
     cf, k, cf2 = np.zeros(7), np.zeros(7), np.zeros(7)
-    _contact_forces(model, u, c.A, c.invdelta, c.K, cf)
-    _contact_forces_stiffness(model, u, c.A, c.invdelta, c.K, cf2, k)
+    _contact_forces(model, u, c.A, c.invdelta, c.K, c.K3, c.K4, cf)
+    _contact_forces_stiffness(model, u, c.A, c.invdelta, c.K, c.K3, c.K4, cf2, k)
     for n in range(1, 7):
         assert cf[n] == pytest.approx(h.contact_force(STATES[model], n), rel=REL, abs=1e-15)
         assert cf2[n] == cf[n]
@@ -278,16 +278,16 @@ def test_contact_laws_literal_homogeneous():
     u = np.array([0.0, -0.44, 0.2])  # x_1 = 0.44, x_2 = -0.64
     cf, k = np.zeros(3), np.zeros(3)
     ch = build_chain(np.ones(3), 1.0, HERTZ)
-    _contact_forces_stiffness(HERTZ, u, ch.A, ch.invdelta, ch.K, cf, k)
+    _contact_forces_stiffness(HERTZ, u, ch.A, ch.invdelta, ch.K, ch.K3, ch.K4, cf, k)
     np.testing.assert_allclose(cf[1:], [(1.728 - 1) / 6, (0.216 - 1) / 6], rtol=1e-14)
     np.testing.assert_allclose(k[1:], [1.5 / 6 * 1.2, 1.5 / 6 * 0.6], rtol=1e-14)
     ch = build_chain(np.ones(3), 1.0, HERTZ_F0)
     u = np.array([0.0, -1.44, 0.2])  # x_1 = 1.44, x_2 = -1.64 (open)
-    _contact_forces_stiffness(HERTZ_F0, u, ch.A, ch.invdelta, ch.K, cf, k)
+    _contact_forces_stiffness(HERTZ_F0, u, ch.A, ch.invdelta, ch.K, ch.K3, ch.K4, cf, k)
     np.testing.assert_allclose(cf[1:], [1.728 / 6, 0.0], rtol=1e-14)
     np.testing.assert_allclose(k[1:], [1.5 / 6 * 1.2, 0.0], rtol=1e-14)
     ch = build_chain(np.ones(3), 1.0, HARMONIC)
-    _contact_forces_stiffness(HARMONIC, u, ch.A, ch.invdelta, ch.K, cf, k)
+    _contact_forces_stiffness(HARMONIC, u, ch.A, ch.invdelta, ch.K, ch.K3, ch.K4, cf, k)
     np.testing.assert_allclose(cf[1:], [0.25 * 1.44, -0.25 * 1.64], rtol=1e-14)
     np.testing.assert_allclose(k[1:], [0.25, 0.25], rtol=1e-14)
 

@@ -237,8 +237,10 @@ def test_stability_stiffnesses_are_the_law_and_the_derivative_of_the_force(model
     h = 1e-7
     ramp = h * np.arange(chain.N + 2)
     fp, fm = np.zeros(chain.N + 2), np.zeros(chain.N + 2)
-    _contact_forces(chain.model, u - ramp, chain.A, chain.invdelta, chain.K, fp)
-    _contact_forces(chain.model, u + ramp, chain.A, chain.invdelta, chain.K, fm)
+    _contact_forces(chain.model, u - ramp, chain.A, chain.invdelta, chain.K, chain.K3, chain.K4,
+                    fp)
+    _contact_forces(chain.model, u + ramp, chain.A, chain.invdelta, chain.K, chain.K3, chain.K4,
+                    fm)
     fd = (fp - fm)[1:] / (2 * h)
     smooth = np.abs(d + x) > 1e-3 * np.maximum(d, 1.0)  # not at a gap's edge, where k ~ x^1/2
     if not precompression:

@@ -64,7 +64,7 @@ def test_kick_tangent_hand_three_beads():
     invm = np.ones(n)
     z = np.zeros(n)
     c, k, w = np.zeros(n), np.zeros(n), np.zeros(n)
-    kick_tangent(ChainArrays(HARMONIC, invm, z, z, z, K), 0.5, u, p, Deviation(du, dp),
+    kick_tangent(ChainArrays(HARMONIC, invm, z, z, z, K, z, z), 0.5, u, p, Deviation(du, dp),
                  Scratch(c, k, w), 1, 3)
     # bead 1: 1*(0 - 1) - 2*(1 - (-2)) = -7;  bead 2: 2*(1 + 2) - 3*(-2 - 0.5) = 13.5
     # bead 3: 3*(-2 - 0.5) - 4*(0.5 - 0) = -9.5
