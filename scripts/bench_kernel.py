@@ -2,6 +2,7 @@
 """Kernel throughput: bead-steps per second of each method on N = 2e4, beside a pure x^(3/2) loop.
 
     python scripts/bench_kernel.py [--N 20000] [--steps 2000] [--repeat 3] [--watch 200]
+                                   [--law-method SABA2C] [--rounds 3] [--laws-only]
 
 Single core (no pool).  Prints the machine, each method's bead-steps/s, its contact
 evaluations/s (force evaluations per step x contacts), and the ratio of the latter to the rate
@@ -10,6 +11,10 @@ Then the cost of the gap watch (observe.gaps: ``--watch`` contacts around n0 che
 every kick): each method's time with the watch over its time without, measured in turn.
 Last, the cost of tangent dynamics (observe.lyapunov, docs/CHAOS.md): each method with a
 tangent map, its time with a deviation vector over its time without (goal <= 2), in turn.
+Then the contact laws (spec key ``model``: Hertz, harmonic, fput3, fput4; docs/MODEL.md §7) with
+one method and dt = 0.1 on the same state, interleaved over ``--rounds`` rounds (the machine
+drifts): each law's bead-steps/s (best of all its timings) and its ratio to Hertz's.
+``--laws-only`` runs only that last part.
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ from numba import njit
 from granular_cli import METHODS, Stepper, make_chain, spec_from_dict
 from granular_cli.initial import initial_state
 from granular_cli.stepper import Tangent
-from granular_cli.names import TANGENT_METHODS
+from granular_cli.names import MODEL_NAMES, TANGENT_METHODS
 
 
 @njit(cache=True, error_model="numpy")
@@ -66,10 +71,55 @@ def main():
     ap.add_argument("--amplitude", type=float, default=1.0)
     ap.add_argument("--watch", type=int, default=200,
                     help="contacts of the gap watch (2 x observe.gaps.half_width)")
+    ap.add_argument("--law-method", default="SABA2C", choices=list(METHODS),
+                    help="the method the contact laws are timed with")
+    ap.add_argument("--rounds", type=int, default=3, help="interleaved rounds of the laws")
+    ap.add_argument("--laws-only", action="store_true", help="time only the contact laws")
     a = ap.parse_args()
 
     print(f"machine: {machine()}")
     print(f"N = {a.N}, {a.steps} steps, best of {a.repeat}, one core")
+    if not a.laws_only:
+        methods_watch_tangent(a)
+    laws(a)
+
+
+def _active_state(spec, chain):
+    """The initial state of spec, overwritten by small random displacements (whole chain)."""
+    u0, p0 = initial_state(spec, chain)
+    u0[:] = 1e-3 * np.random.default_rng(1).standard_normal(u0.size)  # whole chain active
+    u0[[0, -1]] = 0.0
+    return u0, p0
+
+
+def laws(a):
+    """bead-steps/s of each contact law with one method, interleaved rounds, ratio to Hertz."""
+    print(f"contact laws with {a.law_method}, dt = 0.1, {a.rounds} interleaved rounds "
+          f"(best of {a.repeat} each): bead-steps/s and ratio to hertz")
+    runs = {}
+    for model in MODEL_NAMES:
+        spec = spec_from_dict({"model": model, "chain": {"N": a.N},
+                               "ensemble": {"realizations": 1}})
+        chain = make_chain(spec, 0)
+        st = Stepper(chain, a.law_method, 0.1)
+        u0, p0 = _active_state(spec, chain)
+        st.advance(u0.copy(), p0.copy(), 2)  # compile
+        runs[model] = (st, u0, p0)
+    best = {}
+    for _ in range(a.rounds):
+        for model, (st, u0, p0) in runs.items():
+            def go():
+                u, p = u0.copy(), p0.copy()
+                st.advance(u, p, a.steps)
+
+            best[model] = min(best.get(model, float("inf")), best_of(go, a.repeat))
+    for model in MODEL_NAMES:
+        rate = a.N * a.steps / best[model]
+        print(f"{model:8s} {rate:13.3e} {best['hertz'] / best[model]:6.2f}")
+
+
+def methods_watch_tangent(a):
+    """The methods on the Hertz chain, the gap watch's cost, tangent dynamics' cost."""
     x = np.random.default_rng(0).random(a.N + 1) + 0.5
     reps = max(1, a.steps)
     y = np.empty_like(x)

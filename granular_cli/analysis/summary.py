@@ -18,7 +18,7 @@ def run_label(attrs: dict) -> str:
     model = attrs.get("model", "?")
     amp = attrs.get("amplitude", float("nan"))
     sym = "u" if attrs.get("excitation") == "displacement" else "u̇"
-    parts = [model if model == "harmonic" else "Hertz", f"α={attrs.get('alpha', float('nan')):g}"]
+    parts = [{"hertz": "Hertz"}.get(model, model), f"α={attrs.get('alpha', float('nan')):g}"]
     if model != "harmonic":
         parts.append(f"{sym}={amp:g}")
     else:
