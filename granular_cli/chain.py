@@ -8,6 +8,9 @@ Normalized units (Eq. 2): every tilde quantity is that of two beads of the mean 
 R~ = (alpha+1) R / 2.  With a_n = A_n / A~:
     A'_n = a_n / 6,  delta'_n = a_n^(-2/3),  m'_n = (R_n/R~)^3,  K'_n = a_n^(2/3) / 4,
 and every contact carries the static force A'_n delta'_n^(3/2) = 1/6.
+
+The FPUT chains (FPUT3, FPUT4; docs/MODEL.md §7) have the Hertz chain's arrays, and the
+coefficients K3, K4 of the expanded force (fput_coefficients, from K and invdelta).
 """
 
 from __future__ import annotations
