@@ -62,7 +62,8 @@ class OneLineErrors(click.Group):
 @click.group(cls=OneLineErrors, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="granchain")
 def main() -> None:
-    """granchain: ensembles of disordered granular chains (Hertz or harmonic)."""
+    """granchain: ensembles of disordered granular chains (Hertz, its FPUT expansions fput3 and
+    fput4, or harmonic)."""
 
 
 @main.command("run")
