@@ -172,3 +172,13 @@ def test_the_lyapunov_default_is_the_one_the_docs_recommend():
     assert DEFAULT_INITIAL == "random"
     assert "Prefer `random`" in (ROOT / "docs" / "CHAOS.md").read_text()
     assert "| `observe.lyapunov.initial` | `random` |" in (ROOT / "docs" / "USER_GUIDE.md").read_text()
+
+
+def test_every_included_config_is_a_valid_spec_or_sweep():
+    """A user can run any file under configs/ (the models' sweeps included)."""
+    from granular_cli.sweep import load_plan
+
+    files = sorted((ROOT / "configs").rglob("*.yaml"))
+    assert len(files) > 30
+    for f in files:
+        assert load_plan(f, None, {}).points, f
