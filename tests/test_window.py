@@ -60,7 +60,7 @@ def test_window_needs_its_start():
     """The window grows only from its start: without one (or with one off the chain) an
     excitation elsewhere would never be integrated, so the Stepper refuses."""
     chain = make_chain(spec_from_dict(small_spec(**{"chain.N": 41})), 0)
-    with pytest.raises(ValueError, match="start"):
+    with pytest.raises(ValueError, match="needs start, the excited bead"):  # says what it is
         Stepper(chain, "ABA2", 0.1, window=True)
     for bad in (0, 42, -1):
         with pytest.raises(ValueError, match="start"):
