@@ -12,6 +12,7 @@ and every contact carries the static force A'_n delta'_n^(3/2) = 1/6.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -131,6 +132,17 @@ def model_code(model: str, precompression: bool) -> int:
     return HERTZ if precompression else HERTZ_F0
 
 
+def powers(x: np.ndarray, exponent: float) -> np.ndarray:
+    """x ** exponent element by element with the C library's pow (math.pow), never numpy's
+    vectorized power: numpy dispatches that by the CPU (on AVX-512 machines to SVML, whose
+    last bits differ), the C library's scalar pow is the same on every x86-64 machine with FMA
+    (glibc picks another implementation without FMA: docs/USER_GUIDE.md, "Long runs").  On
+    machines without AVX-512 numpy's power calls the same pow: these are its numbers there."""
+    x = np.asarray(x, dtype=np.float64)
+    return np.fromiter(map(math.pow, x.ravel(), itertools.repeat(float(exponent))),
+                       np.float64, x.size).reshape(x.shape)
+
+
 def build_chain(radii: np.ndarray, alpha: float, model: int) -> Chain:
     """Normalized chain arrays from radii in units of R (docs/MODEL.md §2)."""
     r = np.asarray(radii, dtype=np.float64) / (0.5 * (alpha + 1.0))  # R_n / R~
@@ -140,12 +152,13 @@ def build_chain(radii: np.ndarray, alpha: float, model: int) -> Chain:
     a[1:] = np.sqrt(2.0 * r[:-1] * r[1:] / (r[:-1] + r[1:]))
     A = a / 6.0
     K = np.zeros(n)
-    K[1:] = a[1:] ** (2.0 / 3.0) / 4.0
+    a23 = powers(a[1:], 2.0 / 3.0)
+    K[1:] = a23 / 4.0
     delta = np.zeros(n)
     invdelta = np.zeros(n)
     if model == HERTZ or model == HARMONIC:
-        delta[1:] = a[1:] ** (-2.0 / 3.0)
-        invdelta[1:] = a[1:] ** (2.0 / 3.0)
-    invm = 1.0 / r**3
+        delta[1:] = powers(a[1:], -2.0 / 3.0)
+        invdelta[1:] = a23
+    invm = 1.0 / powers(r, 3.0)
     invm[0] = invm[-1] = 0.0
     return Chain(model, np.asarray(radii, dtype=np.float64), invm, A, delta, invdelta, K)

@@ -7,6 +7,7 @@ along (tangent dynamics, docs/CHAOS.md).  No I/O, no observables.
 
 from __future__ import annotations
 
+import math
 from typing import Optional, Union
 
 import numpy as np
@@ -107,7 +108,9 @@ class Tangent:
         self.du, self.dp, self.log_norm = du, dp, float(log_norm)
 
     def norm(self) -> float:
-        return float(np.sqrt(np.dot(self.du, self.du) + np.dot(self.dp, self.dp)))
+        # numpy's pairwise sums, not np.dot: BLAS picks its kernel (and its order of
+        # summation) by the CPU; the pairwise order is fixed (docs/USER_GUIDE.md, "Long runs")
+        return math.sqrt(float(np.sum(self.du * self.du)) + float(np.sum(self.dp * self.dp)))
 
     def renormalize(self) -> float:
         """Divide w by its norm and add ln ||w|| to log_norm; return ln ||w(t)|| / ||w(0)||."""
@@ -115,7 +118,7 @@ class Tangent:
         if n > 0 and np.isfinite(n):
             self.du /= n
             self.dp /= n
-            self.log_norm += float(np.log(n))
+            self.log_norm += math.log(n)  # the C library's, not numpy's CPU-dispatched log
         else:
             self.log_norm = np.nan
         return self.log_norm
