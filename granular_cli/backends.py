@@ -13,9 +13,12 @@ from .spec import RunSpec
 
 
 def resolve_n_jobs(n_jobs: Optional[int], n_tasks: int) -> int:
-    """-1 or None: all cores.  Never more workers than tasks."""
+    """-1 or None: all cores this process may use (its CPU affinity and its cgroup's CPU
+    quota: resources.available_cpus).  Never more workers than tasks."""
     if n_jobs is None or n_jobs == -1:
-        n_jobs = os.cpu_count() or 1
+        from .resources import available_cpus
+
+        n_jobs = available_cpus()
     if n_jobs < 1:
         raise ValueError(f"n_jobs must be -1 (all cores) or >= 1 (got {n_jobs})")
     return max(1, min(n_jobs, n_tasks))

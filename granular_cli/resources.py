@@ -13,6 +13,7 @@ memory available or on the output's file system; ``granchain status CONFIG.yaml`
 
 from __future__ import annotations
 
+import math
 import os
 import shutil
 from dataclasses import dataclass
@@ -122,8 +123,7 @@ def estimate(spec: RunSpec, n_jobs: int = 1) -> Estimate:
                     parts + 64 * 1024, max(1, n_jobs), heaviest[1])
 
 
-def available_memory() -> Optional[int]:
-    """MemAvailable of /proc/meminfo (bytes), or None where it cannot be read."""
+def _machine_memory() -> Optional[int]:
     try:
         with open("/proc/meminfo") as f:
             for line in f:
@@ -135,6 +135,111 @@ def available_memory() -> Optional[int]:
         return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
     except (ValueError, OSError, AttributeError):
         return None
+
+
+def available_memory(root: Optional[Path] = None, self_cgroup: Optional[str] = None
+                     ) -> Optional[int]:
+    """Bytes this process may still use: MemAvailable of /proc/meminfo, or less where the
+    process's cgroup (a batch job's, a container's) has a memory limit: the limit less what
+    the cgroup uses but cannot give back (usage less its inactive file cache).  None where
+    neither can be read.  ``root``/``self_cgroup``: cgroup_limits'."""
+    mem = _machine_memory()
+    lim = cgroup_limits(root, self_cgroup).memory_available
+    if lim is None:
+        return mem
+    return lim if mem is None else min(mem, lim)
+
+
+def available_cpus(root: Optional[Path] = None, self_cgroup: Optional[str] = None) -> int:
+    """The cores this process may use: those of its CPU affinity (``taskset``, a batch job's
+    cpuset), and no more than its cgroup's CPU quota rounded up (as loky counts them)."""
+    try:
+        n = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        n = os.cpu_count() or 1
+    quota = cgroup_limits(root, self_cgroup).cpus
+    return max(1, min(n, math.ceil(quota)) if quota is not None else n)
+
+
+@dataclass(frozen=True)
+class CgroupLimits:
+    memory_available: Optional[int]  # the tightest limit less usage over the hierarchy
+    cpus: Optional[float]  # the tightest CPU quota / period over the hierarchy
+
+
+def _read_int(path: Path) -> Optional[int]:
+    try:
+        text = path.read_text().split()
+    except OSError:
+        return None
+    try:
+        return int(text[0]) if text and text[0] != "max" else None
+    except ValueError:
+        return None
+
+
+def _inactive_file(folder: Path, key: str) -> int:
+    try:
+        for line in (folder / "memory.stat").read_text().splitlines():
+            name, _, value = line.partition(" ")
+            if name == key:
+                return int(value)
+    except (OSError, ValueError):
+        pass
+    return 0
+
+
+def _cgroup_dirs(root: Path, self_cgroup: str, controller: str) -> list[Path]:
+    """The cgroup folders of this process for ``controller`` ("" for cgroup v2), its own and
+    every ancestor up to the root: a limit anywhere above it applies too."""
+    out = []
+    for line in self_cgroup.splitlines():
+        parts = line.strip().split(":", 2)
+        if len(parts) != 3 or (controller not in parts[1].split(",") if controller
+                               else parts[0] != "0"):
+            continue
+        base = root / parts[1] if controller else root
+        if controller and not base.exists():  # e.g. cpu,cpuacct mounted as one folder
+            base = next((d for d in root.glob(f"*{controller}*") if d.is_dir()), base)
+        rel = Path(parts[2].lstrip("/"))
+        while True:
+            out.append(base / rel)
+            if rel == Path("."):
+                break
+            rel = rel.parent
+    return out
+
+
+def cgroup_limits(root: Optional[Path] = None, self_cgroup: Optional[str] = None
+                  ) -> CgroupLimits:
+    """The memory and CPU limits of this process's cgroups, v2 (``memory.max``,
+    ``memory.current``, ``cpu.max``) or v1 (``memory/memory.limit_in_bytes``,
+    ``memory.usage_in_bytes``, ``cpu/cpu.cfs_quota_us`` / ``cpu.cfs_period_us``).  ``root``:
+    the cgroup file system (default ``$GRANCHAIN_CGROUP_ROOT`` or /sys/fs/cgroup);
+    ``self_cgroup``: the text of /proc/self/cgroup (which cgroup this process is in)."""
+    root = Path(root or os.environ.get("GRANCHAIN_CGROUP_ROOT") or "/sys/fs/cgroup")
+    if self_cgroup is None:
+        try:
+            self_cgroup = Path("/proc/self/cgroup").read_text()
+        except OSError:
+            self_cgroup = "0::/"
+    mem, cpus = [], []
+    for d in _cgroup_dirs(root, self_cgroup, ""):  # v2
+        limit, used = _read_int(d / "memory.max"), _read_int(d / "memory.current")
+        if limit is not None:
+            mem.append(limit - max(0, (used or 0) - _inactive_file(d, "inactive_file")))
+        q = (d / "cpu.max").read_text().split() if (d / "cpu.max").is_file() else []
+        if len(q) == 2 and q[0] != "max":
+            cpus.append(int(q[0]) / int(q[1]))
+    for d in _cgroup_dirs(root, self_cgroup, "memory"):  # v1
+        limit, used = _read_int(d / "memory.limit_in_bytes"), _read_int(d / "memory.usage_in_bytes")
+        if limit is not None and limit < 2 ** 62:  # v1 says "no limit" with ~2^63
+            mem.append(limit - max(0, (used or 0) - _inactive_file(d, "total_inactive_file")))
+    for d in _cgroup_dirs(root, self_cgroup, "cpu"):
+        quota, period = _read_int(d / "cpu.cfs_quota_us"), _read_int(d / "cpu.cfs_period_us")
+        if quota is not None and quota > 0 and period:
+            cpus.append(quota / period)
+    return CgroupLimits(max(0, min(mem)) if mem else None, min(cpus) if cpus else None)
 
 
 def free_disk(path: Path) -> Optional[int]:
