@@ -73,14 +73,15 @@ def load_partial(path: Union[str, Path]) -> "xr.Dataset":
     from .spec import spec_from_dict
 
     path = Path(path)
-    folder = Checkpoint(path, "").folder
+    probe = Checkpoint(path, "")
+    hashes = probe.stored_hashes()
     try:
-        spec_text = (folder / "spec.yaml").read_text()
-        h = (folder / "spec_hash").read_text().strip()
-    except OSError:
+        spec_text = (probe.folder / "spec.yaml").read_text()
+        h = hashes[0]
+    except (OSError, IndexError):
         raise AnalysisError(f"run file '{path}' does not exist, nor a checkpoint of it") from None
     ran = spec_from_dict(yaml.safe_load(spec_text))
-    ck = Checkpoint(path, h, discard_other_versions=True)
+    ck = Checkpoint(path, h, discard_other_versions=True, accepted=hashes)
     done = sorted(ck.scan(move_bad=False) & set(range(ran.ensemble.realizations)))
     if not done:
         raise AnalysisError(f"the checkpoint of '{path}' holds no finished realization yet")

@@ -4,7 +4,10 @@ unverified is used.
 For an output ``DIR/run.nc``:
 - ``DIR/.run.nc.parts/``: one ``rNNNNNN.npz`` per finished realization, ``sNNNNNN.npz`` the
   saved integrator state of an unfinished one (see ensemble.run_realization), ``spec_hash``
-  naming the spec they belong to, ``spec.yaml`` the resolved spec that runs.  Every file is
+  naming the realizations they belong to (first line: the realization hash new files carry;
+  further lines: hashes of earlier files of the same realizations, still accepted),
+  ``spec.yaml`` the resolved spec that runs; ``cNNNNNN.claim`` while a process computes a
+  realization for ``--join`` (claims.py).  Every file is
   written to a temp file, fsynced and renamed (a killed process leaves only whole files) and
   carries ``_meta``: its realization, the spec hash, the granchain version and a sha256 of its
   arrays.  A file that is unreadable, fails its checksum, or names another realization or spec
@@ -24,9 +27,11 @@ import errno
 import fcntl
 import os
 import shutil
+import signal
+import threading
 import time
 import zipfile
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Optional
 
@@ -73,38 +78,70 @@ class Checkpoint:
 
     STOP = "STOP"
 
-    def __init__(self, output: str | Path, spec_hash: str, discard_other_versions: bool = False):
+    def __init__(self, output: str | Path, spec_hash: str, discard_other_versions: bool = False,
+                 accepted=()):
         self.output = Path(output)
         self.folder = parts_folder(self.output)
-        self.spec_hash = spec_hash
+        self.spec_hash = spec_hash  # what the files this process writes carry
+        self.accepted = {spec_hash, *accepted}  # what a folder and its files may carry
         self.discard_other_versions = discard_other_versions
         self.bad: list[tuple[Path, str]] = []  # (file moved aside, why), from scan()
 
-    def stored_hash(self) -> Optional[str]:
+    def stored_hashes(self) -> list[str]:
+        """The lines of the folder's ``spec_hash`` ([] where there is none)."""
         try:
-            return (self.folder / "spec_hash").read_text().strip()
+            return (self.folder / "spec_hash").read_text().split()
         except OSError:
+            return []
+
+    def stored_hash(self) -> Optional[str]:
+        h = self.stored_hashes()
+        return h[0] if h else None
+
+    def stored_count(self) -> Optional[int]:
+        """ensemble.realizations of the spec the folder was made for (its spec.yaml)."""
+        import yaml
+
+        try:
+            return int(yaml.safe_load((self.folder / "spec.yaml").read_text())["ensemble"]
+                       ["realizations"])
+        except (OSError, ValueError, KeyError, TypeError, yaml.YAMLError):
             return None
 
-    def open(self, force: bool = False, spec_yaml: Optional[str] = None) -> "Checkpoint":
+    def matches(self) -> bool:
+        """The folder belongs to these realizations (any of its hashes is accepted)."""
+        return bool(self.accepted & set(self.stored_hashes()))
+
+    def hashes(self) -> set[str]:
+        """What a part or state of this folder may carry: the accepted hashes and, where the
+        folder matches, every hash it lists."""
+        return self.accepted | (set(self.stored_hashes()) if self.matches() else set())
+
+    def open(self, force: bool = False, spec_yaml: Optional[str] = None,
+             exclusive: bool = True) -> "Checkpoint":
         """Create the folder, or check an existing one is of this spec (``force``: wipe it).
 
         ``spec_yaml``: the resolved spec that runs, kept beside the parts so that a partial
         ensemble can be analyzed before the run is complete (``granchain analyze``).
-        Leftover temp files of killed writers are removed (the caller holds the lock).
+        ``exclusive`` (the caller holds the output's lock alone): leftover temp files of killed
+        writers and a stop request are removed; not so for processes that --join.
         """
-        if self.folder.exists():
-            h = self.stored_hash()
-            if h != self.spec_hash:
+        keep = []
+        if self.folder.exists():  # (one without spec_hash: being made by a joined process)
+            if self.stored_hashes() and not self.matches():
                 if not force:
                     raise CheckpointMismatch(
                         f"checkpoint '{self.folder}' was made from a different spec; "
                         f"pass --force to discard it, or choose another -o PATH")
                 shutil.rmtree(self.folder)
+            else:
+                keep = [h for h in self.stored_hashes() if h != self.spec_hash]
         self.folder.mkdir(parents=True, exist_ok=True)
-        remove_stale_temps(self.folder)
-        self.clear_stop()
-        atomic_write(self.folder / "spec_hash", lambda t: Path(t).write_text(self.spec_hash + "\n"))
+        if exclusive:
+            remove_stale_temps(self.folder)
+            self.clear_stop()
+        lines = "".join(f"{h}\n" for h in [self.spec_hash, *dict.fromkeys(keep)])
+        atomic_write(self.folder / "spec_hash", lambda t: Path(t).write_text(lines))
         if spec_yaml is not None:
             atomic_write(self.folder / "spec.yaml", lambda t: Path(t).write_text(spec_yaml))
         return self
@@ -136,12 +173,13 @@ class Checkpoint:
         good = set()
         self.bad = []
         self.bad_states: set[int] = set()
-        if not self.folder.is_dir() or self.stored_hash() != self.spec_hash:
+        if not self.folder.is_dir() or not self.matches():
             return good
+        hashes = self.hashes()
         for kind, prefix, where in (("part", "r", self._part), ("state", "s", self.state_path)):
             for i in sorted(self._indices(prefix)):
                 try:
-                    load_verified(where(i), kind, i, self.spec_hash)
+                    load_verified(where(i), kind, i, hashes)
                 except VersionMismatch:
                     if not self.discard_other_versions:
                         raise
@@ -196,25 +234,45 @@ class Checkpoint:
     def states(self) -> set[int]:
         return self._indices("s") if self.folder.is_dir() else set()
 
+    def present(self) -> set[int]:
+        """The realizations with a part file, unverified (a cheap look: --join polls it)."""
+        return self._indices("r") if self.folder.is_dir() else set()
+
+    def load(self, i: int) -> dict:
+        """Realization i's part, verified (BadPart, VersionMismatch)."""
+        return load_verified(self._part(i), "part", i, self.hashes())
+
     # -- stop requests (SIGINT/SIGTERM): a file, seen by every worker, local or on Dask ------
     @property
     def stop_file(self) -> Path:
         return self.folder / self.STOP
 
-    def request_stop(self) -> None:
+    def request_stop(self, name: str = STOP) -> None:
         try:
-            self.stop_file.touch()
+            (self.folder / name).touch()
         except OSError:
             pass
 
-    def clear_stop(self) -> None:
+    def clear_stop(self, name: str = STOP) -> None:
         try:
-            self.stop_file.unlink()
+            (self.folder / name).unlink()
         except FileNotFoundError:
             pass
 
-    def remove(self) -> None:
-        shutil.rmtree(self.folder, ignore_errors=True)
+    def remove(self, keep=()) -> None:
+        """Remove the folder; ``keep``: realizations whose parts stay (with the folder's
+        identity), e.g. those beyond a lowered ensemble.realizations: nothing is lost."""
+        keep = set(keep) & self.present()
+        if not keep:
+            shutil.rmtree(self.folder, ignore_errors=True)
+            return
+        for p in self.folder.iterdir():
+            gone = p.name[:1] in "rsc" and p.name[1:7].isdigit() and int(p.name[1:7]) not in keep
+            if gone or p.name.startswith(self.STOP) or p.name.startswith(".clock"):
+                try:
+                    p.unlink()
+                except OSError:
+                    pass
 
 
 # -- saved states of unfinished realizations, stop requests, the parent -------------------------
@@ -261,13 +319,14 @@ class StateStore:
     parent_pid: Optional[int] = None
     signals: bool = False
     started: float = 0.0  # the run's start (time.time()): older signals are of another run
+    accepted: tuple = ()  # further hashes a saved state may carry (Checkpoint.hashes)
+    stop_name: str = "STOP"  # the stop file this run's workers look for (--join: its own)
 
     def in_process(self) -> "StateStore":
-        return StateStore(self.folder, self.spec_hash, self.interval, started=self.started)
+        return replace(self, parent_pid=None, signals=False)
 
     def in_workers(self, parent_pid: Optional[int]) -> "StateStore":
-        return StateStore(self.folder, self.spec_hash, self.interval, parent_pid, True,
-                          self.started)
+        return replace(self, parent_pid=parent_pid, signals=True)
 
     def path(self, i: int) -> Path:
         return Path(self.folder) / f"s{i:06d}.npz"
@@ -297,7 +356,7 @@ class StateStore:
 
     def stop_requested(self) -> bool:
         _exit_if_orphaned(self.parent_pid)  # nobody would collect this realization
-        return self.signalled() or os.path.exists(os.path.join(self.folder, Checkpoint.STOP))
+        return self.signalled() or os.path.exists(os.path.join(self.folder, self.stop_name))
 
     def realization(self, i: int) -> "RealizationState":
         return RealizationState(self, i)
@@ -319,7 +378,8 @@ class RealizationState:
         if not p.exists():
             return None
         try:  # verified by the main process before dispatch; a failure now: start afresh
-            return load_verified(p, "state", self.i, self.store.spec_hash)
+            return load_verified(p, "state", self.i, {self.store.spec_hash,
+                                                      *self.store.accepted})
         except (BadPart, VersionMismatch):
             return None
 
@@ -342,35 +402,89 @@ class RealizationState:
 class OutputLock:
     """``with OutputLock(path, wait=False):`` holds the output's lock or raises OutputBusy."""
 
-    def __init__(self, output: str | Path, wait: bool = False):
+    def __init__(self, output: str | Path, wait: bool = False, shared: bool = False):
         self.path = lock_path(Path(output))
         self.wait = wait
+        self.shared = shared  # --join: held by every process computing, waited for
         self._fd = None
 
     def __enter__(self) -> "OutputLock":
         self.path.parent.mkdir(parents=True, exist_ok=True)
         fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
         try:
-            fcntl.flock(fd, fcntl.LOCK_EX | (0 if self.wait else fcntl.LOCK_NB))
+            fcntl.flock(fd, fcntl.LOCK_SH if self.shared else
+                        fcntl.LOCK_EX | (0 if self.wait else fcntl.LOCK_NB))
         except OSError as exc:
             os.close(fd)
             if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
                 try:
-                    holder = self.path.read_text().strip()
+                    holder = self.path.read_text().strip() or "joined, --join"
                 except OSError:
                     holder = "?"
                 raise OutputBusy(f"another granchain process ({holder}) is working on "
                                  f"'{self.path.parent / self.path.name[1:-5]}'; "
                                  f"rerun later, or pass --wait") from None
             raise
-        os.ftruncate(fd, 0)
-        os.write(fd, f"pid {os.getpid()}".encode())
+        if not self.shared:
+            os.ftruncate(fd, 0)
+            os.write(fd, f"pid {os.getpid()}".encode())
         self._fd = fd
         return self
 
     def __exit__(self, *exc) -> None:
         if self._fd is not None:
-            os.ftruncate(self._fd, 0)
+            if not self.shared:
+                os.ftruncate(self._fd, 0)
             fcntl.flock(self._fd, fcntl.LOCK_UN)
             os.close(self._fd)
             self._fd = None
+
+
+# -- signals in the main process ----------------------------------------------------------------
+
+class OnSignals:
+    """While active (in the main thread), SIGINT and SIGTERM call ``_handler`` instead of
+    killing the process; the previous handlers come back on exit, so these nest."""
+
+    def __enter__(self):
+        self._old = {}
+        if threading.current_thread() is threading.main_thread():
+            for s in (signal.SIGINT, signal.SIGTERM):
+                self._old[s] = signal.signal(s, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        for s, h in self._old.items():
+            signal.signal(s, h)
+
+    def _handler(self, signum, frame):
+        raise NotImplementedError
+
+
+class StopOnSignals(OnSignals):
+    """While realizations run: a signal sets ``requested`` and calls ``on_stop`` (which tells
+    the workers: they save their states and return); a second SIGINT raises KeyboardInterrupt
+    as usual."""
+
+    def __init__(self, on_stop=None):
+        self.requested = None
+        self.on_stop = on_stop
+
+    def _handler(self, signum, frame):
+        if self.requested is not None and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        self.requested = signal.Signals(signum).name
+        if self.on_stop is not None:
+            self.on_stop()
+
+
+class RaiseOnSignals(OnSignals):
+    """Outside the computation (dt pilots, scanning, assembly): a signal raises Interrupted at
+    once (a half-written file is removed; parts are kept), so the exit code is 5 there too.
+    pipeline._compute's StopOnSignals takes over while realizations run."""
+
+    def _handler(self, signum, frame):
+        from .outcome import Interrupted
+
+        raise Interrupted(f"stopped by {signal.Signals(signum).name} (finished realizations are "
+                          f"kept); run the same command again to resume")

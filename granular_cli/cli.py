@@ -86,8 +86,11 @@ def main() -> None:
               help="Dask scheduler address for --backend dask, e.g. tcp://host:8786.")
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
               help="Override a spec key, e.g. --set chain.N=2000 (repeatable).")
+@click.option("--join", is_flag=True,
+              help="Work on the output together with other processes that --join it (one "
+                   "machine or many sharing the file system).")
 def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, scheduler,
-            overrides):
+            overrides, join):
     """Run the ensemble (or every point of the sweep) of the YAML spec file CONFIG.yaml.
 
     Finished realizations are checkpointed; after a kill or Ctrl-C the same command resumes,
@@ -104,7 +107,8 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
     if not quiet and _stderr_is_terminal() and cache_is_cold():
         click.echo("compiling kernels (once per install) ...", err=True)
     results = run_plan(plan, n_jobs=n_jobs, progress=not quiet, force=force, strict=strict,
-                       wait=wait, backend=backend, scheduler=scheduler, warn=warn)
+                       wait=wait, backend=backend, scheduler=scheduler, warn=warn,
+                       join=join)
     for r in results:  # never silenced by -q (only the progress bar and the summary are)
         for line in r.warning_lines():
             warn(line)
@@ -176,6 +180,19 @@ def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate):
                 click.echo(f"  {calibrate(pt.spec, jobs).line(jobs)}")
             except ValueError as exc:  # dt: auto found no dt
                 click.echo(f"  compute: unknown ({exc})")
+
+
+@main.command("merge")
+@click.argument("runs", metavar="RUN.nc|CHECKPOINT...", nargs=-1, required=True)
+@click.option("-o", "--output", required=True, type=click.Path(), help="The merged run file.")
+def merge_cmd(runs, output):
+    """Merge runs of the same physics made apart (other machines, ensemble.subset): run files
+    or checkpoint folders, disjoint or overlapping (bit-equal) realizations."""
+    from .merge import merge
+
+    path, n = merge(runs, output)
+    click.echo(f"wrote {path}: {n} realization{'' if n == 1 else 's'} merged from "
+               f"{len(runs)} run(s)")
 
 
 @main.command("analyze")

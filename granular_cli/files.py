@@ -146,9 +146,11 @@ def save_verified(path: Path, kind: str, realization: int, spec_hash: str,
     atomic_write(path, write)
 
 
-def load_verified(path: Path, kind: str, realization: int, spec_hash: str) -> dict:
-    """The arrays of a checkpoint file, verified.  Raises BadPart (one line: why) or
-    VersionMismatch."""
+def load_verified(path: Path, kind: str, realization: int, spec_hash) -> dict:
+    """The arrays of a checkpoint file, verified.  ``spec_hash``: the hash it must carry, or a
+    set of hashes it may carry (a realization hash and the hashes of earlier files of the same
+    realizations).  Raises BadPart (one line: why) or VersionMismatch."""
+    accepted = {spec_hash} if isinstance(spec_hash, str) else set(spec_hash)
     try:
         with np.load(path, allow_pickle=False) as z:
             meta = _read_meta(z)
@@ -160,7 +162,7 @@ def load_verified(path: Path, kind: str, realization: int, spec_hash: str) -> di
         raise BadPart(f"unreadable ({type(exc).__name__}: {why})") from None
     if meta.kind != kind or meta.realization != realization:
         raise BadPart(f"holds {meta.kind} {meta.realization}, not {kind} {realization}")
-    if meta.spec_hash != spec_hash:
+    if meta.spec_hash not in accepted:
         raise BadPart("belongs to another spec")
     if array_checksum(arrays) != meta.checksum:
         raise BadPart("fails its checksum")

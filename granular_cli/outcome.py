@@ -58,7 +58,7 @@ def shown(items, limit: int = 10) -> str:
 @dataclass
 class RunResult:
     path: Path
-    status: str  # "written" | "skipped" (an existing output of the same spec)
+    status: str  # "written" | "skipped" (an existing output of the same spec) | "joined"
     realizations: int
     wall_s: float
     max_energy_error: float
@@ -71,8 +71,15 @@ class RunResult:
     reached_wall: tuple = ()  # realizations whose energy reached a wall
     retried: tuple = ()  # realizations rerun with a smaller dt (integration.retries)
     warnings: tuple = ()
+    computed: Optional[int] = None  # --join: the realizations this process computed
 
     def summary(self) -> str:
+        here = (f"; {plural(self.computed, 'realization')} computed here (--join)"
+                if self.computed is not None else "")
+        if self.status == "joined":
+            return (f"{self.path}: {plural(self.computed, 'realization')} of "
+                    f"{self.realizations} computed here (--join); the run file was written by "
+                    f"another process")
         if self.status == "skipped":
             return f"{self.path}: already complete for this spec, nothing to do"
         resumed = f" ({self.resumed} from the checkpoint)" if self.resumed else ""
@@ -92,7 +99,7 @@ class RunResult:
                   f"{shown(self.reached_wall)}")
         if self.blown_up:
             s += f"; {len(self.blown_up)} realization(s) blew up"
-        return s
+        return s + here
 
     def warning_lines(self) -> list[str]:
         """One line per kind of trouble, printed on stderr even with -q: realizations over

@@ -4,8 +4,6 @@ realizations over the backend -> run file; and the status of a spec's outputs, p
 
 from __future__ import annotations
 
-import signal
-import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,10 +14,11 @@ import numpy as np
 from .backends import resolve_n_jobs
 from .checkpoint import (BadPart, Checkpoint, CheckpointMismatch, OutputLock, StateStore,
                          VersionMismatch, parts_folder, remove_stale_temps)
+from .checkpoint import RaiseOnSignals as _RaiseOnSignals, StopOnSignals as _StopOnSignals
 from .names import BACKENDS
 from .outcome import Interrupted, RunFailure, RunResult, storage_failure
 from .spec import RunSpec, SpecError, load_spec
-from .store import PartsSource, build_dataset, check_writable, read_spec_hash, write_atomic
+from .store import PartsSource, build_dataset, check_writable, write_atomic
 from .sweep import Plan, load_plan, write_index
 from .timestep import check_time_step
 
@@ -63,19 +62,23 @@ def prepare_output(spec: RunSpec, output: Optional[Union[str, Path]] = None,
                    force: bool = False, create: bool = True) -> tuple[Path, bool]:
     """Resolve and check the output path before any work.  Returns (path, already_complete).
 
-    An existing file made from the same spec (same spec_hash) is complete; any other existing
-    file is refused unless ``force``.  ``create``: make the folder and check it is writable.
-    Raises SpecError with a one-line message.
+    An existing file of the same realizations' identity (merge.output_state) holding the
+    spec's realizations is complete; one holding others is reused (an ensemble that grows or
+    shrinks); any other existing file is refused unless ``force``.  ``create``: make the
+    folder and check it is writable.  Raises SpecError with a one-line message.
     """
+    from .merge import output_state
+
     path = Path(output if output is not None else spec.output.path)
     if path.is_dir():
         raise SpecError(f"output '{path}' is a folder; give a file name such as {path / 'run.nc'}")
     if path.exists():
-        h = read_spec_hash(path)
-        if h == spec.physics_hash() and not force:
+        state, _ = output_state(spec, path)
+        if state == "complete" and not force:
             return path, True
-        if not force:
-            what = "a run of a different spec" if h else "not a granchain run file"
+        if state not in ("complete", "reusable") and not force:
+            what = "a run of a different spec" if state != "not a run" else \
+                "not a granchain run file"
             raise SpecError(f"output '{path}' exists and is {what}; "
                             f"choose another -o PATH or pass --force to overwrite it")
     if not create:
@@ -88,57 +91,11 @@ def prepare_output(spec: RunSpec, output: Optional[Union[str, Path]] = None,
     return path, False
 
 
-class _OnSignals:
-    """While active (in the main thread), SIGINT and SIGTERM call ``_handler`` instead of
-    killing the process; the previous handlers come back on exit, so these nest."""
-
-    def __enter__(self):
-        self._old = {}
-        if threading.current_thread() is threading.main_thread():
-            for s in (signal.SIGINT, signal.SIGTERM):
-                self._old[s] = signal.signal(s, self._handler)
-        return self
-
-    def __exit__(self, *exc):
-        for s, h in self._old.items():
-            signal.signal(s, h)
-
-    def _handler(self, signum, frame):
-        raise NotImplementedError
-
-
-class _StopOnSignals(_OnSignals):
-    """While realizations run: a signal sets ``requested`` and calls ``on_stop`` (which tells
-    the workers: they save their states and return); a second SIGINT raises KeyboardInterrupt
-    as usual."""
-
-    def __init__(self, on_stop=None):
-        self.requested = None
-        self.on_stop = on_stop
-
-    def _handler(self, signum, frame):
-        if self.requested is not None and signum == signal.SIGINT:
-            raise KeyboardInterrupt
-        self.requested = signal.Signals(signum).name
-        if self.on_stop is not None:
-            self.on_stop()
-
-
-class _RaiseOnSignals(_OnSignals):
-    """Outside the computation (dt pilots, scanning, assembly): a signal raises Interrupted at
-    once (a half-written file is removed; parts are kept), so the exit code is 5 there too.
-    _compute's _StopOnSignals takes over while realizations run."""
-
-    def _handler(self, signum, frame):
-        raise Interrupted(f"stopped by {signal.Signals(signum).name} (finished realizations are "
-                          f"kept); run the same command again to resume")
-
-
 def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = None,
         n_jobs: Optional[int] = -1, progress: bool = True, force: bool = False,
         strict: bool = False, wait: bool = False, backend: Optional[str] = None,
         scheduler=None, warn: Optional[Callable[[str], None]] = None,
-        label: Optional[str] = None) -> RunResult:  # noqa: PLR0913 (the user's keywords)
+        label: Optional[str] = None, join: bool = False) -> RunResult:  # noqa: PLR0913
     """Run the ensemble of ``spec`` (a RunSpec or a YAML path) and write its netCDF file.
 
     Finished realizations are checkpointed beside the output as they arrive; running again
@@ -153,10 +110,15 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     collected in the result's ``warnings``), set aside and recomputed.  Disk full, I/O and
     permission errors raise StorageFailure (one line); a resource estimate over what is
     available raises SpecError before any work.  ``label``: the progress's name (a sweep
-    point's, e.g. "amplitude=0.1"; default "granchain").
+    point's, e.g. "amplitude=0.1"; default "granchain").  ``join``: work on the output together
+    with any other process that joins it (join.py): each computes realizations it claims, the
+    one that finds them all done writes the run file.
     """
     if not isinstance(spec, RunSpec):
         spec = load_spec(spec)
+    if join and force:
+        raise SpecError("--join cannot be combined with --force (it would discard the "
+                        "realizations the other processes computed)")
     collected = []
     opts = RunOptions.of(spec, n_jobs, progress, force, strict, wait, backend, scheduler,
                          warn or collected.append, label)
@@ -166,6 +128,8 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     for w in _checks_before_work(spec, path, opts):
         opts.warn(w)
     path, _ = prepare_output(spec, output, force)
+    if join:
+        return _run_joined(spec, path, opts, collected)
     try:
         with OutputLock(path, wait=wait), _RaiseOnSignals():
             path, complete = prepare_output(spec, output, force)  # another process may have won
@@ -177,6 +141,30 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
         raise storage_failure(exc, path, parts_folder(path) if parts_folder(path).exists()
                               else None) from None
     result.warnings = tuple(collected)
+    return result
+
+
+def _run_joined(spec: RunSpec, path: Path, opts: RunOptions, collected: list) -> RunResult:
+    """run(join=True): join.run_joined with this module's checkpoint and its ordinary run,
+    which writes the run file once every part is there."""
+    from .join import run_joined
+
+    def setup():
+        ran, _ = resolve_ran(spec)
+        ckpt, _, states = open_checkpoint(spec, ran, path, opts, exclusive=False)
+        return ran, ckpt, states
+
+    def finish():  # waits for the lock alone; finds every part there (or the file written)
+        return run(spec, path, 1, False, False, opts.strict, True, opts.backend,
+                   opts.scheduler, opts.warn, opts.label)
+
+    try:
+        with _RaiseOnSignals():
+            result = run_joined(spec, path, opts, setup, finish)
+    except OSError as exc:
+        raise storage_failure(exc, path, parts_folder(path) if parts_folder(path).exists()
+                              else None) from None
+    result.warnings = tuple(collected) + tuple(result.warnings)
     return result
 
 
@@ -197,12 +185,10 @@ def _skipped(spec: RunSpec, path: Path) -> RunResult:
     return RunResult(path, "skipped", spec.ensemble.realizations, 0.0, float("nan"))
 
 
-def _run_locked(spec: RunSpec, path: Path, opts: RunOptions) -> RunResult:
-    """The run, holding the output's lock: dt, the checkpoint, the realizations not yet done,
-    the run file assembled from the parts (twice, if a part went bad meanwhile)."""
+def resolve_ran(spec: RunSpec):
+    """(the spec that runs: dt resolved, the run file's attributes of an automatic dt)."""
     from .timestep import resolve_dt
 
-    t0 = time.perf_counter()
     try:
         ran, choice = resolve_dt(spec)
     except ValueError as exc:
@@ -212,22 +198,45 @@ def _run_locked(spec: RunSpec, path: Path, opts: RunOptions) -> RunResult:
         extra = {"dt_auto": 1, "dt_pilot_t_max": choice.pilot_t_max,
                  "dt_pilot_energy_error": choice.pilot_error,
                  "dt_pilot_tried": "; ".join(f"dt={d:g}: {e:.2e}" for d, e in choice.tried)}
-    R = spec.ensemble.realizations
+    return ran, extra
+
+
+def open_checkpoint(spec: RunSpec, ran: RunSpec, path: Path, opts: RunOptions,
+                    exclusive: bool = True) -> tuple[Checkpoint, set, StateStore]:
+    """The checkpoint of ``path`` opened for ``spec``, with the realizations of an existing run
+    file of another count read back into it (merge.reuse_run_file; not with --force): (it, the
+    realizations of the spec done, where states go)."""
+    from .merge import checkpoint_for, reuse_run_file
+
+    want = set(spec.ensemble.indices)
     try:
-        ckpt = Checkpoint(path, spec.physics_hash(), discard_other_versions=opts.force)
-        ckpt.open(opts.force, ran.to_yaml())
-        done = ckpt.scan() & set(range(R))
+        ckpt = checkpoint_for(spec, path, opts.force)
+        ckpt.open(opts.force, ran.to_yaml(), exclusive=exclusive)
+        done = ckpt.scan() & want
     except (CheckpointMismatch, VersionMismatch) as exc:  # the API's one error for bad input
         raise SpecError(str(exc)) from None
     _report_bad(ckpt, path, "is", opts.warn)
+    if not opts.force:
+        reuse_run_file(spec, path, ckpt, done)
+    states = StateStore(str(ckpt.folder), ckpt.spec_hash, spec.checkpoint.interval,
+                        started=time.time(), accepted=tuple(ckpt.hashes()))
+    return ckpt, done, states
+
+
+def _run_locked(spec: RunSpec, path: Path, opts: RunOptions) -> RunResult:
+    """The run, holding the output's lock: dt, the checkpoint (and the realizations of a run
+    file of another count), the realizations not yet done, the run file assembled from the
+    parts (twice, if a part went bad meanwhile)."""
+    t0 = time.perf_counter()
+    ran, extra = resolve_ran(spec)
+    indices = list(spec.ensemble.indices)
+    ckpt, done, states = open_checkpoint(spec, ran, path, opts)
     resumed = len(done)
-    states = StateStore(str(ckpt.folder), spec.physics_hash(), spec.checkpoint.interval,
-                        started=time.time())
     for attempt in range(2):  # a second pass only if a part went bad during assembly
-        todo = [i for i in range(R) if i not in done]
-        _compute(ran, todo, done, ckpt, states, opts)
+        todo = [i for i in indices if i not in done]
+        _compute(ran, todo, done, ckpt, states, opts, len(indices))
         try:
-            ds = build_dataset(ran, PartsSource(ckpt, range(R)), source_spec=spec,
+            ds = build_dataset(ran, PartsSource(ckpt, indices), source_spec=spec,
                                extra_attrs=extra)
             write_atomic(ds, path)
             break
@@ -235,11 +244,10 @@ def _run_locked(spec: RunSpec, path: Path, opts: RunOptions) -> RunResult:
             if attempt:
                 raise RunFailure(f"the checkpoint of '{path}' keeps going bad ({exc}); check the "
                                  f"disk") from None
-            done = ckpt.scan() & set(range(R))
+            done = ckpt.scan() & set(indices)
             _report_bad(ckpt, path, "went", opts.warn)
-    result = _result_of(ds, ran, ckpt, path, time.perf_counter() - t0, choice is not None,
-                        resumed)
-    ckpt.remove()
+    result = _result_of(ds, ran, ckpt, path, time.perf_counter() - t0, bool(extra), resumed)
+    ckpt.remove(keep=ckpt.present() - set(indices))  # beyond a lowered count: kept
     return result
 
 
@@ -265,19 +273,20 @@ def _result_of(ds, ran: RunSpec, ckpt: Checkpoint, path: Path, wall_s: float, au
     retried = tuple(int(i) for k, i in enumerate(real)
                     if ds["dt_used"].values[k] < ran.integration.dt)
     max_err = float(np.max(ds["energy_error_max"].values))
-    return RunResult(path, "written", ran.ensemble.realizations, wall_s, max_err,
+    return RunResult(path, "written", int(ds.sizes["realization"]), wall_s, max_err,
                      ran.integration.dt, auto, exceeded, tol, resumed, blown, walls, retried)
 
 
 def _compute(ran: RunSpec, todo: list, done: set, ckpt: Checkpoint, states: StateStore,
-             opts: RunOptions) -> None:
-    """Run the realizations ``todo``, saving each part as it arrives (adds to ``done``)."""
+             opts: RunOptions, total: int) -> None:
+    """Run the realizations ``todo``, saving each part as it arrives (adds to ``done``);
+    ``total``: the realizations of the run (Interrupted if not all are done at the end)."""
     from .backends import iter_realizations, progress_bar
     from .realization import EnergyToleranceError
 
     if not todo:
         return
-    R = ran.ensemble.realizations
+    R = total
     with _StopOnSignals(on_stop=ckpt.request_stop) as stop, \
             progress_bar(R, len(done), opts.progress, opts.label,
                          "assembling the run file...") as bar:
@@ -314,25 +323,39 @@ def _compute(ran: RunSpec, todo: list, done: set, ckpt: Checkpoint, states: Stat
 def point_status(spec: RunSpec, path: Path) -> tuple[str, int, int]:
     """(status, realizations done, total) of one run output: complete, partial, pending,
     different spec (an output or checkpoint of another spec is in the way); ", N bad" is added
-    where checkpoint parts fail their verification (they will be recomputed).  Reads only."""
-    R = spec.ensemble.realizations
-    h = spec.physics_hash()
+    where checkpoint parts fail their verification (they will be recomputed), ", N reused from
+    the run file" where a run file of another count holds some (a grown ensemble), ", N
+    claimed" where processes that --join compute some now.  Reads only."""
+    from .merge import checkpoint_for, output_state
+
+    want = set(spec.ensemble.indices)
+    R = len(want)
+    from_file = set()
     if path.exists():
-        return ("complete", R, R) if read_spec_hash(path) == h else ("different spec", 0, R)
-    ck = Checkpoint(path, h, discard_other_versions=True)
-    if ck.folder.exists():
-        if ck.stored_hash() != h:
+        state, ident = output_state(spec, path)
+        if state == "complete":
+            return "complete", R, R
+        if state != "reusable":
             return "different spec", 0, R
-        good = ck.scan(move_bad=False) & set(range(R))
-        n = len(good)
-        st = "partial" if n else "pending"
+        from_file = set(ident.indices) & want
+    ck = checkpoint_for(spec, path, force=True)
+    good, extra = set(), ""
+    if ck.folder.exists():
+        if not ck.matches():
+            return "different spec", 0, R
+        good = ck.scan(move_bad=False) & want
         if ck.bad:
-            st += f", {len(ck.bad)} bad"
+            extra += f", {len(ck.bad)} bad"
         mid = len(ck.states() - good - ck.bad_states)
         if mid:
-            st += f", {mid} saved mid-way"
-        return st, n, R
-    return "pending", 0, R
+            extra += f", {mid} saved mid-way"
+        claimed = len({int(p.name[1:7]) for p in ck.folder.glob("c*.claim")} - good)
+        if claimed:
+            extra += f", {claimed} claimed"
+    if from_file - good:
+        extra += f", {len(from_file - good)} reused from the run file"
+    n = len(good | from_file)
+    return ("partial" if n else "pending") + extra, n, R
 
 
 def status(plan_or_file, output: Optional[Union[str, Path]] = None) -> list[tuple]:

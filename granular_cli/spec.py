@@ -60,6 +60,22 @@ class EnsembleSpec(_Section):
     seed: int = Field(1, ge=0, description="base seed; realization i uses SeedSequence([seed, i])")
     backend: Literal[BACKENDS] = Field("loky", description="where realizations run")
     scheduler: Optional[str] = Field(None, description="Dask scheduler address, backend dask")
+    subset: Optional[list[int]] = Field(
+        None, description="[START, STOP]: this run computes realizations START..STOP-1 only")
+
+    @field_validator("subset")
+    @classmethod
+    def _subset(cls, v, info):
+        R = info.data.get("realizations")
+        if v is not None and R is not None and (len(v) != 2 or not 0 <= v[0] < v[1] <= R):
+            raise ValueError(f"must be [START, STOP] with 0 <= START < STOP <= realizations "
+                             f"= {R}")
+        return v
+
+    @property
+    def indices(self) -> range:
+        """The realizations this run computes: START..STOP-1 of ``subset``, else all."""
+        return range(*self.subset) if self.subset is not None else range(self.realizations)
 
 
 class IntegrationSpec(_Section):
@@ -164,6 +180,8 @@ class RunSpec(_Section):
         """The resolved spec as plain data; observe sections added after 0.3.0 (lyapunov,
         dvd) only where given, so that earlier specs keep their text and hash."""
         d = self.model_dump(mode="json")
+        if d["ensemble"].get("subset", 0) is None:  # added after 0.4.0: only where given
+            del d["ensemble"]["subset"]
         for name, (_, row) in observe.sections().items():
             if not row.dump_when_absent and d["observe"].get(name, 0) is None:
                 del d["observe"][name]
@@ -173,8 +191,38 @@ class RunSpec(_Section):
         return yaml.safe_dump(self._dump(), sort_keys=False)
 
     def physics_hash(self) -> str:
-        """sha256 of the resolved spec without output.path: equal hashes mean equal numbers (on one
-        machine and environment; across machines the last bits can differ: README, "Long runs")."""
+        """sha256 of the resolved spec without output.path: equal hashes mean equal files (the
+        ``spec_hash`` of a run file; numbers alike on x86-64 machines with FMA: the user guide,
+        "Long runs").  It counts the realizations; ``realization_hash`` does not."""
+        return self._hash(self._identity())
+
+    def realization_hash(self) -> str:
+        """sha256 of what realization i's numbers depend on besides i: the physics_hash's spec
+        without ensemble.realizations and ensemble.subset (realization i of R = 100 is
+        realization i of R = 200).  The identity of checkpoint parts and states, and the
+        ``realization_hash`` of a run file."""
+        d = self._identity()
+        d["ensemble"].pop("realizations", None)
+        d["ensemble"].pop("subset", None)
+        return self._hash(d)
+
+    def count_hashes(self, counts) -> set[str]:
+        """The physics_hash of this spec with ``ensemble.realizations`` = each of ``counts``
+        (None skipped) and no subset: what files made before realization_hash carried as their
+        only identity (a run or checkpoint of R realizations carried the hash of its R)."""
+        out = set()
+        for R in {c for c in counts if c is not None}:
+            d = self._identity()
+            d["ensemble"]["realizations"] = int(R)
+            d["ensemble"].pop("subset", None)
+            out.add(self._hash(d))
+        return out
+
+    @staticmethod
+    def _hash(d: dict) -> str:
+        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
+
+    def _identity(self) -> dict:
         d = self._dump()
         d["output"].pop("path", None)
         d["integration"].pop("window", None)  # bit-identical output either way
@@ -183,7 +231,7 @@ class RunSpec(_Section):
         d["ensemble"].pop("backend", None)  # so is where the realizations ran
         d["ensemble"].pop("scheduler", None)
         d.pop("checkpoint", None)  # when states are saved does not change the numbers
-        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
+        return d
 
 
 # -- loading ----------------------------------------------------------------------------------

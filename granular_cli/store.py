@@ -11,6 +11,7 @@ import contextlib
 import datetime as _dt
 import os
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Mapping
 
@@ -212,6 +213,7 @@ def _run_attrs(spec: RunSpec, sched, source_spec, extra_attrs) -> dict:
         "creation_time": now,
         "spec": spec.to_yaml(),
         "spec_hash": (source_spec or spec).physics_hash(),
+        "realization_hash": (source_spec or spec).realization_hash(),
         "model": spec.model,
         "precompression": int(spec.chain.precompression),
         "alpha": spec.chain.alpha,
@@ -306,6 +308,35 @@ def _library_write_error(exc: Exception, tmp: Path, dest: Path) -> OSError:
     if free is not None and free < 4 * 1024 ** 2:
         return OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dest))
     return OSError(errno.EIO, f"the netCDF library failed ({exc})", str(dest))
+
+
+@dataclass(frozen=True)
+class RunIdentity:
+    """What an existing run file says it is: its spec_hash, realization_hash (None in files
+    made before it), ensemble.realizations and the realizations it holds."""
+
+    spec_hash: str
+    realization_hash: str | None
+    total: int | None
+    indices: tuple
+
+
+def read_identity(path: str | Path) -> RunIdentity | None:
+    """The RunIdentity of an existing run file, or None if it is not one (netCDF4 alone)."""
+    import netCDF4
+
+    try:
+        with netCDF4.Dataset(path) as nc:
+            h = getattr(nc, "spec_hash", None)
+            if h is None:
+                return None
+            total = getattr(nc, "realizations_total", None)
+            real = tuple(int(i) for i in nc.variables["realization"][:])
+            rh = getattr(nc, "realization_hash", None)
+    except Exception:
+        return None
+    return RunIdentity(str(h), None if rh is None else str(rh),
+                       None if total is None else int(total), real)
 
 
 def read_spec_hash(path: str | Path) -> str | None:

@@ -1,0 +1,425 @@
+"""Ensembles that grow and are shared: the realization count is not part of the identity of a
+run's realizations (raising it computes only the new ones, lowering it loses none), files made
+before that are still recognized, processes that --join one output share its work, and runs
+made apart merge into the run of their union."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import netCDF4
+import pytest
+import yaml
+from click.testing import CliRunner
+
+from conftest import small_spec
+from granular_cli import run, spec_from_dict
+from granular_cli.checkpoint import Checkpoint, parts_folder
+from granular_cli.cli import main
+from granular_cli.pipeline import point_status, run_plan
+from granular_cli.realization import run_realization
+from granular_cli.spec import SpecError
+from granular_cli.sweep import load_plan
+from test_checkpoints import GRANCHAIN, one_error_line, same_data
+
+BASE = {"integration.t_max": 20.0, "observe": {"profiles": {"times": [10.0, 20.0]},
+                                              "spacetime": {"half_width": 20, "interval": 5.0,
+                                                            "realizations": [1]}}}
+#: physics_hash of small_spec() (R = 3) as granchain 0.4.0 computed it before
+#: realization_hash existed: the spec_hash of every run file and checkpoint made then
+LEGACY_HASH_R3 = "dedf18eda6aa03eceed90c9566c716d0f2ded4186fb9ccaee8ec3b6189c6719c"
+
+
+def spec(R, **over):
+    return spec_from_dict(small_spec(**{**BASE, "ensemble.realizations": R, **over}))
+
+
+@pytest.fixture
+def computed(monkeypatch):
+    """The realizations computed in this process (-j 1), in order."""
+    import granular_cli.realization as rz
+
+    real, seen = rz.run_realization, []
+
+    def counting(s, i, *a, **k):
+        seen.append(i)
+        return real(s, i, *a, **k)
+
+    monkeypatch.setattr(rz, "run_realization", counting)
+    return seen
+
+
+@pytest.fixture(scope="module")
+def fresh(tmp_path_factory):
+    """One-process runs of R = 3 and R = 5, from scratch."""
+    d = tmp_path_factory.mktemp("fresh")
+    return {R: run(spec(R), output=d / f"r{R}.nc", n_jobs=1, progress=False).path
+            for R in (3, 5)}
+
+
+# -- the identity ---------------------------------------------------------------------------
+
+def test_the_realization_hash_leaves_out_the_count_and_nothing_else():
+    assert spec_from_dict(small_spec()).physics_hash() == LEGACY_HASH_R3  # unchanged meaning
+    a, b = spec(3), spec(200)
+    assert a.realization_hash() == b.realization_hash()
+    assert a.physics_hash() != b.physics_hash()
+    assert spec(5, **{"ensemble.subset": [2, 5]}).realization_hash() == a.realization_hash()
+    for key, value in (("chain.N", 300), ("ensemble.seed", 8), ("integration.dt", 0.05)):
+        assert spec(3, **{key: value}).realization_hash() != a.realization_hash(), key
+    assert spec_from_dict(small_spec()).count_hashes([3, None]) == {LEGACY_HASH_R3}
+
+
+@pytest.mark.parametrize("subset", [[3, 3], [0, 4], [-1, 2], [1]])
+def test_a_subset_outside_the_ensemble_is_one_line(subset):
+    with pytest.raises(SpecError, match=r"^ensemble.subset: must be \[START, STOP\] with "
+                                        r"0 <= START < STOP <= realizations = 3 \(got "):
+        spec(3, **{"ensemble.subset": subset})
+
+
+# -- growing and shrinking ------------------------------------------------------------------
+
+def test_raising_the_count_computes_only_the_new_realizations(tmp_path, fresh, computed):
+    out = tmp_path / "run.nc"
+    run(spec(3), output=out, n_jobs=1, progress=False)
+    assert computed == [0, 1, 2]
+    assert point_status(spec(5), out) == ("partial, 3 reused from the run file", 3, 5)
+    r = run(spec(5), output=out, n_jobs=1, progress=False)
+    assert computed == [0, 1, 2, 3, 4] and r.resumed == 3
+    same_data(out, fresh[5])  # every variable and attribute but the creation time
+    assert not parts_folder(out).exists()
+
+
+def test_lowering_the_count_writes_the_first_ones_and_keeps_the_rest(tmp_path, fresh,
+                                                                     computed):
+    out = tmp_path / "run.nc"
+    run(spec(5), output=out, n_jobs=1, progress=False)
+    run(spec(3), output=out, n_jobs=1, progress=False)
+    assert computed == [0, 1, 2, 3, 4]  # nothing recomputed
+    same_data(out, fresh[3])
+    assert Checkpoint(out, "").present() == {3, 4}  # kept beside the file
+    assert point_status(spec(3), out) == ("complete", 3, 3)
+    run(spec(5), output=out, n_jobs=1, progress=False)
+    assert computed == [0, 1, 2, 3, 4]
+    same_data(out, fresh[5])
+
+
+def test_status_shows_what_is_reused(tmp_path):
+    out = tmp_path / "run.nc"
+    run(spec(3), output=out, n_jobs=1, progress=False)
+    p = tmp_path / "s.yaml"
+    p.write_text(yaml.safe_dump(small_spec(**{**BASE, "ensemble.realizations": 5})))
+    res = CliRunner().invoke(main, ["status", str(p), "-o", str(out), "--no-calibrate"])
+    assert res.exit_code == 0, res.output
+    assert "3/5" in res.output and "partial, 3 reused from the run file" in res.output
+
+
+def test_a_sweep_grows_point_by_point(tmp_path, computed):
+    d = small_spec(**{"integration.t_max": 20.0, "ensemble.realizations": 2})
+    d["sweep"] = {"excitation.amplitude": [0.5, 1.0]}
+    p = tmp_path / "sweep.yaml"
+    p.write_text(yaml.safe_dump(d))
+    run_plan(load_plan(p, tmp_path / "sw"), n_jobs=1, progress=False)
+    assert computed == [0, 1, 0, 1]
+    run_plan(load_plan(p, tmp_path / "sw", {"ensemble.realizations": 3}), n_jobs=1,
+             progress=False)
+    assert computed == [0, 1, 0, 1, 2, 2]
+
+
+# -- files made before the realization hash ---------------------------------------------------
+
+def _as_before(path):
+    """Make a run file look as granchain 0.4.0 wrote it: its spec_hash the hash of its count,
+    no realization_hash."""
+    with netCDF4.Dataset(path, "a") as nc:
+        nc.delncattr("realization_hash")
+        nc.setncattr("spec_hash", LEGACY_HASH_R3)
+
+
+def test_a_run_file_made_before_is_complete_and_grows(tmp_path, computed):
+    base = spec_from_dict(small_spec())
+    out = tmp_path / "old.nc"
+    run(base, output=out, n_jobs=1, progress=False)
+    _as_before(out)
+    assert point_status(base, out) == ("complete", 3, 3)
+    assert run(base, output=out, n_jobs=1, progress=False).status == "skipped"
+    grown = spec_from_dict(small_spec(**{"ensemble.realizations": 5}))
+    ref = run(grown, output=tmp_path / "ref.nc", n_jobs=1, progress=False).path
+    del computed[:]
+    run(grown, output=out, n_jobs=1, progress=False)
+    assert computed == [3, 4]
+    same_data(out, ref)
+
+
+def test_a_checkpoint_made_before_resumes_and_grows(tmp_path, computed):
+    base = spec_from_dict(small_spec())
+    out = tmp_path / "old.nc"
+    ck = Checkpoint(out, LEGACY_HASH_R3).open(spec_yaml=base.to_yaml())
+    for i in (0, 1):
+        ck.save(i, run_realization(base, i))
+    assert point_status(base, out) == ("partial", 2, 3)
+    grown = spec_from_dict(small_spec(**{"ensemble.realizations": 4}))
+    assert point_status(grown, out) == ("partial", 2, 4)
+    run(grown, output=out, n_jobs=1, progress=False)
+    assert computed == [2, 3]
+
+
+def test_the_committed_analyses_carry_the_hash_of_their_spec():
+    """The analysis files under docs/ carry the spec_hash of the run files they were made
+    from (granchain 0.4.0): it is still the physics_hash of their spec (fixed-dt runs)."""
+    files = sorted((Path(__file__).parent.parent / "docs").rglob("*_analysis.nc"))
+    if not files:
+        pytest.skip("no docs/ here")
+    checked = 0
+    for f in files:
+        with netCDF4.Dataset(f) as nc:
+            if getattr(nc, "dt_auto", 0) or "spec" not in nc.ncattrs():
+                continue
+            s = spec_from_dict(yaml.safe_load(nc.getncattr("spec")))
+            assert s.physics_hash() == nc.getncattr("spec_hash"), f
+            checked += 1
+    assert checked >= 5
+
+
+# -- --join -----------------------------------------------------------------------------------
+
+JOIN = {"chain.N": 1500, "integration.t_max": 3000.0, "ensemble.realizations": 9,
+        "output.points_per_decade": 10, "checkpoint.interval": 0.2}
+
+
+@pytest.fixture(scope="module")
+def join_ref(tmp_path_factory):
+    d = tmp_path_factory.mktemp("join")
+    return run(spec_from_dict(small_spec(**JOIN)), output=d / "ref.nc", n_jobs=1,
+               progress=False).path
+
+
+def _joiners(spec_file, out, n):
+    return [subprocess.Popen([*GRANCHAIN, "run", str(spec_file), "-o", str(out), "-j", "1",
+                              "--join"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                             text=True) for _ in range(n)]
+
+
+def _computed_by(output):
+    import re
+
+    m = re.search(r"(\d+) realizations? (?:of \d+ )?computed here", output)
+    assert m, output
+    return int(m.group(1))
+
+
+def test_three_joined_processes_share_the_work(tmp_path, join_ref):
+    spec_file = tmp_path / "s.yaml"
+    spec_file.write_text(yaml.safe_dump(small_spec(**JOIN)))
+    out = tmp_path / "run.nc"
+    procs = _joiners(spec_file, out, 3)
+    outs = [p.communicate(timeout=300)[0] for p in procs]
+    assert [p.returncode for p in procs] == [0, 0, 0], outs
+    counts = [_computed_by(o) for o in outs]
+    assert sum(counts) == 9 and min(counts) >= 1, counts
+    assert sum("wrote " in o for o in outs) == 1, outs  # one process wrote the file
+    same_data(out, join_ref)
+    assert not parts_folder(out).exists()
+
+
+def test_a_killed_joined_process_is_replaced_by_the_others(tmp_path, join_ref):
+    spec_file = tmp_path / "s.yaml"
+    spec_file.write_text(yaml.safe_dump(small_spec(**JOIN)))
+    out = tmp_path / "run.nc"
+    procs = _joiners(spec_file, out, 3)
+    folder = parts_folder(out)
+    victim = None
+    t0 = time.time()
+    while time.time() - t0 < 120 and victim is None:  # a claim whose state was saved
+        for c in folder.glob("c*.claim") if folder.exists() else ():
+            try:
+                pid, i = json.loads(c.read_text())["pid"], int(c.name[1:7])
+            except (OSError, ValueError, KeyError):
+                continue
+            if (folder / f"s{i:06d}.npz").exists() and pid in [p.pid for p in procs]:
+                victim = next(p for p in procs if p.pid == pid)
+                break
+        time.sleep(0.02)
+    assert victim is not None, "no claimed realization saved its state"
+    victim.send_signal(signal.SIGKILL)
+    victim.communicate(timeout=30)
+    others = [p for p in procs if p is not victim]
+    outs = [p.communicate(timeout=300)[0] for p in others]
+    assert [p.returncode for p in others] == [0, 0], outs
+    assert sum("wrote " in o for o in outs) == 1, outs
+    same_data(out, join_ref)
+
+
+def test_a_run_without_join_exits_4_while_joined_processes_work(tmp_path):
+    spec_file = tmp_path / "s.yaml"
+    spec_file.write_text(yaml.safe_dump(small_spec(**JOIN)))
+    out = tmp_path / "run.nc"
+    [proc] = _joiners(spec_file, out, 1)
+    t0 = time.time()
+    while not list(parts_folder(out).glob("c*.claim")) if parts_folder(out).exists() else True:
+        assert time.time() - t0 < 120 and proc.poll() is None, proc.communicate()
+        time.sleep(0.02)
+    res = CliRunner().invoke(main, ["run", str(spec_file), "-o", str(out), "-q"])
+    assert res.exit_code == 4, res.output
+    assert "--join" in one_error_line(res.output)
+    proc.send_signal(signal.SIGTERM)
+    output, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 5, output
+
+
+# -- claims -----------------------------------------------------------------------------------
+
+def test_a_claim_of_a_dead_process_is_taken_over_and_a_live_one_is_not(tmp_path):
+    from granular_cli.claims import Claims, host_id, start_time
+
+    a, b = Claims(tmp_path), Claims(tmp_path)
+    assert a.claim(0) and not b.claim(0)  # alive: this process
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True).stdout.strip()
+    a.path(1).write_text(json.dumps({"host": host_id(), "pid": int(dead), "token": "t1",
+                                     "started": start_time(os.getpid())}))
+    assert b.claimable(1) and b.claim(1)
+    assert json.loads(a.path(1).read_text())["token"] == b.mine[1]
+    assert not a.claim(1)  # b holds it now
+    b.release(1)
+    assert not a.path(1).exists() and a.claimable(1)
+
+
+def test_a_claim_of_another_host_lives_for_its_lease(tmp_path):
+    from granular_cli.claims import LEASE_S, RENEW_S, Claims
+
+    assert LEASE_S == 10 * RENEW_S == 100.0
+    c = Claims(tmp_path)
+    c.path(2).write_text(json.dumps({"host": "elsewhere/boot/1", "pid": 1, "token": "x"}))
+    now = c.now()
+    os.utime(c.path(2), (now - 0.5 * LEASE_S, now - 0.5 * LEASE_S))
+    assert not c.claimable(2) and not c.claim(2)
+    os.utime(c.path(2), (now - 1.5 * LEASE_S, now - 1.5 * LEASE_S))
+    assert c.claimable(2) and c.claim(2)
+    assert (tmp_path / "c000002.claim.x.takeover").exists()
+
+
+# -- merge ------------------------------------------------------------------------------------
+
+def _subset_run(tmp_path, name, subset, **over):
+    return run(spec(5, **{"ensemble.subset": subset, **over}), output=tmp_path / name,
+               n_jobs=1, progress=False).path
+
+
+def test_runs_made_apart_merge_into_the_run_of_their_union(tmp_path, fresh):
+    a = _subset_run(tmp_path, "a.nc", [0, 3])
+    b = _subset_run(tmp_path, "b.nc", [2, 5])  # realization 2 in both
+    res = CliRunner().invoke(main, ["merge", str(a), str(b), "-o", str(tmp_path / "m.nc")])
+    assert res.exit_code == 0, res.output
+    assert "5 realizations merged from 2 run(s)" in res.output
+    same_data(tmp_path / "m.nc", fresh[5])
+
+
+def test_a_checkpoint_merges_like_a_run_file(tmp_path, fresh):
+    a = _subset_run(tmp_path, "a.nc", [0, 2])
+    s = spec(5)
+    ck = Checkpoint(tmp_path / "b.nc", s.realization_hash()).open(spec_yaml=s.to_yaml())
+    for i in (2, 3, 4):
+        ck.save(i, run_realization(s, i))
+    res = CliRunner().invoke(main, ["merge", str(a), str(ck.folder), "-o",
+                                    str(tmp_path / "m.nc")])
+    assert res.exit_code == 0, res.output
+    same_data(tmp_path / "m.nc", fresh[5])
+
+
+def test_merging_other_physics_is_one_line_exit_2(tmp_path):
+    a = _subset_run(tmp_path, "a.nc", [0, 2])
+    b = _subset_run(tmp_path, "b.nc", [2, 5], **{"chain.alpha": 3.0})
+    res = CliRunner().invoke(main, ["merge", str(a), str(b), "-o", str(tmp_path / "m.nc")])
+    assert res.exit_code == 2
+    line = one_error_line(res.output)
+    assert "other physics" in line and "chain.alpha: 2.0 against 3.0" in line
+    assert not (tmp_path / "m.nc").exists() and not parts_folder(tmp_path / "m.nc").exists()
+
+
+def test_an_overlap_that_differs_is_refused_naming_the_realization(tmp_path):
+    a = _subset_run(tmp_path, "a.nc", [0, 3])
+    b = _subset_run(tmp_path, "b.nc", [2, 5])
+    with netCDF4.Dataset(b, "a") as nc:  # realization 2 is the first row of b
+        nc.variables["m2"][0, 5] = nc.variables["m2"][0, 5] * (1 + 1e-15)
+    res = CliRunner().invoke(main, ["merge", str(a), str(b), "-o", str(tmp_path / "m.nc")])
+    assert res.exit_code == 2
+    assert "realization 2 of" in one_error_line(res.output)
+    assert not (tmp_path / "m.nc").exists()
+
+
+def test_a_merge_with_a_gap_is_refused(tmp_path):
+    a = _subset_run(tmp_path, "a.nc", [0, 2])
+    b = _subset_run(tmp_path, "b.nc", [3, 5])
+    res = CliRunner().invoke(main, ["merge", str(a), str(b), "-o", str(tmp_path / "m.nc")])
+    assert res.exit_code == 2
+    assert "but not 2" in one_error_line(res.output)
+
+
+# -- the limits of a job: cgroup memory and CPU quota -------------------------------------------
+
+GiB = 1024 ** 3
+
+
+def _tree(root, files):
+    for rel, text in files.items():
+        p = root / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text)
+    return root
+
+
+def test_cgroup_v2_limits_over_the_hierarchy(tmp_path):
+    from granular_cli.resources import available_cpus, available_memory, cgroup_limits
+
+    root = _tree(tmp_path, {
+        "job/memory.max": f"{3 * GiB}\n", "job/memory.current": f"{1 * GiB}\n",
+        "job/step/memory.max": "max\n", "job/step/memory.current": f"{GiB // 2}\n",
+        "job/step/memory.stat": f"anon 1\ninactive_file {GiB // 4}\n",
+        "job/cpu.max": "150000 100000\n", "job/step/cpu.max": "max 100000\n"})
+    me = "0::/job/step\n"
+    lim = cgroup_limits(root, me)
+    # job: 3 GiB - 1 GiB in use; step: no limit of its own
+    assert lim.memory_available == 2 * GiB and lim.cpus == 1.5
+    assert available_memory(root, me) == min(2 * GiB, available_memory(tmp_path / "none", me))
+    assert available_cpus(root, me) == min(2, len(os.sched_getaffinity(0)))
+    # the step's own limit, tighter, less its reclaimable file cache: 1 GiB - (1/2 - 1/4) GiB
+    (root / "job/step/memory.max").write_text(f"{GiB}\n")
+    assert cgroup_limits(root, me).memory_available == GiB - GiB // 4
+
+
+def test_cgroup_v1_limits_and_no_limit(tmp_path):
+    from granular_cli.resources import available_cpus, cgroup_limits
+
+    root = _tree(tmp_path, {
+        "memory/slurm/job7/memory.limit_in_bytes": f"{4 * GiB}\n",
+        "memory/slurm/job7/memory.usage_in_bytes": f"{3 * GiB}\n",
+        "memory/slurm/job7/memory.stat": f"total_inactive_file {GiB}\n",
+        "memory/memory.limit_in_bytes": "9223372036854771712\n",  # v1's "no limit"
+        "cpu,cpuacct/slurm/job7/cpu.cfs_quota_us": "100000\n",
+        "cpu,cpuacct/slurm/job7/cpu.cfs_period_us": "100000\n",
+        "cpu,cpuacct/cpu.cfs_quota_us": "-1\n", "cpu,cpuacct/cpu.cfs_period_us": "100000\n"})
+    me = "5:memory:/slurm/job7\n3:cpu,cpuacct:/slurm/job7\n0::/\n"
+    lim = cgroup_limits(root, me)
+    assert lim.memory_available == 2 * GiB and lim.cpus == 1.0
+    assert available_cpus(root, me) == 1
+    assert cgroup_limits(root, "5:memory:/\n3:cpu,cpuacct:/\n") == type(lim)(None, None)
+
+
+def test_a_job_limit_is_what_run_checks_and_what_minus_one_uses(tmp_path, monkeypatch):
+    from granular_cli.backends import resolve_n_jobs
+
+    root = _tree(tmp_path / "cg", {"memory.max": f"{100 * 1024 ** 2}\n",
+                                   "memory.current": "0\n", "cpu.max": "100000 100000\n"})
+    monkeypatch.setenv("GRANCHAIN_CGROUP_ROOT", str(root))
+    # this process's own cgroup, whatever /proc/self/cgroup names, lies under the root
+    assert resolve_n_jobs(-1, 10) == 1
+    p = tmp_path / "s.yaml"
+    p.write_text(yaml.safe_dump(small_spec()))
+    res = CliRunner().invoke(main, ["run", str(p), "-o", str(tmp_path / "x.nc"), "-j", "1"])
+    assert res.exit_code == 2
+    assert "100 MiB is available" in one_error_line(res.output)
