@@ -189,9 +189,11 @@ class Attempt:
     def record(self, H: float, err: float) -> None:
         """Record the observables due at this step."""
         t = self.step * self.sched.dt
-        obs = Observation(self.spec, self.chain, self.u, self.p, H, err, t, self.E, self.tangent)
-        for r, j in self.due[self.step]:
-            r.record(obs, self.out, j)
+        with np.errstate(all="ignore"):  # a state running away records NaN, silently
+            obs = Observation(self.spec, self.chain, self.u, self.p, H, err, t, self.E,
+                              self.tangent)
+            for r, j in self.due[self.step]:
+                r.record(obs, self.out, j)
 
     def check_strict(self, err: float) -> None:
         tol = self.tol

@@ -52,6 +52,18 @@ for c in "${CONFIGS[@]}"; do
   fi
 done
 source scripts/lib_reproduce.sh
+# a run whose realizations blew up (fput4 and fput3 run away at large amplitudes: docs/
+# STABILITY.md) writes its file with them flagged and exits 3: that is a result here, not a
+# failure of the study
+granchain() {
+  local rc=0
+  command granchain "$@" || rc=$?
+  if [[ "$1" == run && $rc == 3 ]]; then
+    echo "== blow-ups flagged in the run file (exit 3): kept as a result" >&2
+    return 0
+  fi
+  return $rc
+}
 if (( runs )); then
   # the per-point wall times ("POINT: R realizations in S s") go to the log, after a line
   # naming their config
