@@ -8,8 +8,11 @@ RESULTS_FOLDER holds the sweep folders of configs/models/ (KIND_MODEL/POINT.nc, 
 pairing needs every realization).  For each kind of excitation and amplitude: beta(t_max) of
 Hertz and the difference beta_model - beta_hertz with its 95% paired bootstrap band; <P>* of
 Hertz and the relative difference <P>*_model / <P>*_hertz - 1 with its band; where both runs
-carry tangent dynamics, log10 Lambda too.  A model *agrees* with Hertz at a point when both
-bands contain 0.  With --log (the per-point lines "POINT: R realizations in S s" of `granchain
+carry tangent dynamics, log10 Lambda too.  A model *agrees* with Hertz at a point, at a
+tolerance (tol_beta, tol_pstar), when both bands lie inside [-tol, +tol]: the difference is
+smaller than the tolerance with 95% confidence (a band that merely contains 0 can be wide; a
+tiny band that misses 0 is a real but negligible difference).  A model whose realizations
+blew up (fewer than the bootstrap needs usable) does not agree.  With --log (the per-point lines "POINT: R realizations in S s" of `granchain
 run` under a "== KIND_MODEL" line), the wall time of each point and the speed-up
 t_hertz / t_model.  Last, the decision table: for each kind and amplitude, the cheapest model
 that agrees (harmonic, then fput3, fput4, hertz: the order of their cost), and the amplitude
@@ -24,6 +27,7 @@ import re
 import sys
 from pathlib import Path
 
+import numpy as np
 import xarray as xr
 
 from granular_cli.analysis import AnalysisError, AnalysisParams, compare_paired
@@ -53,8 +57,19 @@ def wall_times(log: Path | None) -> dict:
     return out
 
 
-def agrees(lo: float, hi: float) -> bool:
-    return lo <= 0.0 <= hi
+#: the tolerances of the decision tables: (|beta_model - beta_hertz|, |<P>*_model/<P>*_hertz - 1|)
+TOLERANCES = ((0.01, 0.02), (0.05, 0.10))
+
+
+def within(lo: float, hi: float, tol: float) -> bool:
+    return -tol <= lo and hi <= tol
+
+
+def agrees(c: dict, tol: tuple) -> bool:
+    """Both paired bands inside the tolerance (blown-up comparisons: c["blown"])."""
+    if c.get("blown"):
+        return False
+    return within(*c["diff_last_ci"], tol[0]) and within(*c["pstar_rel_ci"], tol[1])
 
 
 _compared: dict = {}
@@ -73,14 +88,17 @@ def _compare(res: Path, kind: str, model: str, point: str, p: AnalysisParams) ->
     if not (fa.exists() and fb.exists()):
         return None
     with xr.open_dataset(fa) as a, xr.open_dataset(fb) as b:
-        c = compare_paired(a, b, p, names=(str(fa), str(fb)))
-    lo, hi = c["diff_last_ci"]
-    c["beta_agrees"] = agrees(lo, hi)
+        blown = int(np.isfinite(a["blow_up_time"].values).sum())
+        try:
+            c = compare_paired(a, b, p, names=(str(fa), str(fb)))
+        except AnalysisError:
+            if not blown:
+                raise
+            return {"blown": blown, "R": a.sizes["realization"]}
     plo, phi = c["pstar_diff_ci"]
     c["pstar_rel"] = c["pstar_diff"] / c["pstar_b"]
     c["pstar_rel_ci"] = (plo / c["pstar_b"], phi / c["pstar_b"])
-    c["pstar_agrees"] = agrees(plo, phi)
-    c["agrees"] = c["beta_agrees"] and c["pstar_agrees"]
+    c["blown"] = blown
     return c
 
 
@@ -106,18 +124,19 @@ def main(argv=None) -> int:
     print("# Models against Hertz, paired on the same chains\n")
     print(f"From `python scripts/models_tables.py {args.results}` (95% paired bootstrap bands, "
           f"{args.bootstrap} resamples).  Δβ = β_model − β_hertz at t_max; Δ⟨P⟩* relative to "
-          "Hertz's; ✓: both bands contain 0.  Speed-up: the Hertz point's wall time over the "
-          "model's (same machine, one after another).\n")
-    decision = {}
+          "Hertz's.  A mark per tolerance (|Δβ|, |Δ⟨P⟩*|/⟨P⟩*) = "
+          + ", ".join(f"({b:g}, {q:.0%})" for b, q in TOLERANCES)
+          + ": ✓ both bands inside it, ✗ not; 'blew up': too few realizations survived.  "
+          "Speed-up: the Hertz point's wall time over the model's (one after another).\n")
+    decision = {tol: {} for tol in TOLERANCES}
     for kind in KINDS:
         hdir = args.results / f"{kind}_hertz"
         points = sorted((f.stem for f in hdir.glob("amplitude=*.nc")), key=amplitude_of)
         if not points:
             continue
         print(f"## {kind}\n")
-        head = "| u | β hertz | ⟨P⟩* hertz |" + "".join(
-            f" {m}: Δβ | {m}: Δ⟨P⟩*/⟨P⟩* | {m} | {m} speed-up |" for m in MODELS)
-        print(head)
+        print("| u | β hertz | ⟨P⟩* hertz |" + "".join(
+            f" {m}: Δβ | {m}: Δ⟨P⟩*/⟨P⟩* | {m} | {m} speed-up |" for m in MODELS))
         print("|" + "---|" * (3 + 4 * len(MODELS)))
         for pt in points:
             u = amplitude_of(pt)
@@ -127,53 +146,60 @@ def main(argv=None) -> int:
                 print(f"| {u:g} | ({exc}) |")
                 continue
             cells = [f"{u:g}", f"{bh:.3f}", f"{ph:.1f}"]
-            ok = {"hertz": True}
+            ok = {tol: {"hertz": True} for tol in TOLERANCES}
             for m in MODELS:
-                try:
-                    c = compare(args.results, kind, m, pt, p)
-                except AnalysisError as exc:
-                    c = None
-                    print(f"<!-- {kind} {m} {pt}: {exc} -->", file=sys.stderr)
+                c = compare(args.results, kind, m, pt, p)
                 if c is None:
                     cells += ["–", "–", "–", "–"]
                     continue
-                lo, hi = c["diff_last_ci"]
-                rlo, rhi = c["pstar_rel_ci"]
                 th, tm = times.get((f"{kind}_hertz", pt)), times.get((f"{kind}_{m}", pt))
                 speed = f"{th / tm:.2f}×" if th and tm else "–"
-                cells += [f"{c['diff_last']:+.3f} [{lo:+.3f}, {hi:+.3f}]",
-                          f"{c['pstar_rel']:+.3f} [{rlo:+.3f}, {rhi:+.3f}]",
-                          "✓" if c["agrees"] else "✗", speed]
-                ok[m] = c["agrees"]
+                for tol in TOLERANCES:
+                    ok[tol][m] = agrees(c, tol)
+                marks = " ".join("✓" if ok[tol][m] else "✗" for tol in TOLERANCES)
+                if "diff_last" not in c:
+                    cells += [f"blew up ({c['blown']} of {c['R']})", "–", marks, speed]
+                    continue
+                lo, hi = c["diff_last_ci"]
+                rlo, rhi = c["pstar_rel_ci"]
+                blown = f" ({c['blown']} blew up)" if c["blown"] else ""
+                cells += [f"{c['diff_last']:+.3f} [{lo:+.3f}, {hi:+.3f}]{blown}",
+                          f"{c['pstar_rel']:+.3f} [{rlo:+.3f}, {rhi:+.3f}]", marks, speed]
             print("| " + " | ".join(cells) + " |")
-            decision[(kind, u)] = next(m for m in CHEAPEST_FIRST if ok.get(m))
+            for tol in TOLERANCES:
+                decision[tol][(kind, u)] = next(m for m in CHEAPEST_FIRST if ok[tol].get(m))
         print()
-        gone = {m: departs(decision_rows(args.results, kind, m, points, p)) for m in MODELS}
-        print(f"Departs from Hertz ({kind}): " + "; ".join(
-            f"{m} from u = {u:g}" if u is not None else f"{m}: agrees at every amplitude"
-            for m, u in gone.items()) + "\n")
-    if decision:
-        print("## The cheapest model that agrees with Hertz\n")
-        print("| kind | " + " | ".join(f"u = {u:g}" for u in sorted({u for _, u in decision}))
-              + " |")
-        print("|---|" + "---|" * len({u for _, u in decision}))
+        for tol in TOLERANCES:
+            gone = {m: departs(decision_rows(args.results, kind, m, points, p, tol))
+                    for m in MODELS}
+            print(f"Departs from Hertz ({kind}, tolerance {tol[0]:g} / {tol[1]:.0%}): "
+                  + "; ".join(f"{m} from u = {u:g}" if u is not None else
+                              f"{m}: agrees at every amplitude" for m, u in gone.items())
+                  + "  ")
+        print()
+    for tol in TOLERANCES:
+        d = decision[tol]
+        if not d:
+            continue
+        us = sorted({u for _, u in d})
+        print(f"## The cheapest model that agrees with Hertz: |Δβ| ≤ {tol[0]:g}, "
+              f"|Δ⟨P⟩*| ≤ {tol[1]:.0%}\n")
+        print("| kind | " + " | ".join(f"u = {u:g}" for u in us) + " |")
+        print("|---|" + "---|" * len(us))
         for kind in KINDS:
-            us = sorted(u for k, u in decision if k == kind)
-            if us:
-                print(f"| {kind} | " + " | ".join(decision[(kind, u)] for u in us) + " |")
+            if any(k == kind for k, _ in d):
+                print(f"| {kind} | " + " | ".join(d.get((kind, u), "–") for u in us) + " |")
+        print()
     return 0
 
 
-def decision_rows(res, kind, model, points, p) -> list:
-    """[(u, agrees)] of a model over the grid, where it was compared."""
+def decision_rows(res, kind, model, points, p, tol) -> list:
+    """[(u, agrees at tol)] of a model over the grid, where it was run."""
     rows = []
     for pt in points:
-        try:
-            c = compare(res, kind, model, pt, p)
-        except AnalysisError:
-            c = None
+        c = compare(res, kind, model, pt, p)
         if c is not None:
-            rows.append((amplitude_of(pt), c["agrees"]))
+            rows.append((amplitude_of(pt), agrees(c, tol)))
     return rows
 
 
