@@ -57,12 +57,22 @@ class WallForecast:
     t_max: float
     suggested_N: Optional[int]  # the smallest round N with both walls beyond ``reach``;
     #                             None if the given excitation.site is itself too close to 0
+    expected: bool = False  # output.walls: expected (a finite chain meant to reach its walls)
 
     @property
     def reaches(self) -> bool:
         return self.distance <= self.reach
 
+    @property
+    def warns(self) -> bool:
+        """Reaching a wall is a mistake (warned by run and status) unless it is expected."""
+        return self.reaches and not self.expected
+
     def line(self) -> str:
+        if self.distance == 0:  # an extended initial state (a normal mode)
+            return ("walls: the initial state (a normal mode) covers the whole chain, walls "
+                    "included, from t = 0; set output.walls: expected if that is meant (it "
+                    "silences this warning and the run's wall warning)")
         fix = (f"chain.N: {self.suggested_N} would keep both walls beyond front speed x t_max "
                f"+ {WALL_MARGIN:.0%}" if self.suggested_N is not None else
                f"excitation.site must be above {math.ceil(self.reach)} (or leave it out: the "
@@ -85,17 +95,19 @@ def wall_forecast(spec: RunSpec) -> Optional[WallForecast]:
     v = WINDOW_SPEED_FACTOR * c
     N, n0, t_max = spec.chain.N, spec.site, spec.integration.t_max
     reach = v * t_max * (1 + WALL_MARGIN)
-    distance = min(n0, N + 1 - n0)
+    distance = min(n0, N + 1 - n0) if spec.excitation.kind != "mode" else 0
     if spec.excitation.site is None:  # n0 = N // 2: both walls beyond reach for N >= 2 reach
         suggested = round_up(2 * math.floor(reach) + 2)
     elif n0 > reach:  # the right wall N + 1 - n0 > reach
         suggested = round_up(n0 + math.floor(reach))
     else:
         suggested = None
-    return WallForecast(v, n0, distance, reach, distance / v, t_max, suggested)
+    return WallForecast(v, n0, distance, reach, distance / v, t_max, suggested,
+                        spec.output.walls == "expected")
 
 
 def wall_warnings(spec: RunSpec) -> list[str]:
-    """[the forecast's line] if the energy front is forecast to reach a wall by t_max."""
+    """[the forecast's line] if the energy front is forecast to reach a wall by t_max, unless
+    the spec expects it (output.walls: expected)."""
     f = wall_forecast(spec)
-    return [f.line()] if f is not None and f.reaches else []
+    return [f.line()] if f is not None and f.warns else []

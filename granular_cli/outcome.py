@@ -71,6 +71,7 @@ class RunResult:
     reached_wall: tuple = ()  # realizations whose energy reached a wall
     retried: tuple = ()  # realizations rerun with a smaller dt (integration.retries)
     warnings: tuple = ()
+    walls_expected: bool = False  # output.walls: expected (energy is meant to reach them)
 
     def summary(self) -> str:
         if self.status == "skipped":
@@ -88,16 +89,17 @@ class RunResult:
             s += (f"; {len(self.retried)} realization(s) rerun with a smaller dt: "
                   f"{shown(self.retried)}")
         if self.reached_wall:
-            s += (f"; energy reached a wall in {len(self.reached_wall)} realization(s): "
-                  f"{shown(self.reached_wall)}")
+            s += (f"; energy reached a wall in {len(self.reached_wall)} realization(s)"
+                  + (" (expected: output.walls)" if self.walls_expected else
+                     f": {shown(self.reached_wall)}"))
         if self.blown_up:
             s += f"; {len(self.blown_up)} realization(s) blew up"
         return s
 
     def warning_lines(self) -> list[str]:
         """One line per kind of trouble, printed on stderr even with -q: realizations over
-        integration.energy_tolerance (also after their smaller-dt reruns), energy at a wall,
-        blow-ups."""
+        integration.energy_tolerance (also after their smaller-dt reruns), energy at a wall
+        (unless output.walls: expected), blow-ups."""
         lines = []
         R = self.realizations
         if self.exceeded:
@@ -108,7 +110,7 @@ class RunResult:
                          f"exceeded energy_tolerance {self.tolerance:g}{after}: "
                          f"{shown(self.exceeded)} (energy_tolerance_exceeded in the output); "
                          f"use a smaller integration.dt")
-        if self.reached_wall:
+        if self.reached_wall and not self.walls_expected:
             lines.append(f"{self.path}: energy reached a wall in {len(self.reached_wall)} of "
                          f"{plural(R, 'realization')}: {shown(self.reached_wall)} (wall_time in "
                          f"the output); the chain is too short for t_max")

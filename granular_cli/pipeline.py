@@ -184,8 +184,10 @@ def _checks_before_work(spec: RunSpec, path: Path, opts: "RunOptions") -> list[s
     """Refuse what cannot work before anything large exists (resources, dt), and return the
     warnings of what will go wrong (the walls, a dt close to the stability limit)."""
     from .forecast import wall_warnings
+    from .initial import check_excitation
     from .resources import check_resources
 
+    check_excitation(spec)  # a mode excitation's frequency inside every realization's spectrum
     warnings = check_resources(spec, path, resolve_n_jobs(opts.n_jobs, spec.ensemble.realizations),
                                local_workers=opts.backend == "loky")
     warnings += wall_warnings(spec)
@@ -266,7 +268,8 @@ def _result_of(ds, ran: RunSpec, ckpt: Checkpoint, path: Path, wall_s: float, au
                     if ds["dt_used"].values[k] < ran.integration.dt)
     max_err = float(np.max(ds["energy_error_max"].values))
     return RunResult(path, "written", ran.ensemble.realizations, wall_s, max_err,
-                     ran.integration.dt, auto, exceeded, tol, resumed, blown, walls, retried)
+                     ran.integration.dt, auto, exceeded, tol, resumed, blown, walls, retried,
+                     walls_expected=ran.output.walls == "expected")
 
 
 def _compute(ran: RunSpec, todo: list, done: set, ckpt: Checkpoint, states: StateStore,

@@ -14,7 +14,7 @@ import numpy as np
 
 from . import observe
 from .errors import GranchainError
-from .initial import initial_state, make_chain
+from .initial import initial_state, make_chain, support
 from .measures import total_energy
 from .names import EXIT_RUN_FAILED
 from .observe.base import Observation
@@ -115,7 +115,7 @@ class Attempt:
         self.chain = chain = make_chain(spec, realization)
         self.u, self.p = initial_state(spec, chain)
         self.stepper = Stepper(chain, spec.integration.method, sched.dt,
-                               window=spec.integration.window, start=spec.site)
+                               window=spec.integration.window, start=support(self.u, self.p))
         self.E0 = total_energy(chain, self.u, self.p)
         self.tol = spec.integration.energy_tolerance
         self.rows = [r for r in observe.ROWS if r.wanted(spec, realization)]

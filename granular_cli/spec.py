@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
 import yaml
-from pydantic import BaseModel, Field, ValidationError, create_model, field_validator, model_validator
+from pydantic import (BaseModel, Field, ValidationError, create_model, field_validator,
+                      model_serializer, model_validator)
 
 from . import observe
 from .errors import GranchainError
@@ -43,16 +44,42 @@ class ChainSpec(_Section):
 
 
 class ExcitationSpec(_Section):
-    kind: Literal["displacement", "momentum"] = "displacement"
-    amplitude: float = Field(1.0, description="u (displacement) or du/dt (momentum), normalized")
-    site: Optional[int] = Field(None, description="excited bead n0; default N//2 (1 if N = 1)")
+    kind: Literal["displacement", "momentum", "mode"] = "displacement"
+    amplitude: float = Field(1.0, description="u (displacement) or du/dt (momentum), or the "
+                                              "largest bead displacement of a mode, normalized")
+    site: Optional[int] = Field(None, description="excited bead n0 (a mode: the origin of m2); "
+                                                  "default N//2 (1 if N = 1)")
+    mode: Optional[int] = Field(None, ge=1, description="kind mode: mode k = 1..N, increasing "
+                                                        "frequency (docs/MODES.md)")
+    frequency: Optional[float] = Field(None, gt=0, description="kind mode: the mode nearest "
+                                                               "this normalized frequency")
 
-    @field_validator("amplitude")
+    @field_validator("amplitude", "frequency")
     @classmethod
-    def _finite_nonzero(cls, v: float) -> float:
-        if not math.isfinite(v) or v == 0.0:
+    def _finite_nonzero(cls, v: Optional[float]) -> Optional[float]:
+        if v is not None and (not math.isfinite(v) or v == 0.0):
             raise ValueError("must be a finite non-zero number")
         return v
+
+    @model_validator(mode="after")
+    def _one_mode(self) -> "ExcitationSpec":
+        given = [k for k in ("mode", "frequency") if getattr(self, k) is not None]
+        if self.kind == "mode" and len(given) != 1:
+            raise ValueError("kind mode needs exactly one of excitation.mode (1..N) and "
+                             f"excitation.frequency (got {' and '.join(given) or 'neither'})")
+        if self.kind != "mode" and given:
+            raise ValueError(f"excitation.{given[0]} needs kind: mode (got kind "
+                             f"{self.kind})")
+        return self
+
+    @model_serializer(mode="wrap")
+    def _without_unset_mode(self, handler):
+        """mode and frequency only where given: site excitations keep their text and hash."""
+        d = handler(self)
+        for k in ("mode", "frequency"):
+            if d.get(k, 0) is None:
+                del d[k]
+        return d
 
 
 class EnsembleSpec(_Section):
@@ -106,6 +133,17 @@ class IntegrationSpec(_Section):
 class OutputSpec(_Section):
     path: str = Field("results/run.nc", description="netCDF output file")
     points_per_decade: int = Field(DEFAULT_POINTS_PER_DECADE, ge=1, le=10000, description="log-spaced samples per decade")
+    walls: Literal["avoided", "expected"] = Field(
+        "avoided", description="expected: energy is meant to reach the walls (e.g. "
+                               "equipartition in a finite chain): no wall warnings")
+
+    @model_serializer(mode="wrap")
+    def _walls_when_expected(self, handler):
+        """walls only where expected: earlier specs keep their text and hash."""
+        d = handler(self)
+        if d.get("walls") == "avoided":
+            del d["walls"]
+        return d
 
 
 class CheckpointSpec(_Section):
@@ -177,6 +215,7 @@ class RunSpec(_Section):
         machine and environment; across machines the last bits can differ: README, "Long runs")."""
         d = self._dump()
         d["output"].pop("path", None)
+        d["output"].pop("walls", None)  # what the warnings expect: not the numbers
         d["integration"].pop("window", None)  # bit-identical output either way
         if not d["integration"].get("retries"):  # specs from before retries keep their hash
             d["integration"].pop("retries", None)

@@ -22,15 +22,17 @@ class Stepper:
 
     ``window=True`` integrates only the active region around the excitation (see
     integrators.integrate), bit-identical to the whole chain; ``window=False`` integrates
-    beads 1..N always.  With the window, ``start`` (the excited bead, 1..N) is required: the
-    window (the current [lo, hi]) starts as [start, start] and only grows, and it looks for
-    motion only inside itself, so an excitation outside it would never be integrated.
+    beads 1..N always.  With the window, ``start`` (the excited bead, 1..N, or the beads
+    (lo, hi) an extended initial state covers, e.g. a normal mode's, initial.support) is
+    required: the window (the current [lo, hi]) starts as [start, start] (or [lo, hi]) and only
+    grows, and it looks for motion only inside itself, so an excitation outside it would never
+    be integrated.
     """
 
     CHECK_EVERY = 16  # steps between window updates
 
     def __init__(self, chain: Chain, method: Union[str, Method], dt: float, window: bool = False,
-                 start: Optional[int] = None):
+                 start: Union[int, tuple, None] = None):
         m = method if isinstance(method, Method) else get_method(method)
         self.chain, self.method, self.dt = chain, m, dt
         n = chain.N
@@ -38,10 +40,16 @@ class Stepper:
             if start is None:
                 raise ValueError("Stepper(window=True) needs start, the excited bead (1..N): "
                                  "the window grows only from there")
-            if isinstance(start, bool) or not isinstance(start, (int, np.integer)) \
-                    or not 1 <= start <= n:
-                raise ValueError(f"start must be a bead 1..N = 1..{n}, got {start!r}")
-            self.window = np.array([start, start], dtype=np.int64)
+            ends = tuple(start) if isinstance(start, (tuple, list)) and len(start) == 2 \
+                else (start, start)
+            for start in ends:
+                if isinstance(start, bool) or not isinstance(start, (int, np.integer)) \
+                        or not 1 <= start <= n:
+                    raise ValueError(f"start must be a bead 1..N = 1..{n} (or a pair lo <= hi "
+                                     f"of them), got {start!r}")
+            if ends[0] > ends[1]:
+                raise ValueError(f"start (lo, hi) needs lo <= hi, got {ends!r}")
+            self.window = np.array(ends, dtype=np.int64)
         else:
             self.window = np.array([1, n], dtype=np.int64)
         self.windowed = window
