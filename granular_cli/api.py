@@ -219,7 +219,8 @@ def plot_files(analysis_files, kind: str, output: Union[str, Path], *,
     analyses = []
     for f in files:
         a = _open_run(Path(f), "analysis")
-        if "beta" not in a or "log10_m2_mean" not in a:
+        modes_file = a.attrs.get("title") == "granchain modes analysis"  # granchain modes
+        if ("beta" not in a or "log10_m2_mean" not in a) and not modes_file:
             raise AnalysisError(f"'{f}' is not a granchain analysis file "
                                 f"(make one with granchain analyze)")
         analyses.append(a)

@@ -13,7 +13,10 @@ TANGENT_METHODS = ("SABA2", "ABA2", "ABA864", "YOSHIDA4")
 BACKENDS = ("loky", "dask")
 #: figure kinds of granchain plot (plots.py)
 PLOT_KINDS = ("m2", "beta", "participation", "pstar", "amplitude", "center", "profile", "gaps",
-              "spacetime", "velocity", "lyapunov", "dvd")
+              "spacetime", "velocity", "lyapunov", "dvd", "spectrum", "equipartition",
+              "mode_energy")
+#: the plot kinds of mode space (docs/MODES.md); spectrum draws the analysis of a modes file
+MODE_PLOT_KINDS = ("spectrum", "equipartition", "mode_energy")
 
 #: log-spaced samples per decade of t (output.points_per_decade) unless the spec says
 DEFAULT_POINTS_PER_DECADE = 50

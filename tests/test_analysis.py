@@ -200,7 +200,8 @@ def test_analyze_then_plot_every_kind(tmp_path):
                                   "velocities": {"times": [20, 40, 60, 80],
                                                  "realizations": [0]},
                                   "lyapunov": {"initial": "random"},
-                                  "dvd": {"times": [10, 30, 100]}}})
+                                  "dvd": {"times": [10, 30, 100]},
+                                  "modes": {"times": [50, 100]}}})
     import yaml
     spec_file = tmp_path / "s.yaml"
     spec_file.write_text(yaml.safe_dump(d))
@@ -222,7 +223,7 @@ def test_analyze_then_plot_every_kind(tmp_path):
         # t/4 = 12.5, 25 < 100: no tail beyond the core yet, eta is NaN; eta_inner from 10
         assert np.all(np.isnan(a["eta"])) and np.all(np.isfinite(a["eta_inner"]))
         assert a["gap_probability"].max() > 0
-    for kind in KINDS:
+    for kind in (k for k in KINDS if k != "spectrum"):  # spectrum: of a modes file (test_modes)
         out = tmp_path / f"{kind}.png"
         res = r.invoke(main, ["plot", str(an), "-k", kind, "-o", str(out)])
         assert res.exit_code == 0, (kind, res.output)

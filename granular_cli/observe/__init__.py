@@ -14,8 +14,10 @@ from typing import Optional
 from ..schedule import Schedule, log_sample_steps
 from .base import Observable, Observation, Variable  # noqa: F401 (the interface)
 from .dvd import DeviationDistribution
+from .excitation import ExcitedMode
 from .gaps import Gaps
 from .lyapunov import Lyapunov
+from .modes import ModeEnergy, ModeEntropy
 from .profiles import Profiles
 from .radii import Radii
 from .series import Series
@@ -26,7 +28,7 @@ from .walls import Walls
 
 #: the observables, in the order their variables appear in the run file
 ROWS = (Series(), Radii(), Walls(), Profiles(), Gaps(), Spacetime(), Velocities(), Lyapunov(),
-        DeviationDistribution())
+        DeviationDistribution(), ExcitedMode(), ModeEnergy(), ModeEntropy())
 
 
 def sections() -> dict:

@@ -23,6 +23,7 @@ from .base import (DEFAULT_DPI, DPI_RANGE, MAX_PIXELS, MIN_FONT_PT, SIZE_RANGE, 
                    PlotError, _plt, _STYLE, check_dpi, parse_size)
 from .chaos import plot_dvd, plot_lyapunov
 from .maps import plot_gaps, plot_profile, plot_spacetime, plot_velocity
+from .modes import plot_equipartition, plot_mode_energy, plot_spectrum
 from .spreading import (plot_amplitude, plot_beta, plot_center, plot_m2,  # noqa: F401
                         plot_participation, plot_pstar, pstar_groups)
 
@@ -40,6 +41,9 @@ _KINDS: dict[str, Callable] = {
     "velocity": plot_velocity,
     "lyapunov": plot_lyapunov,
     "dvd": plot_dvd,
+    "spectrum": plot_spectrum,
+    "equipartition": plot_equipartition,
+    "mode_energy": plot_mode_energy,
 }
 
 

@@ -1,0 +1,76 @@
+"""Mode-space figures (docs/MODES.md): the spectrum of a modes analysis (density of states,
+<P_k> and the localization length against frequency), the approach to equipartition <xi>(t)
+and the modal energy shares against frequency."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import _label, _need, _plt, _timeseries
+
+
+def plot_spectrum(analyses):
+    """g(omega), <P_k> and <l_k> against omega (log y for the last two), with their bands;
+    one curve per modes analysis."""
+    plt = _plt()
+    have = _need(analyses, "density_of_states_mean", "spectrum",
+                 "the analysis of a modes file: granchain modes SPEC.yaml")
+    fig, axes = plt.subplots(3, 1, figsize=(6, 7.5), layout="constrained", sharex=True)
+    rows = (("density_of_states", r"$g(\omega)$", False),
+            ("participation_of_frequency", r"$\langle P_k \rangle$ [sites]", True),
+            ("localization_length_of_frequency", r"$\langle \ell_k \rangle$ [sites]", True))
+    for a in have:
+        x = a["frequency_bin"].values
+        for ax, (name, label, logy) in zip(axes, rows):
+            (line,) = ax.plot(x, a[f"{name}_mean"].values, label=_label(a))
+            if f"{name}_ci_low" in a:
+                ax.fill_between(x, a[f"{name}_ci_low"].values, a[f"{name}_ci_high"].values,
+                                color=line.get_color(), alpha=0.25, lw=0)
+            ax.set_ylabel(label)
+            if logy:
+                ax.set_yscale("log")
+    axes[0].legend()
+    axes[-1].set_xlabel(r"$\omega_k / \omega_c$")
+    return fig
+
+
+def plot_equipartition(analyses):
+    """<xi>(t) against log10 t with its band, the equipartition value e^(gamma-1) and the level
+    the equipartition time is read at."""
+    have = _need(analyses, "mode_fraction_mean", "equipartition", "run with observe.modes")
+    xi_eq = float(np.exp(np.euler_gamma - 1.0))
+    level = float(have[0].attrs.get("equipartition_level", xi_eq))
+    fig, ax = _timeseries(
+        have, "time", "mode_fraction_mean",
+        lo=lambda a: a["mode_fraction_ci_low"].values if "mode_fraction_ci_low" in a else None,
+        hi=lambda a: a["mode_fraction_ci_high"].values if "mode_fraction_ci_high" in a else None,
+        ylabel=r"$\langle \xi \rangle = \langle e^S \rangle / N$", logy=True,
+        refs=((xi_eq, "--", r"$e^{\gamma-1}$ (equipartition)"),
+              (level, ":", "equipartition level")), band="bootstrap band")
+    for a in have:
+        te = float(a.attrs.get("equipartition_time", np.nan))
+        if np.isfinite(te):
+            ax.axvline(np.log10(te), color="0.5", lw=0.8)
+    return fig
+
+
+def plot_mode_energy(analyses):
+    """N <eps_k> against <omega_k>, one curve per mode time (log y; 1 is equipartition); one
+    panel per run."""
+    plt = _plt()
+    have = _need(analyses, "mode_energy_share_mean", "mode_energy", "run with observe.modes")
+    fig, axes = plt.subplots(len(have), 1, figsize=(6, 3.6 * len(have)), squeeze=False,
+                             layout="constrained")
+    for ax, a in zip(axes[:, 0], have):
+        w = a["mode_frequency_mean"].values
+        share = a["mode_energy_share_mean"].values
+        for j, t in enumerate(a["mode_time"].values):
+            y = np.where(share[j] > 0, share[j], np.nan)
+            ax.plot(w, y, lw=0.9, label=f"t = {t:g}")
+        ax.axhline(1.0, ls="--", lw=0.8, color="0.4", label="equipartition")
+        ax.set_yscale("log")
+        ax.set_title(_label(a))
+        ax.set_ylabel(r"$N \langle E_k / \sum E \rangle$")
+        ax.legend(ncols=2)
+    axes[-1, 0].set_xlabel(r"$\langle \omega_k \rangle / \omega_c$")
+    return fig
