@@ -68,6 +68,7 @@ _EXPORTS = {
     "chain": ("Chain", "Units", "build_chain", "draw_radii", "units"),
     "backends": ("run_realizations",),
     "initial": ("initial_state", "make_chain"),
+    "modes_pipeline": ("modes_of",),
     "observe": ("make_schedule",),
     "observe.lyapunov": ("initial_tangent",),
     "realization": ("run_realization",),

@@ -158,7 +158,7 @@ def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate):
 
     for pt, r in zip(plan.points, rows):  # before the estimate: it is the first thing to fix
         f = wall_forecast(pt.spec) if r[3] != "complete" else None
-        if f is not None and f.reaches:
+        if f is not None and f.warns:
             click.echo(f"warning: {pt.path}: {f.line()}", err=True)
 
     pending = [pt for pt, r in zip(plan.points, rows) if r[3] != "complete"]
@@ -231,6 +231,33 @@ def analyze_cmd(runs, output, smoothing_decades, n_bootstrap, seed, eta_min, eta
     if failures:
         raise AnalysisError(f"{failures[-1]} (left out; {plural(len(done), 'other run file')} "
                             f"analyzed)")
+
+
+@main.command("modes")
+@click.argument("spec_file", metavar="CONFIG.yaml", type=str)
+@click.option("-o", "--output", type=click.Path(), default=None,
+              help="Modes file (default: beside output.path, with a _modes.nc suffix).")
+@click.option("-j", "--n-jobs", type=int, default=-1, show_default=True,
+              help="Worker processes; -1 uses all cores.")
+@click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary.")
+@click.option("--shapes", is_flag=True, help="Keep every eigenvector too (N^2 numbers each).")
+@click.option("--force", is_flag=True, help="Overwrite a modes file of other chains.")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+              help="Override a spec key, e.g. --set chain.N=2000 (repeatable).")
+def modes_cmd(spec_file, output, n_jobs, quiet, shapes, force, overrides):
+    """Normal modes of every realization of CONFIG.yaml (the linearized chain, F > 0):
+    frequencies, participation numbers, centres and localization lengths, then their
+    analysis (density of states, <P_k> and <l_k> against frequency; docs/MODES.md)."""
+    from .modes_pipeline import modes_of
+    from .sweep import load_plan, parse_overrides
+
+    plan = load_plan(spec_file, None, parse_overrides(overrides))
+    if plan.is_sweep:
+        raise click.UsageError("granchain modes takes one spec, not a sweep")
+    r = modes_of(plan.points[0].spec, output, n_jobs=n_jobs, progress=not quiet, force=force,
+                 shapes=shapes, warn=lambda line: click.echo(f"warning: {line}", err=True))
+    if not quiet:
+        click.echo(r.summary())
 
 
 @main.command("plot")
