@@ -36,10 +36,10 @@ ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.py",
                  "tests/test_forces.py", "tests/test_normalization.py",
                  "tests/test_gaps_fronts.py", "tests/test_tangent.py",
-                 "tests/test_window.py")
+                 "tests/test_window.py", "tests/test_modes.py")
 #: the tests of a mutation of the analysis package (its reducers and comparisons)
 ANALYSIS_TESTS = ("tests/test_gaps_fronts.py", "tests/test_tangent.py", "tests/test_analysis.py",
-                  "tests/test_analysis_driver.py")
+                  "tests/test_analysis_driver.py", "tests/test_modes.py")
 
 
 def tests_for(path: str, given=None) -> tuple:
@@ -56,6 +56,9 @@ ST = "granular_cli/stepper.py"
 OB, OS, OP, OG, OL = (f"granular_cli/observe/{m}.py"
                       for m in ("base", "series", "profiles", "gaps", "lyapunov"))
 I = "granular_cli/integrators.py"
+#: mode space: the modes, their observables, their analysis (tests/test_modes.py)
+M, OM, AM = "granular_cli/modes.py", "granular_cli/observe/modes.py", "granular_cli/analysis/modes.py"
+R = "granular_cli/realization.py"
 #: the analysis package, one module each: fronts, context (AnalysisParams), gaps, chaos, paired,
 #: profiles, summary, reduce
 AF, AX, AG, AC, AP, APR, AS, AR = (
@@ -270,6 +273,44 @@ MUTATIONS = [
      "window: a missing start is not refused"),
     (ST, "                    or not 1 <= start <= n:", "                    or not 0 <= start <= n:",
      "window: a start at the wall is accepted"),
+    # -- mode space: the spectrum, the projection, the entropy, the initial state -------------
+    (M, "e = -K[2:-1] * np.sqrt(", "e = -K[1:-2] * np.sqrt(",
+     "modes: D's off-diagonal takes contact n, not n + 1"),
+    (M, "        closer = g < best\n", "        closer = g > best\n",
+     "modes: the twist where |gamma| is largest"),
+    (M, "    P = 1.0 / np.sum(w * w, axis=0)", "    P = 1.0 / np.sum(w * w * w, axis=0)",
+     "modes: participation from v^6"),
+    (M, "ell = np.sqrt(2.0 * np.sum(", "ell = np.sqrt(np.sum(",
+     "modes: localization length without the factor sqrt 2"),
+    (M, "Q = self.V.T @ (self.sqrt_m * u[1:-1])", "Q = self.V.T @ (self.inv_sqrt_m * u[1:-1])",
+     "modes: projection of u weighted by M^-1/2"),
+    (M, "Pi = self.V.T @ (self.inv_sqrt_m * p[1:-1])", "Pi = self.V.T @ (self.sqrt_m * p[1:-1])",
+     "modes: projection of p weighted by M^1/2"),
+    (M, "Q = self.V.T @ (self.sqrt_m * u[1:-1])", "Q = self.V.T @ (self.sqrt_m * u[:-2])",
+     "modes: projection of u shifted by one bead"),
+    (M, "return 0.5 * (Pi * Pi + (self.omega * Q) ** 2)", "return 0.5 * (Pi * Pi + Q ** 2)",
+     "modes: modal energy without omega^2"),
+    (M, "return float(-np.sum(eps * np.log(eps)))", "return float(-np.sum(eps * np.log2(eps)))",
+     "modes: entropy in bits"),
+    (M, "    eps = E[E > 0] / total\n", "    eps = E[E > 0] / total ** 0\n",
+     "modes: entropy of unnormalized energies"),
+    (M, "np.exp(spectral_entropy(E)) / np.asarray(E).size", "np.exp(spectral_entropy(E))",
+     "modes: xi without the 1/N"),
+    (OM, 'out["mode_fraction"][j] = np.exp(S) / E.size', 'out["mode_fraction"][j] = np.exp(S)',
+     "modes: the recorded xi without the 1/N"),
+    (M, "phi[1:-1] = V[:, 0] * np.sqrt(chain.invm[1:-1])", "phi[1:-1] = V[:, 0]",
+     "modes: initial state v_k, not M^-1/2 v_k"),
+    (M, "return float(w[0]), phi / phi[big]", "return float(w[0]), phi / np.abs(phi[big])",
+     "modes: initial state's largest entry not made positive"),
+    (M, "return lo + int(np.argmin(np.abs(w - omega)))",
+     "return lo + int(np.argmax(np.abs(w - omega)))", "modes: the farther of the two modes"),
+    (R, "start=support(self.u, self.p))", "start=spec.site)",
+     "modes: the window starts at n0, not on the initial state's support"),
+    (AM, "level = XI_EQUIPARTITION * (1 - EQUIPARTITION_TOLERANCE)",
+     "level = XI_EQUIPARTITION * (1 + EQUIPARTITION_TOLERANCE)",
+     "modes: equipartition level above e^(gamma-1)"),
+    (AM, "acc += (E / E.sum(axis=2, keepdims=True)).sum(axis=0)", "acc += E.sum(axis=0)",
+     "modes: mode energy shares not normalized"),
 ]
 
 
