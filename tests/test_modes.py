@@ -296,6 +296,19 @@ def test_the_observable_records_ln2_for_two_equal_modes():
     np.testing.assert_allclose(out["mode_frequency"], w, rtol=1e-11)
 
 
+def test_a_chain_whose_dense_basis_cannot_fit_is_refused_in_one_line(tmp_path):
+    """N = 2e5: V alone is 8 N^2 = 320 GB per worker."""
+    import yaml
+
+    spec = tmp_path / "s.yaml"
+    spec.write_text(yaml.safe_dump(small_spec(**{"chain.N": 200000, "integration.t_max": 1.0,
+                                                 "observe": {"modes": {"times": [1.0]}}})))
+    res = CliRunner().invoke(main, ["run", str(spec), "-o", str(tmp_path / "r.nc"), "-q",
+                                    "-j", "1"])
+    assert res.exit_code == 2 and res.output.startswith("error: resources:")
+    assert res.output.count("\n") == 1 and "reduce chain.N" in res.output
+
+
 def test_the_dense_basis_is_in_the_resource_estimate():
     from granular_cli.resources import estimate
 
@@ -465,3 +478,31 @@ def test_walls_expected_silences_the_forecast_and_the_result_but_not_for_spreadi
     assert quiet.warning_lines() == [] and "expected: output.walls" in quiet.summary()
     mode = spec_from_dict(small_spec(**{"excitation": {"kind": "mode", "mode": 2}}))
     assert "covers the whole chain" in wall_warnings(mode)[0]
+
+
+def test_a_mode_run_is_labelled_by_its_mode_amplitude():
+    from granular_cli.analysis.summary import run_label
+
+    assert run_label({"model": "hertz", "alpha": 2.0, "excitation": "mode",
+                      "amplitude": 3.0, "precompression": 1}) == "Hertz α=2 mode a=3"
+    assert run_label({"model": "harmonic", "alpha": 1.5, "excitation": "mode",
+                      "amplitude": 1.0}) == "harmonic α=1.5 mode"
+
+
+def test_every_mode_of_a_disordered_chain_starts_with_its_largest_displacement_plus_a():
+    """u(0) = a phi_k / max|phi_k| against the dense solution, signs included: the largest
+    entry of phi_k = M^-1/2 v_k is +a (the bead of the largest |v| can differ where masses
+    differ, alpha = 3: masses up to 27 x)."""
+    spec = spec_from_dict(small_spec(**{"model": "harmonic", "chain.N": 40, "chain.alpha": 3.0,
+                                        "excitation": {"kind": "mode", "mode": 1,
+                                                       "amplitude": -0.5}}))
+    chain = make_chain(spec, 2)
+    _, U = np.linalg.eigh(dense_D(chain))
+    phi = U * np.sqrt(chain.invm[1:-1])[:, None]
+    for k in range(1, 41):
+        spec.excitation.mode = k
+        u, p = initial_state(spec, chain)
+        f = phi[:, k - 1]
+        big = np.argmax(np.abs(f))
+        np.testing.assert_allclose(u[1:-1], -0.5 * f / f[big], rtol=1e-9, atol=1e-12)
+        assert u[1 + big] == pytest.approx(-0.5) and not p.any()

@@ -9,6 +9,8 @@ profiles   the energy profiles and eta (with the narrow-range flag); the space-t
 fronts     the leading pulse of the velocity snapshots, gamma
 gaps       the gap probabilities
 chaos      Lambda, its slope, the chaos criterion and onset; the DVD
+modes      mode space: <xi> and the equipartition time, the modal energy shares; the
+           analysis of a modes file (density of states, <P_k>, <l_k> against frequency)
 paired     beta_a - beta_b of two runs of the same chains (compare_paired)
 summary    the summary table and the run label
 context    the parameters and the reducers' context (Reduction)
@@ -31,6 +33,8 @@ from .fronts import (FRONT_PULSE_FRACTION, FRONT_THRESHOLD, FRONT_WIDTH, fronts,
 from .gaps import GAP_NEAR, reduce_gaps  # noqa: F401
 from .chaos import (CHAOS_MIN_SAMPLES, CHAOS_SLOPE, DVD_MAP_MARGIN, chaos_onset,  # noqa: F401
                     decade_judged, decade_slopes, reduce_dvd, reduce_lyapunov)
+from .modes import (EQUIPARTITION_TOLERANCE, XI_EQUIPARTITION, analyze_modes,  # noqa: F401
+                    reduce_mode_energy, reduce_mode_fraction)
 from .summary import format_summary, narrow_eta_warnings, run_label, summary_row  # noqa: F401
 from .reduce import REQUIRED_RUN_VARIABLES, analyze, check_run  # noqa: F401
 from .paired import compare_paired, paired_beta_difference  # noqa: F401

@@ -12,11 +12,10 @@ import numpy as np
 import xarray as xr
 
 from ..errors import AnalysisError
+from ..modes import XI_EQUIPARTITION  # e^(gamma - 1), thermal equipartition for large N
 from .context import AnalysisParams, Reduction
 from .numerics import REDUCE_BLOCK_BYTES, band_variables, bootstrap_band, var_attrs
 
-#: xi of thermal equipartition for large N, e^(gamma - 1) (= granular_cli.modes.XI_EQUIPARTITION)
-XI_EQUIPARTITION = float(np.exp(np.euler_gamma - 1.0))
 #: equipartition is reached when <xi> first reaches XI_EQUIPARTITION (1 - this)
 EQUIPARTITION_TOLERANCE = 0.05
 #: frequency bins of the density of states and of the binned <P_k>, <l_k>

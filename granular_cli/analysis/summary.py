@@ -19,7 +19,9 @@ def run_label(attrs: dict) -> str:
     amp = attrs.get("amplitude", float("nan"))
     sym = "u" if attrs.get("excitation") == "displacement" else "u̇"
     parts = [model if model == "harmonic" else "Hertz", f"α={attrs.get('alpha', float('nan')):g}"]
-    if model != "harmonic":
+    if attrs.get("excitation") == "mode":  # one normal mode, largest displacement a
+        parts.append(f"mode a={amp:g}" if model != "harmonic" else "mode")
+    elif model != "harmonic":
         parts.append(f"{sym}={amp:g}")
     else:
         parts.append("displacement" if sym == "u" else "momentum")
