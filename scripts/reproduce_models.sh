@@ -57,6 +57,26 @@ source scripts/lib_reproduce.sh
 # failure of the study
 granchain() {
   local rc=0
+  if [[ "$1" == analyze ]]; then  # a point whose every realization blew up has nothing to
+    set -- $(python - "$@" <<'PY'   # analyze: it is left out (the tables count it as such)
+import sys
+import netCDF4, numpy as np
+keep = []
+for a in sys.argv[1:]:
+    if a.endswith(".nc") and not a.endswith("_analysis.nc"):
+        try:
+            with netCDF4.Dataset(a) as nc:
+                nc.set_auto_mask(False)  # NaN (not blown up) is the variable's fill value
+                if np.all(np.isfinite(nc["blow_up_time"][:])):
+                    print(f"== {a}: every realization blew up, not analyzed", file=sys.stderr)
+                    continue
+        except (OSError, IndexError, KeyError):
+            pass
+    keep.append(a)
+print(" ".join(keep))
+PY
+)
+  fi
   command granchain "$@" || rc=$?
   if [[ "$1" == run && $rc == 3 ]]; then
     echo "== blow-ups flagged in the run file (exit 3): kept as a result" >&2
