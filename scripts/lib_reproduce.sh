@@ -1,4 +1,4 @@
-# Shared by reproduce_open.sh and reproduce_chaos.sh (sourced, not run): run the selected
+# Shared by reproduce_open.sh, reproduce_chaos.sh and reproduce_models.sh (sourced, not run): run the selected
 # configs of a folder and analyze them.  The caller sets RES (run outputs), A (analysis files),
 # DOC (wall_times.txt), SET (extra --set arguments) and the array `selected`.
 shopt -s nullglob  # an empty glob is no file, here and in the caller's figure lists
@@ -9,6 +9,20 @@ numeric_order() {
   local f b
   for f in "$@"; do b=$(basename "$f"); b=${b#*=}; printf '%s\t%s\n' "${b%%_*}" "$f"; done |
     sort -g -k1,1 | cut -f2-
+}
+
+# plot_existing KIND OUT FILES... [-- PLOT ARGS...]: draw into $DOC/OUT those of the files that
+# are there (nothing analyzed yet: say so and skip)
+plot_existing() {
+  local kind=$1 out=$2 f have=() extra=()
+  shift 2
+  while (( $# )); do
+    if [[ "$1" == -- ]]; then shift; extra=("$@"); break; fi
+    [[ -e "$1" ]] && have+=("$1")
+    shift
+  done
+  if (( ! ${#have[@]} )); then echo "skip $out (nothing analyzed yet)"; return 0; fi
+  granchain plot "${have[@]}" -k "$kind" -o "$DOC/$out" "${extra[@]}"
 }
 
 # out_of DIR CONFIG: the output of DIR/CONFIG.yaml under $RES (a folder for a sweep)

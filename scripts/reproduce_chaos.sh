@@ -51,22 +51,15 @@ echo "== analyze"
 analyze_selected configs/chaos
 
 echo "== figures"
-plot() {  # plot KIND OUT FILES...: draw those of the files that are there
-  local kind=$1 out=$2; shift 2
-  local have=()
-  for f in "$@"; do [[ -e "$f" ]] && have+=("$f"); done
-  if (( ! ${#have[@]} )); then echo "skip $out (nothing analyzed yet)"; return 0; fi
-  granchain plot "${have[@]}" -k "$kind" -o "$DOC/$out"
-}
 D="$A/chaos_displacement" M="$A/chaos_momentum" S="$A/chaos_sonic_vacuum_analysis.nc"
 mapfile -t DS < <(numeric_order "$D"/*_analysis.nc)  # in numeric order
 mapfile -t MS < <(numeric_order "$M"/*_analysis.nc)
-plot lyapunov lyapunov_displacement.png "${DS[@]}" "$S"
-plot lyapunov lyapunov_momentum.png "${MS[@]}"
+plot_existing lyapunov lyapunov_displacement.png "${DS[@]}" "$S"
+plot_existing lyapunov lyapunov_momentum.png "${MS[@]}"
 # the DVD of one realization per regime: near linear, weakly nonlinear, highly nonlinear, F = 0
-plot dvd dvd_displacement.png "$D"/amplitude=0.01_*_analysis.nc "$D"/amplitude=0.6_*_analysis.nc \
+plot_existing dvd dvd_displacement.png "$D"/amplitude=0.01_*_analysis.nc "$D"/amplitude=0.6_*_analysis.nc \
   "$D"/amplitude=10_*_analysis.nc "$S"
-plot dvd dvd_momentum.png "${MS[@]}"
+plot_existing dvd dvd_momentum.png "${MS[@]}"
 
 echo "== table"
 cat "$A"/*.summary.txt > "$DOC/summary.txt" 2>/dev/null || true

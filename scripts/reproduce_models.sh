@@ -100,17 +100,10 @@ echo "== analyze"
 analyze_selected configs/models
 
 echo "== figures"
-plot() {  # plot KIND OUT FILES...: draw those of the files that are there
-  local kind=$1 out=$2; shift 2
-  local have=()
-  for f in "$@"; do [[ -e "$f" ]] && have+=("$f"); done
-  if (( ! ${#have[@]} )); then echo "skip $out (nothing analyzed yet)"; return 0; fi
-  granchain plot "${have[@]}" -k "$kind" -o "$DOC/$out" --dpi 150
-}
 for kind in displacement momentum; do
   for model in hertz fput4 fput3 harmonic; do
     mapfile -t F < <(numeric_order "$A/${kind}_${model}"/*_analysis.nc)
-    plot amplitude "amplitude_${kind}_${model}.png" "${F[@]}"
+    plot_existing amplitude "amplitude_${kind}_${model}.png" "${F[@]}" -- --dpi 150
   done
 done
 
