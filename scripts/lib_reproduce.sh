@@ -1,7 +1,37 @@
-# Shared by reproduce_open.sh, reproduce_chaos.sh and reproduce_models.sh (sourced, not run): run the selected
-# configs of a folder and analyze them.  The caller sets RES (run outputs), A (analysis files),
-# DOC (wall_times.txt), SET (extra --set arguments) and the array `selected`.
+# Shared by reproduce_open.sh, reproduce_chaos.sh and reproduce_models.sh (sourced, not run): the
+# options they share, the configs still to run, running and analyzing them.  The caller sets RES
+# (run outputs), A (analysis files), DOC (wall_times.txt), SET (extra --set arguments).
 shopt -s nullglob  # an empty glob is no file, here and in the caller's figure lists
+
+# parse_study_options ARGS...: --quick, --figures-only and --only VALUE (sets quick, runs and
+# only; only keeps the caller's default when not given); what follows is left in REST (for
+# every `granchain run`)
+parse_study_options() {
+  quick=0 runs=1
+  while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do
+    case "$1" in
+      --quick) quick=1 ;;
+      --figures-only) runs=0 ;;
+      --only) only=$2; shift ;;
+      *) break ;;
+    esac
+    shift
+  done
+  REST=("$@")
+}
+
+# select_pending CONFIG...: the configs without their $A/CONFIG.complete marker go to `selected`
+selected=()
+select_pending() {
+  local c
+  for c in "$@"; do
+    if [[ -e "$A/$c.complete" ]]; then
+      echo "== $c: complete ($A/$c.complete; delete it to run again)"
+    else
+      selected+=("$c")
+    fi
+  done
+}
 
 # numeric_order FILES...: the files, one a line, ordered by the number after the first '=' of
 # their names (a sweep point's first parameter: amplitude=0.0215_... before amplitude=0.1_...)

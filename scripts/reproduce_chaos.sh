@@ -14,15 +14,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-quick=0 runs=1
-while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do
-  case "$1" in
-    --quick) quick=1 ;;
-    --figures-only) runs=0 ;;
-    *) break ;;
-  esac
-  shift
-done
+source scripts/lib_reproduce.sh
+parse_study_options "$@"
+set -- "${REST[@]}"
 if (( quick )); then
   RES=results/chaos_quick; DOC=results/chaos_quick/figures; A=results/chaos_quick/analysis
   SET=(--set chain.N=2000 --set ensemble.realizations=8 --set integration.t_max=300
@@ -34,15 +28,7 @@ mkdir -p "$RES" "$DOC" "$A"
 start=$(date +%s)
 CONFIGS=(chaos_displacement chaos_momentum chaos_sonic_vacuum)
 
-selected=()
-for c in "${CONFIGS[@]}"; do
-  if [[ -e "$A/$c.complete" ]]; then
-    echo "== $c: complete ($A/$c.complete; delete it to run again)"
-  else
-    selected+=("$c")
-  fi
-done
-source scripts/lib_reproduce.sh
+select_pending "${CONFIGS[@]}"
 if (( runs )); then
   run_selected configs/chaos "$@"
 fi

@@ -19,16 +19,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-quick=0 runs=1 only=""
-while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do
-  case "$1" in
-    --quick) quick=1 ;;
-    --figures-only) runs=0 ;;
-    --only) only=$2; shift ;;
-    *) break ;;
-  esac
-  shift
-done
+source scripts/lib_reproduce.sh
+only=""
+parse_study_options "$@"
+set -- "${REST[@]}"
 if (( quick )); then
   RES=results/models_quick; DOC=results/models_quick/figures; A=results/models_quick/analysis
   SET=(--set chain.N=3000 --set ensemble.realizations=16 --set integration.t_max=1000)
@@ -42,16 +36,9 @@ for kind in displacement momentum; do
   for model in hertz fput4 fput3 harmonic; do CONFIGS+=("${kind}_${model}"); done
 done
 
-selected=()
-for c in "${CONFIGS[@]}"; do
-  [[ -z "$only" || "$c" == *$only* ]] || continue
-  if [[ -e "$A/$c.complete" ]]; then
-    echo "== $c: complete ($A/$c.complete; delete it to run again)"
-  else
-    selected+=("$c")
-  fi
-done
-source scripts/lib_reproduce.sh
+wanted=()
+for c in "${CONFIGS[@]}"; do [[ -z "$only" || "$c" == *$only* ]] && wanted+=("$c"); done
+select_pending "${wanted[@]}"
 # a run whose realizations blew up (fput4 and fput3 run away at large amplitudes: docs/
 # STABILITY.md) writes its file with them flagged and exits 3: that is a result here, not a
 # failure of the study

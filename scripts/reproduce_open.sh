@@ -19,16 +19,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-quick=0 runs=1 only="q1,q2,q3,q4"
-while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do
-  case "$1" in
-    --quick) quick=1 ;;
-    --figures-only) runs=0 ;;
-    --only) only=$2; shift ;;
-    *) break ;;
-  esac
-  shift
-done
+source scripts/lib_reproduce.sh
+only="q1,q2,q3,q4"
+parse_study_options "$@"
+set -- "${REST[@]}"
 if (( quick )); then
   RES=results/open_quick; DOC=results/open_quick/figures; A=results/open_quick/analysis
   SET=(--set chain.N=3000 --set ensemble.realizations=8 --set integration.t_max=500)
@@ -49,19 +43,11 @@ declare -A CONFIGS=(
         q4_map_displacement_cross q4_map_momentum_cross
         q4_map_displacement_fine q4_map_momentum_fine"
 )
-selected=()
 for q in ${only//,/ }; do
   [[ -n "${CONFIGS[$q]:-}" ]] || { echo "reproduce_open: unknown question '$q' (allowed: q1 q2 q3 q4)" >&2; exit 2; }
-  for c in ${CONFIGS[$q]}; do
-    if [[ -e "$A/$c.complete" ]]; then
-      echo "== $c: complete ($A/$c.complete; delete it to run again)"
-    else
-      selected+=("$c")
-    fi
-  done
+  select_pending ${CONFIGS[$q]}
 done
 
-source scripts/lib_reproduce.sh
 if (( runs )); then
   run_selected configs/open "$@"
 fi
