@@ -143,3 +143,12 @@ def _map_panel(fig, ax, x, y, z, title, cbar, cax=None, per_realization=False, y
     ax.set_title(title)
     ax.set_ylabel(ylabel)
     return im
+
+
+def _panels(analyses, var: str, kind: str, hint: str, height: float, width: float = 6.5):
+    """One panel a run for the analyses that hold ``var`` (PlotError, naming ``hint``, if none
+    does): (figure, [(axes, analysis), ...]), stacked, ``height`` inches each."""
+    have = _need(analyses, var, kind, hint)
+    fig, axes = _plt().subplots(len(have), 1, figsize=(width, height * len(have)),
+                                squeeze=False, layout="constrained")
+    return fig, list(zip(axes[:, 0], have))

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import (_label, _need, _plt)
+from .base import (_label, _need, _panels, _plt)
 
 
 def plot_lyapunov(analyses):
@@ -50,11 +50,8 @@ def plot_lyapunov(analyses):
 def plot_dvd(analyses):
     """log10 xi_n of one realization against n - n0 and log10 t, with the energy's leading
     edges drawn over it; one panel per run, its time axis the DVD's times."""
-    plt = _plt()
-    have = _need(analyses, "log10_dvd_map", "dvd", "run with observe.lyapunov and observe.dvd")
-    fig, axes = plt.subplots(len(have), 1, figsize=(6.5, 3.3 * len(have)), squeeze=False,
-                             layout="constrained")
-    for ax, a in zip(axes[:, 0], have):
+    fig, panels = _panels(analyses, "log10_dvd_map", "dvd", "run with observe.lyapunov and observe.dvd", 3.3)
+    for ax, a in panels:
         z = a["log10_dvd_map"].values
         x = a["dvd_map_offset"].values
         lt = np.log10(a["dvd_time"].values)
@@ -72,5 +69,5 @@ def plot_dvd(analyses):
                      f"{a['log10_dvd_map'].attrs.get('realization', 0)}")
         ax.set_ylabel(r"$\log_{10} t$")
         ax.legend(loc="upper left")
-    axes[-1, 0].set_xlabel(r"$n - n_0$")
+    panels[-1][0].set_xlabel(r"$n - n_0$")
     return fig

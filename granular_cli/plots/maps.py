@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import (_label, _map_panel, _need, _plt)
+from .base import (_label, _map_panel, _need, _panels, _plt)
 
 
 def plot_profile(analyses):
@@ -101,11 +101,9 @@ def plot_velocity(analyses):
     units (its normalized snapshots times each snapshot's max |u-dot|), the fronts
     (n_f, front amplitude) at their stored values and the n_f^-1/2 guide through the first,
     over the fronts' range."""
-    plt = _plt()
-    have = _need(analyses, "velocity_normalized", "velocity", "run with observe.velocities")
-    fig, axes = plt.subplots(len(have), 1, figsize=(6.5, 3.4 * len(have)), squeeze=False,
-                             layout="constrained")
-    for ax, a in zip(axes[:, 0], have):
+    fig, panels = _panels(analyses, "velocity_normalized", "velocity", "run with observe.velocities",
+                          3.4)
+    for ax, a in panels:
         off = a["offset"].values
         n0 = int(np.flatnonzero(off == 0)[0])
         v = a["velocity_normalized"].values[0]  # first velocity realization
@@ -128,5 +126,5 @@ def plot_velocity(analyses):
         ax.set_title(f"{_label(a)}, realization {real} ({what})")
         ax.set_ylabel(r"$\dot u_n$")
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    axes[-1, 0].set_xlabel(r"$n - n_0$")
+    panels[-1][0].set_xlabel(r"$n - n_0$")
     return fig

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import _label, _need, _plt, _timeseries
+from .base import _label, _need, _panels, _plt, _timeseries
 
 
 def plot_spectrum(analyses):
@@ -57,11 +57,8 @@ def plot_equipartition(analyses):
 def plot_mode_energy(analyses):
     """N <eps_k> against <omega_k>, one curve per mode time (log y; 1 is equipartition); one
     panel per run."""
-    plt = _plt()
-    have = _need(analyses, "mode_energy_share_mean", "mode_energy", "run with observe.modes")
-    fig, axes = plt.subplots(len(have), 1, figsize=(6, 3.6 * len(have)), squeeze=False,
-                             layout="constrained")
-    for ax, a in zip(axes[:, 0], have):
+    fig, panels = _panels(analyses, "mode_energy_share_mean", "mode_energy", "run with observe.modes", 3.6, width=6)
+    for ax, a in panels:
         w = a["mode_frequency_mean"].values
         share = a["mode_energy_share_mean"].values
         for j, t in enumerate(a["mode_time"].values):
@@ -72,5 +69,5 @@ def plot_mode_energy(analyses):
         ax.set_title(_label(a))
         ax.set_ylabel(r"$N \langle E_k / \sum E \rangle$")
         ax.legend(ncols=2)
-    axes[-1, 0].set_xlabel(r"$\langle \omega_k \rangle / \omega_c$")
+    panels[-1][0].set_xlabel(r"$\langle \omega_k \rangle / \omega_c$")
     return fig
