@@ -50,7 +50,8 @@ def plot_lyapunov(analyses):
 def plot_dvd(analyses):
     """log10 xi_n of one realization against n - n0 and log10 t, with the energy's leading
     edges drawn over it; one panel per run, its time axis the DVD's times."""
-    fig, panels = _panels(analyses, "log10_dvd_map", "dvd", "run with observe.lyapunov and observe.dvd", 3.3)
+    fig, panels = _panels(analyses, "log10_dvd_map", "dvd",
+                          "run with observe.lyapunov and observe.dvd", 3.3)
     for ax, a in panels:
         z = a["log10_dvd_map"].values
         x = a["dvd_map_offset"].values

@@ -101,8 +101,8 @@ def plot_velocity(analyses):
     units (its normalized snapshots times each snapshot's max |u-dot|), the fronts
     (n_f, front amplitude) at their stored values and the n_f^-1/2 guide through the first,
     over the fronts' range."""
-    fig, panels = _panels(analyses, "velocity_normalized", "velocity", "run with observe.velocities",
-                          3.4)
+    fig, panels = _panels(analyses, "velocity_normalized", "velocity",
+                          "run with observe.velocities", 3.4)
     for ax, a in panels:
         off = a["offset"].values
         n0 = int(np.flatnonzero(off == 0)[0])

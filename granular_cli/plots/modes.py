@@ -57,7 +57,8 @@ def plot_equipartition(analyses):
 def plot_mode_energy(analyses):
     """N <eps_k> against <omega_k>, one curve per mode time (log y; 1 is equipartition); one
     panel per run."""
-    fig, panels = _panels(analyses, "mode_energy_share_mean", "mode_energy", "run with observe.modes", 3.6, width=6)
+    fig, panels = _panels(analyses, "mode_energy_share_mean", "mode_energy",
+                          "run with observe.modes", 3.6, width=6)
     for ax, a in panels:
         w = a["mode_frequency_mean"].values
         share = a["mode_energy_share_mean"].values
