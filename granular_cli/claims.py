@@ -109,13 +109,19 @@ class Claims:
             return time.time()
 
     def holder(self, i: int) -> Optional[dict]:
-        """The claim on realization i ({} for an empty or unreadable one), None if none."""
+        """The claim on realization i (its owner's fields and the file's ``mtime``; only the
+        mtime for an empty or unreadable one), None if none."""
         try:
             fd = os.open(self.path(i), os.O_RDONLY)
         except FileNotFoundError:
             return None
-        except OSError:
-            return {}
+        except OSError:  # there but unreadable (another user's umask, a stale NFS handle)
+            try:
+                return {"mtime": os.stat(self.path(i)).st_mtime}
+            except FileNotFoundError:
+                return None
+            except OSError:  # cannot even be looked at: taken as alive, never taken over
+                return {"mtime": float("inf")}
         try:
             text = os.read(fd, 4096).decode(errors="replace")
             mtime = os.fstat(fd).st_mtime

@@ -17,6 +17,8 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from .files import VersionMismatch
+from ._version import __version__
 from . import observe
 from .checkpoint import Checkpoint, OutputLock, parts_folder
 from .observe.status import SUGGEST_DT_TOLERANCE
@@ -57,6 +59,13 @@ def open_run_file(path: Path) -> Optional[RunInput]:
         nc = netCDF4.Dataset(path)
     except Exception:
         return None
+    written = str(getattr(nc, "granchain_version", "")) if "spec" in nc.ncattrs() else ""
+    if written and written != __version__:  # never mix two codes' realizations (checkpoint.py)
+        nc.close()
+        raise VersionMismatch(f"run file '{path}' was written by granchain {written}, this is "
+                              f"{__version__}: its realizations are not mixed with this "
+                              f"version's; give another -o PATH, or --force to compute them "
+                              f"again")
     try:
         nc.set_auto_maskandscale(False)
         ran = spec_from_dict(yaml.safe_load(nc.getncattr("spec")))

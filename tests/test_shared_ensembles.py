@@ -423,3 +423,48 @@ def test_a_job_limit_is_what_run_checks_and_what_minus_one_uses(tmp_path, monkey
     res = CliRunner().invoke(main, ["run", str(p), "-o", str(tmp_path / "x.nc"), "-j", "1"])
     assert res.exit_code == 2
     assert "100 MiB is available" in one_error_line(res.output)
+
+
+def test_an_unreadable_claim_is_judged_by_its_age_not_a_traceback(tmp_path, monkeypatch):
+    """A claim file another user's umask (or a stale NFS handle) makes unreadable: judged by
+    its file's age like an empty one (alive within the lease, taken over after it)."""
+    import errno
+
+    from granular_cli import claims as cl
+
+    c = cl.Claims(tmp_path)
+    c.path(4).write_text(json.dumps({"host": "elsewhere/boot/1", "pid": 1, "token": "y"}))
+    real_open = os.open
+
+    def denied(path, flags, *a):
+        if str(path) == str(c.path(4)) and flags == os.O_RDONLY:
+            raise PermissionError(errno.EACCES, "Permission denied", str(path))
+        return real_open(path, flags, *a)
+
+    monkeypatch.setattr(cl.os, "open", denied)
+    assert set(c.holder(4)) == {"mtime"}
+    assert not c.claimable(4) and not c.claim(4)  # fresh: alive
+    old = c.now() - 2 * cl.LEASE_S
+    os.utime(c.path(4), (old, old))
+    assert c.claimable(4) and c.claim(4)  # past its lease: taken over
+
+
+def test_a_run_file_of_another_version_is_not_grown_nor_merged(tmp_path):
+    """Realizations of two granchain versions are never mixed: growing or merging a run file
+    written by another version is refused in one line (exit 2), nothing overwritten."""
+    out = tmp_path / "run.nc"
+    run(spec(3), output=out, n_jobs=1, progress=False)
+    with netCDF4.Dataset(out, "a") as nc:
+        nc.setncattr("granchain_version", "0.0.9")
+    before = out.read_bytes()
+    f = tmp_path / "spec5.yaml"
+    f.write_text(yaml.safe_dump(small_spec(**{**BASE, "ensemble.realizations": 5})))
+    res = CliRunner().invoke(main, ["run", str(f), "-o", str(out), "-j", "1", "-q"])
+    assert res.exit_code == 2
+    line = one_error_line(res.output)
+    assert "0.0.9" in line and "not mixed" in line
+    other = run(spec(3), output=tmp_path / "b.nc", n_jobs=1, progress=False).path
+    res = CliRunner().invoke(main, ["merge", str(out), str(other), "-o",
+                                    str(tmp_path / "m.nc")])
+    assert res.exit_code == 2 and "0.0.9" in one_error_line(res.output)
+    assert out.read_bytes() == before and not (tmp_path / "m.nc").exists()
