@@ -1,9 +1,10 @@
-# The normal modes of the paper's disorder (alpha = 2) on a short chain:
-#   granchain modes configs/modes/spectrum_alpha2.yaml     (a few seconds on 2 cores)
+# The normal modes of the linear chain at the paper's size (N = 2e4), alpha = 2 (docs/MODES.md,
+# study (a): the density of states, P_k and the localization length against omega):
+#   granchain modes configs/modes/spectrum_alpha2.yaml          (about 5 min on 2 cores)
 #   granchain plot results/modes/spectrum_alpha2_modes_analysis.nc -k spectrum -o spectrum.png
 # Writes results/modes/spectrum_alpha2_modes.nc (frequencies, participation numbers, centres,
-# localization lengths) and its analysis (docs/MODES.md).
+# localization lengths; no shapes) and its analysis.  --set chain.N=2000 for a few seconds.
 model: hertz
-chain: {N: 2000, alpha: 2.0}
-ensemble: {realizations: 8, seed: 1}
+chain: {N: 20000, alpha: 2.0}
+ensemble: {realizations: 16, seed: 1}
 output: {path: results/modes/spectrum_alpha2.nc}
