@@ -20,7 +20,7 @@ import itertools
 import math
 from dataclasses import dataclass
 from functools import cached_property
-from typing import NamedTuple
+from typing import NamedTuple, Optional
 
 import numpy as np
 
@@ -124,6 +124,9 @@ class Chain:
     K: np.ndarray
     K3: np.ndarray = None
     K4: np.ndarray = None
+    #: excitation.overlap (initial.make_chain): the bead of the drawn chain turned to n0 and
+    #: the share of its linear energy in the band of modes; None for an untouched draw
+    turned: Optional[tuple[int, float]] = None
 
     def __post_init__(self):
         if self.K3 is None or self.K4 is None:

@@ -4,19 +4,52 @@ linearized chain, docs/MODES.md).  No I/O, no kernels."""
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 from typing import Optional
 
 import numpy as np
 
+from . import excite
 from .chain import Chain, build_chain, draw_radii, model_code
 from .spec import RunSpec, SpecError
 
 
 def make_chain(spec: RunSpec, realization: int) -> Chain:
-    """Realization ``realization`` of the spec's chain: radii from SeedSequence([seed, i])."""
+    """Realization ``realization`` of the spec's chain: radii from SeedSequence([seed, i]).
+    With excitation.overlap, those radii turned (turned_site) so that the bead it chooses is
+    n0 = N//2."""
     c = spec.chain
+    code = model_code(spec.model, c.precompression)
+    ov = spec.excitation.overlap
+    if ov is None:
+        return build_chain(draw_radii(c.N, c.alpha, spec.ensemble.seed, realization), c.alpha,
+                           code)
+    turned = turned_site(spec, realization)
     radii = draw_radii(c.N, c.alpha, spec.ensemble.seed, realization)
-    return build_chain(radii, c.alpha, model_code(spec.model, c.precompression))
+    radii[1:-1] = np.roll(radii[1:-1], spec.site - turned[0])
+    return dataclasses.replace(build_chain(radii, c.alpha, code), turned=turned)
+
+
+@functools.lru_cache(maxsize=8)
+def _turned(N: int, alpha: float, seed: int, realization: int, band: float, pick: str,
+            within: int, kind: str) -> tuple[int, float]:
+    from .chain import HARMONIC
+    from .modes import overlap_site
+
+    chain = build_chain(draw_radii(N, alpha, seed, realization), alpha, HARMONIC)
+    return overlap_site(chain, max(1, N // 2), within, band, pick, kind)
+
+
+def turned_site(spec: RunSpec, realization: int) -> tuple[int, float]:
+    """excitation.overlap: (n, share) of realization i's drawn chain: the bead chosen among
+    N//2 +- within by its share of linear energy in the top band of modes (modes.overlap_site;
+    the harmonic chain's modes, which every model with F > 0 shares).  make_chain turns the
+    beads 1..N cyclically by N//2 - n, so that bead n becomes n0 = N//2 with its
+    neighbourhood; the walls keep their radii.  Computed once per realization and process."""
+    c, ov = spec.chain, spec.excitation.overlap
+    return _turned(c.N, c.alpha, spec.ensemble.seed, realization, ov.band, ov.pick, ov.within,
+                   spec.excitation.kind)
 
 
 def excited_mode(spec: RunSpec, chain: Chain) -> Optional[tuple[int, float]]:
@@ -36,20 +69,36 @@ def excited_mode(spec: RunSpec, chain: Chain) -> Optional[tuple[int, float]]:
 
 def initial_state(spec: RunSpec, chain: Chain) -> tuple[np.ndarray, np.ndarray]:
     """Displacement: u_{n0} = u; momentum: du_{n0}/dt = u-dot (p = m du/dt); all else 0.
-    Mode k: u = a phi_k / max_n |phi_{k,n}| (its largest entry +a), p = 0."""
-    u = np.zeros(chain.N + 2)
-    p = np.zeros(chain.N + 2)
-    n0, a = spec.site, spec.excitation.amplitude
-    if spec.excitation.kind == "displacement":
-        u[n0] = a
-    elif spec.excitation.kind == "momentum":
-        p[n0] = a / chain.invm[n0]
-    else:
-        from .modes import mode_shape
+    Mode k: u = a phi_k / max_n |phi_{k,n}| (its largest entry +a), p = 0.  With
+    excitation.energy, the amplitude that gives the state that energy (solve_amplitude)."""
+    ex = spec.excitation
+    a = ex.amplitude if ex.energy is None else solve_amplitude(spec, chain)
+    return scaled_state(spec, chain, a)
 
-        k, _ = excited_mode(spec, chain)
-        u[:] = a * mode_shape(chain, k)[1]
-    return u, p
+
+def scaled_state(spec: RunSpec, chain: Chain, a: float) -> tuple[np.ndarray, np.ndarray]:
+    """The initial state of the spec's excitation at amplitude ``a`` (excite.state)."""
+    return excite.state(spec.excitation.kind, chain, spec.site, a, _shape(spec, chain))
+
+
+def _shape(spec: RunSpec, chain: Chain) -> Optional[np.ndarray]:
+    if spec.excitation.kind != "mode":
+        return None
+    from .modes import mode_shape
+
+    return mode_shape(chain, excited_mode(spec, chain)[0])[1]
+
+
+def solve_amplitude(spec: RunSpec, chain: Chain) -> float:
+    """excitation.energy: the amplitude whose initial state has that total energy under the
+    spec's model (excite.amplitude_for_energy); SpecError (one line) where none has."""
+    ex = spec.excitation
+    try:
+        return excite.amplitude_for_energy(ex.kind, chain, spec.site, ex.energy,
+                                           _shape(spec, chain))
+    except ValueError as exc:
+        raise SpecError(f"excitation.energy {ex.energy:g}: {exc} under model {spec.model}; "
+                        f"choose a smaller energy or another model") from None
 
 
 def support(u: np.ndarray, p: np.ndarray) -> tuple[int, int]:

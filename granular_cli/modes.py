@@ -198,6 +198,47 @@ def mode_shape(chain: Chain, k: int) -> tuple[float, np.ndarray]:
     return float(w[0]), phi / phi[big]
 
 
+def band_shares(chain: Chain, band: float, sites: np.ndarray, kind: str) -> np.ndarray:
+    """The share of a single-bead excitation's linear energy that lies in the band of the
+    top ``band`` fraction of modes (k > N - nb, nb = max(1, round(band N))), for each bead of
+    ``sites`` (1-based).  A kick of bead n puts E_k = m u-dot^2 v_{k,n}^2 / 2 in mode k: the
+    share is sum_band v_{k,n}^2 (the v_k are complete: all modes give 1).  A displacement puts
+    E_k = m u^2 omega_k^2 v_{k,n}^2 / 2: the share is sum_band omega_k^2 v_{k,n}^2 / D_nn
+    (sum_k omega_k^2 v_{k,n}^2 = D_nn).  The band's eigenvalues by bisection, its vectors by
+    twisted factorizations in bands of ``band_size``: O(N nb)."""
+    from scipy.linalg import eigvalsh_tridiagonal
+
+    if kind not in ("displacement", "momentum"):
+        raise ValueError(f"band shares are those of a displacement or a momentum excitation "
+                         f"(got {kind})")
+    d, e = dynamical_matrix(chain)
+    N = d.size
+    rows = np.asarray(sites, dtype=np.int64) - 1
+    nb = max(1, min(N, int(round(band * N))))
+    if N == 1:
+        return np.ones(rows.size)
+    lam = eigvalsh_tridiagonal(d, e, select="i", select_range=(N - nb, N - 1),
+                               lapack_driver="stebz")
+    share = np.zeros(rows.size)
+    b = band_size(N)
+    for a in range(0, nb, b):
+        chunk = lam[a:a + b]
+        w = twisted_vectors(d, e, chunk)[rows] ** 2
+        share += (w * chunk).sum(axis=1) if kind == "displacement" else w.sum(axis=1)
+    return share / d[rows] if kind == "displacement" else share
+
+
+def overlap_site(chain: Chain, centre: int, within: int, band: float, pick: str,
+                 kind: str) -> tuple[int, float]:
+    """(n, share) of the bead among centre - within .. centre + within whose excitation puts
+    the largest (``pick`` "most") or smallest ("least") share of its linear energy into the
+    top ``band`` of the spectrum (band_shares); the first such bead at a tie."""
+    sites = np.arange(centre - within, centre + within + 1)
+    share = band_shares(chain, band, sites, kind)
+    i = int(np.argmax(share) if pick == "most" else np.argmin(share))
+    return int(sites[i]), float(share[i])
+
+
 # -- the statistics of every mode, band by band ------------------------------------------------
 
 @dataclass(frozen=True)

@@ -44,6 +44,18 @@ class ChainSpec(_Section):
     density_kg_m3: float = Field(8000.0, gt=0, description="bead density rho [kg/m^3]")
 
 
+class OverlapSpec(_Section):
+    """Choose the excited bead by its overlap with the highest-frequency modes (docs/MODES.md,
+    "Sites chosen by their modes")."""
+
+    band: float = Field(0.1, gt=0.0, le=1.0, description="the fraction of the spectrum's top "
+                                                         "modes that is the band")
+    pick: Literal["most", "least"] = Field("most", description="the bead whose excitation puts "
+                                           "the largest (most) or smallest (least) share of "
+                                           "its linear energy into the band")
+    within: int = Field(100, ge=0, description="chosen among beads |n - N//2| <= within")
+
+
 class ExcitationSpec(_Section):
     kind: Literal["displacement", "momentum", "mode"] = "displacement"
     amplitude: float = Field(1.0, description="u (displacement) or du/dt (momentum), or the "
@@ -54,6 +66,12 @@ class ExcitationSpec(_Section):
                                                         "frequency (docs/MODES.md)")
     frequency: Optional[float] = Field(None, gt=0, description="kind mode: the mode nearest "
                                                                "this normalized frequency")
+    energy: Optional[float] = Field(None, gt=0, description="the initial state's total energy "
+                                    "H (normalized): each realization's amplitude solves "
+                                    "H = energy (instead of excitation.amplitude)")
+    overlap: Optional[OverlapSpec] = Field(None, description="kind displacement or momentum: "
+                                           "the excited bead chosen by its overlap with the "
+                                           "highest-frequency modes, turned to n0 = N//2")
 
     @field_validator("amplitude", "frequency")
     @classmethod
@@ -71,15 +89,28 @@ class ExcitationSpec(_Section):
         if self.kind != "mode" and given:
             raise ValueError(f"excitation.{given[0]} needs kind: mode (got kind "
                              f"{self.kind})")
+        if self.energy is not None and "amplitude" in self.model_fields_set:
+            raise ValueError("give excitation.energy or excitation.amplitude, not both (the "
+                             "energy fixes each realization's amplitude)")
+        if self.overlap is not None:
+            if self.kind == "mode":
+                raise ValueError("excitation.overlap chooses a bead: it needs kind displacement "
+                                 "or momentum (got kind mode)")
+            if self.site is not None:
+                raise ValueError("give excitation.site or excitation.overlap, not both (the "
+                                 "overlap chooses the bead and turns it to n0 = N//2)")
         return self
 
     @model_serializer(mode="wrap")
     def _without_unset_mode(self, handler):
-        """mode and frequency only where given: site excitations keep their text and hash."""
+        """mode, frequency, energy and overlap only where given: specs without them keep their
+        text and hash; with energy, no amplitude (it is solved per realization)."""
         d = handler(self)
-        for k in ("mode", "frequency"):
+        for k in ("mode", "frequency", "energy", "overlap"):
             if d.get(k, 0) is None:
                 del d[k]
+        if self.energy is not None:
+            d.pop("amplitude", None)
         return d
 
 
@@ -200,6 +231,11 @@ class RunSpec(_Section):
         site = self.excitation.site
         if site is not None and not 1 <= site <= N:
             raise ValueError(f"excitation.site must be in 1..N = 1..{N} (got {site})")
+        ov = self.excitation.overlap
+        if ov is not None and not (1 <= N // 2 - ov.within and N // 2 + ov.within <= N):
+            raise ValueError(f"excitation.overlap.within must leave the beads N//2 +- within "
+                             f"inside 1..N: at most {max(0, min(N // 2 - 1, N - N // 2))} for "
+                             f"N = {N} (got {ov.within})")
         if self.model == "harmonic" and not self.chain.precompression:
             raise ValueError("model 'harmonic' needs chain.precompression: true "
                              "(without precompression there is no linear coupling)")

@@ -219,7 +219,10 @@ def _run_attrs(spec: RunSpec, sched, source_spec, extra_attrs) -> dict:
         "alpha": spec.chain.alpha,
         "N": spec.chain.N,
         "excitation": spec.excitation.kind,
-        "amplitude": spec.excitation.amplitude,
+        # excitation.energy: the amplitude is each realization's (excitation_amplitude)
+        **({"amplitude": spec.excitation.amplitude} if spec.excitation.energy is None
+           else {"energy": spec.excitation.energy}),
+        **({"overlap": spec.excitation.overlap.pick} if spec.excitation.overlap else {}),
         "n0": spec.site,
         "method": spec.integration.method,
         "dt": spec.integration.dt,

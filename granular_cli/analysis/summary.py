@@ -19,12 +19,17 @@ def run_label(attrs: dict) -> str:
     amp = attrs.get("amplitude", float("nan"))
     sym = "u" if attrs.get("excitation") == "displacement" else "u̇"
     parts = [{"hertz": "Hertz"}.get(model, model), f"α={attrs.get('alpha', float('nan')):g}"]
-    if attrs.get("excitation") == "mode":  # one normal mode, largest displacement a
+    if "energy" in attrs:  # excitation.energy: each realization's amplitude gives it
+        kind = attrs.get("excitation")
+        parts.append(f"{'mode' if kind == 'mode' else kind} E={float(attrs['energy']):g}")
+    elif attrs.get("excitation") == "mode":  # one normal mode, largest displacement a
         parts.append(f"mode a={amp:g}" if model != "harmonic" else "mode")
     elif model != "harmonic":
         parts.append(f"{sym}={amp:g}")
     else:
         parts.append("displacement" if sym == "u" else "momentum")
+    if "overlap" in attrs:  # the excited bead chosen by its share in the top band of modes
+        parts.append(f"{attrs['overlap']} band share")
     if not int(attrs.get("precompression", 1)):
         parts.append("F=0")
     return " ".join(parts)

@@ -14,7 +14,7 @@ from typing import Optional
 from ..schedule import Schedule, log_sample_steps
 from .base import Observable, Observation, Variable  # noqa: F401 (the interface)
 from .dvd import DeviationDistribution
-from .excitation import ExcitedMode
+from .excitation import ExcitationAmplitude, ExcitedMode, ExcitedSite
 from .gaps import Gaps
 from .lyapunov import Lyapunov
 from .modes import ModeEnergy, ModeEntropy
@@ -28,7 +28,8 @@ from .walls import Walls
 
 #: the observables, in the order their variables appear in the run file
 ROWS = (Series(), Radii(), Walls(), Profiles(), Gaps(), Spacetime(), Velocities(), Lyapunov(),
-        DeviationDistribution(), ExcitedMode(), ModeEnergy(), ModeEntropy())
+        DeviationDistribution(), ExcitedMode(), ExcitedSite(), ExcitationAmplitude(), ModeEnergy(),
+        ModeEntropy())
 
 
 def sections() -> dict:

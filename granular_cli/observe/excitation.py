@@ -40,3 +40,63 @@ class ExcitedMode(Observable):
 
         k, w = choose_mode(chain, spec.excitation.mode, spec.excitation.frequency)
         return {"excited_mode": np.array(float(k)), "excited_frequency": np.array(w)}
+
+
+class ExcitedSite(Observable):
+    """Per realization, with excitation.overlap: the bead of the drawn chain that was chosen
+    (and turned to n0 = N//2) and the share of its linear energy in the band of modes."""
+
+    name = "excited_site"
+
+    def active(self, spec) -> bool:
+        return spec.excitation.overlap is not None
+
+    def check(self, spec):
+        if not spec.chain.precompression:
+            raise ValueError("excitation.overlap: chain.precompression: false (F = 0) has no "
+                             "linear spectrum to choose a bead by; use F > 0 or "
+                             "excitation.site")
+
+    def variables(self, spec):
+        return (
+            Variable("site_drawn", ("realization",), "1",
+                     "the excited bead's index in the realization's drawn chain (turned to "
+                     "n0 = N//2: excitation.overlap)"),
+            Variable("site_band_share", ("realization",), "1",
+                     "share of the excitation's linear energy in the band of the highest-"
+                     "frequency modes (excitation.overlap.band)"),
+        )
+
+    def allocate(self, spec, sched, chain):
+        n, share = chain.turned
+        return {"site_drawn": np.array(float(n)), "site_band_share": np.array(share)}
+
+
+class ExcitationAmplitude(Observable):
+    """Per realization, with excitation.energy: the amplitude that gives the initial state
+    that energy (initial.solve_amplitude)."""
+
+    name = "excitation_amplitude"
+
+    def active(self, spec) -> bool:
+        return spec.excitation.energy is not None
+
+    def variables(self, spec):
+        kind = spec.excitation.kind if spec is not None else "displacement"
+        what = {"displacement": "displacement u of bead n0, normalized (delta~)",
+                "momentum": "velocity du/dt of bead n0, normalized (delta~ omega_c)",
+                "mode": "largest bead displacement of the mode, normalized (delta~)"}[kind]
+        return (Variable("excitation_amplitude", ("realization",), "1",
+                         f"the amplitude that gives the initial state excitation.energy: "
+                         f"{what}"),)
+
+    def allocate(self, spec, sched, chain):
+        from ..excite import amplitude_for_energy
+
+        ex, shape = spec.excitation, None
+        if ex.kind == "mode":
+            from ..modes import choose_mode, mode_shape
+
+            shape = mode_shape(chain, choose_mode(chain, ex.mode, ex.frequency)[0])[1]
+        a = amplitude_for_energy(ex.kind, chain, spec.site, ex.energy, shape)
+        return {"excitation_amplitude": np.array(a)}

@@ -1,0 +1,237 @@
+"""Excitations chosen in mode space (docs/MODES.md): the bead chosen by its share of the
+highest-frequency modes (excitation.overlap) and the amplitude solved from an energy
+(excitation.energy), against closed forms and dense eigen-solutions written out here."""
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+from click.testing import CliRunner
+
+from conftest import small_spec
+from granular_cli import spec_from_dict
+from granular_cli.chain import HARMONIC, build_chain, draw_radii
+from granular_cli.cli import main
+from granular_cli.initial import initial_state, make_chain, solve_amplitude, turned_site
+from granular_cli.measures import total_energy
+from granular_cli.modes import band_shares, overlap_site
+from granular_cli.spec import SpecError
+
+
+def dense_D(chain):
+    """D = M^-1/2 L M^-1/2 built here, L the walls-fixed stiffness (bead n at row n - 1)."""
+    N, K, m = chain.N, chain.K, 1.0 / chain.invm[1:-1]
+    L = np.zeros((N, N))
+    for n in range(1, N + 1):
+        L[n - 1, n - 1] = K[n] + K[n + 1]
+        if n < N:
+            L[n - 1, n] = L[n, n - 1] = -K[n + 1]
+    s = 1.0 / np.sqrt(m)
+    return s[:, None] * L * s[None, :]
+
+
+def dense_modes(chain):
+    """(lambda, U) of D (columns of U: v_k, ascending)."""
+    return np.linalg.eigh(dense_D(chain))
+
+
+def energy_spec(**over):
+    """small_spec with excitation.energy in place of the amplitude."""
+    d = small_spec(**over)
+    del d["excitation"]["amplitude"]
+    return d
+
+
+# -- the band share of a bead ------------------------------------------------------------------
+
+def test_band_shares_of_the_homogeneous_chain_are_the_closed_forms():
+    """alpha = 1: v_{k,n} = sqrt(2/(N+1)) sin(k n pi/(N+1)), omega_k^2 = sin^2(k pi/(2(N+1)))
+    (K = 1/4, m = 1), D_nn = 1/2.  The top nb = round(0.25 N) = 8 of N = 31 modes."""
+    N, nb = 31, 8
+    chain = build_chain(np.ones(N + 2), 1.0, HARMONIC)
+    sites = np.array([1, 5, 16, 30])
+    k = np.arange(N - nb + 1, N + 1)[None, :]
+    v2 = 2.0 / (N + 1) * np.sin(k * sites[:, None] * np.pi / (N + 1)) ** 2
+    w2 = np.sin(k * np.pi / (2 * (N + 1))) ** 2
+    np.testing.assert_allclose(band_shares(chain, 0.25, sites, "momentum"), v2.sum(axis=1),
+                               rtol=1e-10)
+    np.testing.assert_allclose(band_shares(chain, 0.25, sites, "displacement"),
+                               (w2 * v2).sum(axis=1) / 0.5, rtol=1e-10)
+    # the whole spectrum takes all of either excitation's energy (completeness)
+    np.testing.assert_allclose(band_shares(chain, 1.0, sites, "momentum"), 1.0, rtol=1e-12)
+    np.testing.assert_allclose(band_shares(chain, 1.0, sites, "displacement"), 1.0, rtol=1e-12)
+
+
+def test_band_shares_of_a_disordered_chain_are_the_dense_solutions_modal_energies():
+    """The share is E_band / E of the state itself: project a unit kick and a unit
+    displacement of each bead on the dense modes and sum the top band's energies."""
+    radii = draw_radii(80, 3.0, 11, 0)
+    chain = build_chain(radii, 3.0, HARMONIC)
+    lam, U = dense_modes(chain)
+    m = 1.0 / chain.invm[1:-1]
+    nb = 16  # round(0.2 * 80)
+    for n in (3, 40, 77):
+        Q = U[n - 1] * math.sqrt(m[n - 1])  # u = e_n: Q = V^T M^1/2 u
+        Pi = U[n - 1] * math.sqrt(m[n - 1])  # p = m e_n: Pi = V^T M^-1/2 p
+        E_disp, E_kick = 0.5 * lam * Q ** 2, 0.5 * Pi ** 2
+        share = band_shares(chain, 0.2, np.array([n]), "displacement")[0]
+        assert share == pytest.approx(E_disp[-nb:].sum() / E_disp.sum(), rel=1e-9)
+        share = band_shares(chain, 0.2, np.array([n]), "momentum")[0]
+        assert share == pytest.approx(E_kick[-nb:].sum() / E_kick.sum(), rel=1e-9)
+
+
+def test_overlap_site_is_the_largest_or_smallest_share_in_the_stretch():
+    chain = build_chain(draw_radii(120, 2.0, 3, 4), 2.0, HARMONIC)
+    lam, U = dense_modes(chain)
+    nb = 12
+    share = (lam[-nb:] * U[:, -nb:] ** 2).sum(axis=1) / np.diag(dense_D(chain))
+    stretch = np.arange(60 - 15, 60 + 16)
+    best = stretch[np.argmax(share[stretch - 1])]
+    worst = stretch[np.argmin(share[stretch - 1])]
+    assert overlap_site(chain, 60, 15, 0.1, "most", "displacement") == (
+        best, pytest.approx(share[best - 1], rel=1e-9))
+    assert overlap_site(chain, 60, 15, 0.1, "least", "displacement")[0] == worst
+    assert share[best - 1] > 0.5 > share[worst - 1]  # a localized top mode against none
+
+
+# -- the chain turned so that the chosen bead is n0 ----------------------------------------------
+
+def test_the_chosen_bead_and_its_neighbours_are_turned_to_n0():
+    s = spec_from_dict(small_spec(**{"chain.N": 300, "excitation.overlap": {"within": 20}}))
+    n, share = turned_site(s, 1)
+    drawn = draw_radii(300, 2.0, 7, 1)
+    chain = make_chain(s, 1)
+    n0 = 150
+    assert s.site == n0 and 130 <= n <= 170
+    for j in range(-100, 101):  # the neighbourhood travels with the bead
+        assert chain.radii[n0 + j] == drawn[n + j]
+    assert chain.radii[0] == drawn[0] and chain.radii[-1] == drawn[-1]  # the walls stay
+    np.testing.assert_array_equal(np.sort(chain.radii[1:-1]), np.sort(drawn[1:-1]))
+    # the share is that of bead n of the drawn chain, and (far from the turn's seam) of n0 now
+    plain = build_chain(drawn, 2.0, HARMONIC)
+    assert share == pytest.approx(band_shares(plain, 0.1, np.array([n]), "displacement")[0],
+                                  rel=1e-12)
+    assert share == pytest.approx(band_shares(chain, 0.1, np.array([n0]), "displacement")[0],
+                                  rel=1e-8)
+    assert chain.turned == (n, share)
+
+
+def test_most_and_least_are_recorded_and_differ_as_asked(tmp_path):
+    cfg = tmp_path / "s.yaml"
+    d = small_spec(**{"chain.N": 400, "excitation.overlap": {"pick": "most", "within": 30},
+                      "output.path": str(tmp_path / "most.nc"), "integration.t_max": 10.0})
+    import yaml
+
+    cfg.write_text(yaml.safe_dump(d))
+    r = CliRunner().invoke(main, ["run", str(cfg), "-j", "1", "-q"])
+    assert r.exit_code == 0, r.output
+    r = CliRunner().invoke(main, ["run", str(cfg), "-j", "1", "-q", "-o", str(tmp_path / "l.nc"),
+                                  "--set", "excitation.overlap.pick=least"])
+    assert r.exit_code == 0, r.output
+    most, least = xr.open_dataset(tmp_path / "most.nc"), xr.open_dataset(tmp_path / "l.nc")
+    assert most.attrs["overlap"] == "most" and least.attrs["overlap"] == "least"
+    for i in range(3):
+        n, share = turned_site(spec_from_dict(d), i)
+        assert most["site_drawn"].values[i] == n
+        assert most["site_band_share"].values[i] == share
+    assert np.all(most["site_band_share"].values > least["site_band_share"].values)
+
+
+@pytest.mark.parametrize("over, message", [
+    ({"excitation.overlap": {"within": 100}, "chain.N": 150},
+     "excitation.overlap.within must leave the beads N//2 +- within inside 1..N: at most 74"),
+    ({"excitation.overlap": {"within": 9}, "excitation.site": 5}, "give excitation.site or excitation.overlap"),
+    ({"excitation.overlap": {"within": 9}, "excitation.kind": "mode", "excitation.mode": 3},
+     "excitation.overlap chooses a bead: it needs kind displacement or momentum"),
+    ({"excitation.overlap": {"within": 9}, "chain.precompression": False},
+     "excitation.overlap: chain.precompression: false (F = 0) has no linear spectrum"),
+    ({"excitation.overlap": {"band": 0.0, "within": 9}}, "band"),
+    ({"excitation.overlap": {"pick": "some", "within": 9}}, "pick"),
+    ({"excitation.energy": 1.0, "excitation.amplitude": 0.5},
+     "give excitation.energy or excitation.amplitude, not both"),
+])
+def test_bad_choices_are_one_line_errors(over, message):
+    with pytest.raises(SpecError) as e:
+        spec_from_dict(small_spec(**over))
+    assert message in str(e.value) and "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize("energy", [-1.0, 0.0])
+def test_an_energy_must_be_positive(energy):
+    with pytest.raises(SpecError) as e:
+        spec_from_dict(energy_spec(**{"excitation.energy": energy}))
+    assert "excitation.energy" in str(e.value) and "greater than 0" in str(e.value)
+
+
+def test_specs_without_the_keys_keep_their_text_and_hash():
+    s = spec_from_dict(small_spec())
+    ex = s._dump()["excitation"]
+    assert ex == {"kind": "displacement", "amplitude": 1.0, "site": None}  # as before the keys
+    e = spec_from_dict(energy_spec(**{"excitation.energy": 1.0}))
+    assert e._dump()["excitation"] == {"kind": "displacement", "site": None, "energy": 1.0}
+    assert spec_from_dict(__import__("yaml").safe_load(e.to_yaml())).physics_hash() == \
+        e.physics_hash()
+
+
+# -- the amplitude of an energy ------------------------------------------------------------------
+
+def test_a_kick_of_energy_e_has_the_closed_form_velocity():
+    """H = m'_n0 udot^2 / 2 with m'_n = (R_n / R~)^3, R~ = (1 + alpha) R / 2."""
+    s = spec_from_dict(energy_spec(**{"excitation.kind": "momentum", "excitation.energy": 0.7}))
+    chain = make_chain(s, 0)
+    m = (chain.radii[100] / 1.5) ** 3
+    assert solve_amplitude(s, chain) == pytest.approx(math.sqrt(2 * 0.7 / m), rel=1e-14)
+    u, p = initial_state(s, chain)
+    assert total_energy(chain, u, p) == pytest.approx(0.7, rel=1e-14)
+
+
+def test_a_harmonic_displacement_of_energy_e_has_the_closed_form_amplitude():
+    """The linear chain: H = (K_n0 + K_n0+1) u^2 / 2, K_n = a_n^(2/3) / 4, a_n^2 = 2 r r' / (r +
+    r') of the neighbours' normalized radii."""
+    s = spec_from_dict(energy_spec(**{"model": "harmonic", "excitation.energy": 0.3}))
+    chain = make_chain(s, 0)
+    r = chain.radii / 1.5
+    K = [(2 * r[i] * r[i + 1] / (r[i] + r[i + 1])) ** (1 / 3) / 4 for i in (99, 100)]
+    assert solve_amplitude(s, chain) == pytest.approx(math.sqrt(2 * 0.3 / sum(K)), rel=1e-13)
+
+
+@pytest.mark.parametrize("model", ["hertz", "fput4", "fput3"])
+@pytest.mark.parametrize("kind", ["displacement", "mode"])
+def test_the_solved_amplitude_gives_the_energy_under_every_law(model, kind):
+    over = {"model": model, "excitation.kind": kind, "excitation.energy": 0.3}
+    if kind == "mode":
+        over["excitation.mode"] = 150
+    s = spec_from_dict(energy_spec(**over))
+    chain = make_chain(s, 2)
+    a = solve_amplitude(s, chain)
+    u, p = initial_state(s, chain)
+    assert a > 0 and total_energy(chain, u, p) == pytest.approx(0.3, rel=1e-13)
+    assert np.max(u) == pytest.approx(a, rel=1e-15)  # the amplitude is the largest displacement
+
+
+def test_an_energy_beyond_fput4s_barrier_is_refused_in_one_line():
+    s = spec_from_dict(energy_spec(**{"model": "fput4", "excitation.energy": 1e3}))
+    with pytest.raises(SpecError) as e:
+        solve_amplitude(s, make_chain(s, 0))
+    assert str(e.value).startswith("excitation.energy 1000: no amplitude reaches it (the "
+                                   "potential turns down at a = ")
+    assert "under model fput4; choose a smaller energy or another model" in str(e.value)
+
+
+def test_the_amplitudes_are_recorded_and_the_label_names_the_energy(tmp_path):
+    from granular_cli.analysis.summary import run_label
+    import yaml
+
+    d = energy_spec(**{"excitation.energy": 0.5, "output.path": str(tmp_path / "e.nc"),
+                      "integration.t_max": 5.0})
+    (tmp_path / "e.yaml").write_text(yaml.safe_dump(d))
+    r = CliRunner().invoke(main, ["run", str(tmp_path / "e.yaml"), "-j", "1", "-q"])
+    assert r.exit_code == 0, r.output
+    ds = xr.open_dataset(tmp_path / "e.nc")
+    s = spec_from_dict(d)
+    for i in range(3):
+        assert ds["excitation_amplitude"].values[i] == solve_amplitude(s, make_chain(s, i))
+    assert "amplitude" not in ds.attrs and ds.attrs["energy"] == 0.5
+    assert run_label(ds.attrs) == "Hertz α=2 displacement E=0.5"
+    assert ds["energy"].isel(time=0).values == pytest.approx(0.5, rel=1e-6)  # at t = 0.1
