@@ -198,15 +198,27 @@ def mode_shape(chain: Chain, k: int) -> tuple[float, np.ndarray]:
     return float(w[0]), phi / phi[big]
 
 
+#: band_shares: beads on either side of the asked ones in the first sub-chain it solves ...
+SHARE_MARGIN = 64
+#: ... doubled until two successive sub-chains give shares within this of each other
+SHARE_SETTLED = 1e-12
+
+
 def band_shares(chain: Chain, band: float, sites: np.ndarray, kind: str) -> np.ndarray:
     """The share of a single-bead excitation's linear energy that lies in the band of the
-    top ``band`` fraction of modes (k > N - nb, nb = max(1, round(band N))), for each bead of
-    ``sites`` (1-based).  A kick of bead n puts E_k = m u-dot^2 v_{k,n}^2 / 2 in mode k: the
-    share is sum_band v_{k,n}^2 (the v_k are complete: all modes give 1).  A displacement puts
-    E_k = m u^2 omega_k^2 v_{k,n}^2 / 2: the share is sum_band omega_k^2 v_{k,n}^2 / D_nn
-    (sum_k omega_k^2 v_{k,n}^2 = D_nn).  The band's eigenvalues by bisection, its vectors by
-    twisted factorizations in bands of ``band_size``: O(N nb)."""
-    from scipy.linalg import eigvalsh_tridiagonal
+    top ``band`` fraction of modes, for each bead of ``sites`` (1-based).  A kick of bead n
+    puts E_k = m u-dot^2 v_{k,n}^2 / 2 in mode k: the share is sum_band v_{k,n}^2 (the v_k are
+    complete: all modes give 1).  A displacement puts E_k = m u^2 omega_k^2 v_{k,n}^2 / 2: the
+    share is sum_band omega_k^2 v_{k,n}^2 / D_nn (sum_k omega_k^2 v_{k,n}^2 = D_nn).
+
+    The band is every mode with omega_k^2 >= lambda_c, lambda_c the (N - nb + 1)-th eigenvalue
+    of the whole chain (nb = max(1, round(band N)); bisection, O(N)).  Its modes are summed on
+    a sub-chain, the beads of ``sites`` and SHARE_MARGIN on either side (the principal block of
+    D): the highest modes of a disordered chain are localized within a few sites
+    (docs/MODES.md), so a margin much longer than their localization length leaves their
+    weights at the sites unchanged.  The margin is doubled until two successive sub-chains
+    agree to SHARE_SETTLED, or the sub-chain is the whole chain (then the shares are exact)."""
+    from scipy.linalg import eigh_tridiagonal, eigvalsh_tridiagonal
 
     if kind not in ("displacement", "momentum"):
         raise ValueError(f"band shares are those of a displacement or a momentum excitation "
@@ -217,15 +229,21 @@ def band_shares(chain: Chain, band: float, sites: np.ndarray, kind: str) -> np.n
     nb = max(1, min(N, int(round(band * N))))
     if N == 1:
         return np.ones(rows.size)
-    lam = eigvalsh_tridiagonal(d, e, select="i", select_range=(N - nb, N - 1),
-                               lapack_driver="stebz")
-    share = np.zeros(rows.size)
-    b = band_size(N)
-    for a in range(0, nb, b):
-        chunk = lam[a:a + b]
-        w = twisted_vectors(d, e, chunk)[rows] ** 2
-        share += (w * chunk).sum(axis=1) if kind == "displacement" else w.sum(axis=1)
-    return share / d[rows] if kind == "displacement" else share
+    lam_c = eigvalsh_tridiagonal(d, e, select="i", select_range=(N - nb, N - nb),
+                                 lapack_driver="stebz")[0]
+    tol = 64 * np.finfo(np.float64).eps * float(np.abs(d).max())  # rounding of lambda_c
+    margin, last = SHARE_MARGIN, None
+    while True:
+        a, b = max(0, int(rows.min()) - margin), min(N, int(rows.max()) + margin + 1)
+        lam, V = eigh_tridiagonal(d[a:b], e[a:b - 1])
+        top = lam >= lam_c - tol
+        w = V[rows - a][:, top] ** 2
+        share = ((w * lam[top]).sum(axis=1) / d[rows] if kind == "displacement"
+                 else w.sum(axis=1))
+        if (a == 0 and b == N) or (last is not None
+                                   and np.max(np.abs(share - last)) <= SHARE_SETTLED):
+            return share
+        last, margin = share, 2 * margin
 
 
 def overlap_site(chain: Chain, centre: int, within: int, band: float, pick: str,

@@ -63,6 +63,31 @@ def test_band_shares_of_the_homogeneous_chain_are_the_closed_forms():
     np.testing.assert_allclose(band_shares(chain, 1.0, sites, "displacement"), 1.0, rtol=1e-12)
 
 
+def test_extended_modes_grow_the_sub_chain_to_the_whole_chain():
+    """The homogeneous chain's modes are extended: no sub-chain shorter than the chain gives
+    the closed form (N = 300, far longer than the first margin), so the margin must grow."""
+    N, nb = 300, 30
+    chain = build_chain(np.ones(N + 2), 1.0, HARMONIC)
+    sites = np.array([149, 150, 151])
+    k = np.arange(N - nb + 1, N + 1)[None, :]
+    v2 = 2.0 / (N + 1) * np.sin(k * sites[:, None] * np.pi / (N + 1)) ** 2
+    np.testing.assert_allclose(band_shares(chain, 0.1, sites, "momentum"), v2.sum(axis=1),
+                               rtol=1e-10)
+
+
+def test_the_sub_chain_gives_the_whole_chains_shares_for_localized_modes(monkeypatch):
+    """alpha = 2, N = 3000: the default margin against a sub-chain that is the whole chain."""
+    import granular_cli.modes as modes
+
+    chain = build_chain(draw_radii(3000, 2.0, 1, 0), 2.0, HARMONIC)
+    sites = np.arange(1400, 1601)
+    near = band_shares(chain, 0.1, sites, "displacement")
+    monkeypatch.setattr(modes, "SHARE_MARGIN", 3000)
+    whole = band_shares(chain, 0.1, sites, "displacement")
+    np.testing.assert_allclose(near, whole, rtol=0, atol=1e-11)
+    assert near.max() > 0.9 and near.min() < 1e-6  # localized top modes, and beads they avoid
+
+
 def test_band_shares_of_a_disordered_chain_are_the_dense_solutions_modal_energies():
     """The share is E_band / E of the state itself: project a unit kick and a unit
     displacement of each bead on the dense modes and sum the top band's energies."""
@@ -235,3 +260,13 @@ def test_the_amplitudes_are_recorded_and_the_label_names_the_energy(tmp_path):
     assert "amplitude" not in ds.attrs and ds.attrs["energy"] == 0.5
     assert run_label(ds.attrs) == "Hertz α=2 displacement E=0.5"
     assert ds["energy"].isel(time=0).values == pytest.approx(0.5, rel=1e-6)  # at t = 0.1
+
+
+def test_the_documented_constants_and_defaults():
+    """docs/MODES.md and the user guide state these."""
+    import granular_cli.modes as modes
+    from granular_cli.spec import OverlapSpec
+
+    assert modes.SHARE_MARGIN == 64 and modes.SHARE_SETTLED == 1e-12
+    o = OverlapSpec()
+    assert (o.band, o.pick, o.within) == (0.1, "most", 100)
