@@ -223,6 +223,8 @@ def _run_attrs(spec: RunSpec, sched, source_spec, extra_attrs) -> dict:
         **({"amplitude": spec.excitation.amplitude} if spec.excitation.energy is None
            else {"energy": spec.excitation.energy}),
         **({"overlap": spec.excitation.overlap.pick} if spec.excitation.overlap else {}),
+        **{f"excitation_{k}": getattr(spec.excitation, k) for k in ("mode", "frequency")
+           if getattr(spec.excitation, k) is not None},
         "n0": spec.site,
         "method": spec.integration.method,
         "dt": spec.integration.dt,

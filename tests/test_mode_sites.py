@@ -270,3 +270,15 @@ def test_the_documented_constants_and_defaults():
     assert modes.SHARE_MARGIN == 64 and modes.SHARE_SETTLED == 1e-12
     o = OverlapSpec()
     assert (o.band, o.pick, o.within) == (0.1, "most", 100)
+
+
+def test_labels_name_the_mode_the_energy_and_the_pick():
+    from granular_cli.analysis.summary import run_label
+
+    base = {"model": "hertz", "alpha": 2.0, "precompression": 1}
+    assert run_label({**base, "excitation": "mode", "excitation_frequency": 0.3,
+                      "energy": 25.0}) == "Hertz α=2 mode ω=0.3 E=25"
+    assert run_label({**base, "excitation": "mode", "excitation_mode": 7,
+                      "amplitude": 2.0}) == "Hertz α=2 mode k=7 a=2"
+    assert run_label({**base, "excitation": "displacement", "amplitude": 0.1,
+                      "overlap": "least"}) == "Hertz α=2 u=0.1 least band share"

@@ -19,11 +19,17 @@ def run_label(attrs: dict) -> str:
     amp = attrs.get("amplitude", float("nan"))
     sym = "u" if attrs.get("excitation") == "displacement" else "u̇"
     parts = [{"hertz": "Hertz"}.get(model, model), f"α={attrs.get('alpha', float('nan')):g}"]
+    which = ""  # a mode excitation: the mode asked for, by index or frequency
+    if "excitation_mode" in attrs:
+        which = f" k={int(attrs['excitation_mode'])}"
+    elif "excitation_frequency" in attrs:
+        which = f" ω={float(attrs['excitation_frequency']):g}"
     if "energy" in attrs:  # excitation.energy: each realization's amplitude gives it
         kind = attrs.get("excitation")
-        parts.append(f"{'mode' if kind == 'mode' else kind} E={float(attrs['energy']):g}")
+        parts.append(f"{'mode' + which if kind == 'mode' else kind} "
+                     f"E={float(attrs['energy']):g}")
     elif attrs.get("excitation") == "mode":  # one normal mode, largest displacement a
-        parts.append(f"mode a={amp:g}" if model != "harmonic" else "mode")
+        parts.append(f"mode{which} a={amp:g}" if model != "harmonic" else f"mode{which}")
     elif model != "harmonic":
         parts.append(f"{sym}={amp:g}")
     else:
