@@ -36,7 +36,8 @@ ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.py",
                  "tests/test_forces.py", "tests/test_normalization.py",
                  "tests/test_gaps_fronts.py", "tests/test_tangent.py",
-                 "tests/test_window.py", "tests/test_fput.py", "tests/test_modes.py")
+                 "tests/test_window.py", "tests/test_fput.py", "tests/test_modes.py",
+                 "tests/test_mode_sites.py")
 #: the tests of a mutation of the analysis package (its reducers and comparisons)
 ANALYSIS_TESTS = ("tests/test_gaps_fronts.py", "tests/test_tangent.py", "tests/test_analysis.py",
                   "tests/test_analysis_driver.py", "tests/test_modes.py")
@@ -58,6 +59,8 @@ OB, OS, OP, OG, OL = (f"granular_cli/observe/{m}.py"
 I = "granular_cli/integrators.py"
 #: mode space: the modes, their observables, their analysis (tests/test_modes.py)
 M, OM, AM = "granular_cli/modes.py", "granular_cli/observe/modes.py", "granular_cli/analysis/modes.py"
+#: excitations chosen in mode space (tests/test_mode_sites.py)
+X, OX = "granular_cli/excite.py", "granular_cli/observe/excitation.py"
 R = "granular_cli/realization.py"
 #: the analysis package, one module each: fronts, context (AnalysisParams), gaps, chaos, paired,
 #: profiles, summary, reduce
@@ -176,7 +179,7 @@ MUTATIONS = [
     (C, "if model == HERTZ or model == HARMONIC:", "if model == HERTZ:",
         "chain: harmonic chain without delta"),
     # -- initial.py and observe/: the initial state and the profiles ---------------------------
-    (E, "p[n0] = a / chain.invm[n0]", "p[n0] = a", "initial state: momentum p = u-dot"),
+    (X, "p[n0] = a / chain.invm[n0]", "p[n0] = a", "initial state: momentum p = u-dot"),
     (OP, 'out["energy_profile"][j] = obs.E / obs.E.sum()', 'out["energy_profile"][j] = obs.E',
         "energy profile not normalized"),
     # -- the gap watch, the t = 0 gaps, the front, eta -------------------------------------------
@@ -358,6 +361,30 @@ MUTATIONS = [
      "modes: initial state v_k, not M^-1/2 v_k"),
     (M, "return float(w[0]), phi / phi[big]", "return float(w[0]), phi / np.abs(phi[big])",
      "modes: initial state's largest entry not made positive"),
+    # -- excitations chosen in mode space: the band share, the turn, the energy -------------
+    (M, "share = ((w * lam[top]).sum(axis=1) / d[rows]", "share = (w.sum(axis=1) / d[rows]",
+     "mode sites: a displacement's band share without omega^2"),
+    (M, "        top = lam >= lam_c - tol\n", "        top = lam > lam_c + tol\n",
+     "mode sites: the band without its lowest mode"),
+    (M, "select_range=(N - nb, N - nb),", "select_range=(N - nb - 1, N - nb - 1),",
+     "mode sites: the band one mode too wide"),
+    (M, "        last, margin = share, 2 * margin\n", "        return share\n",
+     "mode sites: the first sub-chain taken unchecked"),
+    (M, 'np.argmax(share) if pick == "most" else np.argmin(share)',
+     'np.argmin(share) if pick == "most" else np.argmax(share)',
+     "mode sites: most and least swapped"),
+    (E, "np.roll(radii[1:-1], spec.site - turned[0])", "np.roll(radii[1:-1], turned[0] - spec.site)",
+     "mode sites: the chain turned the wrong way"),
+    (OX, "        n, share = chain.turned\n", "        share, n = chain.turned\n",
+     "mode sites: the drawn bead and its share swapped in the record"),
+    (X, "math.sqrt(2.0 * E * chain.invm[n0])", "math.sqrt(E * chain.invm[n0])",
+     "mode sites: a kick's energy without the 1/2"),
+    (X, "return total_energy(chain, a * u1, a * p1) - E", "return total_energy(chain, a * u1, u1) - E",
+     "mode sites: the energy solved with the wrong momenta"),
+    (S, 'if self.energy is not None and "amplitude" in self.model_fields_set:', "if False:",
+     "mode sites: energy and amplitude both accepted"),
+    (S, "not (1 <= N // 2 - ov.within and", "not (0 <= N // 2 - ov.within and",
+     "mode sites: a stretch reaching the wall accepted"),
     (M, "return lo + int(np.argmin(np.abs(w - omega)))",
      "return lo + int(np.argmax(np.abs(w - omega)))", "modes: the farther of the two modes"),
     (R, "start=support(self.u, self.p))", "start=spec.site)",

@@ -166,6 +166,8 @@ def test_most_and_least_are_recorded_and_differ_as_asked(tmp_path):
 @pytest.mark.parametrize("over, message", [
     ({"excitation.overlap": {"within": 100}, "chain.N": 150},
      "excitation.overlap.within must leave the beads N//2 +- within inside 1..N: at most 74"),
+    ({"excitation.overlap": {"within": 75}, "chain.N": 150},  # bead N//2 - 75 = 0: the wall
+     "excitation.overlap.within must leave the beads N//2 +- within inside 1..N: at most 74"),
     ({"excitation.overlap": {"within": 9}, "excitation.site": 5}, "give excitation.site or excitation.overlap"),
     ({"excitation.overlap": {"within": 9}, "excitation.kind": "mode", "excitation.mode": 3},
      "excitation.overlap chooses a bead: it needs kind displacement or momentum"),
