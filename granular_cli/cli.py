@@ -59,6 +59,12 @@ class OneLineErrors(click.Group):
         sys.exit(rv if isinstance(rv, int) else EXIT_OK)
 
 
+#: the --point option of run and status
+POINT_HELP = ("Only this point of a sweep: its index (index.csv's 'point', from 0), its name "
+              "(e.g. amplitude=0.1_dt=0.1) or KEY=VALUE of a swept key (e.g. amplitude=0.1); "
+              "repeatable.")
+
+
 @click.group(cls=OneLineErrors, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="granchain")
 def main() -> None:
@@ -90,8 +96,9 @@ def main() -> None:
 @click.option("--join", is_flag=True,
               help="Work on the output together with other processes that --join it (one "
                    "machine or many sharing the file system).")
+@click.option("--point", "points", multiple=True, metavar="SELECTOR", help=POINT_HELP)
 def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, scheduler,
-            overrides, join):
+            overrides, join, points):
     """Run the ensemble (or every point of the sweep) of the YAML spec file CONFIG.yaml.
 
     Finished realizations are checkpointed; after a kill or Ctrl-C the same command resumes,
@@ -104,7 +111,7 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
     def warn(line):
         click.echo(f"warning: {line}", err=True)
 
-    plan = load_plan(spec_file, output, parse_overrides(overrides))
+    plan = load_plan(spec_file, output, parse_overrides(overrides), points)
     if not quiet and _stderr_is_terminal() and cache_is_cold():
         click.echo("compiling kernels (once per install) ...", err=True)
     results = run_plan(plan, n_jobs=n_jobs, progress=not quiet, force=force, strict=strict,
@@ -117,8 +124,10 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
         for r in results:
             click.echo(r.summary())
         if plan.is_sweep:
-            click.echo(f"sweep of {len(plan.points)} points in {plan.folder}; "
-                       f"index: {plan.index_path}")
+            n, of = len(plan.points), len(plan.all_points)
+            click.echo(f"sweep of {of} points in {plan.folder}"
+                       + (f" ({n} of them run: --point)" if n != of else "")
+                       + f"; index: {plan.index_path}")
         elif results and results[0].status == "written":
             click.echo(f"  variables: m2, participation, center_energy, energy, energy_error, "
                        f"radii (+ requested extras); open with "
@@ -140,22 +149,25 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
               help="Workers the estimate assumes; -1: all cores.")
 @click.option("--no-calibrate", is_flag=True,
               help="Skip the compute-time estimate (a short timed run of realization 0).")
-def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate):
+@click.option("--point", "points", multiple=True, metavar="SELECTOR", help=POINT_HELP)
+def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate, points):
     """List each point of CONFIG.yaml (a spec or a sweep) with its realizations done/total,
-    and what a run needs: memory, disk and (from a short calibration) compute time.
+    the model its scene requires (docs/MODELS.md), and what a run needs: memory, disk and
+    (from a short calibration) compute time.
 
     It takes the YAML spec the outputs are made from, not a run file.
     """
     from .api import status
     from .sweep import load_plan, parse_overrides
 
-    plan = load_plan(spec_file, output, parse_overrides(overrides))
+    plan = load_plan(spec_file, output, parse_overrides(overrides), points)
     rows = status(plan)
     width = max(len(str(r[2])) for r in rows)
     for name, params, path, st, done, total in rows:
         click.echo(f"{str(path):{width}s}  {done:6d}/{total:<6d} {st}")
     n_done = sum(1 for r in rows if r[3] == "complete")
     click.echo(f"{n_done} of {len(rows)} point(s) complete")
+    _echo_model_advice(plan)
     from .backends import resolve_n_jobs
     from .calibration import calibrate
     from .forecast import wall_forecast
@@ -181,6 +193,28 @@ def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate):
                 click.echo(f"  {calibrate(pt.spec, jobs).line(jobs)}")
             except ValueError as exc:  # dt: auto found no dt
                 click.echo(f"  compute: unknown ({exc})")
+
+
+def _echo_model_advice(plan) -> None:
+    """The model the scene requires (advice.py, docs/MODELS.md): one or two lines for a spec;
+    for a sweep, those of each point, its name first (a line without advice once); a model
+    cheaper than the advice is a warning (stderr)."""
+    from .advice import advice_lines
+
+    said = set()
+    for pt in plan.points:
+        lines, warnings = advice_lines(pt.spec)
+        if lines[0].startswith("model: no measured"):
+            if lines[0] not in said:
+                click.echo(lines[0])
+            said.add(lines[0])
+            continue
+        name = f"{pt.name}: " if plan.is_sweep else ""
+        click.echo(f"{name}{lines[0]}")
+        for line in lines[1:]:
+            click.echo(line)
+        for w in warnings:
+            click.echo(f"warning: {name}{w}", err=True)
 
 
 @main.command("merge")

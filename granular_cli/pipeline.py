@@ -369,13 +369,15 @@ def status(plan_or_file, output: Optional[Union[str, Path]] = None) -> list[tupl
 
 
 def run_plan(plan: Plan, **kwargs) -> list[RunResult]:
-    """Run every point of a plan (a sweep or one spec) in order; complete points are
-    skipped.  A sweep's index.csv is rewritten after each point (also on interruption)."""
+    """Run every point of a plan (a sweep, or the points selected of it, or one spec) in
+    order; complete points are skipped.  A sweep's index.csv (every point of the sweep) is
+    rewritten after each point (also on interruption)."""
     results = []
 
     def index():
         try:
-            write_index(plan, {pt.name: point_status(pt.spec, pt.path) for pt in plan.points})
+            write_index(plan, {pt.name: point_status(pt.spec, pt.path)
+                               for pt in plan.all_points})
         except OSError as exc:
             raise storage_failure(exc, plan.index_path) from None
 

@@ -9,7 +9,8 @@ For a sweep, ``output.path`` (or ``-o``) names a folder.  Point files are named 
 parameters in sweep order, ``<leaf>=<value>`` joined by ``_`` with ``.nc`` appended, where leaf
 is the last part of the dotted key (the whole key, dots as ``-``, if two keys share a leaf);
 e.g. ``amplitude=0.01_alpha=1.5.nc``.  Beside them, ``index.csv`` lists every point, its
-parameters, its file and its status (done/total realizations).
+parameters, its file and its status (done/total realizations).  ``select_points`` (``--point``)
+keeps some points of a sweep: by index, by name, or by the value of a swept key.
 """
 
 from __future__ import annotations
@@ -39,12 +40,18 @@ class Point:
 
 @dataclass(frozen=True)
 class Plan:
-    points: list
+    points: list  # the points to run (a selection of the sweep's, --point)
     folder: Optional[Path]  # the sweep folder, None for a plain spec
+    listed: Optional[list] = None  # every point of the sweep, where ``points`` is a selection
 
     @property
     def is_sweep(self) -> bool:
         return self.folder is not None
+
+    @property
+    def all_points(self) -> list:
+        """Every point of the sweep (index.csv lists them all), selected or not."""
+        return self.points if self.listed is None else self.listed
 
     @property
     def index_path(self) -> Optional[Path]:
@@ -107,10 +114,16 @@ def expand(data: dict) -> tuple[list[dict], list[dict]]:
     return dicts, params
 
 
-def point_names(keys: list[str], params: list[dict]) -> list[str]:
+def key_labels(keys: list[str]) -> dict:
+    """{dotted key: its label in point names}: the leaf, or the whole key (dots as '-') where
+    two keys share a leaf."""
     leaves = [k.split(".")[-1] for k in keys]
-    label = {k: (k.replace(".", "-") if leaves.count(k.split(".")[-1]) > 1 else k.split(".")[-1])
-             for k in keys}
+    return {k: (k.replace(".", "-") if leaves.count(k.split(".")[-1]) > 1 else k.split(".")[-1])
+            for k in keys}
+
+
+def point_names(keys: list[str], params: list[dict]) -> list[str]:
+    label = key_labels(keys)
     names = ["_".join(f"{label[k]}={format_value(p[k])}" for k in keys) for p in params]
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
@@ -159,9 +172,15 @@ def parse_overrides(items) -> dict:
 
 
 def load_plan(path: str | Path, output: Optional[str | Path] = None,
-              overrides: Optional[dict] = None) -> Plan:
+              overrides: Optional[dict] = None, points=None) -> Plan:
     """Read a spec or sweep file, apply ``overrides`` (dotted key -> value, as ``--set``),
-    validate every point, resolve every output path."""
+    validate every point, resolve every output path; ``points``: keep only those points of
+    the sweep (``select_points``, as ``--point``)."""
+    plan = _load_plan(path, output, overrides)
+    return select_points(plan, points) if points else plan
+
+
+def _load_plan(path, output, overrides) -> Plan:
     _refuse_netcdf(path)
     data = read_yaml(path)
     if isinstance(data, dict) or data is None:
@@ -193,15 +212,62 @@ def load_plan(path: str | Path, output: Optional[str | Path] = None,
     return Plan(points, folder)
 
 
+def select_points(plan: Plan, selectors) -> Plan:
+    """The points of a sweep that ``selectors`` name, in sweep order (index.csv still lists
+    them all).  A selector is a point's index (0-based, index.csv's ``point``), its name (its
+    file's stem), or KEY=VALUE conditions joined by ',' on swept keys, dotted or as the names
+    write them (``amplitude=0.1``, ``excitation.amplitude=0.1,dt=0.05``).  A selector that
+    names no point, or a plain spec, is a SpecError (one line)."""
+    if not plan.is_sweep:
+        raise SpecError("--point: the spec is not a sweep; --point picks points of a sweep")
+    keep = set()
+    for sel in selectors:
+        keep.update(_matching(plan, str(sel).strip()))
+    return Plan([pt for k, pt in enumerate(plan.all_points) if k in keep], plan.folder,
+                plan.all_points)
+
+
+def _matching(plan: Plan, sel: str) -> list[int]:
+    """The indices of the points one --point selector names (SpecError: none)."""
+    pts = plan.all_points
+    n, keys = len(pts), list(pts[0].params)
+    names = [pt.name for pt in pts]
+    if sel in names:
+        return [names.index(sel)]
+    if re.fullmatch(r"\d+", sel):
+        if int(sel) >= n:
+            raise SpecError(f"--point {sel}: the sweep has {n} points, 0 ... {n - 1}")
+        return [int(sel)]
+    label = key_labels(keys)
+    of = {**{v: k for k, v in label.items()}, **{k: k for k in keys}}
+    swept = ", ".join(f"{k} ({label[k]})" if label[k] != k else k for k in keys)
+    conditions = []
+    for cond in filter(None, sel.split(",")) if "=" in sel else ():
+        key, _, value = cond.partition("=")
+        if key.strip() not in of:
+            raise SpecError(f"--point {sel}: '{key.strip()}' is not a swept key (swept: "
+                            f"{swept})")
+        parsed = yaml.load(value, Loader=_Loader) if value.strip() else None
+        conditions.append((of[key.strip()], format_value(parsed)))
+    hit = [k for k, pt in enumerate(pts)
+           if conditions and all(format_value(pt.params[key]) == v for key, v in conditions)]
+    if not hit:
+        raise SpecError(f"--point {sel}: no point of the sweep matches; give an index 0 ... "
+                        f"{n - 1}, a point name (e.g. {names[0]}) or KEY=VALUE of a swept key "
+                        f"({swept})")
+    return hit
+
+
 def write_index(plan: Plan, statuses: dict) -> None:
-    """index.csv of a sweep: point, parameters, file, status, done, total (atomic)."""
+    """index.csv of a sweep, every point (selected or not): point, parameters, file, status,
+    done, total (atomic)."""
     if not plan.is_sweep:
         return
-    keys = list(plan.points[0].params)
+    keys = list(plan.all_points[0].params)
     buf = io.StringIO()
     w = csv.writer(buf)
     w.writerow(["point", *keys, "file", "status", "done", "total"])
-    for k, pt in enumerate(plan.points):
+    for k, pt in enumerate(plan.all_points):
         st, done, total = statuses.get(pt.name, ("pending", 0, pt.spec.ensemble.realizations))
         w.writerow([k, *[pt.params[x] for x in keys], pt.path.name, st, done, total])
     from .files import atomic_write

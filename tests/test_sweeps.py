@@ -1,5 +1,6 @@
 """Sweeps, checkpoints and resume, locks, signals, and the Dask backend."""
 
+import re
 import signal
 import subprocess
 import sys
@@ -12,7 +13,7 @@ import yaml
 from click.testing import CliRunner
 
 from conftest import small_spec
-from granular_cli import load_plan, run, spec_from_dict, status
+from granular_cli import SpecError, load_plan, run, spec_from_dict, status
 from granular_cli.checkpoint import OutputLock, parts_folder
 from granular_cli.cli import main
 
@@ -92,6 +93,58 @@ def test_sweep_zip_mode_and_bad_sweeps(tmp_path):
         res = r.invoke(main, ["run", str(write(tmp_path, d)), "-o", str(tmp_path / "bad")])
         assert res.exit_code == 2 and needle in res.output and "Traceback" not in res.output
         assert not (tmp_path / "bad").exists()
+
+
+def test_point_selects_by_index_name_and_swept_value(tmp_path):
+    d = small_spec()
+    d["sweep"] = {"mode": "zip", "excitation.amplitude": [0.1, 1.0, 10.0],
+                  "integration.dt": [0.1, 0.05, 0.05]}
+    f = write(tmp_path, d)
+    names = ["amplitude=0.1_dt=0.1", "amplitude=1_dt=0.05", "amplitude=10_dt=0.05"]
+    assert [p.name for p in load_plan(f, tmp_path / "s").points] == names
+
+    def picked(*sel):
+        plan = load_plan(f, tmp_path / "s", points=sel)
+        assert [p.name for p in plan.all_points] == names  # index.csv still lists them all
+        return [p.name for p in plan.points]
+
+    assert picked("1") == [names[1]]
+    assert picked("amplitude=10_dt=0.05") == [names[2]]
+    assert picked("amplitude=1") == [names[1]]  # 1 and 1.0 are the same value
+    assert picked("excitation.amplitude=1e1") == [names[2]]
+    assert picked("dt=0.05") == names[1:]
+    assert picked("dt=0.05,amplitude=10") == [names[2]]
+    assert picked("2", "0", "amplitude=10") == [names[0], names[2]]  # sweep order, once each
+    for sel, needle in (("3", "the sweep has 3 points, 0 ... 2"),
+                        ("amplitude=0.5", "no point of the sweep matches; give an index 0 ... 2"),
+                        ("alpha=2", "'alpha' is not a swept key (swept: excitation.amplitude "
+                                    "(amplitude), integration.dt (dt))"),
+                        ("foo", "no point of the sweep matches")):
+        with pytest.raises(SpecError, match=re.escape(needle)):
+            picked(sel)
+    with pytest.raises(SpecError, match="not a sweep"):
+        load_plan(write(tmp_path, small_spec(), "one.yaml"), points=["0"])
+
+
+def test_run_point_runs_that_point_and_indexes_every_point(tmp_path):
+    d = small_spec(**{"ensemble.realizations": 2, "integration.t_max": 10.0})
+    d["sweep"] = {"excitation.amplitude": [0.5, 1.0, 2.0]}
+    f, out = write(tmp_path, d), tmp_path / "s"
+    res = CliRunner().invoke(main, ["run", str(f), "-o", str(out), "-j", "1", "-q",
+                                    "--point", "amplitude=1"])
+    assert res.exit_code == 0, res.output
+    assert sorted(p.name for p in out.glob("*.nc")) == ["amplitude=1.nc"]
+    index = (out / "index.csv").read_text().splitlines()
+    assert [ln.split(",")[-3:] for ln in index[1:]] == [["pending", "0", "2"],
+                                                       ["complete", "2", "2"],
+                                                       ["pending", "0", "2"]]
+    res = CliRunner().invoke(main, ["status", str(f), "-o", str(out), "--no-calibrate",
+                                    "--point", "1", "--point", "2"])
+    assert res.exit_code == 0, res.output
+    assert "2/2" in res.output and "0/2" in res.output and "1 of 2 point(s) complete" in res.output
+    res = CliRunner().invoke(main, ["run", str(f), "-o", str(out), "--point", "7"])
+    assert res.exit_code == 2 and res.output.strip() == (
+        "error: --point 7: the sweep has 3 points, 0 ... 2")
 
 
 def test_status_lists_done_over_total(tmp_path):
