@@ -1,214 +1,203 @@
 #!/usr/bin/env python
-"""The trade between models, as tables (docs/MODELS.md): every model against Hertz on the same
-chains, point by point, with analysis.compare_paired.
+"""The trade between models, as tables (docs/MODELS.md), from the point files alone.
 
-    python scripts/models_tables.py RESULTS_FOLDER [--log RUN_LOG] [--bootstrap B]
+    python scripts/models_tables.py POINTS_FOLDER > tables.md
 
-RESULTS_FOLDER holds the sweep folders of configs/models/ (KIND_MODEL/POINT.nc, run files:
-pairing needs every realization).  For each kind of excitation and amplitude: beta(t_max) of
-Hertz and the difference beta_model - beta_hertz with its 95% paired bootstrap band; <P>* of
-Hertz and the relative difference <P>*_model / <P>*_hertz - 1 with its band; where both runs
-carry tangent dynamics, log10 Lambda too.  A model *agrees* with Hertz at a point, at a
-tolerance (tol_beta, tol_pstar), when both bands lie inside [-tol, +tol]: the difference is
-smaller than the tolerance with 95% confidence (a band that merely contains 0 can be wide; a
-tiny band that misses 0 is a real but negligible difference).  A model whose realizations
-blew up (fewer than the bootstrap needs usable) does not agree.  With --log (the per-point lines "POINT: R realizations in S s" of `granchain
-run` under a "== KIND_MODEL" line), the wall time of each point and the speed-up
-t_hertz / t_model.  Last, the decision table: for each kind and amplitude, the cheapest model
-that agrees (harmonic, then fput3, fput4, hertz: the order of their cost), and the amplitude
-from which each model departs (the first of the grid at which it does not agree, with every
-larger one also not).
+POINTS_FOLDER holds the point files KIND_u=AMP.json that scripts/models_point.py writes (one
+per kind of excitation and amplitude, committed: no run file is needed here).  For each point
+and model: β(t_max) with its band, Δβ = β_model − β_hertz at t_max with its 95% paired
+bootstrap band, ⟨P⟩* and Δ⟨P⟩*/⟨P⟩*_hertz with its band, Δ log10 Λ where both runs had
+tangent dynamics, the realizations paired and blown up, the wall time and the speed-up (Hertz's
+seconds per computed realization over the model's: a run resumed from its checkpoint counts
+only what it computed).  A model *agrees* with Hertz at a point, at a tolerance (tol_β,
+tol_P), when both paired bands lie inside [−tol, +tol]: the difference is smaller than the
+tolerance with 95% confidence; a model with a blown-up realization does not agree.  Then, per
+kind and tolerance, the amplitude from which each model departs (the first of the points done
+from which it never agrees again), the decision table (the cheapest model that agrees:
+harmonic, fput3, fput4, hertz) and where it differs from the table `granchain status` prints
+(granular_cli/advice.py), and the machines and dates of the points.
 """
 
 from __future__ import annotations
 
 import argparse
-import re
+import json
 import sys
 from pathlib import Path
 
-import numpy as np
-import xarray as xr
-
-from granular_cli.analysis import AnalysisError, AnalysisParams, compare_paired
+from granular_cli.advice import CHEAPEST_FIRST, TOLERANCES, models_at
 
 KINDS = ("displacement", "momentum")
 MODELS = ("fput4", "fput3", "harmonic")  # compared with hertz
-CHEAPEST_FIRST = ("harmonic", "fput3", "fput4", "hertz")
 
 
-def amplitude_of(name: str) -> float:
-    return float(re.match(r"amplitude=([0-9.e+-]+)", name).group(1))
+def load_points(folder: Path) -> list[dict]:
+    """The point files of a folder, by kind then amplitude."""
+    points = [json.loads(f.read_text()) for f in sorted(Path(folder).glob("*_u=*.json"))]
+    return sorted(points, key=lambda p: (KINDS.index(p["kind"]), p["amplitude"]))
 
 
-def wall_times(log: Path | None) -> dict:
-    """{(config, point): seconds} from the run log (the last line of each point counts)."""
-    out, config = {}, None
-    if log is None or not log.exists():
-        return out
-    for line in log.read_text().splitlines():
-        m = re.match(r"== (\S+)$", line.strip())
-        if m:
-            config = m.group(1)
-            continue
-        m = re.match(r"(amplitude=\S+): (\d+) realizations?.* in ([0-9.]+) s", line)
-        if m and config:
-            out[(config, m.group(1))] = float(m.group(3))
-    return out
+def within(band, tol: float) -> bool:
+    return band is not None and -tol <= band[0] and band[1] <= tol
 
 
-#: the tolerances of the decision tables: (|beta_model - beta_hertz|, |<P>*_model/<P>*_hertz - 1|)
-TOLERANCES = ((0.01, 0.02), (0.05, 0.10))
+def pstar_rel(c: dict) -> tuple[float, list]:
+    """Δ⟨P⟩*/⟨P⟩*_hertz and its band, from compare_paired's difference (a = model, b = hertz)."""
+    b = c["pstar_b"]
+    return c["pstar_diff"] / b, [c["pstar_diff_ci"][0] / b, c["pstar_diff_ci"][1] / b]
 
 
-def within(lo: float, hi: float, tol: float) -> bool:
-    return -tol <= lo and hi <= tol
-
-
-def agrees(c: dict, tol: tuple) -> bool:
-    """Both paired bands inside the tolerance (blown-up comparisons: c["blown"])."""
-    if c.get("blown"):
+def agrees(entry: dict, tol: tuple) -> bool:
+    """Both paired bands of a model's entry inside the tolerance; no realization blown up."""
+    c = entry.get("paired")
+    if c is None or entry.get("blown_up"):
         return False
-    return within(*c["diff_last_ci"], tol[0]) and within(*c["pstar_rel_ci"], tol[1])
+    return within(c["diff_last_ci"], tol[0]) and within(pstar_rel(c)[1], tol[1])
 
 
-_compared: dict = {}
+def cheapest(point: dict, tol: tuple) -> str:
+    """The cheapest model that agrees with Hertz at the point (hertz itself if none)."""
+    models = point["models"]
+    return next(m for m in CHEAPEST_FIRST
+                if m == "hertz" or (m in models and agrees(models[m], tol)))
 
 
-def compare(res: Path, kind: str, model: str, point: str, p: AnalysisParams) -> dict | None:
-    """compare_paired of the model's point against Hertz's (once per point)."""
-    key = (kind, model, point)
-    if key not in _compared:
-        _compared[key] = _compare(res, kind, model, point, p)
-    return _compared[key]
+def speedup(point: dict, model: str):
+    """Hertz's seconds per computed realization over the model's (None: not measured)."""
+    def rate(e):
+        if not e.get("wall_s") or not e.get("computed"):
+            return None
+        return e["wall_s"] / e["computed"]
 
-
-def _compare(res: Path, kind: str, model: str, point: str, p: AnalysisParams) -> dict | None:
-    fa, fb = res / f"{kind}_{model}" / f"{point}.nc", res / f"{kind}_hertz" / f"{point}.nc"
-    if not (fa.exists() and fb.exists()):
-        return None
-    with xr.open_dataset(fa) as a, xr.open_dataset(fb) as b:
-        blown = int(np.isfinite(a["blow_up_time"].values).sum())
-        try:
-            c = compare_paired(a, b, p, names=(str(fa), str(fb)))
-        except AnalysisError:
-            if not blown:
-                raise
-            return {"blown": blown, "R": a.sizes["realization"]}
-    plo, phi = c["pstar_diff_ci"]
-    c["pstar_rel"] = c["pstar_diff"] / c["pstar_b"]
-    c["pstar_rel_ci"] = (plo / c["pstar_b"], phi / c["pstar_b"])
-    c["blown"] = blown
-    return c
-
-
-def hertz_beta(res: Path, kind: str, point: str) -> tuple[float, float]:
-    """beta(t_max) and <P>* of the Hertz point, from its analysis file beside the runs (or
-    computed here if there is none)."""
-    from granular_cli.analysis import analyze
-
-    f = res / f"{kind}_hertz" / f"{point}.nc"
-    with xr.open_dataset(f) as ds:
-        a = analyze(ds, AnalysisParams(n_bootstrap=0))
-    return float(a.attrs["beta_last"]), float(a["participation_star"])
-
-
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("results", type=Path)
-    ap.add_argument("--log", type=Path, default=None)
-    ap.add_argument("--bootstrap", type=int, default=200)
-    args = ap.parse_args(argv)
-    p = AnalysisParams(n_bootstrap=args.bootstrap)
-    times = wall_times(args.log)
-    print("# Models against Hertz, paired on the same chains\n")
-    print(f"From `python scripts/models_tables.py {args.results}` (95% paired bootstrap bands, "
-          f"{args.bootstrap} resamples).  Δβ = β_model − β_hertz at t_max; Δ⟨P⟩* relative to "
-          "Hertz's.  A mark per tolerance (|Δβ|, |Δ⟨P⟩*|/⟨P⟩*) = "
-          + ", ".join(f"({b:g}, {q:.0%})" for b, q in TOLERANCES)
-          + ": ✓ both bands inside it, ✗ not; 'blew up': too few realizations survived.  "
-          "Speed-up: the Hertz point's wall time over the model's (one after another).\n")
-    decision = {tol: {} for tol in TOLERANCES}
-    for kind in KINDS:
-        hdir = args.results / f"{kind}_hertz"
-        points = sorted((f.stem for f in hdir.glob("amplitude=*.nc")), key=amplitude_of)
-        if not points:
-            continue
-        print(f"## {kind}\n")
-        print("| u | β hertz | ⟨P⟩* hertz |" + "".join(
-            f" {m}: Δβ | {m}: Δ⟨P⟩*/⟨P⟩* | {m} | {m} speed-up |" for m in MODELS))
-        print("|" + "---|" * (3 + 4 * len(MODELS)))
-        for pt in points:
-            u = amplitude_of(pt)
-            try:
-                bh, ph = hertz_beta(args.results, kind, pt)
-            except AnalysisError as exc:
-                print(f"| {u:g} | ({exc}) |")
-                continue
-            cells = [f"{u:g}", f"{bh:.3f}", f"{ph:.1f}"]
-            ok = {tol: {"hertz": True} for tol in TOLERANCES}
-            for m in MODELS:
-                c = compare(args.results, kind, m, pt, p)
-                if c is None:
-                    cells += ["–", "–", "–", "–"]
-                    continue
-                th, tm = times.get((f"{kind}_hertz", pt)), times.get((f"{kind}_{m}", pt))
-                speed = f"{th / tm:.2f}×" if th and tm else "–"
-                for tol in TOLERANCES:
-                    ok[tol][m] = agrees(c, tol)
-                marks = " ".join("✓" if ok[tol][m] else "✗" for tol in TOLERANCES)
-                if "diff_last" not in c:
-                    cells += [f"blew up ({c['blown']} of {c['R']})", "–", marks, speed]
-                    continue
-                lo, hi = c["diff_last_ci"]
-                rlo, rhi = c["pstar_rel_ci"]
-                blown = f" ({c['blown']} blew up)" if c["blown"] else ""
-                cells += [f"{c['diff_last']:+.3f} [{lo:+.3f}, {hi:+.3f}]{blown}",
-                          f"{c['pstar_rel']:+.3f} [{rlo:+.3f}, {rhi:+.3f}]", marks, speed]
-            print("| " + " | ".join(cells) + " |")
-            for tol in TOLERANCES:
-                decision[tol][(kind, u)] = next(m for m in CHEAPEST_FIRST if ok[tol].get(m))
-        print()
-        for tol in TOLERANCES:
-            gone = {m: departs(decision_rows(args.results, kind, m, points, p, tol))
-                    for m in MODELS}
-            print(f"Departs from Hertz ({kind}, tolerance {tol[0]:g} / {tol[1]:.0%}): "
-                  + "; ".join(f"{m} from u = {u:g}" if u is not None else
-                              f"{m}: agrees at every amplitude" for m, u in gone.items())
-                  + "  ")
-        print()
-    for tol in TOLERANCES:
-        d = decision[tol]
-        if not d:
-            continue
-        us = sorted({u for _, u in d})
-        print(f"## The cheapest model that agrees with Hertz: |Δβ| ≤ {tol[0]:g}, "
-              f"|Δ⟨P⟩*| ≤ {tol[1]:.0%}\n")
-        print("| kind | " + " | ".join(f"u = {u:g}" for u in us) + " |")
-        print("|---|" + "---|" * len(us))
-        for kind in KINDS:
-            if any(k == kind for k, _ in d):
-                print(f"| {kind} | " + " | ".join(d.get((kind, u), "–") for u in us) + " |")
-        print()
-    return 0
-
-
-def decision_rows(res, kind, model, points, p, tol) -> list:
-    """[(u, agrees at tol)] of a model over the grid, where it was run."""
-    rows = []
-    for pt in points:
-        c = compare(res, kind, model, pt, p)
-        if c is not None:
-            rows.append((amplitude_of(pt), agrees(c, tol)))
-    return rows
+    h, m = rate(point["models"]["hertz"]), rate(point["models"][model])
+    return h / m if h and m else None
 
 
 def departs(rows: list):
-    """The first amplitude from which the model never agrees again (None: it always agrees)."""
+    """The first amplitude from which a model never agrees again (None: it always agrees);
+    rows: [(u, agrees)] in increasing u."""
     for k, (u, _) in enumerate(rows):
         if all(not ok for _, ok in rows[k:]):
             return u
     return None
+
+
+def _band(v, band, fmt="+.3f") -> str:
+    if v is None:
+        return "–"
+    return f"{v:{fmt}} [{band[0]:{fmt}}, {band[1]:{fmt}}]" if band else f"{v:{fmt}}"
+
+
+def _marks(entry: dict) -> list[str]:
+    return ["✓" if agrees(entry, tol) else "✗" for tol in TOLERANCES]
+
+
+def point_rows(point: dict) -> list[str]:
+    """The table rows of one point: Hertz's, then each model's against it."""
+    u, h = point["amplitude"], point["models"]["hertz"]
+    wall = f"{h['wall_s']:.1f}" if h.get("wall_s") is not None else "–"
+    rows = [f"| {u:g} | hertz | {_band(h['beta'], h['beta_ci'], '.3f')} | – | "
+            f"{_num(h['pstar'], '.2f')} | – | – | {h['realizations']} | {h['blown_up']} | "
+            f"{wall} | 1 | – | – |"]
+    for m in MODELS:
+        e = point["models"].get(m)
+        if e is None:
+            continue
+        c = e.get("paired")
+        s = speedup(point, m)
+        cells = [f"{u:g}", m, _band(e["beta"], e["beta_ci"], ".3f")]
+        if c is None:
+            cells += ["–", _num(e["pstar"], ".2f"), "–", "–", "0"]
+        else:
+            rel, rel_ci = pstar_rel(c)
+            lyap = (_band(c["log10_lyapunov_diff"], c["log10_lyapunov_diff_ci"])
+                    if c.get("log10_lyapunov_diff") is not None else "–")
+            cells += [_band(c["diff_last"], c["diff_last_ci"]), _num(c["pstar_a"], ".2f"),
+                      _band(rel, rel_ci), lyap, str(c["realizations"])]
+        resumed = any((x.get("computed") or 0) < x["realizations"] for x in (h, e))
+        cells += [str(e["blown_up"]), f"{e['wall_s']:.1f}" if e.get("wall_s") is not None
+                  else "–", (f"{s:.2f}×" + (" (resumed)" if resumed else "")) if s else "–",
+                  *_marks(e)]
+        rows.append("| " + " | ".join(cells) + " |")
+    return rows
+
+
+def _num(v, fmt) -> str:
+    return "–" if v is None else f"{v:{fmt}}"
+
+
+HEAD = ("| u | model | β(t_max) [band] | Δβ [paired band] | ⟨P⟩* | Δ⟨P⟩*/⟨P⟩* [paired band] | "
+        "Δ log10 Λ [band] | paired | blew up | wall (s) | speed-up | "
+        + " | ".join(f"{b:g} / {p:.0%}" for b, p in TOLERANCES) + " |")
+
+
+def kind_section(kind: str, points: list[dict]) -> list[str]:
+    out = [f"## {kind}", "", HEAD, "|" + "---|" * HEAD.count(" | ") + "---|"]
+    for p in points:
+        out += point_rows(p)
+    out.append("")
+    for tol in TOLERANCES:
+        gone = {m: departs([(p["amplitude"], agrees(p["models"][m], tol)) for p in points
+                            if m in p["models"]]) for m in MODELS}
+        out.append(f"Departs from Hertz ({kind}, {tol[0]:g} / {tol[1]:.0%}): " + "; ".join(
+            f"{m} from u = {u:g}" if u is not None else f"{m}: agrees at every point done"
+            for m, u in gone.items()) + "  ")
+    return out + [""]
+
+
+def decision_section(points: list[dict]) -> list[str]:
+    """Per tolerance: the cheapest model that agrees, kinds against the amplitudes done, and
+    where the advice of granular_cli/advice.py says otherwise."""
+    us = sorted({p["amplitude"] for p in points})
+    out = []
+    for i, tol in enumerate(TOLERANCES):
+        out += [f"## The cheapest model that agrees with Hertz: |Δβ| ≤ {tol[0]:g}, "
+                f"|Δ⟨P⟩*|/⟨P⟩* ≤ {tol[1]:.0%}", "",
+                "| kind | " + " | ".join(f"u = {u:g}" for u in us) + " |",
+                "|---|" + "---|" * len(us)]
+        differ = []
+        for kind in KINDS:
+            got = {p["amplitude"]: cheapest(p, tol) for p in points if p["kind"] == kind}
+            if not got:
+                continue
+            out.append(f"| {kind} | " + " | ".join(got.get(u, "–") for u in us) + " |")
+            differ += [f"{kind} u = {u:g}: {m} (advice: {models_at(u)[i]})"
+                       for u, m in got.items() if models_at(u)[i] != m]
+        out += ["", "Where granular_cli/advice.py (what `granchain status` says) differs: "
+                + ("; ".join(differ) if differ else "nowhere") + ".", ""]
+    return out
+
+
+def render(points: list[dict], source: str) -> str:
+    out = ["# Models against Hertz, paired on the same chains", ""]
+    if not points:
+        return "\n".join(out + [f"No point done yet (no point file in {source}).", ""])
+    sc = points[0]["spec"]
+    out += [f"From `python scripts/models_tables.py {source}`: {len(points)} point file(s) "
+            f"(N = {sc['N']:g}, t_max = {sc['t_max']:g}, {sc['realizations']} realizations, "
+            f"{points[0]['bootstrap']} bootstrap resamples).  Δβ = β_model − β_hertz at "
+            "t_max; Δ⟨P⟩* relative to Hertz's; a mark per tolerance (|Δβ|, |Δ⟨P⟩*|/⟨P⟩*): ✓ "
+            "both paired bands inside it, ✗ not (or a realization blew up).  Speed-up: "
+            "Hertz's seconds per computed realization over the model's, on the same "
+            "machine ('resumed': a run went on from its checkpoint, only what it computed "
+            "counts).", ""]
+    for kind in KINDS:
+        mine = [p for p in points if p["kind"] == kind]
+        if mine:
+            out += kind_section(kind, mine)
+    out += decision_section(points)
+    out += ["## The points", "", "| kind | u | date | machine | command |", "|---|---|---|---|---|"]
+    out += [f"| {p['kind']} | {p['amplitude']:g} | {p['date']} | {p['machine']['cpu']}, "
+            f"{p['machine']['cores']} cores | `{p['command']}` |" for p in points]
+    return "\n".join(out) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("points", type=Path)
+    args = ap.parse_args(argv)
+    sys.stdout.write(render(load_points(args.points), str(args.points)))
+    return 0
 
 
 if __name__ == "__main__":

@@ -1,103 +1,112 @@
 #!/usr/bin/env bash
 # The trade between models (docs/MODELS.md), from configs/models/: Hertz, fput4, fput3 and
-# harmonic on the same chains after a displacement and a momentum excitation, u = 0.01 ... 10;
-# runs, analysis, figures, the paired tables (scripts/models_tables.py) and the wall times.
+# harmonic on the same chains after a displacement and a momentum excitation, u = 0.01 ... 10,
+# one point (a kind and an amplitude) at a time: its four runs (hertz first), then its point
+# file (scripts/models_point.py: every number the tables need, the wall times, the machine, the
+# date and this command) and the four analysis files; last the figures and the tables
+# (scripts/models_tables.py, from the point files alone).
 #
-#   scripts/reproduce_models.sh            # the stated scale (N = 2e4, t_max = 1e4, 100
-#                                          # realizations: hours of 2 cores); runs in
-#                                          # results/models/, analyses, figures and tables in
-#                                          # docs/models/
-#   scripts/reproduce_models.sh --quick    # the whole study in minutes: N = 3000, t_max = 1000,
+#   scripts/reproduce_models.sh -j 2       # the stated scale (N = 2e4, t_max = 1e4, 100
+#                                          # realizations: about 8 hours of 2 cores); runs in
+#                                          # results/models/, point files in docs/models/points/,
+#                                          # analyses, figures and tables in docs/models/
+#   scripts/reproduce_models.sh --quick    # the whole grid in minutes: N = 3000, t_max = 1000,
 #                                          # 16 realizations; all under results/models_quick/
-#   --figures-only   no runs: analyze what exists, draw the figures, make the tables
-#   --only PATTERN   only the configs whose name matches (e.g. --only displacement_)
-# Resumable: rerun after an interruption and it continues (finished realizations and points
-# are kept).  A config that ran to the end leaves ANALYSIS/CONFIG.complete; with it committed,
-# a later checkout skips the config (delete the marker to run it again).  The paired tables
-# need the run files (results/...), which are not committed: a checkout with the markers but
-# without the runs keeps the committed tables.  Extra arguments go to every `granchain run`.
+#   --points "KIND:AMP ..."  these points, in this order (e.g. "displacement:0.1 momentum:1");
+#                    default: where the models depart from Hertz first, displacement then
+#                    momentum at u = 0.0215, 0.0464, 0.215, 0.464, 1, 0.1, 0.01, 2.15, 4.64, 10
+#   --figures-only   no runs: write the point files of the points whose four runs are there,
+#                    draw the figures, make the tables
+#   --only PATTERN   run only the configs whose name matches (e.g. --only displacement_); a
+#                    point file needs all four runs of its point
+# Progress survives point by point: a point whose file exists (committed: docs/models/points/)
+# is skipped (delete the file to run it again), so a later checkout on a fresh machine goes on
+# with the points not yet done, and the tables hold every point done so far.  A point stopped
+# midway resumes from its checkpoints on the same machine (results/ is not committed).  Extra
+# arguments go to every `granchain run` (without -q: its "wrote ... in S s" line is the wall
+# time of the point file).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+COMMAND=scripts/reproduce_models.sh  # as given, for the point files
+for a in "$@"; do if [[ "$a" == *[[:space:]]* ]]; then COMMAND+=" '$a'"; else COMMAND+=" $a"; fi; done
 
 source scripts/lib_reproduce.sh
-only=""
-parse_study_options "$@"
-set -- "${REST[@]}"
+only="" points="" study=()
+while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do  # --points here, the rest as the others
+  case "$1" in
+    --points) points=$2; shift ;;
+    --only) study+=("$1" "$2"); shift ;;
+    --quick|--figures-only) study+=("$1") ;;
+    *) break ;;
+  esac
+  shift
+done
+parse_study_options "${study[@]}"
 if (( quick )); then
   RES=results/models_quick; DOC=results/models_quick/figures; A=results/models_quick/analysis
+  PTS=results/models_quick/points
   SET=(--set chain.N=3000 --set ensemble.realizations=16 --set integration.t_max=1000)
 else
-  RES=results/models; DOC=docs/models; A=docs/models/analysis; SET=()
+  RES=results/models; DOC=docs/models; A=docs/models/analysis; PTS=docs/models/points; SET=()
 fi
-mkdir -p "$RES" "$DOC" "$A"
+mkdir -p "$RES" "$DOC" "$A" "$PTS"
 start=$(date +%s)
-CONFIGS=()
-for kind in displacement momentum; do
-  for model in hertz fput4 fput3 harmonic; do CONFIGS+=("${kind}_${model}"); done
-done
+MODELS=(hertz fput4 fput3 harmonic)
+plan=$(python scripts/models_point.py plan ${points:+--points "$points"})  # KIND AMP NAME
 
-wanted=()
-for c in "${CONFIGS[@]}"; do [[ -z "$only" || "$c" == *$only* ]] && wanted+=("$c"); done
-select_pending "${wanted[@]}"
 # a run whose realizations blew up (fput4 and fput3 run away at large amplitudes: docs/
 # STABILITY.md) writes its file with them flagged and exits 3: that is a result here, not a
 # failure of the study
-granchain() {
+run_model() {
   local rc=0
-  if [[ "$1" == analyze ]]; then  # a point whose every realization blew up has nothing to
-    set -- $(python - "$@" <<'PY'   # analyze: it is left out (the tables count it as such)
-import sys
-import netCDF4, numpy as np
-keep = []
-for a in sys.argv[1:]:
-    if a.endswith(".nc") and not a.endswith("_analysis.nc"):
-        try:
-            with netCDF4.Dataset(a) as nc:
-                nc.set_auto_mask(False)  # NaN (not blown up) is the variable's fill value
-                if np.all(np.isfinite(nc["blow_up_time"][:])):
-                    print(f"== {a}: every realization blew up, not analyzed", file=sys.stderr)
-                    continue
-        except (OSError, IndexError, KeyError):
-            pass
-    keep.append(a)
-print(" ".join(keep))
-PY
-)
-  fi
-  command granchain "$@" || rc=$?
-  if [[ "$1" == run && $rc == 3 ]]; then
+  granchain run "$@" || rc=$?
+  if (( rc == 3 )); then
     echo "== blow-ups flagged in the run file (exit 3): kept as a result" >&2
     return 0
   fi
   return $rc
 }
-if (( runs )); then
-  # the per-point wall times ("POINT: R realizations in S s") go to the log, after a line
-  # naming their config
-  chosen=("${selected[@]}")
-  for c in "${chosen[@]}"; do
-    selected=("$c")
-    echo "== $c" >> "$DOC/run_log.txt"
-    run_selected configs/models "$@" 2> >(tee -a "$DOC/run_log.txt" >&2)
-  done
-  selected=("${chosen[@]}")
-fi
 
-echo "== analyze"
-analyze_selected configs/models
+done_points=0
+mapfile -t PLAN <<< "$plan"
+for line in "${PLAN[@]}"; do
+  read -r kind amp name <<< "$line"
+  pf="$PTS/${kind}_u=${amp}.json"
+  if [[ -e "$pf" ]]; then
+    echo "== $kind u = $amp: done ($pf; delete it to run again)"
+    done_points=$(( done_points + 1 ))
+    continue
+  fi
+  if (( runs )); then
+    for model in "${MODELS[@]}"; do
+      c="${kind}_${model}"
+      [[ -z "$only" || "$c" == *$only* ]] || continue
+      echo "== $c, $name"
+      mkdir -p "$RES/$c"
+      run_model "configs/models/$c.yaml" -o "$RES/$c" --point "$name" "${SET[@]}" "$@" |
+        tee -a "$RES/$c/$name.log"
+    done
+  fi
+  have=0
+  for model in "${MODELS[@]}"; do [[ -e "$RES/${kind}_$model/$name.nc" ]] && have=$(( have + 1 )); done
+  if (( have == ${#MODELS[@]} )); then
+    python scripts/models_point.py write "$RES" "$kind" "$amp" --analysis "$A" -o "$PTS" \
+      --command "$COMMAND"
+    done_points=$(( done_points + 1 ))
+  else
+    echo "== $kind u = $amp: $have of ${#MODELS[@]} runs complete, no point file yet"
+  fi
+done
 
 echo "== figures"
 for kind in displacement momentum; do
-  for model in hertz fput4 fput3 harmonic; do
+  for model in "${MODELS[@]}"; do
     mapfile -t F < <(numeric_order "$A/${kind}_${model}"/*_analysis.nc)
     plot_existing amplitude "amplitude_${kind}_${model}.png" "${F[@]}" -- --dpi 150
   done
 done
 
 echo "== tables"
-if compgen -G "$RES/*/*.nc" > /dev/null; then
-  python scripts/models_tables.py "$RES" --log "$DOC/run_log.txt" > "$DOC/tables.md"
-else
-  echo "no run files under $RES: the tables are kept as they are"
-fi
-echo "== done in $(( $(date +%s) - start )) s; figures and tables in $DOC"
+python scripts/models_tables.py "$PTS" > "$DOC/tables.md"
+echo "== done in $(( $(date +%s) - start )) s: $done_points point(s) of this list done; point" \
+     "files in $PTS, figures and tables in $DOC"

@@ -1,0 +1,147 @@
+"""scripts/models_tables.py: the models' tables from hand-written point files (no run file),
+and the plan and wall times of scripts/models_point.py."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+SCRIPTS = Path(__file__).resolve().parent.parent / "scripts"
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(name, SCRIPTS / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+tables = _load("models_tables")
+points = _load("models_point")
+
+
+def _model(paired=None, blown=0, wall=None, computed=100, R=100, beta=0.7):
+    band = None if beta is None else [beta - 0.1, beta + 0.1]
+    return {"realizations": R, "blown_up": blown, "beta": beta, "beta_ci": band,
+            "pstar": 10.0, "pstar_se": 1.0, "analysis": None, "wall_s": wall,
+            "computed": computed, "paired": paired}
+
+
+def _paired(d_ci, pa, p_ci, pb=10.0, d=None):
+    return {"realizations": 100, "t_last": 1e4, "diff_last": sum(d_ci) / 2 if d is None else d,
+            "diff_last_ci": list(d_ci), "t_centered": 3e3, "diff_centered": 0.0,
+            "diff_centered_ci": [0.0, 0.0], "pstar_a": pa, "pstar_b": pb,
+            "pstar_diff": pa - pb, "pstar_diff_ci": list(p_ci)}
+
+
+def _point(u, models):
+    hertz = _model(wall=100.0)
+    del hertz["paired"]
+    return {"kind": "displacement", "amplitude": u, "point": f"amplitude={u:g}_dt=0.1",
+            "spec": {"N": 20000, "alpha": 2.0, "seed": 1, "realizations": 100,
+                     "t_max": 10000.0, "dt": 0.1, "method": "SABA2C"},
+            "bootstrap": 200, "models": {"hertz": hertz, **models},
+            "machine": {"cpu": "AMD EPYC", "cores": 2}, "date": "2026-12-20T10:00:00+00:00",
+            "granchain": "0.5.0", "command": "scripts/reproduce_models.sh -j 2"}
+
+
+# u = 0.1, Hertz's <P>* = 10:
+#  fput4: Δβ band [-0.01, +0.01] (at the tolerance: inside), Δ<P>* band [-0.05, +0.05] -> [-0.5%,
+#         +0.5%]: agrees at both; no wall time: no speed-up
+#  fput3: Δβ band [-0.004, +0.009], Δ<P>* band [-0.15, +0.19] / 10 -> [-1.5%, +1.9%]: agrees at
+#         both; 50 s for 100 realizations against Hertz's 100 s: 2.00x
+#  harmonic: Δβ band [-0.03, -0.011]: outside 0.01, inside 0.05; Δ<P>* band [-0.98, -0.1] / 10
+#         (Hertz's <P>*, not the model's 9.5: -0.98 / 9.5 = -10.3%) -> [-9.8%, -1%]: outside
+#         2%, inside 10%; 10 s for the 40 of 100 realizations computed (60 from the checkpoint):
+#         0.25 s each against 1 s: 4.00x
+# => cheapest within 0.01 / 2%: fput3; within 0.05 / 10%: harmonic
+P1 = _point(0.1, {
+    "fput4": _model(_paired((-0.01, 0.01), 10.0, (-0.05, 0.05))),
+    "fput3": _model(_paired((-0.004, 0.009), 10.02, (-0.15, 0.19)), wall=50.0),
+    "harmonic": _model(_paired((-0.03, -0.011), 9.5, (-0.98, -0.1), d=-0.02), wall=10.0, computed=40)})
+# u = 1: fput4's bands are inside both, but 2 of its realizations blew up: it does not agree;
+# every fput3 realization blew up (nothing paired); harmonic far off => hertz at both
+P2 = _point(1.0, {
+    "fput4": _model(_paired((-0.001, 0.001), 10.0, (-0.01, 0.01)), blown=2),
+    "fput3": {**_model(None, blown=100, beta=None), "pstar": None, "pstar_se": None},
+    "harmonic": _model(_paired((-0.5, -0.3), 7.0, (-3.5, -2.5)))})
+
+
+def _write(tmp_path, *pts):
+    for p in pts:
+        (tmp_path / f"{p['kind']}_u={p['amplitude']:g}.json").write_text(json.dumps(p))
+    return tmp_path
+
+
+def test_agreement_by_hand():
+    m = P1["models"]
+    assert [tables.agrees(m[k], (0.01, 0.02)) for k in ("fput4", "fput3", "harmonic")] == \
+        [True, True, False]
+    assert [tables.agrees(m[k], (0.05, 0.10)) for k in ("fput4", "fput3", "harmonic")] == \
+        [True, True, True]
+    rel, band = tables.pstar_rel(m["harmonic"]["paired"])
+    assert rel == pytest.approx(-0.05) and band == pytest.approx([-0.098, -0.01])
+    assert not tables.agrees(P2["models"]["fput4"], (0.05, 0.10))  # blown up
+    assert not tables.agrees(P2["models"]["fput3"], (0.05, 0.10))  # nothing paired
+    assert tables.speedup(P1, "fput3") == pytest.approx(2.0)
+    assert tables.speedup(P1, "harmonic") == pytest.approx(4.0)
+    assert tables.speedup(P1, "fput4") is None
+
+
+def test_the_decision_table_from_point_files_alone(tmp_path):
+    md = tables.render(tables.load_points(_write(tmp_path, P2, P1)), "POINTS")
+    lines = md.splitlines()
+    tight = lines.index("## The cheapest model that agrees with Hertz: |Δβ| ≤ 0.01, "
+                        "|Δ⟨P⟩*|/⟨P⟩* ≤ 2%")
+    loose = lines.index("## The cheapest model that agrees with Hertz: |Δβ| ≤ 0.05, "
+                        "|Δ⟨P⟩*|/⟨P⟩* ≤ 10%")
+    assert lines[tight + 2:tight + 5] == ["| kind | u = 0.1 | u = 1 |", "|---|---|---|",
+                                          "| displacement | fput3 | hertz |"]
+    assert lines[loose + 2:loose + 5] == ["| kind | u = 0.1 | u = 1 |", "|---|---|---|",
+                                          "| displacement | harmonic | hertz |"]
+    # the advice (granular_cli/advice.py) says fput3 at 0.05 / 10% for u = 0.1
+    assert lines[tight + 6] == ("Where granular_cli/advice.py (what `granchain status` says) "
+                                "differs: nowhere.")
+    assert lines[loose + 6] == ("Where granular_cli/advice.py (what `granchain status` says) "
+                                "differs: displacement u = 0.1: harmonic (advice: fput3).")
+    assert ("Departs from Hertz (displacement, 0.01 / 2%): fput4 from u = 1; fput3 from u = 1; "
+            "harmonic from u = 0.1  ") in lines
+    assert ("Departs from Hertz (displacement, 0.05 / 10%): fput4 from u = 1; fput3 from u = 1; "
+            "harmonic from u = 1  ") in lines
+
+
+def test_the_point_rows(tmp_path):
+    rows = tables.point_rows(P1)
+    assert rows[0] == "| 0.1 | hertz | 0.700 [0.600, 0.800] | – | 10.00 | – | – | 100 | 0 | 100.0 | 1 | – | – |"
+    assert rows[3] == ("| 0.1 | harmonic | 0.700 [0.600, 0.800] | -0.020 [-0.030, -0.011] | 9.50 "
+                       "| -0.050 [-0.098, -0.010] | – | 100 | 0 | 10.0 | 4.00× (resumed) | ✗ | ✓ |")
+    assert tables.point_rows(P2)[2] == "| 1 | fput3 | – | – | – | – | – | 0 | 100 | – | – | ✗ | ✗ |"
+    assert len(rows[0].split("|")) == len(tables.HEAD.split("|"))
+
+
+def test_no_point_yet(tmp_path):
+    assert "No point done yet" in tables.render(tables.load_points(tmp_path), "POINTS")
+
+
+def test_the_plan_puts_the_departures_first_and_checks_the_grid():
+    plan = points.plan_points(None)
+    assert plan[:3] == [("displacement", "0.0215", "amplitude=0.0215_dt=0.1"),
+                        ("momentum", "0.0215", "amplitude=0.0215_dt=0.1"),
+                        ("displacement", "0.0464", "amplitude=0.0464_dt=0.1")]
+    assert len(plan) == 20 and plan[-1] == ("momentum", "10", "amplitude=10_dt=0.05")
+    assert points.plan_points("displacement:0.1 momentum:1.0 momentum:1") == [
+        ("displacement", "0.1", "amplitude=0.1_dt=0.1"), ("momentum", "1", "amplitude=1_dt=0.1")]
+    for bad, needle in (("displacement:0.3", "0.3 is not an amplitude of the grid"),
+                        ("sideways:1", "KIND one of displacement, momentum"), ("", "at least one")):
+        with pytest.raises(points.PointError, match=needle):
+            points.plan_points(bad)
+
+
+def test_the_wall_time_is_the_last_run_that_wrote_the_file(tmp_path):
+    log = tmp_path / "p.log"
+    assert points.wall_of(log) == {"wall_s": None, "computed": None}
+    log.write_text("wrote r/a.nc: 16 realizations in 3.5 s, dt 0.1, ...\n"
+                   "r/a.nc: already complete for this spec, nothing to do\n"
+                   "wrote r/a.nc: 100 realizations (60 from the checkpoint) in 12.0 s, dt 0.1\n")
+    assert points.wall_of(log) == {"wall_s": 12.0, "computed": 40}
