@@ -182,3 +182,11 @@ def test_every_included_config_is_a_valid_spec_or_sweep():
     assert len(files) > 30
     for f in files:
         assert load_plan(f, None, {}).points, f
+
+
+def test_the_user_guide_lists_every_run_file_variable():
+    from granular_cli import observe
+
+    text = (ROOT / "docs" / "USER_GUIDE.md").read_text()
+    missing = [v for v in observe.all_variables() if f"`{v}`" not in text]
+    assert not missing, f"variables the user guide does not list: {missing}"
