@@ -29,8 +29,8 @@ from granular_cli.analysis.summary import run_label
 
 #: a mode "is localized" when its mean localization length is below this (sites)
 LOCALIZED_LENGTH = 10.0
-FREQUENCY_BANDS = ((0.0, 0.2), (0.2, 0.5), (0.5, 0.8), (0.8, 1.0), (1.0, 1.2), (1.2, 1.4),
-                   (1.4, 2.0))
+#: bands of omega / omega_N (the mean top of the spectrum), for spectra of different alpha
+FREQUENCY_BANDS = ((0.0, 0.1), (0.1, 0.3), (0.3, 0.5), (0.5, 0.7), (0.7, 0.9), (0.9, 1.01))
 
 
 def number_of(name: str) -> float:
@@ -80,13 +80,14 @@ def spectra(folder: Path) -> list[str]:
                    f"{fmt(np.mean(P[top]))} | {fmt(np.mean(ell[top]))} |")
         row = [f"{alpha:g}"]
         for lo, hi in FREQUENCY_BANDS:
-            m = (w >= lo) & (w < hi)
+            m = (w >= lo * w[-1]) & (w < hi * w[-1])
             row.append(f"{m.mean():.0%}: {fmt(np.mean(P[m]))} / {fmt(np.mean(ell[m]))}"
                        if m.any() else "–")
         bands.append(row)
-    out += ["", "By frequency band: the share of the modes in it, then the mean ⟨P_k⟩ / "
-            "⟨ℓ_k⟩ of its modes.", "",
-            "| α | " + " | ".join(f"{lo:g}–{hi:g}" for lo, hi in FREQUENCY_BANDS) + " |",
+    out += ["", "By band of ω / ω_N (ω_N: the mean top of the spectrum): the share of the modes "
+            "in it, then the mean ⟨P_k⟩ / ⟨ℓ_k⟩ of its modes.", "",
+            "| α | " + " | ".join(f"{lo:g}–{min(hi, 1):g}" for lo, hi in FREQUENCY_BANDS)
+            + " |",
             "|---|" + "---|" * len(FREQUENCY_BANDS)]
     out += ["| " + " | ".join(r) + " |" for r in bands]
     return out + [""]
