@@ -173,7 +173,8 @@ def main(argv=None) -> int:
              f"there (docs/MODES.md).", ""]
     lines += spectra(args.folder)
     lines += sites(args.folder)
-    lines += equipartition(args.folder, ("equipartition", "equipartition_size"),
+    lines += equipartition(args.folder, ("equipartition", "equipartition_size",
+                                         "equipartition_sites"),
                            "(c) Equipartition in short chains",
                            (10, 100, 1e3, 1e4, 1e5, 1e6))
     lines += equipartition(args.folder, ("equal_energy_site", "equal_energy_mode"),

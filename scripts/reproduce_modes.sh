@@ -24,7 +24,8 @@ only=""
 parse_study_options "$@"
 set -- "${REST[@]}"
 SPECTRA=(spectrum_alpha2 spectrum_alpha3 spectrum_alpha5)
-RUNS=(equipartition equipartition_size equal_energy_site equal_energy_mode sites sites_centre)
+RUNS=(equipartition equipartition_size equal_energy_site equal_energy_mode sites sites_centre
+      equipartition_sites)
 if (( quick )); then
   RES=results/modes_quick; DOC=results/modes_quick/figures; A=results/modes_quick/analysis
   QUICK_SPECTRUM=(--set chain.N=2000 --set ensemble.realizations=4)
@@ -81,6 +82,8 @@ mapfile -t EQ < <(numeric_order "$A"/equipartition/*_analysis.nc)
 plot_existing equipartition equipartition.png "${EQ[@]}" -- --dpi 150
 plot_existing mode_energy mode_energy_u10.png "$A"/equipartition/amplitude=10_analysis.nc \
   "$A"/equipartition/amplitude=0.1_analysis.nc -- --dpi 150
+plot_existing equipartition equipartition_sites.png "$A"/equipartition_sites/*_analysis.nc \
+  "$A"/equipartition/amplitude={1,10}_analysis.nc -- --dpi 150
 mapfile -t NS < <(numeric_order "$A"/equipartition_size/*_analysis.nc)
 plot_existing equipartition equipartition_size.png "${NS[@]}" -- --dpi 150
 plot_existing equipartition equal_energy.png "$A"/equal_energy_site/*_analysis.nc \
