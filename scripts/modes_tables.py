@@ -39,6 +39,13 @@ def number_of(name: str) -> float:
     return float(m.group(1)) if m else math.inf
 
 
+def numbers_of(name: str) -> tuple:
+    """Every number after an '=' in a sweep point's file name, in order: the sort key of the
+    points of a sweep over several keys."""
+    return tuple(float(x.rstrip(".")) for x in re.findall(r"=([-+0-9.eE]+?)(?=_|\.nc|_analysis)",
+                                                          name))
+
+
 def fmt(x: float, digits: int = 3) -> str:
     if x is None or not np.isfinite(x):
         return "–"
@@ -125,17 +132,28 @@ def sites(folder: Path, times=(100.0, 1000.0, 10000.0)) -> list[str]:
             out.append(f"| {u:g} | {bead} | {t:g} | {fmt(P)} ± {fmt(sem, 2)} | "
                        f"{fmt(at(a, 'log10_m2_mean', t))} | "
                        f"{fmt(at(a, 'center_energy_mean', t), 2)} | {lyap} |")
+        slope = (f"{fmt(a.attrs.get('lyapunov_slope_centered'))} "
+                 f"[{fmt(a.attrs.get('lyapunov_slope_centered_ci_low'))}, "
+                 f"{fmt(a.attrs.get('lyapunov_slope_centered_ci_high'))}]"
+                 if "lyapunov_slope_centered" in a.attrs else "–")
+        chaotic = (f"{float(a['chaotic_fraction'].values[-1]):.2f}"
+                   if "chaotic_fraction" in a else "–")
         betas.append(f"| {u:g} | {bead} | {fmt(a.attrs.get('beta_last'))} "
                      f"[{fmt(a.attrs.get('beta_last_ci_low'))}, "
                      f"{fmt(a.attrs.get('beta_last_ci_high'))}] | "
-                     f"{fmt(float(a['participation_star']))} |")
-    out += ["", "| u | bead | β(t_max) [band] | ⟨P⟩* |", "|---|---|---|---|"] + betas
+                     f"{fmt(float(a['participation_star']))} | {slope} | {chaotic} |")
+    out += ["", "β at t_max, ⟨P⟩* (P averaged over the second half of the run), the slope "
+            "d⟨log10 Λ⟩/d log10 t where the centred fit last applies (−1: regular; → 0: "
+            "chaotic) and the fraction of chains whose Λ decade slope is above −0.5 at t_max "
+            "(docs/CHAOS.md).", "",
+            "| u | bead | β(t_max) [band] | ⟨P⟩* | slope of Λ [band] | chaotic |",
+            "|---|---|---|---|---|---|"] + betas
     return out + [""]
 
 
 def equipartition(folder: Path, subs, title: str, decades) -> list[str]:
     files = [f for s in subs for f in sorted((folder / s).glob("*_analysis.nc"),
-                                             key=lambda p: number_of(p.name))]
+                                             key=lambda p: numbers_of(p.name))]
     if not files:
         return []
     out = [f"## {title}", "",
