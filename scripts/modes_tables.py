@@ -52,9 +52,9 @@ def fmt(x: float, digits: int = 3) -> str:
     return f"{x:.{digits}g}"
 
 
-def at(ds: xr.Dataset, var: str, t: float, dim: str = "time") -> float:
-    """var at the sample nearest t (NaN beyond the run)."""
-    times = ds[dim].values
+def at(ds: xr.Dataset, var: str, t: float) -> float:
+    """var (over one time coordinate) at the sample nearest t (NaN beyond the run)."""
+    times = ds[ds[var].dims[0]].values
     if t > times[-1] * 1.01:
         return float("nan")
     return float(ds[var].values[int(np.argmin(np.abs(np.log(times / t))))])
@@ -125,10 +125,9 @@ def sites(folder: Path, times=(100.0, 1000.0, 10000.0)) -> list[str]:
             P, sem = at(a, "participation_mean", t), at(a, "participation_sem", t)
             lyap = "–"
             if "log10_lyapunov_mean" in a:
-                lt = "lyapunov_time" if "lyapunov_time" in a.coords else "time"
-                lyap = (f"{fmt(at(a, 'log10_lyapunov_mean', t, lt))} "
-                        f"[{fmt(at(a, 'log10_lyapunov_ci_low', t, lt))}, "
-                        f"{fmt(at(a, 'log10_lyapunov_ci_high', t, lt))}]")
+                lyap = (f"{fmt(at(a, 'log10_lyapunov_mean', t))} "
+                        f"[{fmt(at(a, 'log10_lyapunov_ci_low', t))}, "
+                        f"{fmt(at(a, 'log10_lyapunov_ci_high', t))}]")
             out.append(f"| {u:g} | {bead} | {t:g} | {fmt(P)} ± {fmt(sem, 2)} | "
                        f"{fmt(at(a, 'log10_m2_mean', t))} | "
                        f"{fmt(at(a, 'center_energy_mean', t), 2)} | {lyap} |")
