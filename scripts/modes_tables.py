@@ -152,7 +152,7 @@ def sites(folder: Path, times=(100.0, 1000.0, 10000.0)) -> list[str]:
 
 def equipartition(folder: Path, subs, title: str, decades) -> list[str]:
     files = [f for s in subs for f in sorted((folder / s).glob("*_analysis.nc"),
-                                             key=lambda p: numbers_of(p.name))]
+                                             key=lambda p: (numbers_of(p.name), p.name))]
     if not files:
         return []
     out = [f"## {title}", "",
