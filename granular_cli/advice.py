@@ -123,6 +123,10 @@ def no_advice_reason(spec) -> Optional[str]:
         return "F = 0"
     if spec.excitation.kind not in ("displacement", "momentum"):
         return f"a {spec.excitation.kind} excitation"
+    if spec.excitation.energy is not None:
+        return "an excitation given by its energy (excitation.energy)"
+    if spec.excitation.overlap is not None:
+        return "a bead chosen by its modes (excitation.overlap)"
     if spec.excitation.amplitude <= 0:
         return f"a negative amplitude ({spec.excitation.amplitude:g})"
     return None

@@ -176,6 +176,9 @@ def calibrate(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
     cal = spec.model_copy(deep=True)
     cal.chain.N = min(spec.chain.N, max_beads)
     cal.excitation.site = None
+    ov = cal.excitation.overlap
+    if ov is not None:  # the capped chain: the stretch the bead is chosen in must fit it
+        ov.within = min(ov.within, max(0, cal.chain.N // 2 - 1))
     if spec.integration.dt == "auto":  # the pilots on the capped chain choose dt (ValueError)
         cal = resolve_dt(cal)[0]
         spec = spec.model_copy(deep=True)

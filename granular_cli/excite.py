@@ -11,6 +11,9 @@ import numpy as np
 
 from .chain import Chain
 
+#: the largest amplitude amplitude_for_energy tries (normalized)
+MAX_AMPLITUDE = 1e6
+
 
 def state(kind: str, chain: Chain, n0: int, a: float,
           shape: Optional[np.ndarray] = None) -> tuple[np.ndarray, np.ndarray]:
@@ -33,7 +36,8 @@ def amplitude_for_energy(kind: str, chain: Chain, n0: int, energy: float,
     chain's law.  A kick: a = sqrt(2 E / m'_n0) exactly (H = m'_n0 a^2 / 2).  A displacement or
     a mode: H(a) grows from 0; from half the linear chain's amplitude the bracket grows by 5/4
     (a potential that turns down, fput4's, is not jumped over) and Brent's method finds the
-    root to rounding.  ValueError (one line) where H turns down before reaching the energy."""
+    root to the rounding of a.  ValueError (one line) where H turns down before reaching the
+    energy, or it would take an amplitude above MAX_AMPLITUDE."""
     from scipy.optimize import brentq
 
     from .measures import total_energy
@@ -50,9 +54,13 @@ def amplitude_for_energy(kind: str, chain: Chain, n0: int, energy: float,
     lo, hi = 0.0, 0.5 * math.sqrt(E / max(linear, 1e-300))
     below, last = excess(hi), -E
     while below < 0.0:
-        if below <= last or hi > 1e6:
+        if below <= last:
             raise ValueError(f"no amplitude reaches it (the potential turns down at a = "
                              f"{hi:.3g}: docs/STABILITY.md)")
+        if hi > MAX_AMPLITUDE:
+            raise ValueError(f"it needs an amplitude above {MAX_AMPLITUDE:g}")
         lo, last, hi = hi, below, 1.25 * hi
         below = excess(hi)
-    return float(brentq(excess, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200))
+    # to the relative rounding of a (an absolute tolerance would leave tiny amplitudes coarse)
+    return float(brentq(excess, lo, hi, xtol=1e-300, rtol=4 * np.finfo(float).eps,
+                        maxiter=400))

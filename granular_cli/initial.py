@@ -110,15 +110,21 @@ def support(u: np.ndarray, p: np.ndarray) -> tuple[int, int]:
 
 def check_excitation(spec: RunSpec) -> None:
     """Before any work: a mode excitation by frequency must lie inside the spectrum of every
-    realization (SpecError, one line, naming the first that fails)."""
+    realization, and excitation.energy must be reachable in every realization (SpecError,
+    one line, naming the first that fails)."""
     ex = spec.excitation
-    if ex.kind != "mode" or ex.frequency is None:
-        return
-    from .modes import band_edges
+    if ex.kind == "mode" and ex.frequency is not None:
+        from .modes import band_edges
 
-    for i in range(spec.ensemble.realizations):
-        w1, wN = band_edges(make_chain(spec, i))
-        if not w1 <= ex.frequency <= wN:
-            raise SpecError(f"excitation.frequency {ex.frequency:g} lies outside the spectrum "
-                            f"[{w1:.6g}, {wN:.6g}] of realization {i}; choose a frequency "
-                            f"inside every realization's, or excitation.mode")
+        for i in range(spec.ensemble.realizations):
+            w1, wN = band_edges(make_chain(spec, i))
+            if not w1 <= ex.frequency <= wN:
+                raise SpecError(f"excitation.frequency {ex.frequency:g} lies outside the "
+                                f"spectrum [{w1:.6g}, {wN:.6g}] of realization {i}; choose a "
+                                f"frequency inside every realization's, or excitation.mode")
+    if ex.energy is not None:
+        for i in spec.ensemble.indices:
+            try:
+                solve_amplitude(spec, make_chain(spec, i))
+            except SpecError as exc:
+                raise SpecError(f"realization {i}: {exc}") from None

@@ -235,25 +235,52 @@ def band_shares(chain: Chain, band: float, sites: np.ndarray, kind: str) -> np.n
     margin, last = SHARE_MARGIN, None
     while True:
         a, b = max(0, int(rows.min()) - margin), min(N, int(rows.max()) + margin + 1)
+        if a == 0 and b == N:  # the whole chain: its band alone (O(N nb), no N x N)
+            return _whole_chain_shares(d, e, nb, rows, kind)
         lam, V = eigh_tridiagonal(d[a:b], e[a:b - 1])
         top = lam >= lam_c - tol
         w = V[rows - a][:, top] ** 2
         share = ((w * lam[top]).sum(axis=1) / d[rows] if kind == "displacement"
                  else w.sum(axis=1))
-        if (a == 0 and b == N) or (last is not None
-                                   and np.max(np.abs(share - last)) <= SHARE_SETTLED):
-            return share
+        if (top.any() and last is not None
+                and np.max(np.abs(share - last)) <= SHARE_SETTLED):
+            return share  # settled, and on modes of the band (a sub-chain without any: grow)
         last, margin = share, 2 * margin
+
+
+def _whole_chain_shares(d: np.ndarray, e: np.ndarray, nb: int, rows: np.ndarray,
+                        kind: str) -> np.ndarray:
+    """band_shares on the whole chain: the band's eigenvalues by bisection, its vectors by
+    twisted factorizations in bands of ``band_size``."""
+    from scipy.linalg import eigvalsh_tridiagonal
+
+    N = d.size
+    lam = eigvalsh_tridiagonal(d, e, select="i", select_range=(N - nb, N - 1),
+                               lapack_driver="stebz")
+    share = np.zeros(rows.size)
+    b = band_size(N)
+    for a in range(0, nb, b):
+        chunk = lam[a:a + b]
+        w = twisted_vectors(d, e, chunk)[rows] ** 2
+        share += (w * chunk).sum(axis=1) if kind == "displacement" else w.sum(axis=1)
+    return share / d[rows] if kind == "displacement" else share
 
 
 def overlap_site(chain: Chain, centre: int, within: int, band: float, pick: str,
                  kind: str) -> tuple[int, float]:
     """(n, share) of the bead among centre - within .. centre + within whose excitation puts
     the largest (``pick`` "most") or smallest ("least") share of its linear energy into the
-    top ``band`` of the spectrum (band_shares); the first such bead at a tie."""
+    top ``band`` of the spectrum (band_shares), shares within SHARE_SETTLED counted equal and
+    the nearest to the centre taken among equal ones."""
     sites = np.arange(centre - within, centre + within + 1)
     share = band_shares(chain, band, sites, kind)
-    i = int(np.argmax(share) if pick == "most" else np.argmin(share))
+    # compared at the shares' accuracy, SHARE_SETTLED: beads within it of each other are
+    # equal (their order is rounding, which may differ between LAPACK builds), and of equal
+    # beads the one nearest the centre is taken (then the lower)
+    level = np.round(share / SHARE_SETTLED)
+    best = level.max() if pick == "most" else level.min()
+    tied = np.flatnonzero(level == best)
+    i = int(tied[np.argmin(np.abs(sites[tied] - centre))])
     return int(sites[i]), float(share[i])
 
 

@@ -52,12 +52,16 @@ def default_modes_path(spec: RunSpec) -> Path:
 
 def modes_hash(spec: RunSpec, shapes: bool) -> str:
     """sha256 of what the numbers of a modes file depend on: the chain section, the seed, the
-    number of realizations, whether it holds the shapes (the model does not matter: harmonic
-    and Hertz with F > 0 share the spectrum)."""
+    number of realizations, whether it holds the shapes, and excitation.overlap with the kind
+    where given (it turns the chains); the model does not matter: harmonic and Hertz with
+    F > 0 share the spectrum."""
     d = spec.model_dump(mode="json")
     key = {"chain": d["chain"], "seed": d["ensemble"]["seed"],
            "realizations": d["ensemble"]["realizations"], "shapes": bool(shapes),
            "format": MODES_FORMAT}
+    if spec.excitation.overlap is not None:  # the chains are turned: the bead it picks, its kind
+        key["overlap"] = d["excitation"]["overlap"]
+        key["overlap_kind"] = spec.excitation.kind
     return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()
 
 

@@ -46,7 +46,7 @@ class ChainSpec(_Section):
 
 class OverlapSpec(_Section):
     """Choose the excited bead by its overlap with the highest-frequency modes (docs/MODES.md,
-    "Sites chosen by their modes")."""
+    "Beads chosen by their modes")."""
 
     band: float = Field(0.1, gt=0.0, le=1.0, description="the fraction of the spectrum's top "
                                                          "modes that is the band")

@@ -167,8 +167,21 @@ def parse_overrides(items) -> dict:
         key, sep, value = item.partition("=")
         if not sep or not key.strip():
             raise SpecError(f"--set: expected KEY=VALUE with a dotted key (got {item!r})")
-        out[key.strip()] = yaml.load(value, Loader=_Loader) if value.strip() else None
+        out[key.strip()] = yaml_value(value, f"--set {item}")
     return out
+
+
+def yaml_value(text: str, where: str):
+    """A command line's VALUE as YAML (a number, a string, a list ...), None when empty;
+    SpecError (one line) naming ``where`` for text that is not YAML."""
+    if not text.strip():
+        return None
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError as exc:
+        why = str(getattr(exc, "problem", None) or "not YAML")
+        raise SpecError(f"{where}: the value {text!r} is not YAML ({why}); write a number, a "
+                        f"word or a list such as [1, 2]") from None
 
 
 def load_plan(path: str | Path, output: Optional[str | Path] = None,
@@ -247,7 +260,7 @@ def _matching(plan: Plan, sel: str) -> list[int]:
         if key.strip() not in of:
             raise SpecError(f"--point {sel}: '{key.strip()}' is not a swept key (swept: "
                             f"{swept})")
-        parsed = yaml.load(value, Loader=_Loader) if value.strip() else None
+        parsed = yaml_value(value, f"--point {sel}")
         conditions.append((of[key.strip()], format_value(parsed)))
     hit = [k for k, pt in enumerate(pts)
            if conditions and all(format_value(pt.params[key]) == v for key, v in conditions)]

@@ -42,6 +42,11 @@ def wall_times(log: Path | None) -> dict:
     return out
 
 
+def amplitude(name: str) -> float:
+    """u of a point file's name: amplitude=0.6_dt=0.1.nc, amplitude=0.6.nc -> 0.6."""
+    return float(re.search(r"amplitude=([0-9.eE+-]+?)(?=_|\.nc$)", name).group(1))
+
+
 def fmt_band(d: float, ci) -> str:
     return f"{d:+.3f} [{ci[0]:+.3f}, {ci[1]:+.3f}]"
 
@@ -52,8 +57,7 @@ def main(argv=None) -> int:
     ap.add_argument("--analysis", type=Path, default=None)
     ap.add_argument("--log", type=Path, default=None)
     args = ap.parse_args(argv)
-    hertz = sorted((args.results / "chaos_hertz").glob("*.nc"),
-                   key=lambda p: float(re.search(r"amplitude=([0-9.eE+-]+)", p.name).group(1)))
+    hertz = sorted((args.results / "chaos_hertz").glob("*.nc"), key=lambda p: amplitude(p.name))
     if not hertz:
         print(f"error: no run files under {args.results}/chaos_hertz", file=sys.stderr)
         return 2
@@ -69,7 +73,7 @@ def main(argv=None) -> int:
           "Δβ(t_max) [band] | wall time (s) |")
     print("|---|---|---|---|---|---|---|")
     for h in hertz:
-        u = float(re.search(r"amplitude=([0-9.eE+-]+)", h.name).group(1))
+        u = amplitude(h.name)
         ds_h = xr.open_dataset(h)
         lam_h = np.log10(ds_h["lyapunov"].values[:, -1])
         t_h = times.get(("hertz", h.stem))

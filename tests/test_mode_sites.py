@@ -284,3 +284,103 @@ def test_labels_name_the_mode_the_energy_and_the_pick():
                       "amplitude": 2.0}) == "Hertz α=2 mode k=7 a=2"
     assert run_label({**base, "excitation": "displacement", "amplitude": 0.1,
                       "overlap": "least"}) == "Hertz α=2 u=0.1 least band share"
+
+
+# -- found by review: the edges of the choice and of the solve ---------------------------------
+
+def test_a_sub_chain_without_a_mode_of_the_band_is_never_taken_as_settled():
+    """Homogeneous N = 1000, band 0.001: the one top mode is extended, no sub-chain holds an
+    eigenvalue as high, so every sub-chain's shares are 0 and agree; the closed form is not."""
+    N = 1000
+    chain = build_chain(np.ones(N + 2), 1.0, HARMONIC)
+    sites = np.array([500, 501])
+    v2 = 2.0 / (N + 1) * np.sin(N * sites * np.pi / (N + 1)) ** 2  # mode k = N alone
+    np.testing.assert_allclose(band_shares(chain, 0.001, sites, "momentum"), v2, rtol=1e-9)
+
+
+def test_equal_shares_are_decided_by_the_distance_to_the_centre():
+    """Shares below SHARE_SETTLED are equal: `least` takes the nearest of them to N//2, not
+    the smallest by rounding."""
+    import granular_cli.modes as modes
+
+    chain = build_chain(draw_radii(2000, 2.0, 1, 0), 2.0, HARMONIC)
+    sites = np.arange(1000 - 100, 1000 + 101)
+    share = band_shares(chain, 0.1, sites, "displacement")
+    zero = sites[share < 0.5 * modes.SHARE_SETTLED]
+    assert zero.size >= 2 and np.argmin(share) != np.argmin(np.abs(sites - 1000))
+    n, s = overlap_site(chain, 1000, 100, 0.1, "least", "displacement")
+    assert n == zero[np.argmin(np.abs(zero - 1000))] and s < modes.SHARE_SETTLED
+
+
+def test_a_modes_file_of_unturned_chains_is_not_taken_for_turned_ones(tmp_path):
+    from granular_cli.modes_pipeline import modes_hash
+
+    plain = spec_from_dict(small_spec())
+    turned = spec_from_dict(small_spec(**{"excitation.overlap": {"within": 10}}))
+    kick = spec_from_dict(small_spec(**{"excitation.overlap": {"within": 10},
+                                        "excitation.kind": "momentum"}))
+    hashes = {modes_hash(s, False) for s in (plain, turned, kick)}
+    assert len(hashes) == 3
+    assert modes_hash(spec_from_dict(small_spec(**{"model": "harmonic"})), False) == \
+        modes_hash(plain, False)  # the model still does not matter
+
+
+def test_status_of_a_capped_chain_keeps_the_stretch_inside_it():
+    from granular_cli.calibration import calibrate
+
+    s = spec_from_dict(small_spec(**{"chain.N": 1000, "excitation.overlap": {"within": 400},
+                                     "integration.t_max": 1.0}))
+    cal = calibrate(s, 1, min_seconds=0.01, max_beads=300)
+    assert cal is not None and s.excitation.overlap.within == 400  # the spec is untouched
+
+
+def test_an_unreachable_energy_names_the_realization_before_any_work(tmp_path):
+    import yaml
+
+    d = energy_spec(**{"model": "fput4", "excitation.energy": 1e3,
+                       "output.path": str(tmp_path / "r.nc")})
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(d))
+    r = CliRunner().invoke(main, ["run", str(tmp_path / "s.yaml"), "-j", "1", "-q"])
+    assert r.exit_code == 2 and not (tmp_path / "r.nc").exists()
+    assert "realization 0: excitation.energy 1000: no amplitude reaches it" in r.output
+    assert "Traceback" not in r.output
+
+
+def test_tiny_and_huge_energies():
+    """A tiny energy is solved to the rounding of the amplitude (H = E to 1e-14 at E = 1e-20);
+    one that needs more than the largest amplitude says so, not that the potential turns."""
+    from granular_cli.excite import MAX_AMPLITUDE
+
+    s = spec_from_dict(energy_spec(**{"excitation.energy": 1e-20}))
+    chain = make_chain(s, 0)
+    u, p = initial_state(s, chain)
+    assert total_energy(chain, u, p) == pytest.approx(1e-20, rel=1e-13)
+    s = spec_from_dict(energy_spec(**{"model": "harmonic", "excitation.energy": 1e13}))
+    with pytest.raises(SpecError) as e:
+        solve_amplitude(s, make_chain(s, 0))
+    assert f"it needs an amplitude above {MAX_AMPLITUDE:g}" in str(e.value)
+    assert "turns down" not in str(e.value)
+
+
+def test_no_model_advice_for_energies_or_chosen_beads():
+    from granular_cli.advice import advice_lines
+
+    for over, why in (({"excitation.energy": 1e-6}, "excitation.energy"),
+                      ({"excitation.overlap": {"within": 10}}, "excitation.overlap")):
+        d = energy_spec(**over) if "excitation.energy" in over else small_spec(**over)
+        lines, warnings = advice_lines(spec_from_dict(d))
+        assert lines[0].startswith("model: no measured advice for ") and why in lines[0]
+        assert not warnings
+
+
+@pytest.mark.parametrize("args, what", [
+    (["--set", "excitation.amplitude=[1"], "--set excitation.amplitude=[1: the value '[1' is "
+                                           "not YAML"),
+    (["--point", "amplitude=[1"], "--point amplitude=[1: the value '[1' is not YAML"),
+])
+def test_a_value_that_is_not_yaml_is_one_line(args, what):
+    from pathlib import Path
+
+    cfg = Path(__file__).resolve().parent.parent / "configs" / "models" / "displacement_hertz.yaml"
+    r = CliRunner().invoke(main, ["status", str(cfg), "--no-calibrate", *args])
+    assert r.exit_code == 2 and what in r.output and "Traceback" not in r.output
