@@ -231,14 +231,13 @@ def band_shares(chain: Chain, band: float, sites: np.ndarray, kind: str) -> np.n
         return np.ones(rows.size)
     lam_c = eigvalsh_tridiagonal(d, e, select="i", select_range=(N - nb, N - nb),
                                  lapack_driver="stebz")[0]
-    tol = 64 * np.finfo(np.float64).eps * float(np.abs(d).max())  # rounding of lambda_c
     margin, last = SHARE_MARGIN, None
     while True:
         a, b = max(0, int(rows.min()) - margin), min(N, int(rows.max()) + margin + 1)
         if a == 0 and b == N:  # the whole chain: its band alone (O(N nb), no N x N)
             return _whole_chain_shares(d, e, nb, rows, kind)
         lam, V = eigh_tridiagonal(d[a:b], e[a:b - 1])
-        top = lam >= lam_c - tol
+        top = lam >= lam_c
         w = V[rows - a][:, top] ** 2
         share = ((w * lam[top]).sum(axis=1) / d[rows] if kind == "displacement"
                  else w.sum(axis=1))

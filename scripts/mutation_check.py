@@ -364,7 +364,7 @@ MUTATIONS = [
     # -- excitations chosen in mode space: the band share, the turn, the energy -------------
     (M, "share = ((w * lam[top]).sum(axis=1) / d[rows]", "share = (w.sum(axis=1) / d[rows]",
      "mode sites: a displacement's band share without omega^2"),
-    (M, "        top = lam >= lam_c - tol\n", "        top = lam > lam_c + tol\n",
+    (M, "select_range=(N - nb, N - 1),\n", "select_range=(N - nb + 1, N - 1),\n",
      "mode sites: the band without its lowest mode"),
     (M, "select_range=(N - nb, N - nb),", "select_range=(N - nb - 1, N - nb - 1),",
      "mode sites: the band one mode too wide"),

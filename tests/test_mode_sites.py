@@ -303,11 +303,13 @@ def test_equal_shares_are_decided_by_the_distance_to_the_centre():
     the smallest by rounding."""
     import granular_cli.modes as modes
 
-    chain = build_chain(draw_radii(2000, 2.0, 1, 0), 2.0, HARMONIC)
+    chain = build_chain(draw_radii(2000, 2.0, 1, 2), 2.0, HARMONIC)
     sites = np.arange(1000 - 100, 1000 + 101)
     share = band_shares(chain, 0.1, sites, "displacement")
     zero = sites[share < 0.5 * modes.SHARE_SETTLED]
-    assert zero.size >= 2 and np.argmin(share) != np.argmin(np.abs(sites - 1000))
+    # neither the smallest share nor the first of the equal ones is the nearest the centre
+    assert zero.size >= 2 and sites[np.argmin(share)] != zero[np.argmin(np.abs(zero - 1000))]
+    assert zero[0] != zero[np.argmin(np.abs(zero - 1000))]
     n, s = overlap_site(chain, 1000, 100, 0.1, "least", "displacement")
     assert n == zero[np.argmin(np.abs(zero - 1000))] and s < modes.SHARE_SETTLED
 
@@ -378,9 +380,11 @@ def test_no_model_advice_for_energies_or_chosen_beads():
                                            "not YAML"),
     (["--point", "amplitude=[1"], "--point amplitude=[1: the value '[1' is not YAML"),
 ])
-def test_a_value_that_is_not_yaml_is_one_line(args, what):
-    from pathlib import Path
+def test_a_value_that_is_not_yaml_is_one_line(args, what, tmp_path):
+    import yaml
 
-    cfg = Path(__file__).resolve().parent.parent / "configs" / "models" / "displacement_hertz.yaml"
-    r = CliRunner().invoke(main, ["status", str(cfg), "--no-calibrate", *args])
+    d = small_spec(**{"output.path": str(tmp_path / "sweep")})
+    d["sweep"] = {"excitation.amplitude": [0.1, 1.0]}
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(d))
+    r = CliRunner().invoke(main, ["status", str(tmp_path / "s.yaml"), "--no-calibrate", *args])
     assert r.exit_code == 2 and what in r.output and "Traceback" not in r.output
