@@ -67,8 +67,9 @@ def test_the_tolerances_and_the_cost_order():
 
 @pytest.mark.parametrize("u,models", [
     (0.001, ("harmonic", "harmonic")), (0.0199, ("harmonic", "harmonic")),
-    (0.02, ("fput3", "harmonic")), (0.0464, ("fput3", "harmonic")),
-    (0.0999, ("fput3", "harmonic")), (0.1, ("fput3", "fput3")),  # the paper-scale point
+    (0.02, ("fput3", "harmonic")), (0.0299, ("fput3", "harmonic")),
+    (0.03, ("fput3", "fput3")), (0.0464, ("fput3", "fput3")),  # the stated-scale point
+    (0.0999, ("fput3", "fput3")), (0.1, ("fput3", "fput3")),  # the paper-scale point
     (0.2999, ("fput3", "fput3")), (0.3, ("fput4", "fput3")), (0.464, ("fput4", "fput3")),
     (0.7, ("hertz", "hertz")), (2.15, ("hertz", "hertz")), (100.0, ("hertz", "hertz"))])
 def test_the_rows_by_hand(u, models):
@@ -92,24 +93,24 @@ def test_no_advice_outside_the_measured_scene():
 
 
 def test_what_the_advice_says_for_each_model():
-    a = advise(_spec(**{"excitation.amplitude": 0.05, "excitation.kind": "momentum"}))
-    assert (a.kind, a.amplitude, a.models, a.model) == ("momentum", 0.05, ("fput3", "harmonic"),
+    a = advise(_spec(**{"excitation.amplitude": 0.025, "excitation.kind": "momentum"}))
+    assert (a.kind, a.amplitude, a.models, a.model) == ("momentum", 0.025, ("fput3", "harmonic"),
                                                        "hertz")
     assert a.departs() == []
     line = a.line()
-    assert "u̇ = 0.05 (momentum" in line and "fput3 (2.07× faster) within 0.01 in β" in line
+    assert "u̇ = 0.025 (momentum" in line and "fput3 (2.07× faster) within 0.01 in β" in line
     assert "harmonic (3.53× faster) within 0.05 / 10%" in line and "docs/MODELS.md" in line
     # hertz agrees, fput3 would too at 2.07 / 1 the speed
     assert "fput3 would too, 2.07× faster" in a.verdict()
     # fput4 (1.92x) against fput3 (2.07x): 2.07 / 1.92 = 1.078
-    fput4 = advise(_spec(**{"model": "fput4", "excitation.amplitude": 0.05}))
+    fput4 = advise(_spec(**{"model": "fput4", "excitation.amplitude": 0.025}))
     assert "fput3 would too, 1.08× faster" in fput4.verdict()
     # fput3 is the cheapest within 0.01 / 2%; within 0.05 / 10% harmonic: 3.53 / 2.07 = 1.705
-    fput3 = advise(_spec(**{"model": "fput3", "excitation.amplitude": 0.05}))
+    fput3 = advise(_spec(**{"model": "fput3", "excitation.amplitude": 0.025}))
     assert "cheapest that agrees within 0.01 / 2%" in fput3.verdict()
     assert "harmonic would do, 1.71× faster" in fput3.verdict()
     # harmonic is cheaper than fput3: it departs at the first tolerance only
-    harm = advise(_spec(**{"model": "harmonic", "excitation.amplitude": 0.05}))
+    harm = advise(_spec(**{"model": "harmonic", "excitation.amplitude": 0.025}))
     assert harm.departs() == [0]
     assert "(it agrees within 0.05 / 10%): use fput3 for 0.01 / 2%" in harm.verdict()
     # at u = 0.4 harmonic departs at both: fput4 for the first, fput3 for the second
