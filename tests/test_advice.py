@@ -70,7 +70,8 @@ def test_the_tolerances_and_the_cost_order():
     (0.02, ("fput3", "harmonic")), (0.0299, ("fput3", "harmonic")),
     (0.03, ("fput3", "fput3")), (0.0464, ("fput3", "fput3")),  # the stated-scale point
     (0.0999, ("fput3", "fput3")), (0.1, ("fput3", "fput3")),  # the paper-scale point
-    (0.2999, ("fput3", "fput3")), (0.3, ("fput4", "fput3")), (0.464, ("fput4", "fput3")),
+    (0.1499, ("fput3", "fput3")), (0.15, ("fput4", "fput3")),  # the stated scale at 0.215
+    (0.2999, ("fput4", "fput3")), (0.3, ("fput4", "fput3")), (0.464, ("fput4", "fput3")),
     (0.7, ("hertz", "hertz")), (2.15, ("hertz", "hertz")), (100.0, ("hertz", "hertz"))])
 def test_the_rows_by_hand(u, models):
     assert models_at(u) == models
@@ -193,5 +194,5 @@ def test_status_of_a_sweep_advises_point_by_point(tmp_path):
 def test_the_advice_is_in_the_public_api():
     import granular_cli as gc
 
-    assert gc.advise(_spec(**{"excitation.amplitude": 0.2})).models == ("fput3", "fput3")
+    assert gc.advise(_spec(**{"excitation.amplitude": 0.2})).models == ("fput4", "fput3")
     assert gc.advice_lines is advice_lines
