@@ -72,13 +72,9 @@ def initial_state(spec: RunSpec, chain: Chain) -> tuple[np.ndarray, np.ndarray]:
     Mode k: u = a phi_k / max_n |phi_{k,n}| (its largest entry +a), p = 0.  With
     excitation.energy, the amplitude that gives the state that energy (solve_amplitude)."""
     ex = spec.excitation
-    a = ex.amplitude if ex.energy is None else solve_amplitude(spec, chain)
-    return scaled_state(spec, chain, a)
-
-
-def scaled_state(spec: RunSpec, chain: Chain, a: float) -> tuple[np.ndarray, np.ndarray]:
-    """The initial state of the spec's excitation at amplitude ``a`` (excite.state)."""
-    return excite.state(spec.excitation.kind, chain, spec.site, a, _shape(spec, chain))
+    shape = _shape(spec, chain)  # a mode's shape, found once for the solve and the state
+    a = ex.amplitude if ex.energy is None else solve_amplitude(spec, chain, shape)
+    return excite.state(ex.kind, chain, spec.site, a, shape)
 
 
 def _shape(spec: RunSpec, chain: Chain) -> Optional[np.ndarray]:
@@ -89,13 +85,15 @@ def _shape(spec: RunSpec, chain: Chain) -> Optional[np.ndarray]:
     return mode_shape(chain, excited_mode(spec, chain)[0])[1]
 
 
-def solve_amplitude(spec: RunSpec, chain: Chain) -> float:
+def solve_amplitude(spec: RunSpec, chain: Chain, shape: Optional[np.ndarray] = None) -> float:
     """excitation.energy: the amplitude whose initial state has that total energy under the
-    spec's model (excite.amplitude_for_energy); SpecError (one line) where none has."""
+    spec's model (excite.amplitude_for_energy; ``shape``: a mode's, if already found);
+    SpecError (one line) where none has."""
     ex = spec.excitation
+    if shape is None:
+        shape = _shape(spec, chain)
     try:
-        return excite.amplitude_for_energy(ex.kind, chain, spec.site, ex.energy,
-                                           _shape(spec, chain))
+        return excite.amplitude_for_energy(ex.kind, chain, spec.site, ex.energy, shape)
     except ValueError as exc:
         raise SpecError(f"excitation.energy {ex.energy:g}: {exc} under model {spec.model}; "
                         f"choose a smaller energy or another model") from None
