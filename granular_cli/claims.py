@@ -25,7 +25,11 @@ result is the same either way.
 
 Taking a dead claim over is itself exclusive: the taker first creates
 ``cNNNNNN.claim.TOKEN.takeover`` with O_EXCL for the dead claim's token (one process wins per
-dead claim), then removes the dead claim and claims the realization afresh.
+dead claim), then removes the dead claim and claims the realization afresh.  The removal
+renames whatever claim file is there aside in one step and compares it there with the one
+judged dead (inode and mtime): a claim made or renewed since the taker looked (the dead
+claimant finished and released and a third process claimed, or a stalled claimant renewed)
+is put back, not removed.
 """
 
 from __future__ import annotations
@@ -81,6 +85,11 @@ def pid_alive(pid: int, started: Optional[str]) -> bool:
     return started is None or now is None or now == started
 
 
+def _token(claim: dict) -> str:
+    """A claim's token; for an empty one (its owner died writing it), one from its mtime."""
+    return claim.get("token") or f"empty{int(claim['mtime'])}"
+
+
 class Claims:
     """The claims of one process in one checkpoint folder."""
 
@@ -109,22 +118,27 @@ class Claims:
             return time.time()
 
     def holder(self, i: int) -> Optional[dict]:
-        """The claim on realization i (its owner's fields and the file's ``mtime``; only the
-        mtime for an empty or unreadable one), None if none."""
+        """The claim on realization i (its owner's fields and the file's ``mtime`` and
+        ``ino``; only these two for an empty or unreadable one), None if none."""
+        return self._read_claim(self.path(i))
+
+    @staticmethod
+    def _read_claim(path: Path) -> Optional[dict]:
         try:
-            fd = os.open(self.path(i), os.O_RDONLY)
+            fd = os.open(path, os.O_RDONLY)
         except FileNotFoundError:
             return None
         except OSError:  # there but unreadable (another user's umask, a stale NFS handle)
             try:
-                return {"mtime": os.stat(self.path(i)).st_mtime}
+                st = os.stat(path)
+                return {"mtime": st.st_mtime, "ino": st.st_ino}
             except FileNotFoundError:
                 return None
             except OSError:  # cannot even be looked at: taken as alive, never taken over
                 return {"mtime": float("inf")}
         try:
             text = os.read(fd, 4096).decode(errors="replace")
-            mtime = os.fstat(fd).st_mtime
+            st = os.fstat(fd)
         finally:
             os.close(fd)
         try:
@@ -132,7 +146,7 @@ class Claims:
         except ValueError:
             d = {}
         d = d if isinstance(d, dict) else {}
-        d["mtime"] = mtime
+        d["mtime"], d["ino"] = st.st_mtime, st.st_ino
         return d
 
     def alive(self, claim: dict, now: Optional[float] = None) -> bool:
@@ -157,18 +171,41 @@ class Claims:
             return self._create(i)
         if self.alive(c):
             return False
-        token = c.get("token") or f"empty{int(c['mtime'])}"
+        token = _token(c)
         try:
             fd = os.open(self.folder / f"{self.path(i).name}.{token}.takeover",
                          os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
         except OSError:  # another process takes this one over
             return False
         os.close(fd)
-        try:
-            self.path(i).unlink()
-        except FileNotFoundError:
-            pass
+        if not self._remove_dead(i, c, token):
+            return False
         return self._create(i)
+
+    def _remove_dead(self, i: int, dead: dict, token: str) -> bool:
+        """Remove the claim file on realization i judged dead (``dead``, holder()'s), never a
+        claim made or renewed since: the file there is moved aside in one step and compared
+        there (its inode and mtime); another one is put back unless a newer claim took its
+        place.  False where a claim made since holds i."""
+        aside = self.folder / f"{self.path(i).name}.{token}.dead"
+        try:
+            os.rename(self.path(i), aside)
+        except FileNotFoundError:  # removed meanwhile (its owner finished): free
+            return True
+        try:
+            st = os.stat(aside)
+            same = (st.st_ino, st.st_mtime) == (dead.get("ino"), dead["mtime"])
+        except OSError:
+            same = False
+        if not same:
+            try:
+                os.link(aside, self.path(i))
+            except OSError:  # a newer claim is there: that one holds i
+                pass
+            aside.unlink(missing_ok=True)
+            return False
+        aside.unlink(missing_ok=True)
+        return True
 
     def _create(self, i: int) -> bool:
         token = secrets.token_hex(8)

@@ -26,6 +26,9 @@ from .spec import RunSpec, SpecError, spec_from_dict
 
 #: what the run file derives and a part does not hold
 _DERIVED = ("energy_error_max", "energy_tolerance_exceeded")
+#: beside the parts of a run whose dt was chosen (dt: auto): the spec it was run from and the
+#: run file's attributes of that choice, so that its checkpoint merges like its run file
+SOURCE_FILE = "source.json"
 
 
 @dataclass
@@ -102,6 +105,35 @@ def _file_part(nc, ran: RunSpec, rows: dict, i: int) -> dict:
     return out
 
 
+def record_source(ckpt: Checkpoint, source: RunSpec, extra: dict) -> None:
+    """Keep in the checkpoint what a run file of its parts holds besides the spec that ran:
+    the spec it was run from and the attributes of an automatic dt (``extra``; nothing to keep
+    where there are none)."""
+    import json
+
+    from .files import atomic_write
+
+    if not extra:
+        return
+    text = json.dumps({"spec": source.model_dump(mode="json"), "attrs": dict(extra)})
+    atomic_write(ckpt.folder / SOURCE_FILE, lambda t: Path(t).write_text(text))
+
+
+def _recorded_source(folder: Path, ran: RunSpec) -> tuple[RunSpec, dict]:
+    """(the spec the checkpoint's run was run from, its attributes of an automatic dt):
+    record_source's, else the spec that ran and none."""
+    import json
+
+    try:
+        d = json.loads((folder / SOURCE_FILE).read_text())
+        return spec_from_dict(d["spec"]), dict(d["attrs"])
+    except FileNotFoundError:
+        return ran, {}
+    except (OSError, ValueError, KeyError, TypeError, SpecError):
+        raise SpecError(f"merge: '{folder / SOURCE_FILE}' is unreadable; merge the run file "
+                        f"of that run instead, or run it again") from None
+
+
 def open_checkpoint(path: Path) -> Optional[RunInput]:
     """The finished realizations of a checkpoint (its folder, or the run file it is beside)
     as a RunInput (None: not one); parts that fail their verification are left out."""
@@ -121,7 +153,8 @@ def open_checkpoint(path: Path) -> Optional[RunInput]:
     ck = Checkpoint(output, probe.stored_hash() or "", discard_other_versions=True,
                     accepted=probe.stored_hashes())
     done = sorted(ck.scan(move_bad=False))
-    return RunInput(folder, ran, ran, done, ck.load)
+    source, extras = _recorded_source(folder, ran)
+    return RunInput(folder, ran, source, done, ck.load, extras)
 
 
 def open_input(path) -> RunInput:
@@ -195,13 +228,8 @@ def merge(paths, output) -> tuple[Path, int]:
     """Merge run files or checkpoints of the same physics into the run file ``output``; returns
     (path, realizations).  SpecError (one line, nothing written) when the physics differs,
     an overlap is not bit-equal, or the union has a gap."""
-    from .store import read_spec_hash
-
     output = Path(output)
-    if output.exists() and read_spec_hash(output) is None:
-        raise SpecError(f"merge: output '{output}' exists and is not a granchain run file")
-    if output.exists() or parts_folder(output).exists():
-        raise SpecError(f"merge: output '{output}' (or its checkpoint) exists; choose another -o")
+    _check_free(output)
     inputs = [open_input(p) for p in paths]
     try:
         key = inputs[0].ran.realization_hash()
@@ -224,11 +252,22 @@ def merge(paths, output) -> tuple[Path, int]:
     return output, len(union)
 
 
+def _check_free(output: Path) -> None:
+    """SpecError (one line) unless ``output`` and its checkpoint are absent."""
+    from .store import read_spec_hash
+
+    if output.exists() and read_spec_hash(output) is None:
+        raise SpecError(f"merge: output '{output}' exists and is not a granchain run file")
+    if output.exists() or parts_folder(output).exists():
+        raise SpecError(f"merge: output '{output}' (or its checkpoint) exists; choose another -o")
+
+
 def _merge_into(output: Path, inputs: list, union: list, key: str, ran: RunSpec,
                 source: RunSpec) -> None:
     from .store import PartsSource, build_dataset, write_atomic
 
     with OutputLock(output):
+        _check_free(output)  # again, holding the lock: another merge or run may have written it
         ckpt = Checkpoint(output, key).open(spec_yaml=ran.to_yaml())
         try:
             have: set = set()

@@ -5,7 +5,7 @@ realizations over the backend -> run file; and the status of a spec's outputs, p
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, Optional, Union
 
@@ -130,18 +130,24 @@ def run(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]] = No
     path, _ = prepare_output(spec, output, force)
     if join:
         return _run_joined(spec, path, opts, collected)
+    result = _run_alone(spec, output, path, opts)
+    result.warnings = tuple(collected)
+    return result
+
+
+def _run_alone(spec: RunSpec, output, path: Path, opts: RunOptions) -> RunResult:
+    """The run after its checks, holding the output's lock alone (waiting for it with
+    ``opts.wait``): skipped if another process completed the output meanwhile."""
     try:
-        with OutputLock(path, wait=wait), _RaiseOnSignals():
-            path, complete = prepare_output(spec, output, force)  # another process may have won
+        with OutputLock(path, wait=opts.wait), _RaiseOnSignals():
+            path, complete = prepare_output(spec, output, opts.force)  # another may have won
             if complete:
                 return _skipped(spec, path)
             remove_stale_temps(path.parent, path.name)  # of a write that was killed
-            result = _run_locked(spec, path, opts)
+            return _run_locked(spec, path, opts)
     except OSError as exc:
         raise storage_failure(exc, path, parts_folder(path) if parts_folder(path).exists()
                               else None) from None
-    result.warnings = tuple(collected)
-    return result
 
 
 def _run_joined(spec: RunSpec, path: Path, opts: RunOptions, collected: list) -> RunResult:
@@ -150,13 +156,13 @@ def _run_joined(spec: RunSpec, path: Path, opts: RunOptions, collected: list) ->
     from .join import run_joined
 
     def setup():
-        ran, _ = resolve_ran(spec)
-        ckpt, _, states = open_checkpoint(spec, ran, path, opts, exclusive=False)
+        ran, extra = resolve_ran(spec)
+        ckpt, _, states = open_checkpoint(spec, ran, path, opts, exclusive=False, extra=extra)
         return ran, ckpt, states
 
     def finish():  # waits for the lock alone; finds every part there (or the file written)
-        return run(spec, path, 1, False, False, opts.strict, True, opts.backend,
-                   opts.scheduler, opts.warn, opts.label)
+        return _run_alone(spec, path, path, replace(opts, n_jobs=1, progress=False,
+                                                    force=False, wait=True))
 
     try:
         with _RaiseOnSignals():
@@ -204,16 +210,19 @@ def resolve_ran(spec: RunSpec):
 
 
 def open_checkpoint(spec: RunSpec, ran: RunSpec, path: Path, opts: RunOptions,
-                    exclusive: bool = True) -> tuple[Checkpoint, set, StateStore]:
+                    exclusive: bool = True, extra: Optional[dict] = None
+                    ) -> tuple[Checkpoint, set, StateStore]:
     """The checkpoint of ``path`` opened for ``spec``, with the realizations of an existing run
     file of another count read back into it (merge.reuse_run_file; not with --force): (it, the
-    realizations of the spec done, where states go)."""
-    from .merge import checkpoint_for, reuse_run_file
+    realizations of the spec done, where states go).  ``extra``: the run file's attributes of
+    an automatic dt, kept with the spec in the checkpoint (merge.record_source)."""
+    from .merge import checkpoint_for, record_source, reuse_run_file
 
     want = set(spec.ensemble.indices)
     try:
         ckpt = checkpoint_for(spec, path, opts.force)
         ckpt.open(opts.force, ran.to_yaml(), exclusive=exclusive)
+        record_source(ckpt, spec, extra or {})
         done = ckpt.scan() & want
     except (CheckpointMismatch, VersionMismatch) as exc:  # the API's one error for bad input
         raise SpecError(str(exc)) from None
@@ -232,7 +241,7 @@ def _run_locked(spec: RunSpec, path: Path, opts: RunOptions) -> RunResult:
     t0 = time.perf_counter()
     ran, extra = resolve_ran(spec)
     indices = list(spec.ensemble.indices)
-    ckpt, done, states = open_checkpoint(spec, ran, path, opts)
+    ckpt, done, states = open_checkpoint(spec, ran, path, opts, extra=extra)
     resumed = len(done)
     for attempt in range(2):  # a second pass only if a part went bad during assembly
         todo = [i for i in indices if i not in done]

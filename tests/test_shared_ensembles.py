@@ -303,6 +303,31 @@ def test_a_claim_of_another_host_lives_for_its_lease(tmp_path):
     assert (tmp_path / "c000002.claim.x.takeover").exists()
 
 
+def test_a_takeover_never_removes_a_claim_made_since_it_looked(tmp_path, monkeypatch):
+    """The taker saw a dead claim; by the time it removes it, the realization has been claimed
+    afresh (the dead claimant released, another claimed): that claim stays, the taker does not
+    claim.  A dead claim still there is removed and claimed afresh."""
+    from granular_cli.claims import Claims
+
+    taker, fresh_owner = Claims(tmp_path), Claims(tmp_path)
+    taker.path(3).write_text(json.dumps({"host": "elsewhere/boot/1", "pid": 1, "token": "old"}))
+    os.utime(taker.path(3), (1.0, 1.0))  # long past its lease
+    seen = taker.holder(3)
+    assert not taker.alive(seen)
+    taker.path(3).unlink()  # released by its owner after all ...
+    assert fresh_owner.claim(3)  # ... and claimed afresh (this process: alive)
+    monkeypatch.setattr(taker, "holder", lambda i: dict(seen))  # what the taker saw
+    assert not taker.claim(3)
+    assert json.loads(taker.path(3).read_text())["token"] == fresh_owner.mine[3]
+    assert not list(tmp_path.glob("*.dead"))
+    monkeypatch.undo()
+    taker.path(4).write_text(json.dumps({"host": "elsewhere/boot/1", "pid": 1, "token": "t"}))
+    os.utime(taker.path(4), (1.0, 1.0))
+    assert taker.claim(4)  # the dead claim itself: removed, claimed afresh
+    assert json.loads(taker.path(4).read_text())["token"] == taker.mine[4]
+    assert not list(tmp_path.glob("*.dead"))
+
+
 # -- merge ------------------------------------------------------------------------------------
 
 def _subset_run(tmp_path, name, subset, **over):
@@ -358,6 +383,74 @@ def test_a_merge_with_a_gap_is_refused(tmp_path):
     res = CliRunner().invoke(main, ["merge", str(a), str(b), "-o", str(tmp_path / "m.nc")])
     assert res.exit_code == 2
     assert "but not 2" in one_error_line(res.output)
+
+
+def test_the_checkpoint_of_a_dt_auto_run_merges_like_its_run_file(tmp_path):
+    """A run of dt: auto keeps beside its parts the spec it was run from and the attributes of
+    the choice: the merge of its checkpoint equals its run file, attributes included."""
+    from granular_cli.pipeline import RunOptions, open_checkpoint, resolve_ran
+
+    s = spec(3, **{"integration.dt": "auto", "integration.energy_tolerance": 1e-6,
+                   "excitation.amplitude": 0.1})
+    ref = run(s, output=tmp_path / "ref.nc", n_jobs=1, progress=False).path
+    ran, extra = resolve_ran(s)
+    assert extra["dt_auto"] == 1 and ran.integration.dt != "auto"
+    ckpt, _, _ = open_checkpoint(s, ran, tmp_path / "b.nc", RunOptions(), extra=extra)
+    for i in range(3):
+        ckpt.save(i, run_realization(ran, i))
+    res = CliRunner().invoke(main, ["merge", str(ckpt.folder), "-o", str(tmp_path / "m.nc")])
+    assert res.exit_code == 0, res.output
+    same_data(tmp_path / "m.nc", ref)
+
+
+def test_a_merge_never_overwrites_an_output_written_meanwhile(tmp_path, monkeypatch):
+    """The output is looked for again holding its lock: one written by another process
+    while the inputs were read is left as it is (one line, exit 2, no checkpoint left)."""
+    import granular_cli.merge as mg
+
+    a = _subset_run(tmp_path, "a.nc", [0, 3])
+    out, theirs = tmp_path / "m.nc", b"another process's output"
+    real = mg.open_input
+
+    def opened_then_written(path):
+        got = real(path)
+        out.write_bytes(theirs)
+        return got
+
+    monkeypatch.setattr(mg, "open_input", opened_then_written)
+    res = CliRunner().invoke(main, ["merge", str(a), "-o", str(out)])
+    assert res.exit_code == 2, res.output
+    assert "exists" in one_error_line(res.output)
+    assert out.read_bytes() == theirs and not parts_folder(out).exists()
+
+
+def test_a_joiner_that_finds_the_output_complete_leaves_no_checkpoint(tmp_path, fresh,
+                                                                     monkeypatch, computed):
+    """The output completed by others between a joiner's checks and its start: it computes
+    nothing, says so (skipped) and makes no checkpoint folder."""
+    import shutil
+
+    import granular_cli.pipeline as pl
+
+    out = tmp_path / "r3.nc"
+    shutil.copy(fresh[3], out)
+    before = out.read_bytes()
+    monkeypatch.setattr(pl, "prepare_output", lambda s, output=None, force=False,
+                        create=True: (Path(output), False))  # as if not yet complete
+    res = run(spec(3), output=out, n_jobs=1, progress=False, join=True)
+    assert res.status == "skipped" and computed == []
+    assert not parts_folder(out).exists() and out.read_bytes() == before
+
+
+def test_the_joiner_that_writes_the_file_warns_once(tmp_path):
+    """The warnings of the checks before work (here the walls) are given once, not again by
+    the joiner that writes the run file."""
+    warned = []
+    s = spec(2, **{"integration.t_max": 300.0, "observe": {}})
+    res = run(s, output=tmp_path / "j.nc", n_jobs=1, progress=False, join=True,
+              warn=warned.append)
+    assert res.status == "written" and res.computed == 2
+    assert [w.split(":")[0] for w in warned] == ["walls"], warned
 
 
 # -- the limits of a job: cgroup memory and CPU quota -------------------------------------------
@@ -442,7 +535,7 @@ def test_an_unreadable_claim_is_judged_by_its_age_not_a_traceback(tmp_path, monk
         return real_open(path, flags, *a)
 
     monkeypatch.setattr(cl.os, "open", denied)
-    assert set(c.holder(4)) == {"mtime"}
+    assert set(c.holder(4)) == {"mtime", "ino"}
     assert not c.claimable(4) and not c.claim(4)  # fresh: alive
     old = c.now() - 2 * cl.LEASE_S
     os.utime(c.path(4), (old, old))
