@@ -6,8 +6,10 @@ For an output ``DIR/run.nc``:
   saved integrator state of an unfinished one (see ensemble.run_realization), ``spec_hash``
   naming the realizations they belong to (first line: the realization hash new files carry;
   further lines: hashes of earlier files of the same realizations, still accepted),
-  ``spec.yaml`` the resolved spec that runs; ``cNNNNNN.claim`` while a process computes a
-  realization for ``--join`` (claims.py).  Every file is
+  ``spec.yaml`` the resolved spec that runs, ``source.json`` (dt: auto) the spec it was run
+  from and the pilot's attributes (merge.record_source); ``cNNNNNN.claim`` while a process
+  computes a realization for ``--join``, ``cNNNNNN.claim.TOKEN.takeover`` where a dead claim
+  was taken over (claims.py).  Every part and state is
   written to a temp file, fsynced and renamed (a killed process leaves only whole files) and
   carries ``_meta``: its realization, the spec hash, the granchain version and a sha256 of its
   arrays.  A file that is unreadable, fails its checksum, or names another realization or spec

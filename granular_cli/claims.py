@@ -29,7 +29,9 @@ dead claim), then removes the dead claim and claims the realization afresh.  The
 renames whatever claim file is there aside in one step and compares it there with the one
 judged dead (inode and mtime): a claim made or renewed since the taker looked (the dead
 claimant finished and released and a third process claimed, or a stalled claimant renewed)
-is put back, not removed.
+is put back, not removed — unless yet another process claimed in the instant between the two
+steps, when that claim holds the realization and it is computed twice, with the same
+numbers.
 """
 
 from __future__ import annotations
@@ -88,6 +90,23 @@ def pid_alive(pid: int, started: Optional[str]) -> bool:
 def _token(claim: dict) -> str:
     """A claim's token; for an empty one (its owner died writing it), one from its mtime."""
     return claim.get("token") or f"empty{int(claim['mtime'])}"
+
+
+def _put_back(aside: Path, path: Path) -> None:
+    """Move a claim file moved aside back to ``path``, unless a claim was made there since
+    (then that one holds the realization, which may be computed twice, with the same
+    numbers); a file system without hard links gets it back by a rename."""
+    try:
+        os.link(aside, path)
+    except FileExistsError:
+        pass
+    except OSError:
+        try:
+            os.rename(aside, path)
+        except OSError:
+            pass
+        return
+    aside.unlink(missing_ok=True)
 
 
 class Claims:
@@ -183,29 +202,28 @@ class Claims:
         return self._create(i)
 
     def _remove_dead(self, i: int, dead: dict, token: str) -> bool:
-        """Remove the claim file on realization i judged dead (``dead``, holder()'s), never a
+        """Remove the claim file on realization i judged dead (``dead``, holder()'s) but not a
         claim made or renewed since: the file there is moved aside in one step and compared
-        there (its inode and mtime); another one is put back unless a newer claim took its
-        place.  False where a claim made since holds i."""
+        there (its inode and mtime); another one is put back (and the takeover marker removed,
+        so that it can be taken over should it die) unless a claim was made in between.
+        False where a claim made since holds i."""
         aside = self.folder / f"{self.path(i).name}.{token}.dead"
         try:
             os.rename(self.path(i), aside)
-        except FileNotFoundError:  # removed meanwhile (its owner finished): free
-            return True
+        except FileNotFoundError:  # removed meanwhile, or a retried NFS rename that did it
+            if not aside.exists():
+                return True
         try:
             st = os.stat(aside)
             same = (st.st_ino, st.st_mtime) == (dead.get("ino"), dead["mtime"])
         except OSError:
             same = False
-        if not same:
-            try:
-                os.link(aside, self.path(i))
-            except OSError:  # a newer claim is there: that one holds i
-                pass
+        if same:
             aside.unlink(missing_ok=True)
-            return False
-        aside.unlink(missing_ok=True)
-        return True
+            return True
+        _put_back(aside, self.path(i))
+        (self.folder / f"{self.path(i).name}.{token}.takeover").unlink(missing_ok=True)
+        return False
 
     def _create(self, i: int) -> bool:
         token = secrets.token_hex(8)

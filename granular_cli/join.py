@@ -42,7 +42,7 @@ def run_joined(spec: RunSpec, path: Path, opts, setup: Callable, finish: Callabl
     indices = list(spec.ensemble.indices)
     with OutputLock(path, shared=True):
         if path.exists() and output_state(spec, path)[0] == "complete":  # (no folder made)
-            return RunResult(path, "skipped", len(indices), 0.0, float("nan"))
+            return RunResult(path, "skipped", spec.ensemble.realizations, 0.0, float("nan"))
         ran, ckpt, states = setup()
     stop_name = f"STOP.{socket.gethostname()}.{os.getpid()}"
     states = replace(states, stop_name=stop_name)

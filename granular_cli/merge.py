@@ -126,7 +126,10 @@ def _recorded_source(folder: Path, ran: RunSpec) -> tuple[RunSpec, dict]:
 
     try:
         d = json.loads((folder / SOURCE_FILE).read_text())
-        return spec_from_dict(d["spec"]), dict(d["attrs"])
+        attrs = dict(d["attrs"])
+        if not all(isinstance(v, (str, int, float)) for v in attrs.values()):
+            raise ValueError("an attribute that is not a number or a text")
+        return spec_from_dict(d["spec"]), attrs
     except FileNotFoundError:
         return ran, {}
     except (OSError, ValueError, KeyError, TypeError, SpecError):

@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import netCDF4
+import xarray as xr
 import pytest
 import yaml
 from click.testing import CliRunner
@@ -303,28 +304,65 @@ def test_a_claim_of_another_host_lives_for_its_lease(tmp_path):
     assert (tmp_path / "c000002.claim.x.takeover").exists()
 
 
+def _dead_claim(c, i, token):
+    c.path(i).write_text(json.dumps({"host": "elsewhere/boot/1", "pid": 1, "token": token}))
+    os.utime(c.path(i), (1.0, 1.0))  # long past its lease
+    seen = c.holder(i)
+    assert not c.alive(seen)
+    return seen
+
+
 def test_a_takeover_never_removes_a_claim_made_since_it_looked(tmp_path, monkeypatch):
     """The taker saw a dead claim; by the time it removes it, the realization has been claimed
-    afresh (the dead claimant released, another claimed): that claim stays, the taker does not
-    claim.  A dead claim still there is removed and claimed afresh."""
+    afresh (the dead claimant released, another claimed; here with the same mtime) or the
+    claim renewed (the same file, a new mtime): that claim stays, the taker does not claim.
+    A dead claim still there is removed and claimed afresh."""
     from granular_cli.claims import Claims
 
     taker, fresh_owner = Claims(tmp_path), Claims(tmp_path)
-    taker.path(3).write_text(json.dumps({"host": "elsewhere/boot/1", "pid": 1, "token": "old"}))
-    os.utime(taker.path(3), (1.0, 1.0))  # long past its lease
-    seen = taker.holder(3)
-    assert not taker.alive(seen)
+    seen = _dead_claim(taker, 3, "old")
+    os.link(taker.path(3), tmp_path / "kept")  # (its inode not reused by the next file)
     taker.path(3).unlink()  # released by its owner after all ...
     assert fresh_owner.claim(3)  # ... and claimed afresh (this process: alive)
-    monkeypatch.setattr(taker, "holder", lambda i: dict(seen))  # what the taker saw
-    assert not taker.claim(3)
+    os.utime(taker.path(3), (1.0, 1.0))
+    seen4 = _dead_claim(taker, 4, "stalled")
+    os.utime(taker.path(4), (2.0, 2.0))  # renewed by a claimant that was stalled
+    looked = {3: seen, 4: seen4}
+    monkeypatch.setattr(taker, "holder", lambda i: dict(looked[i]))  # what the taker saw
+    assert not taker.claim(3) and not taker.claim(4)
     assert json.loads(taker.path(3).read_text())["token"] == fresh_owner.mine[3]
-    assert not list(tmp_path.glob("*.dead"))
+    assert json.loads(taker.path(4).read_text())["token"] == "stalled"
+    assert not list(tmp_path.glob("*.dead")) and not list(tmp_path.glob("*.takeover"))
     monkeypatch.undo()
-    taker.path(4).write_text(json.dumps({"host": "elsewhere/boot/1", "pid": 1, "token": "t"}))
-    os.utime(taker.path(4), (1.0, 1.0))
-    assert taker.claim(4)  # the dead claim itself: removed, claimed afresh
-    assert json.loads(taker.path(4).read_text())["token"] == taker.mine[4]
+    os.utime(taker.path(4), (1.0, 1.0))  # ... and then dead for good: taken over after all
+    assert taker.claim(4) and json.loads(taker.path(4).read_text())["token"] == taker.mine[4]
+    _dead_claim(taker, 5, "t")
+    assert taker.claim(5)  # a dead claim itself: removed, claimed afresh
+    assert json.loads(taker.path(5).read_text())["token"] == taker.mine[5]
+    assert not list(tmp_path.glob("*.dead"))
+
+
+def test_a_retried_rename_is_judged_by_the_file_it_moved(tmp_path, monkeypatch):
+    """An NFS rename retried after its first try went through answers ENOENT: the file moved
+    aside is still compared (a claim made since is put back, a dead one removed)."""
+    from granular_cli import claims as cl
+
+    taker, fresh_owner = cl.Claims(tmp_path), cl.Claims(tmp_path)
+    seen = _dead_claim(taker, 6, "old")
+    os.link(taker.path(6), tmp_path / "kept")
+    taker.path(6).unlink()
+    assert fresh_owner.claim(6)
+    real_rename = os.rename
+
+    def retried(src, dst):
+        real_rename(src, dst)
+        raise FileNotFoundError(2, "No such file or directory", str(src))
+
+    monkeypatch.setattr(taker, "holder", lambda i: dict(seen))
+    monkeypatch.setattr(cl.os, "rename", retried)
+    assert not taker.claim(6)
+    monkeypatch.undo()
+    assert json.loads(taker.path(6).read_text())["token"] == fresh_owner.mine[6]
     assert not list(tmp_path.glob("*.dead"))
 
 
@@ -385,20 +423,30 @@ def test_a_merge_with_a_gap_is_refused(tmp_path):
     assert "but not 2" in one_error_line(res.output)
 
 
-def test_the_checkpoint_of_a_dt_auto_run_merges_like_its_run_file(tmp_path):
+def test_the_checkpoint_of_a_dt_auto_run_merges_like_its_run_file(tmp_path, monkeypatch):
     """A run of dt: auto keeps beside its parts the spec it was run from and the attributes of
-    the choice: the merge of its checkpoint equals its run file, attributes included."""
-    from granular_cli.pipeline import RunOptions, open_checkpoint, resolve_ran
+    the choice: the checkpoint of such a run that could not write its file (the disk full)
+    merges into the file the run writes, attributes included."""
+    import errno
+
+    import granular_cli.pipeline as pl
+    from granular_cli.outcome import StorageFailure
 
     s = spec(3, **{"integration.dt": "auto", "integration.energy_tolerance": 1e-6,
                    "excitation.amplitude": 0.1})
     ref = run(s, output=tmp_path / "ref.nc", n_jobs=1, progress=False).path
-    ran, extra = resolve_ran(s)
-    assert extra["dt_auto"] == 1 and ran.integration.dt != "auto"
-    ckpt, _, _ = open_checkpoint(s, ran, tmp_path / "b.nc", RunOptions(), extra=extra)
-    for i in range(3):
-        ckpt.save(i, run_realization(ran, i))
-    res = CliRunner().invoke(main, ["merge", str(ckpt.folder), "-o", str(tmp_path / "m.nc")])
+    with xr.open_dataset(ref) as ds:
+        assert ds.attrs["dt_auto"] == 1 and ds.attrs["dt"] != "auto"
+
+    def full(ds, path):
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+
+    monkeypatch.setattr(pl, "write_atomic", full)
+    with pytest.raises(StorageFailure):
+        run(s, output=tmp_path / "b.nc", n_jobs=1, progress=False)
+    folder = parts_folder(tmp_path / "b.nc")
+    assert (folder / "source.json").exists() and len(list(folder.glob("r*.npz"))) == 3
+    res = CliRunner().invoke(main, ["merge", str(folder), "-o", str(tmp_path / "m.nc")])
     assert res.exit_code == 0, res.output
     same_data(tmp_path / "m.nc", ref)
 
