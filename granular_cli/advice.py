@@ -12,7 +12,8 @@ realizations, u = 0.01 … 10, three per decade, both kinds of excitation giving
 boundaries), placed between the grid's amplitudes, moved where the points of the stated scale
 (docs/models/points/) measured otherwise (from u = 0.03 fput3 at 0.05 / 10%: at u = 0.0464
 the harmonic chain's Δβ after a displacement is −0.052; from u = 0.15 fput4 at 0.01 / 2%: at
-u = 0.215 fput3's Δβ band is [−0.010, +0.013]); the u = 0.1 point at the paper's scale
+u = 0.215 fput3's Δβ band is [−0.010, +0.013]; from u = 0.3 hertz at 0.01 / 2%: at u = 0.464
+fput4's Δβ band is [−0.007, +0.011] and its Δ⟨P⟩* band [−2.2%, −0.2%]); the u = 0.1 point at the paper's scale
 (`configs/models/speed.yaml`: N = 2·10⁴, t_max = 10⁴, 16 realizations) decides the row from
 u = 0.1 (there the harmonic chain's Δβ is −0.18, fput3 agrees within 0.01 / 2%) and gives the
 speed-ups (the wall time of Hertz's run over the model's).  To be refined when the stated
@@ -41,6 +42,7 @@ DECISION = (
     (0.03, "fput3", "fput3"),  # the stated scale: harmonic's Δβ -0.052 at u = 0.0464
     (0.1, "fput3", "fput3"),
     (0.15, "fput4", "fput3"),  # the stated scale: fput3's Δβ band [-0.010, +0.013] at u = 0.215
+    (0.3, "hertz", "fput3"),  # the stated scale: fput4's Δβ band [-0.007, +0.011] at u = 0.464
     (0.7, "hertz", "hertz"),  # gaps open; from u ~ 2 the FPUT chains run away
 )
 #: Hertz's wall time over the model's, the paper-scale point (u = 0.1, N = 2e4, t_max = 1e4)

@@ -71,7 +71,8 @@ def test_the_tolerances_and_the_cost_order():
     (0.03, ("fput3", "fput3")), (0.0464, ("fput3", "fput3")),  # the stated-scale point
     (0.0999, ("fput3", "fput3")), (0.1, ("fput3", "fput3")),  # the paper-scale point
     (0.1499, ("fput3", "fput3")), (0.15, ("fput4", "fput3")),  # the stated scale at 0.215
-    (0.2999, ("fput4", "fput3")), (0.3, ("fput4", "fput3")), (0.464, ("fput4", "fput3")),
+    (0.2999, ("fput4", "fput3")), (0.3, ("hertz", "fput3")),  # the stated scale at 0.464
+    (0.464, ("hertz", "fput3")), (0.6999, ("hertz", "fput3")),
     (0.7, ("hertz", "hertz")), (2.15, ("hertz", "hertz")), (100.0, ("hertz", "hertz"))])
 def test_the_rows_by_hand(u, models):
     assert models_at(u) == models
@@ -114,8 +115,8 @@ def test_what_the_advice_says_for_each_model():
     harm = advise(_spec(**{"model": "harmonic", "excitation.amplitude": 0.025}))
     assert harm.departs() == [0]
     assert "(it agrees within 0.05 / 10%): use fput3 for 0.01 / 2%" in harm.verdict()
-    # at u = 0.4 harmonic departs at both: fput4 for the first, fput3 for the second
-    harm = advise(_spec(**{"model": "harmonic", "excitation.amplitude": 0.4}))
+    # at u = 0.25 harmonic departs at both: fput4 for the first, fput3 for the second
+    harm = advise(_spec(**{"model": "harmonic", "excitation.amplitude": 0.25}))
     assert harm.departs() == [0, 1]
     assert "beyond both tolerances: use fput4 for 0.01 / 2%, fput3 for 0.05 / 10%" in harm.verdict()
     lines, warnings = advice_lines(_spec(**{"model": "fput3", "excitation.amplitude": 0.1}))
@@ -184,10 +185,10 @@ def test_status_of_a_sweep_advises_point_by_point(tmp_path):
     assert "  fput3, this spec's model, agrees; harmonic would too, 1.71× faster" in out
     # α = 3: one line for both points
     assert sum(ln.startswith("model: no measured advice for α = 3 ") for ln in out) == 1
-    # u = 0.5 needs fput4 within 0.01 / 2%: the point's name leads its warning
+    # u = 0.5 needs hertz within 0.01 / 2%: the point's name leads its warning
     assert res.stderr.strip().splitlines() == [
         "warning: amplitude=0.5_alpha=2: model fput3 departs from Hertz at this amplitude beyond "
-        "0.01 in β / 2% in ⟨P⟩* (it agrees within 0.05 / 10%): use fput4 for 0.01 / 2% "
+        "0.01 in β / 2% in ⟨P⟩* (it agrees within 0.05 / 10%): use hertz for 0.01 / 2% "
         "(docs/MODELS.md)"]
 
 
