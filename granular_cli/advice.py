@@ -6,19 +6,19 @@ their cost) that agrees with Hertz at each of two tolerances: |Δβ(t_max)| ≤ 
 |Δ⟨P⟩*|/⟨P⟩* ≤ 2%, or 0.05 and 10% (both 95% paired bootstrap bands inside them;
 docs/MODELS.md, "How it is measured").
 
-Where the numbers come from: the boundaries are those of the quick-scale grid of
-docs/MODELS.md (`scripts/reproduce_models.sh --quick`: N = 3000, t_max = 10³, 16
-realizations, u = 0.01 … 10, three per decade, both kinds of excitation giving the same
-boundaries), placed between the grid's amplitudes, moved where the points of the stated scale
-(docs/models/points/) measured otherwise (from u = 0.03 fput3 at 0.05 / 10%: at u = 0.0464
-the harmonic chain's Δβ after a displacement is −0.052; from u = 0.15 fput4 at 0.01 / 2%: at
-u = 0.215 fput3's Δβ band is [−0.010, +0.013]; from u = 0.3 hertz at 0.01 / 2%: at u = 0.464
-fput4's Δβ band is [−0.007, +0.011] and its Δ⟨P⟩* band [−2.2%, −0.2%]); the u = 0.1 point at the paper's scale
-(`configs/models/speed.yaml`: N = 2·10⁴, t_max = 10⁴, 16 realizations) decides the row from
-u = 0.1 (there the harmonic chain's Δβ is −0.18, fput3 agrees within 0.01 / 2%) and gives the
-speed-ups (the wall time of Hertz's run over the model's).  To be refined when the stated
-scale (N = 2·10⁴, t_max = 10⁴, 100 realizations; docs/models/points/) lands: the harmonic
-chain's departure grows with t.
+One table for each kind of excitation (columns of DECISION): after a kick the harmonic chain
+serves further than after a displacement (β = 1.5 is the same in every model there; ⟨P⟩*
+decides), and fput4 further up.
+
+Where the numbers come from: the points of the stated scale (docs/models/points/: N = 2·10⁴,
+t_max = 10⁴, 100 realizations, the four models paired on the same chains) where they are
+done, the quick grid of docs/MODELS.md (`scripts/reproduce_models.sh --quick`: N = 3000,
+t_max = 10³, 16 realizations, u = 0.01 … 10, three per decade) where not; a boundary lies
+between the two grid amplitudes it separates, near their geometric middle (DECISION's
+comments name the measurement that placed it; the harmonic chain's departure grows with t,
+so the quick grid's boundaries are upper bounds).  The speed-ups are those of the
+paper-scale point (`configs/models/speed.yaml`: N = 2·10⁴, t_max = 10⁴, 16 realizations,
+u = 0.1): the wall time of Hertz's run over the model's.
 
 ``DECISION`` and ``SPEEDUP`` are the two tables of docs/MODELS.md ("Decision table" and the
 cost at the paper's scale); tests/test_advice.py reads both there and compares.  No numpy: the
@@ -34,16 +34,19 @@ from typing import Optional
 TOLERANCES = ((0.01, 0.02), (0.05, 0.10))
 #: the models, cheapest first (their cost at the paper's scale)
 CHEAPEST_FIRST = ("harmonic", "fput3", "fput4", "hertz")
-#: (lowest amplitude of the row, inclusive; the model at TOLERANCES[0], at TOLERANCES[1]), in
-#: increasing amplitude; a row holds up to the next row's amplitude, exclusive
+#: the kinds of excitation the table has columns for, in its order
+KINDS = ("displacement", "momentum")
+#: (lowest amplitude of the row, inclusive; after a displacement the model at TOLERANCES[0],
+#: at TOLERANCES[1]; after a kick the same two), in increasing amplitude; a row holds up to the
+#: next row's amplitude, exclusive
 DECISION = (
-    (0.0, "harmonic", "harmonic"),
-    (0.02, "fput3", "harmonic"),
-    (0.03, "fput3", "fput3"),  # the stated scale: harmonic's Δβ -0.052 at u = 0.0464
-    (0.1, "fput3", "fput3"),
-    (0.15, "fput4", "fput3"),  # the stated scale: fput3's Δβ band [-0.010, +0.013] at u = 0.215
-    (0.3, "hertz", "fput3"),  # the stated scale: fput4's Δβ band [-0.007, +0.011] at u = 0.464
-    (0.7, "hertz", "hertz"),  # gaps open; from u ~ 2 the FPUT chains run away
+    (0.0, "harmonic", "harmonic", "harmonic", "harmonic"),
+    (0.02, "fput3", "harmonic", "harmonic", "harmonic"),
+    (0.03, "fput3", "fput3", "harmonic", "harmonic"),  # displacement: harmonic Δβ -0.052 at 0.0464
+    (0.07, "fput3", "fput3", "fput3", "harmonic"),  # kick: the quick grid at 0.1
+    (0.15, "fput4", "fput3", "fput4", "fput3"),  # fput3's bands cross 0.01 / 2% at 0.215
+    (0.3, "hertz", "fput3", "fput4", "fput3"),  # displacement: fput4's Δβ band to 0.011 at 0.464
+    (0.7, "hertz", "hertz", "hertz", "hertz"),  # gaps open; from u ~ 2 the FPUT chains run away
 )
 #: Hertz's wall time over the model's, the paper-scale point (u = 0.1, N = 2e4, t_max = 1e4)
 SPEEDUP = {"hertz": 1.0, "fput4": 1.92, "fput3": 2.07, "harmonic": 3.53}
@@ -114,11 +117,13 @@ def _speed(model: str) -> str:
     return "" if model == "hertz" else f" ({SPEEDUP[model]:.2f}× faster)"
 
 
-def models_at(amplitude: float) -> tuple:
-    """The cheapest model that agrees with Hertz at each tolerance, for an amplitude u > 0 of
-    the measured scene (the row of DECISION that holds it)."""
+def models_at(kind: str, amplitude: float) -> tuple:
+    """The cheapest model that agrees with Hertz at each tolerance, for an excitation of
+    ``kind`` (displacement or momentum) and amplitude u > 0 of the measured scene (the row of
+    DECISION that holds it, that kind's two columns)."""
     row = [r for r in DECISION if r[0] <= amplitude][-1]
-    return row[1:]
+    k = 1 + 2 * KINDS.index(kind)
+    return row[k:k + 2]
 
 
 def no_advice_reason(spec) -> Optional[str]:
@@ -144,7 +149,7 @@ def advise(spec) -> Optional[Advice]:
     if no_advice_reason(spec) is not None:
         return None
     u = float(spec.excitation.amplitude)
-    return Advice(spec.excitation.kind, u, models_at(u), spec.model)
+    return Advice(spec.excitation.kind, u, models_at(spec.excitation.kind, u), spec.model)
 
 
 def advice_lines(spec) -> tuple[list, list]:

@@ -161,8 +161,8 @@ def decision_section(points: list[dict]) -> list[str]:
             if not got:
                 continue
             out.append(f"| {kind} | " + " | ".join(got.get(u, "–") for u in us) + " |")
-            differ += [f"{kind} u = {u:g}: {m} (advice: {models_at(u)[i]})"
-                       for u, m in got.items() if models_at(u)[i] != m]
+            differ += [f"{kind} u = {u:g}: {m} (advice: {models_at(kind, u)[i]})"
+                       for u, m in got.items() if models_at(kind, u)[i] != m]
         out += ["", "Where granular_cli/advice.py (what `granchain status` says) differs: "
                 + ("; ".join(differ) if differ else "nowhere") + ".", ""]
     return out

@@ -49,7 +49,8 @@ def test_the_decision_table_of_models_md_is_the_module_s():
     bounds = [_bounds(r[0]) for r in rows]
     # contiguous: each row holds from its amplitude up to the next row's
     assert all(a[1] == b[0] for a, b in zip(bounds, bounds[1:])) and bounds[-1][1] == float("inf")
-    assert [(lo, r[1], r[2]) for (lo, _), r in zip(bounds, rows)] == list(DECISION)
+    assert [(lo, *r[1:5]) for (lo, _), r in zip(bounds, rows)] == list(DECISION)
+    assert len(rows[0]) == 5  # the amplitude and two columns per kind
 
 
 def test_the_speed_ups_of_models_md_are_the_module_s():
@@ -65,17 +66,28 @@ def test_the_tolerances_and_the_cost_order():
     assert sorted(SPEEDUP, key=SPEEDUP.get, reverse=True) == list(CHEAPEST_FIRST)
 
 
-@pytest.mark.parametrize("u,models", [
-    (0.001, ("harmonic", "harmonic")), (0.0199, ("harmonic", "harmonic")),
-    (0.02, ("fput3", "harmonic")), (0.0299, ("fput3", "harmonic")),
-    (0.03, ("fput3", "fput3")), (0.0464, ("fput3", "fput3")),  # the stated-scale point
-    (0.0999, ("fput3", "fput3")), (0.1, ("fput3", "fput3")),  # the paper-scale point
-    (0.1499, ("fput3", "fput3")), (0.15, ("fput4", "fput3")),  # the stated scale at 0.215
-    (0.2999, ("fput4", "fput3")), (0.3, ("hertz", "fput3")),  # the stated scale at 0.464
-    (0.464, ("hertz", "fput3")), (0.6999, ("hertz", "fput3")),
-    (0.7, ("hertz", "hertz")), (2.15, ("hertz", "hertz")), (100.0, ("hertz", "hertz"))])
-def test_the_rows_by_hand(u, models):
-    assert models_at(u) == models
+@pytest.mark.parametrize("u,displacement,momentum", [
+    (0.001, ("harmonic", "harmonic"), ("harmonic", "harmonic")),
+    (0.0199, ("harmonic", "harmonic"), ("harmonic", "harmonic")),
+    (0.02, ("fput3", "harmonic"), ("harmonic", "harmonic")),
+    (0.0215, ("fput3", "harmonic"), ("harmonic", "harmonic")),  # the stated scale
+    (0.0299, ("fput3", "harmonic"), ("harmonic", "harmonic")),
+    (0.03, ("fput3", "fput3"), ("harmonic", "harmonic")),
+    (0.0464, ("fput3", "fput3"), ("harmonic", "harmonic")),  # the stated scale
+    (0.0699, ("fput3", "fput3"), ("harmonic", "harmonic")),
+    (0.07, ("fput3", "fput3"), ("fput3", "harmonic")), (0.1, ("fput3", "fput3"), ("fput3", "harmonic")),
+    (0.1499, ("fput3", "fput3"), ("fput3", "harmonic")),
+    (0.15, ("fput4", "fput3"), ("fput4", "fput3")),
+    (0.215, ("fput4", "fput3"), ("fput4", "fput3")),  # the stated scale
+    (0.2999, ("fput4", "fput3"), ("fput4", "fput3")),
+    (0.3, ("hertz", "fput3"), ("fput4", "fput3")),
+    (0.464, ("hertz", "fput3"), ("fput4", "fput3")),  # the stated scale
+    (0.6999, ("hertz", "fput3"), ("fput4", "fput3")),
+    (0.7, ("hertz", "hertz"), ("hertz", "hertz")), (2.15, ("hertz", "hertz"), ("hertz", "hertz")),
+    (100.0, ("hertz", "hertz"), ("hertz", "hertz"))])
+def test_the_rows_by_hand(u, displacement, momentum):
+    assert models_at("displacement", u) == displacement
+    assert models_at("momentum", u) == momentum
 
 
 def _spec(**over):
@@ -95,12 +107,12 @@ def test_no_advice_outside_the_measured_scene():
 
 
 def test_what_the_advice_says_for_each_model():
-    a = advise(_spec(**{"excitation.amplitude": 0.025, "excitation.kind": "momentum"}))
-    assert (a.kind, a.amplitude, a.models, a.model) == ("momentum", 0.025, ("fput3", "harmonic"),
+    a = advise(_spec(**{"excitation.amplitude": 0.1, "excitation.kind": "momentum"}))
+    assert (a.kind, a.amplitude, a.models, a.model) == ("momentum", 0.1, ("fput3", "harmonic"),
                                                        "hertz")
     assert a.departs() == []
     line = a.line()
-    assert "u̇ = 0.025 (momentum" in line and "fput3 (2.07× faster) within 0.01 in β" in line
+    assert "u̇ = 0.1 (momentum" in line and "fput3 (2.07× faster) within 0.01 in β" in line
     assert "harmonic (3.53× faster) within 0.05 / 10%" in line and "docs/MODELS.md" in line
     # hertz agrees, fput3 would too at 2.07 / 1 the speed
     assert "fput3 would too, 2.07× faster" in a.verdict()
@@ -152,6 +164,19 @@ def test_status_says_when_the_spec_s_model_is_the_cheapest(tmp_path):
     assert res.exit_code == 0, res.output
     assert "  harmonic, this spec's model, is the cheapest that agrees at both" in res.stdout
     assert "warning" not in res.stderr
+
+
+def test_status_advises_per_kind_of_excitation(tmp_path):
+    """At u = 0.0464 the harmonic chain serves a kick at both tolerances, not a displacement."""
+    d = small_spec(**{"model": "harmonic", "excitation.amplitude": 0.0464})
+    kick = _status(tmp_path, {**d, "excitation": {"kind": "momentum", "amplitude": 0.0464}})
+    assert kick.exit_code == 0, kick.output
+    assert "  harmonic, this spec's model, is the cheapest that agrees at both" in kick.stdout
+    assert "warning" not in kick.stderr
+    push = _status(tmp_path, d)
+    assert push.exit_code == 0, push.output
+    assert "warning: model harmonic departs from Hertz at this amplitude beyond both " \
+           "tolerances: use fput3 (docs/MODELS.md)" in push.stderr
 
 
 def test_status_warns_of_a_model_cheaper_than_the_advice(tmp_path):
