@@ -42,11 +42,11 @@ KINDS = ("displacement", "momentum")
 DECISION = (
     (0.0, "harmonic", "harmonic", "harmonic", "harmonic"),
     (0.02, "fput3", "harmonic", "harmonic", "harmonic"),
-    (0.03, "fput3", "fput3", "harmonic", "harmonic"),  # displacement: harmonic Δβ -0.052 at 0.0464
-    (0.07, "fput3", "fput3", "fput3", "harmonic"),  # kick: the quick grid at 0.1
+    (0.03, "fput3", "fput3", "harmonic", "harmonic"),  # displacement: harmonic Δβ -0.052, 0.0464
+    (0.07, "fput3", "fput3", "fput3", "harmonic"),  # kick: harmonic <P>* -4.3% at 0.1
     (0.15, "fput4", "fput3", "fput4", "fput3"),  # fput3's bands cross 0.01 / 2% at 0.215
     (0.3, "hertz", "fput3", "fput4", "fput3"),  # displacement: fput4's Δβ band to 0.011 at 0.464
-    (0.7, "hertz", "hertz", "hertz", "hertz"),  # gaps open; from u ~ 2 the FPUT chains run away
+    (0.7, "hertz", "hertz", "hertz", "hertz"),  # gaps: at 1 fput4's <P>* -6.1%, -6.9% (kick)
 )
 #: Hertz's wall time over the model's, the paper-scale point (u = 0.1, N = 2e4, t_max = 1e4)
 SPEEDUP = {"hertz": 1.0, "fput4": 1.92, "fput3": 2.07, "harmonic": 3.53}
