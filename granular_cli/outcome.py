@@ -73,6 +73,7 @@ class RunResult:
     warnings: tuple = ()
     computed: Optional[int] = None  # --join: the realizations this process computed
     walls_expected: bool = False  # output.walls: expected (energy is meant to reach them)
+    model: str = "hertz"  # the contact law (an FPUT chain's blow-up may be its runaway)
 
     def summary(self) -> str:
         here = (f"; {plural(self.computed, 'realization')} computed here (--join)"
@@ -129,5 +130,9 @@ class RunResult:
 
     def problems(self) -> list[str]:
         """One line per blown-up realization (the run's other realizations are kept)."""
+        runaway = (f", or, if it blows up at that dt too, a contact ran past the {self.model} "
+                   f"potential's barrier, which no dt mends (docs/STABILITY.md): use model "
+                   f"hertz or a smaller amplitude" if self.model in ("fput3", "fput4") else "")
         return [f"realization {i} blew up at t = {t:g} (energy error {e:.2e}); its later "
-                f"samples are NaN; try integration.dt: {d:g}" for i, t, e, d in self.blown_up]
+                f"samples are NaN; try integration.dt: {d:g}{runaway}"
+                for i, t, e, d in self.blown_up]

@@ -286,7 +286,7 @@ def _result_of(ds, ran: RunSpec, ckpt: Checkpoint, path: Path, wall_s: float, au
     max_err = float(np.max(ds["energy_error_max"].values))
     return RunResult(path, "written", int(ds.sizes["realization"]), wall_s, max_err,
                      ran.integration.dt, auto, exceeded, tol, resumed, blown, walls, retried,
-                     walls_expected=ran.output.walls == "expected")
+                     walls_expected=ran.output.walls == "expected", model=ran.model)
 
 
 def _compute(ran: RunSpec, todo: list, done: set, ckpt: Checkpoint, states: StateStore,

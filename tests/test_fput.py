@@ -369,3 +369,17 @@ def test_runaway_of_a_large_excitation_is_flagged(model, kind, amp):
     ok = run_realization(_spec(model, **{**over, "excitation.amplitude": math.copysign(0.5, amp)}),
                          0)
     assert np.isnan(ok["blow_up_time"]) and np.max(ok["energy_error"]) < 1e-6
+
+
+def test_the_runaway_s_message_names_the_barrier(tmp_path):
+    """An FPUT chain's blow-up line says that past the barrier no dt helps."""
+    from granular_cli import run
+
+    over = {"excitation.kind": "displacement", "excitation.amplitude": 4.0, "chain.N": 400,
+            "integration.dt": 0.05, "integration.t_max": 50.0, "ensemble.realizations": 1}
+    with np.errstate(all="ignore"):
+        res = run(_spec("fput4", **over), output=tmp_path / "r.nc", n_jobs=1, progress=False)
+    [line] = res.problems()
+    assert line.startswith("realization 0 blew up at t = ") and "try integration.dt: " in line
+    assert ("if it blows up at that dt too, a contact ran past the fput4 potential's barrier, "
+            "which no dt mends (docs/STABILITY.md): use model hertz or a smaller amplitude") in line

@@ -64,6 +64,7 @@ def test_blow_up_stops_the_realization_names_it_and_keeps_the_others(tmp_path):
                                     "-j", "1"])
     assert res.exit_code == 3, res.output
     assert "blew up at t =" in res.output and "try integration.dt:" in res.output
+    assert "barrier" not in res.output  # the Hertz chain has none: dt is the cause
     assert "Traceback" not in res.output
     with xr.open_dataset(out) as ds:
         assert ds.sizes["realization"] == 3
