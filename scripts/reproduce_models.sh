@@ -7,8 +7,8 @@
 # (scripts/models_tables.py, from the point files alone).
 #
 #   scripts/reproduce_models.sh -j 2       # the stated scale (N = 2e4, t_max = 1e4, 100
-#                                          # realizations: about 5 hours of 2 cores, 3.7 h
-#                                          # for the 16 points u <= 2.15); runs in
+#                                          # realizations: about 5 hours of 2 cores, 3.9 h
+#                                          # for 17 of the 20 points); runs in
 #                                          # results/models/, point files in docs/models/points/,
 #                                          # analyses, figures and tables in docs/models/
 #   scripts/reproduce_models.sh --quick    # the whole grid in minutes: N = 3000, t_max = 1000,
