@@ -125,7 +125,8 @@ def _plain(v):
 
 def model_entry(run: Path, analysis: Path, bootstrap: int) -> dict:
     """The run's own numbers: realizations, blow-ups, beta(t_max) and its band, <P>*; its
-    analysis file written (not where every realization blew up)."""
+    analysis file written (not where every realization blew up, nor where too few survived
+    for a bootstrap band: then the point file records the blow-ups alone)."""
     import numpy as np
     import xarray as xr
 
@@ -137,10 +138,11 @@ def model_entry(run: Path, analysis: Path, bootstrap: int) -> dict:
         blown = int(np.isfinite(ds["blow_up_time"].values).sum()) if "blow_up_time" in ds else 0
     entry = {"realizations": R, "blown_up": blown, "beta": None, "beta_ci": None,
              "pstar": None, "pstar_se": None, "analysis": None}
-    if blown == R:
+    params = AnalysisParams(n_bootstrap=bootstrap)
+    if blown == R or (bootstrap > 0 and R - blown < params.min_realizations_bootstrap):
         return entry
     analysis.parent.mkdir(parents=True, exist_ok=True)
-    (_, a), = analyze_files([run], analysis, AnalysisParams(n_bootstrap=bootstrap))
+    (_, a), = analyze_files([run], analysis, params)
     entry.update(beta=a.attrs["beta_last"],
                  beta_ci=[a.attrs["beta_last_ci_low"], a.attrs["beta_last_ci_high"]],
                  pstar=float(a["participation_star"]),

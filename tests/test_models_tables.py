@@ -145,3 +145,54 @@ def test_the_wall_time_is_the_last_run_that_wrote_the_file(tmp_path):
                    "r/a.nc: already complete for this spec, nothing to do\n"
                    "wrote r/a.nc: 100 realizations (60 from the checkpoint) in 12.0 s, dt 0.1\n")
     assert points.wall_of(log) == {"wall_s": 12.0, "computed": 40}
+
+
+@pytest.mark.parametrize("bootstrap,survivors", [(200, 3), (200, 0)])
+def test_too_few_survivors_for_a_band_record_the_blow_ups_alone(tmp_path, bootstrap, survivors):
+    """fput3 after a kick of 4.64: 99 of 100 realizations ran away; the one left is no band
+    (a bootstrap band needs 4), so the point records the blow-ups and writes no analysis."""
+    import numpy as np
+    import xarray as xr
+
+    R = 6
+    blow = np.full(R, 5.0)
+    blow[:survivors] = np.nan
+    run = tmp_path / "run.nc"
+    xr.Dataset({"blow_up_time": ("realization", blow),
+                "m2": (("realization", "time"), np.ones((R, 3)))},
+               coords={"realization": np.arange(R), "time": [0.0, 1.0, 2.0]}).to_netcdf(run)
+    dest = tmp_path / "analysis" / "a_analysis.nc"
+    entry = points.model_entry(run, dest, bootstrap)
+    assert entry == {"realizations": 6, "blown_up": 6 - survivors, "beta": None,
+                     "beta_ci": None, "pstar": None, "pstar_se": None, "analysis": None}
+    assert not dest.parent.exists()
+
+
+def test_four_survivors_are_analyzed(tmp_path, monkeypatch):
+    """The least a bootstrap band needs (4 realizations) is analyzed, over the survivors."""
+    import numpy as np
+    import xarray as xr
+
+    import granular_cli.api
+
+    R = 6
+    blow = np.full(R, 5.0)
+    blow[:4] = np.nan
+    run = tmp_path / "run.nc"
+    xr.Dataset({"blow_up_time": ("realization", blow)},
+               coords={"realization": np.arange(R)}).to_netcdf(run)
+    calls = []
+
+    def fake(runs, output, params):
+        calls.append((runs, output, params.n_bootstrap))
+        a = xr.Dataset({"participation_star": ((), 12.5, {"standard_error": 0.5})},
+                       attrs={"beta_last": 1.25, "beta_last_ci_low": 1.0,
+                              "beta_last_ci_high": 1.5})
+        return [(output, a)]
+
+    monkeypatch.setattr(granular_cli.api, "analyze_files", fake)
+    dest = tmp_path / "analysis" / "a_analysis.nc"
+    entry = points.model_entry(run, dest, 200)
+    assert calls == [([run], dest, 200)]
+    assert entry == {"realizations": 6, "blown_up": 2, "beta": 1.25, "beta_ci": [1.0, 1.5],
+                     "pstar": 12.5, "pstar_se": 0.5, "analysis": str(dest)}
