@@ -3,21 +3,22 @@
 # (run outputs), A (analysis files), DOC (wall_times.txt), SET (extra --set arguments).
 shopt -s nullglob  # an empty glob is no file, here and in the caller's figure lists
 
-# parse_study_options ARGS...: --quick, --figures-only and --only VALUE (sets quick, runs and
-# only; only keeps the caller's default when not given); what follows is left in REST (for
-# every `granchain run`)
+# parse_study_options ARGS...: --quick, --figures-only and --only VALUE, anywhere among the
+# arguments (sets quick, runs and only; only keeps the caller's default when not given); the
+# other arguments, in their order, are left in REST (for every `granchain run`), and so is
+# everything after a `--`
 parse_study_options() {
-  quick=0 runs=1
-  while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do
+  quick=0 runs=1 REST=()
+  while (( $# )); do
     case "$1" in
       --quick) quick=1 ;;
       --figures-only) runs=0 ;;
-      --only) only=$2; shift ;;
-      *) break ;;
+      --only) only=${2:?--only needs a PATTERN}; shift ;;
+      --) shift; REST+=("$@"); break ;;
+      *) REST+=("$1") ;;
     esac
     shift
   done
-  REST=("$@")
 }
 
 # select_pending CONFIG...: the configs without their $A/CONFIG.complete marker go to `selected`

@@ -20,6 +20,7 @@
 #                    draw the figures, make the tables
 #   --only PATTERN   run only the configs whose name matches (e.g. --only displacement_); a
 #                    point file needs all four runs of its point
+# The options may come in any order, before or after those for `granchain run` (e.g. -j 2).
 # Progress survives point by point: a point whose file exists (committed: docs/models/points/)
 # is skipped (delete the file to run it again), so a later checkout on a fresh machine goes on
 # with the points not yet done, and the tables hold every point done so far.  A point stopped
@@ -32,17 +33,17 @@ COMMAND=scripts/reproduce_models.sh  # as given, for the point files
 for a in "$@"; do if [[ "$a" == *[[:space:]]* ]]; then COMMAND+=" '$a'"; else COMMAND+=" $a"; fi; done
 
 source scripts/lib_reproduce.sh
-only="" points="" study=()
-while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do  # --points here, the rest as the others
+only="" points="" rest=()
+while (( $# )); do  # --points anywhere before a `--`; the study's other options as the others'
   case "$1" in
-    --points) points=$2; shift ;;
-    --only) study+=("$1" "$2"); shift ;;
-    --quick|--figures-only) study+=("$1") ;;
-    *) break ;;
+    --points) points=${2:?--points needs a list of KIND:AMPLITUDE}; shift ;;
+    --) rest+=("$@"); break ;;
+    *) rest+=("$1") ;;
   esac
   shift
 done
-parse_study_options "${study[@]}"
+parse_study_options "${rest[@]}"
+set -- "${REST[@]}"
 if (( quick )); then
   RES=results/models_quick; DOC=results/models_quick/figures; A=results/models_quick/analysis
   PTS=results/models_quick/points

@@ -16,16 +16,18 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-quick=0 runs=1 committed=0
-while [[ "${1:-}" == --* && "${1:-}" != "--" ]]; do
+quick=0 runs=1 committed=0 rest=()
+while (( $# )); do  # the options anywhere before a `--`; the others go to `granchain run`
   case "$1" in
     --quick) quick=1 ;;
     --figures-only) runs=0 ;;
     --from-committed) runs=0 committed=1 ;;
-    *) break ;;
+    --) shift; rest+=("$@"); break ;;
+    *) rest+=("$1") ;;
   esac
   shift
 done
+set -- "${rest[@]}"
 if (( quick )); then
   RES=results/paper_quick; FIG=docs/paper_quick
   SET=(--set chain.N=4000 --set ensemble.realizations=16 --set integration.t_max=2000

@@ -196,3 +196,23 @@ def test_four_survivors_are_analyzed(tmp_path, monkeypatch):
     assert calls == [([run], dest, 200)]
     assert entry == {"realizations": 6, "blown_up": 2, "beta": 1.25, "beta_ci": [1.0, 1.5],
                      "pstar": 12.5, "pstar_se": 0.5, "analysis": str(dest)}
+
+
+@pytest.mark.parametrize("args,expected", [
+    (["-j", "2", "--quick"], "quick=1 runs=1 only=- rest=[-j][2]"),
+    (["--quick", "-j", "2", "--only", "momentum_", "--figures-only"],
+     "quick=1 runs=0 only=momentum_ rest=[-j][2]"),
+    (["-j", "2", "--", "--quick"], "quick=0 runs=1 only=- rest=[-j][2][--quick]"),
+    ([], "quick=0 runs=1 only=- rest="),
+])
+def test_the_study_options_come_in_any_order(args, expected):
+    """scripts/lib_reproduce.sh: the studies' options anywhere before `--`, the rest in order
+    for `granchain run` (`reproduce_models.sh -j 2 --quick` is the quick study)."""
+    import subprocess
+
+    script = ('source scripts/lib_reproduce.sh; only=-; parse_study_options "$@"; '
+              'printf "quick=%s runs=%s only=%s rest=" "$quick" "$runs" "$only"; '
+              'for a in "${REST[@]}"; do printf "[%s]" "$a"; done')
+    out = subprocess.run(["bash", "-c", script, "bash", *args], cwd=SCRIPTS.parent,
+                         capture_output=True, text=True, check=True).stdout
+    assert out == expected
