@@ -4,11 +4,11 @@
 # one point (a kind and an amplitude) at a time: its four runs (hertz first), then its point
 # file (scripts/models_point.py: every number the tables need, the wall times, the machine, the
 # date and this command) and the four analysis files; last the figures and the tables
-# (scripts/models_tables.py, from the point files alone).
+# (scripts/models_tables.py and scripts/models_figure.py, from the point files alone).
 #
 #   scripts/reproduce_models.sh -j 2       # the stated scale (N = 2e4, t_max = 1e4, 100
-#                                          # realizations: about 5 hours of 2 cores, 3.9 h
-#                                          # for 17 of the 20 points); runs in
+#                                          # realizations: 4.4 h of 2 cores for the
+#                                          # 20 points); runs in
 #                                          # results/models/, point files in docs/models/points/,
 #                                          # analyses, figures and tables in docs/models/
 #   scripts/reproduce_models.sh --quick    # the whole grid in minutes: N = 3000, t_max = 1000,
@@ -110,5 +110,6 @@ done
 
 echo "== tables"
 python scripts/models_tables.py "$PTS" > "$DOC/tables.md"
+python scripts/models_figure.py "$PTS" -o "$DOC/models_against_hertz.png"
 echo "== done in $(( $(date +%s) - start )) s: $done_points point(s) of this list done; point" \
      "files in $PTS, figures and tables in $DOC"

@@ -216,3 +216,30 @@ def test_the_study_options_come_in_any_order(args, expected):
     out = subprocess.run(["bash", "-c", script, "bash", *args], cwd=SCRIPTS.parent,
                          capture_output=True, text=True, check=True).stdout
     assert out == expected
+
+
+figure = _load("models_figure")
+
+
+def test_the_figure_series_by_hand(tmp_path):
+    """scripts/models_figure.py from P1 (u = 0.1) and P2 (u = 1) alone: fput3 ran away at 1
+    (a ×, no point), fput4's u = 1 is hollow (2 blown up), harmonic's Δ<P>*/<P>* at 0.1 is
+    (9.5 - 10) / 10 = -5% with the band [-0.98, -0.1] / 10; Hertz has no paired band."""
+    import math
+
+    pts = [P2, P1]  # any order: the series go by u
+    f3 = figure.series(pts, "displacement", "fput3")
+    assert f3["u"] == [0.1] and f3["ran_away"] == [1.0]
+    f4 = figure.series(pts, "displacement", "fput4")
+    assert f4["u"] == [0.1, 1.0] and f4["partial"] == [False, True] and f4["ran_away"] == []
+    h = figure.series(pts, "displacement", "harmonic")
+    assert h["rel"][0] == pytest.approx(-0.05)
+    assert (h["rel_lo"][0], h["rel_hi"][0]) == pytest.approx((-0.098, -0.01))
+    assert (h["lo"][0], h["beta"][0], h["hi"][0]) == pytest.approx((0.6, 0.7, 0.8))
+    hz = figure.series(pts, "displacement", "hertz")
+    assert hz["u"] == [0.1, 1.0] and all(math.isnan(r) for r in hz["rel"])
+    assert figure.series(pts, "momentum", "fput4")["u"] == []
+    out = tmp_path / "f.png"
+    assert figure.main([str(_write(tmp_path, P1, P2)), "-o", str(out)]) == 0
+    assert out.stat().st_size > 10_000
+    assert figure.main([str(tmp_path / "none"), "-o", str(out)]) == 2
