@@ -10,13 +10,11 @@ One table for each kind of excitation (columns of DECISION): after a kick the ha
 serves further than after a displacement (β = 1.5 is the same in every model there; ⟨P⟩*
 decides), and fput4 further up.
 
-Where the numbers come from: the points of the stated scale (docs/models/points/: N = 2·10⁴,
-t_max = 10⁴, 100 realizations, the four models paired on the same chains) where they are
-done, the quick grid of docs/MODELS.md (`scripts/reproduce_models.sh --quick`: N = 3000,
-t_max = 10³, 16 realizations, u = 0.01 … 10, three per decade) where not; a boundary lies
-between the two grid amplitudes it separates, near their geometric middle (DECISION's
-comments name the measurement that placed it; the harmonic chain's departure grows with t,
-so the quick grid's boundaries are upper bounds).  The speed-ups are those of the
+Where the numbers come from: the twenty points of the stated scale (docs/models/points/:
+N = 2·10⁴, t_max = 10⁴, 100 realizations, the four models paired on the same chains, u = 0.01
+… 10, three per decade, after a displacement and after a kick); a boundary lies between the
+two grid amplitudes it separates, near their geometric middle (DECISION's comments name the
+measurement that placed it).  The speed-ups are those of the
 paper-scale point (`configs/models/speed.yaml`: N = 2·10⁴, t_max = 10⁴, 16 realizations,
 u = 0.1): the wall time of Hertz's run over the model's.
 

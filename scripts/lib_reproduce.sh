@@ -3,6 +3,16 @@
 # (run outputs), A (analysis files), DOC (wall_times.txt), SET (extra --set arguments).
 shopt -s nullglob  # an empty glob is no file, here and in the caller's figure lists
 
+# option_value OPTION WHAT VALUE: VALUE, or a one-line error (status 2) where it is missing or
+# is another option
+option_value() {
+  if [[ -z "$3" || "$3" == --* ]]; then
+    echo "error: $1 needs a $2 (got ${3:-nothing})" >&2
+    return 2
+  fi
+  printf '%s' "$3"
+}
+
 # parse_study_options ARGS...: --quick, --figures-only and --only VALUE, anywhere among the
 # arguments (sets quick, runs and only; only keeps the caller's default when not given); the
 # other arguments, in their order, are left in REST (for every `granchain run`), and so is
@@ -13,7 +23,7 @@ parse_study_options() {
     case "$1" in
       --quick) quick=1 ;;
       --figures-only) runs=0 ;;
-      --only) only=${2:?--only needs a PATTERN}; shift ;;
+      --only) only=$(option_value --only PATTERN "${2-}") || exit 2; shift ;;
       --) shift; REST+=("$@"); break ;;
       *) REST+=("$1") ;;
     esac

@@ -7,10 +7,10 @@ alone.
 Two columns (displacement, momentum) and two rows: β(t_max) of Hertz, fput4, fput3 and harmonic
 against the amplitude u (or u̇), each with its 95% bootstrap band; and Δ⟨P⟩*/⟨P⟩*_hertz of
 each cheaper model with its paired band (symmetric-log axis, linear within ± 1%), the two
-tolerances of the decision table (± 2%, ± 10%) drawn.  A model none (or too few) of whose
-realizations survived at a point is marked × at that amplitude along the top of the β panel; a
-point where some of its realizations ran away is drawn hollow (its values are over those that
-did not).
+tolerances of the decision table (± 2%, ± 10%) drawn.  A model none of whose realizations
+survived at a point, or fewer than a bootstrap band needs (4), is marked × at that amplitude
+along the top of the β panel; a point where some of its realizations ran away is drawn hollow
+(its values are over those that did not).  No point file yet: no figure, exit 0.
 """
 
 from __future__ import annotations
@@ -45,9 +45,11 @@ def series(points: list[dict], kind: str, model: str) -> dict:
                 out["ran_away"].append(u)
             continue
         c = e.get("paired")
-        rel, (rlo, rhi) = pstar_rel(c) if c is not None else (nan, (nan, nan))
-        for k, v in zip(out, (u, e["beta"], e["beta_ci"][0], e["beta_ci"][1], rel, rlo, rhi,
-                              bool(e.get("blown_up")))):
+        ok = c is not None and None not in (c.get("pstar_diff"), *(c.get("pstar_diff_ci") or
+                                                                 [None]))
+        rel, (rlo, rhi) = pstar_rel(c) if ok else (nan, (nan, nan))
+        lo, hi = [nan if v is None else v for v in (e.get("beta_ci") or [None, None])]
+        for k, v in zip(out, (u, e["beta"], lo, hi, rel, rlo, rhi, bool(e.get("blown_up")))):
             out[k].append(v)
     return out
 
@@ -60,8 +62,12 @@ def draw(points: list[dict], output: Path, dpi: float = 150) -> None:
     import numpy as np
 
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), sharex=True)
+    legend_col = None
     for col, kind in enumerate(KINDS):
         ax_b, ax_p = axes[0, col], axes[1, col]
+        mine = [p for p in points if p["kind"] == kind]
+        if mine and legend_col is None:
+            legend_col = col
         for model in MODELS:
             s = series(points, kind, model)
             c = COLORS[model]
@@ -83,8 +89,8 @@ def draw(points: list[dict], output: Path, dpi: float = 150) -> None:
                 ax_b.plot(s["ran_away"], [y] * len(s["ran_away"]), "x", color=c, ms=6,
                           transform=ax_b.get_xaxis_transform(), clip_on=False)
         ax_b.set_xscale("log")
-        ax_b.set_title(f"{kind}: t_max = {points[0]['spec']['t_max']:g}" if points else kind,
-                       pad=28)
+        ax_b.set_title(f"{kind}: t_max = {mine[0]['spec']['t_max']:g}" if mine
+                       else f"{kind}: no point", pad=28)
         ax_b.set_ylabel(r"$\beta(t_{\max})$")
         ax_p.set_yscale("symlog", linthresh=0.01)
         for tol, ls in zip(TOLERANCES_P, (":", "--")):
@@ -93,10 +99,11 @@ def draw(points: list[dict], output: Path, dpi: float = 150) -> None:
         ax_p.axhline(0, color="black", lw=0.6)
         ax_p.set_ylabel(r"$\Delta\langle P\rangle^* / \langle P\rangle^*_{\rm hertz}$")
         ax_p.set_xlabel("amplitude u" if kind == "displacement" else "amplitude u̇")
-    axes[0, 0].legend(loc="upper left", fontsize=8,
-                      title="× every realization ran away; ○ some did", title_fontsize=7)
-    axes[1, 0].legend(loc="lower left", fontsize=8, title="paired bands; ± 2%, ± 10%",
-                      title_fontsize=7)
+    col = legend_col or 0
+    axes[0, col].legend(loc="upper left", fontsize=8, title_fontsize=7,
+                        title="× none, or fewer than 4, survived; ○ some ran away")
+    axes[1, col].legend(loc="lower left", fontsize=8, title="paired bands; ± 2%, ± 10%",
+                        title_fontsize=7)
     fig.tight_layout()
     output.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(output, dpi=dpi)
@@ -110,9 +117,9 @@ def main(argv=None) -> int:
     ap.add_argument("--dpi", type=float, default=150)
     args = ap.parse_args(argv)
     points = load_points(args.points)
-    if not points:
-        print(f"error: no point files (KIND_u=AMP.json) in {args.points}", file=sys.stderr)
-        return 2
+    if not points:  # nothing done yet: not an error of the study
+        print(f"no point file (KIND_u=AMP.json) in {args.points} yet: no figure")
+        return 0
     draw(points, args.output, args.dpi)
     print(f"wrote {args.output}")
     return 0

@@ -13,7 +13,8 @@ the point names write it, NAME the sweep point of configs/models/KIND_MODEL.yaml
 Hertz first (PRIORITY).  A point not on the grid is a one-line error (exit 2).
 
 ``write`` reads the four run files RESULTS/KIND_MODEL/NAME.nc, analyzes each into
-A/KIND_MODEL/NAME_analysis.nc (not one whose every realization blew up), compares each model
+A/KIND_MODEL/NAME_analysis.nc (not one where fewer realizations survived than a bootstrap
+band needs, 4: then its point records the blow-ups alone), compares each model
 with Hertz by analysis.compare_paired, and writes POINTS/KIND_u=AMP.json: per model its
 realizations, blow-ups, beta(t_max) with its band, <P>*, the wall time and the realizations
 computed of its run (the last "wrote ...: R realizations ... in S s" line of
@@ -131,15 +132,17 @@ def model_entry(run: Path, analysis: Path, bootstrap: int) -> dict:
     import xarray as xr
 
     from granular_cli.analysis import AnalysisParams
+    from granular_cli.analysis.reduce import _not_blown_up
     from granular_cli.api import analyze_files
 
     with xr.open_dataset(run) as ds:
         R = int(ds.sizes["realization"])
         blown = int(np.isfinite(ds["blow_up_time"].values).sum()) if "blow_up_time" in ds else 0
+        survivors = int(np.sum(_not_blown_up(ds)))  # what the analysis keeps
     entry = {"realizations": R, "blown_up": blown, "beta": None, "beta_ci": None,
              "pstar": None, "pstar_se": None, "analysis": None}
     params = AnalysisParams(n_bootstrap=bootstrap)
-    if blown == R or (bootstrap > 0 and R - blown < params.min_realizations_bootstrap):
+    if survivors < params.min_realizations_bootstrap:
         return entry
     analysis.parent.mkdir(parents=True, exist_ok=True)
     (_, a), = analyze_files([run], analysis, params)
@@ -219,6 +222,10 @@ def main(argv=None) -> int:
     w.add_argument("--command", default="")
     w.add_argument("--bootstrap", type=int, default=200)
     args = ap.parse_args(argv)
+    if args.cmd == "write" and args.bootstrap < 1:
+        print(f"error: --bootstrap must be at least 1 (got {args.bootstrap}): a point file "
+              f"holds bands", file=sys.stderr)
+        return 2
     try:
         if args.cmd == "plan":
             for kind, u, name in plan_points(args.points):

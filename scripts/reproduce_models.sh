@@ -36,7 +36,8 @@ source scripts/lib_reproduce.sh
 only="" points="" rest=()
 while (( $# )); do  # --points anywhere before a `--`; the study's other options as the others'
   case "$1" in
-    --points) points=${2:?--points needs a list of KIND:AMPLITUDE}; shift ;;
+    --points) points=$(option_value --points "list of KIND:AMPLITUDE" "${2-}") || exit 2
+              shift ;;
     --) rest+=("$@"); break ;;
     *) rest+=("$1") ;;
   esac

@@ -12,7 +12,8 @@
 #                    their checkpoints) and draw every figure whose points are there
 #   --from-committed no runs, no analysis: the figures and tables from the committed analysis
 #                    files in docs/paper/analysis (after a change of a plot or of the tables)
-# Extra arguments are passed to every `granchain run` (e.g. -j 2).
+# Extra arguments are passed to every `granchain run` (e.g. -j 2); the options above may come
+# anywhere among them, and everything after a `--` goes to `granchain run`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -147,22 +147,26 @@ def test_the_wall_time_is_the_last_run_that_wrote_the_file(tmp_path):
     assert points.wall_of(log) == {"wall_s": 12.0, "computed": 40}
 
 
-@pytest.mark.parametrize("bootstrap,survivors", [(200, 3), (200, 0)])
-def test_too_few_survivors_for_a_band_record_the_blow_ups_alone(tmp_path, bootstrap, survivors):
+@pytest.mark.parametrize("survivors,nan_m2", [(3, False), (0, False), (4, True)])
+def test_too_few_survivors_for_a_band_record_the_blow_ups_alone(tmp_path, survivors, nan_m2):
     """fput3 after a kick of 4.64: 99 of 100 realizations ran away; the one left is no band
-    (a bootstrap band needs 4), so the point records the blow-ups and writes no analysis."""
+    (a bootstrap band needs 4), so the point records the blow-ups and writes no analysis.  A
+    realization whose m2 is not finite counts as lost, as in the analysis (4 unflagged, one
+    of them NaN: 3 left)."""
     import numpy as np
     import xarray as xr
 
     R = 6
     blow = np.full(R, 5.0)
     blow[:survivors] = np.nan
+    m2 = np.ones((R, 3))
+    if nan_m2:
+        m2[0, 2] = np.nan
     run = tmp_path / "run.nc"
-    xr.Dataset({"blow_up_time": ("realization", blow),
-                "m2": (("realization", "time"), np.ones((R, 3)))},
+    xr.Dataset({"blow_up_time": ("realization", blow), "m2": (("realization", "time"), m2)},
                coords={"realization": np.arange(R), "time": [0.0, 1.0, 2.0]}).to_netcdf(run)
     dest = tmp_path / "analysis" / "a_analysis.nc"
-    entry = points.model_entry(run, dest, bootstrap)
+    entry = points.model_entry(run, dest, 200)
     assert entry == {"realizations": 6, "blown_up": 6 - survivors, "beta": None,
                      "beta_ci": None, "pstar": None, "pstar_se": None, "analysis": None}
     assert not dest.parent.exists()
@@ -179,8 +183,9 @@ def test_four_survivors_are_analyzed(tmp_path, monkeypatch):
     blow = np.full(R, 5.0)
     blow[:4] = np.nan
     run = tmp_path / "run.nc"
-    xr.Dataset({"blow_up_time": ("realization", blow)},
-               coords={"realization": np.arange(R)}).to_netcdf(run)
+    xr.Dataset({"blow_up_time": ("realization", blow),
+                "m2": (("realization", "time"), np.ones((R, 3)))},
+               coords={"realization": np.arange(R), "time": [0.0, 1.0, 2.0]}).to_netcdf(run)
     calls = []
 
     def fake(runs, output, params):
@@ -202,7 +207,8 @@ def test_four_survivors_are_analyzed(tmp_path, monkeypatch):
     (["-j", "2", "--quick"], "quick=1 runs=1 only=- rest=[-j][2]"),
     (["--quick", "-j", "2", "--only", "momentum_", "--figures-only"],
      "quick=1 runs=0 only=momentum_ rest=[-j][2]"),
-    (["-j", "2", "--", "--quick"], "quick=0 runs=1 only=- rest=[-j][2][--quick]"),
+    (["-j", "2", "--", "--quick", "--only", "x"],
+     "quick=0 runs=1 only=- rest=[-j][2][--quick][--only][x]"),
     ([], "quick=0 runs=1 only=- rest="),
 ])
 def test_the_study_options_come_in_any_order(args, expected):
@@ -242,4 +248,92 @@ def test_the_figure_series_by_hand(tmp_path):
     out = tmp_path / "f.png"
     assert figure.main([str(_write(tmp_path, P1, P2)), "-o", str(out)]) == 0
     assert out.stat().st_size > 10_000
-    assert figure.main([str(tmp_path / "none"), "-o", str(out)]) == 2
+    # nothing done yet: no figure and no failure of the study (its script runs under set -e)
+    assert figure.main([str(tmp_path / "none"), "-o", str(tmp_path / "g.png")]) == 0
+    assert not (tmp_path / "g.png").exists()
+    # a band left null (no paired band) is NaN, not a crash; a kind with no point has a figure
+    bare = {**P1, "models": {**P1["models"], "fput4": _model(
+        {**_paired((-0.01, 0.01), 10.0, (-0.05, 0.05)), "pstar_diff_ci": [None, None]})}}
+    s = figure.series([bare], "displacement", "fput4")
+    assert s["u"] == [0.1] and math.isnan(s["rel"][0]) and math.isnan(s["rel_lo"][0])
+    figure.draw([{**bare, "kind": "momentum"}], tmp_path / "h.png")
+    assert (tmp_path / "h.png").exists()
+
+
+def test_a_point_file_needs_bootstrap_bands(tmp_path, capsys):
+    assert points.main(["write", str(tmp_path), "momentum", "1", "--analysis", str(tmp_path),
+                        "-o", str(tmp_path), "--bootstrap", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--bootstrap must be at least 1 (got 0)" in err
+
+
+@pytest.mark.parametrize("args,err", [
+    (["--only"], "error: --only needs a PATTERN (got nothing)\n"),
+    (["--only", "--quick"], "error: --only needs a PATTERN (got --quick)\n"),
+])
+def test_a_study_option_without_its_value_is_refused(args, err):
+    import subprocess
+
+    script = 'source scripts/lib_reproduce.sh; parse_study_options "$@"; echo parsed'
+    r = subprocess.run(["bash", "-c", script, "bash", *args], cwd=SCRIPTS.parent,
+                       capture_output=True, text=True)
+    assert (r.returncode, r.stdout, r.stderr) == (2, "", err)
+
+
+def test_the_committed_tables_are_those_of_the_committed_points():
+    """docs/models/tables.md is scripts/models_tables.py of docs/models/points (all twenty
+    points: both kinds at the ten amplitudes), and the measured cheapest model equals the
+    decision table at both tolerances, as docs/MODELS.md says."""
+    root = SCRIPTS.parent
+    pts = tables.load_points(root / "docs/models/points")
+    assert sorted((p["kind"], p["amplitude"]) for p in pts) == sorted(
+        (k, u) for k in tables.KINDS
+        for u in (0.01, 0.0215, 0.0464, 0.1, 0.215, 0.464, 1, 2.15, 4.64, 10))
+    text = (root / "docs/models/tables.md").read_text()
+    assert tables.render(pts, "docs/models/points") == text
+    differs = [line for line in text.splitlines() if "differs:" in line]
+    assert len(differs) == 2 and all(line.endswith("differs: nowhere.") for line in differs)
+
+
+def test_the_models_page_quotes_the_point_files():
+    """Every row of docs/MODELS.md's point-by-point table (kind, u, model: Δβ and Δ<P>*/<P>*
+    with their paired bands, the two marks, the speed-up) as the point files give it."""
+    import re
+
+    root = SCRIPTS.parent
+    pts = {(p["kind"], p["amplitude"]): p for p in tables.load_points(root / "docs/models/points")}
+    row = re.compile(r"\| (displacement|momentum) \| ([0-9.]+) \| (fput4|fput3|harmonic) \| "
+                     r"(.*?) \| (.*?) \| ([✓✗]) \| ([✓✗]) \| (.*?) \|$")
+
+    def band(v, b):
+        return f"{v:+.3f} [{b[0]:+.3f}, {b[1]:+.3f}]".replace("-", "−")
+
+    seen = set()
+    for line in (root / "docs/MODELS.md").read_text().splitlines():
+        m = row.match(line.strip())
+        if not m:
+            continue
+        kind, u, model, d_beta, d_p, m1, m2, speed = m.groups()
+        p = pts[(kind, float(u))]
+        e = p["models"][model]
+        c = e["paired"]
+        assert [m1, m2] == ["✓" if tables.agrees(e, t) else "✗" for t in tables.TOLERANCES]
+        if c is None:
+            assert d_beta.endswith("ran away") and speed == "–", line
+        else:
+            rel, rel_ci = tables.pstar_rel(c)
+            assert d_beta.rstrip("†") == band(c["diff_last"], c["diff_last_ci"]), line
+            assert d_p.rstrip("†") == band(rel, rel_ci), line
+            assert speed.rstrip("*†") == f"{tables.speedup(p, model):.2f}×", line
+        seen.add((kind, float(u), model))
+    assert len(seen) == 60  # the twenty points, three models each
+
+
+def test_the_stated_wall_time_is_the_sum_of_the_point_files():
+    root = SCRIPTS.parent
+    hours = sum(e.get("wall_s") or 0.0 for p in tables.load_points(root / "docs/models/points")
+                for e in p["models"].values()) / 3600
+    said = f"{hours:.1f} h"
+    assert said == "4.4 h"
+    assert f"{said} of wall time on 2 cores" in (root / "docs/MODELS.md").read_text()
+    assert f"{said} of 2 cores" in (root / "scripts/reproduce_models.sh").read_text()
