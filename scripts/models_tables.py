@@ -104,7 +104,7 @@ def point_rows(point: dict) -> list[str]:
         if e is None:
             continue
         c = e.get("paired")
-        s = speedup(point, m)
+        s = speedup(point, m) if e["beta"] is not None else None  # ran away: its time is no cost
         cells = [f"{u:g}", m, _band(e["beta"], e["beta_ci"], ".3f")]
         if c is None:
             cells += ["–", _num(e["pstar"], ".2f"), "–", "–", "0"]
@@ -180,7 +180,7 @@ def render(points: list[dict], source: str) -> str:
             "both paired bands inside it, ✗ not (or a realization blew up).  Speed-up: "
             "Hertz's seconds per computed realization over the model's, on the same "
             "machine ('resumed': a run went on from its checkpoint, only what it computed "
-            "counts).", ""]
+            "counts; none where too few realizations survived for a band).", ""]
     for kind in KINDS:
         mine = [p for p in points if p["kind"] == kind]
         if mine:

@@ -117,6 +117,9 @@ def test_the_point_rows(tmp_path):
     assert rows[3] == ("| 0.1 | harmonic | 0.700 [0.600, 0.800] | -0.020 [-0.030, -0.011] | 9.50 "
                        "| -0.050 [-0.098, -0.010] | – | 100 | 0 | 10.0 | 4.00× (resumed) | ✗ | ✓ |")
     assert tables.point_rows(P2)[2] == "| 1 | fput3 | – | – | – | – | – | 0 | 100 | – | – | ✗ | ✗ |"
+    # every realization ran away in 2 s: that time is no cost, there is no speed-up to give
+    ran = {**P2, "models": {**P2["models"], "fput3": {**P2["models"]["fput3"], "wall_s": 2.0}}}
+    assert tables.point_rows(ran)[2] == "| 1 | fput3 | – | – | – | – | – | 0 | 100 | 2.0 | – | ✗ | ✗ |"
     assert len(rows[0].split("|")) == len(tables.HEAD.split("|"))
 
 
