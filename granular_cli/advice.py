@@ -48,6 +48,10 @@ DECISION = (
 )
 #: Hertz's wall time over the model's, the paper-scale point (u = 0.1, N = 2e4, t_max = 1e4)
 SPEEDUP = {"hertz": 1.0, "fput4": 1.92, "fput3": 2.07, "harmonic": 3.53}
+#: the amplitude (u or u̇) from which an FPUT chain's realizations may run away past its
+#: potential's barrier: the smallest threshold bisected over five realizations, rounded down
+#: (docs/STABILITY.md, "The runaway of the FPUT chains")
+RUNAWAY = {"fput4": 1.2, "fput3": 1.7}
 #: where the measurements and the table are described
 DOC = "docs/MODELS.md"
 #: the scene the table was measured for
@@ -96,7 +100,7 @@ class Advice:
         if gone:
             use = (tight if tight == loose else
                    f"{tight} for {b0:g} / {p0:.0%}, {loose} for {b1:g} / {p1:.0%}")
-            return f"{head} beyond both tolerances: use {use} ({DOC})"
+            return f"{head} beyond both tolerances: use {use} ({DOC}){self._runaway()}"
         if self.model == tight == loose:
             return f"  {self.model}, this spec's model, is the cheapest that agrees at both"
         if self.model == tight:
@@ -105,6 +109,15 @@ class Advice:
                     f"{_ratio(loose, self.model)} faster")
         return (f"  {self.model}, this spec's model, agrees; {tight} would too, "
                 f"{_ratio(tight, self.model)} faster")
+
+
+    def _runaway(self) -> str:
+        """Where the spec's FPUT model may run away at this amplitude: a clause saying so."""
+        u0 = RUNAWAY.get(self.model)
+        if u0 is None or self.amplitude < u0:
+            return ""
+        return (f"; from {u0:g} its realizations may run away past the potential's barrier "
+                f"(docs/STABILITY.md)")
 
 
 def _ratio(fast: str, slow: str) -> str:

@@ -222,3 +222,22 @@ def test_the_advice_is_in_the_public_api():
 
     assert gc.advise(_spec(**{"excitation.amplitude": 0.2})).models == ("fput4", "fput3")
     assert gc.advice_lines is advice_lines
+
+
+def test_an_fput_model_past_its_runaway_amplitude_is_told_so():
+    """From u = 1.2 (fput4) and 1.7 (fput3), docs/STABILITY.md's smallest thresholds, the
+    warning adds that the realizations may run away; below them it does not."""
+    from granular_cli.advice import RUNAWAY
+
+    assert RUNAWAY == {"fput4": 1.2, "fput3": 1.7}
+    text = (Path(__file__).resolve().parent.parent / "docs/STABILITY.md").read_text()
+    assert "keep the amplitude well below 1.2 (`fput4`) or 1.7 (`fput3`)" in " ".join(text.split())
+    clause = "its realizations may run away past the potential's barrier (docs/STABILITY.md)"
+    for model, u, told in (("fput4", 1.19, False), ("fput4", 1.2, True), ("fput3", 1.2, False),
+                           ("fput3", 1.7, True), ("fput3", 4.64, True), ("harmonic", 10, False)):
+        a = advise(_spec(**{"model": model, "excitation.amplitude": u,
+                            "excitation.kind": "momentum"}))
+        v = a.verdict()
+        assert v.startswith(f"model {model} departs from Hertz at this amplitude beyond both "
+                            "tolerances: use hertz (docs/MODELS.md)"), v
+        assert (f"; from {RUNAWAY.get(model, 0):g} {clause}" in v) == told, v
