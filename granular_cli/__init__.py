@@ -61,7 +61,7 @@ if not any(isinstance(f, _KernelFinder) for f in sys.meta_path):
 
 #: public name -> the submodule that defines it
 _EXPORTS = {
-    "analysis": ("AnalysisError", "AnalysisParams", "analyze"),
+    "analysis": ("AnalysisError", "AnalysisParams", "analyze", "compare_paired"),
     "api": ("Interrupted", "RunFailure", "RunResult", "analyze_files", "plot_files",
             "prepare_output", "run", "run_plan", "status", "summary_table"),
     "sweep": ("Plan", "load_plan", "select_points"),

@@ -85,7 +85,7 @@ class Advice:
                     f"{p0:.0%} in ⟨P⟩*, nor within {b1:g} / {p1:.0%}: hertz ({DOC})")
         return (f"{scene} the cheapest that agrees with Hertz is {m0}{_speed(m0)} within "
                 f"{b0:g} in β and {p0:.0%} in ⟨P⟩*, {m1}{_speed(m1)} within {b1:g} / "
-                f"{p1:.0%} ({DOC})")
+                f"{p1:.0%} ({DOC}; speed-ups of the paper-scale point, u = 0.1)")
 
     def verdict(self) -> str:
         """One line on the spec's own model: the cheapest, dearer than need be, or (a

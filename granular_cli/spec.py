@@ -237,10 +237,10 @@ class RunSpec(_Section):
                              f"inside 1..N: at most {max(0, min(N // 2 - 1, N - N // 2))} for "
                              f"N = {N} (got {ov.within})")
         if self.model == "harmonic" and not self.chain.precompression:
-            raise ValueError("model 'harmonic' needs chain.precompression: true "
+            raise ValueError("model: 'harmonic' needs chain.precompression: true "
                              "(without precompression there is no linear coupling)")
         if self.model in FPUT_MODELS and not self.chain.precompression:
-            raise ValueError(f"model '{self.model}' needs chain.precompression: true (it expands "
+            raise ValueError(f"model: '{self.model}' needs chain.precompression: true (it expands "
                              "the Hertz force about the precompression; there is no expansion "
                              "about F = 0)")
         for row in observe.active(self):  # each observable checks its own section

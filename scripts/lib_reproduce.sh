@@ -29,6 +29,17 @@ parse_study_options() {
     esac
     shift
   done
+  no_run_arguments --figures-only
+}
+
+# no_run_arguments OPTION: with nothing to run (runs=0), arguments for `granchain run` in REST
+# are a mistake (a misspelled study option, say): a one-line error, exit 2
+no_run_arguments() {
+  if (( ! runs && ${#REST[@]} )); then
+    echo "error: $1 runs nothing, so these arguments have no use: ${REST[*]} (the study's" \
+         "options: --quick, --figures-only, --only PATTERN and the script's own)" >&2
+    exit 2
+  fi
 }
 
 # select_pending CONFIG...: the configs without their $A/CONFIG.complete marker go to `selected`

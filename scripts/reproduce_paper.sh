@@ -29,6 +29,11 @@ while (( $# )); do  # the options anywhere before a `--`; the others go to `gran
   shift
 done
 set -- "${rest[@]}"
+if (( ! runs && $# )); then  # nothing runs: these were meant as something else (a typo?)
+  echo "error: --figures-only and --from-committed run nothing, so these arguments have no" \
+       "use: $* (the options: --quick, --figures-only, --from-committed)" >&2
+  exit 2
+fi
 if (( quick )); then
   RES=results/paper_quick; FIG=docs/paper_quick
   SET=(--set chain.N=4000 --set ensemble.realizations=16 --set integration.t_max=2000

@@ -154,7 +154,7 @@ def test_status_names_the_model_the_scene_requires(tmp_path):
     assert lines == [
         "model: at u = 0.1 (displacement, α = 2, F > 0) the cheapest that agrees with Hertz is "
         "fput3 (2.07× faster) within 0.01 in β and 2% in ⟨P⟩*, fput3 (2.07× faster) within "
-        "0.05 / 10% (docs/MODELS.md)",
+        "0.05 / 10% (docs/MODELS.md; speed-ups of the paper-scale point, u = 0.1)",
         "  hertz, this spec's model, agrees; fput3 would too, 2.07× faster"]
     assert "warning" not in res.stderr
 

@@ -208,8 +208,7 @@ def test_four_survivors_are_analyzed(tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("args,expected", [
     (["-j", "2", "--quick"], "quick=1 runs=1 only=- rest=[-j][2]"),
-    (["--quick", "-j", "2", "--only", "momentum_", "--figures-only"],
-     "quick=1 runs=0 only=momentum_ rest=[-j][2]"),
+    (["--quick", "--only", "momentum_", "--figures-only"], "quick=1 runs=0 only=momentum_ rest="),
     (["-j", "2", "--", "--quick", "--only", "x"],
      "quick=0 runs=1 only=- rest=[-j][2][--quick][--only][x]"),
     ([], "quick=0 runs=1 only=- rest="),
@@ -273,6 +272,9 @@ def test_a_point_file_needs_bootstrap_bands(tmp_path, capsys):
 @pytest.mark.parametrize("args,err", [
     (["--only"], "error: --only needs a PATTERN (got nothing)\n"),
     (["--only", "--quick"], "error: --only needs a PATTERN (got --quick)\n"),
+    (["--figures-only", "--quik"], "error: --figures-only runs nothing, so these arguments "
+     "have no use: --quik (the study's options: --quick, --figures-only, --only PATTERN and "
+     "the script's own)\n"),
 ])
 def test_a_study_option_without_its_value_is_refused(args, err):
     import subprocess
