@@ -20,11 +20,11 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from models_tables import KINDS, load_points, pstar_rel  # noqa: E402
+from models_tables import KINDS, TOLERANCES, load_points, pstar_rel  # noqa: E402
 
 MODELS = ("hertz", "fput4", "fput3", "harmonic")
 COLORS = {"hertz": "black", "fput4": "C0", "fput3": "C1", "harmonic": "C2"}
-TOLERANCES_P = (0.02, 0.10)
+TOLERANCES_P = tuple(tol_p for _, tol_p in TOLERANCES)  # ⟨P⟩*'s: 2%, 10%
 
 
 def series(points: list[dict], kind: str, model: str) -> dict:
@@ -54,12 +54,24 @@ def series(points: list[dict], kind: str, model: str) -> dict:
     return out
 
 
+def _curve(ax, s: dict, y: str, lo: str, hi: str, color: str, label: str) -> None:
+    """One model's series s[y] against s["u"] with its band [s[lo], s[hi]]: filled markers,
+    hollow where some realizations ran away."""
+    import numpy as np
+
+    u, v = np.array(s["u"]), np.array(s[y])
+    full = ~np.array(s["partial"])
+    ax.fill_between(u, s[lo], s[hi], color=color, alpha=0.15, lw=0)
+    ax.plot(u, v, "-", color=color, lw=1.2, label=label)
+    ax.plot(u[full], v[full], "o", color=color, ms=4)
+    ax.plot(u[~full], v[~full], "o", mfc="none", color=color, ms=6)
+
+
 def draw(points: list[dict], output: Path, dpi: float = 150) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import numpy as np
 
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), sharex=True)
     legend_col = None
@@ -71,19 +83,10 @@ def draw(points: list[dict], output: Path, dpi: float = 150) -> None:
         for model in MODELS:
             s = series(points, kind, model)
             c = COLORS[model]
-            u = np.array(s["u"])
-            if u.size:
-                ax_b.fill_between(u, s["lo"], s["hi"], color=c, alpha=0.15, lw=0)
-                ax_b.plot(u, s["beta"], "-", color=c, lw=1.2, label=model)
-                full = ~np.array(s["partial"])
-                ax_b.plot(u[full], np.array(s["beta"])[full], "o", color=c, ms=4)
-                ax_b.plot(u[~full], np.array(s["beta"])[~full], "o", mfc="none", color=c, ms=6)
+            if s["u"]:
+                _curve(ax_b, s, "beta", "lo", "hi", c, model)
                 if model != "hertz":
-                    ax_p.fill_between(u, s["rel_lo"], s["rel_hi"], color=c, alpha=0.15, lw=0)
-                    ax_p.plot(u, s["rel"], "-", color=c, lw=1.2, label=model)
-                    ax_p.plot(u[full], np.array(s["rel"])[full], "o", color=c, ms=4)
-                    ax_p.plot(u[~full], np.array(s["rel"])[~full], "o", mfc="none", color=c,
-                              ms=6)
+                    _curve(ax_p, s, "rel", "rel_lo", "rel_hi", c, model)
             if s["ran_away"]:
                 y = 1.02 + 0.04 * MODELS.index(model)  # one row a model, above the panel
                 ax_b.plot(s["ran_away"], [y] * len(s["ran_away"]), "x", color=c, ms=6,
