@@ -11,7 +11,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
 GUIDE = ROOT / "docs" / "USER_GUIDE.md"
-SET_UP = ('python -m pip install -e . && granchain run configs/quickstart.yaml',
+SET_UP = ('python -m pip install . && granchain run configs/quickstart.yaml',
           'python -m pip install -e ".[test]" && python -m pytest -q')
 
 
