@@ -22,9 +22,10 @@ from ._version import __version__
 
 from ._numba_cache import KERNEL_MODULES
 
-#: chain.py is hashed (the kernels compile in its model codes) but defines no numba function:
-#: it loads without numba, so that `granchain status` (the wall forecast) stays quick
-_KERNEL_MODULES = frozenset(f"{__name__}.{m}" for m in KERNEL_MODULES if m != "chain")
+#: the modules that define numba functions, loaded inside kernel_cache(); physics/ (the chain,
+#: the laws the kernels compile in) is hashed with them but loads without numba, so that
+#: `granchain status` (the wall forecast, the advice) stays quick
+_KERNEL_MODULES = frozenset(f"{__name__}.{m}" for m in KERNEL_MODULES)
 
 
 class _KernelLoader(importlib.abc.Loader):

@@ -18,18 +18,28 @@ from pathlib import Path
 #: the modules that define numba kernels (the one list: the package loads each of them inside
 #: kernel_cache(), and the cache folder is named by a hash of their sources)
 KERNEL_MODULES = ("forces", "integrators", "measures")
-#: hashed with them: chain.py defines no kernel (it imports without numba) but the model codes
-#: the kernels compile in
-_COMPILED_IN = ("chain",)
+#: hashed with them: physics/chain.py defines no kernel (it imports without numba) but the
+#: ChainArrays they take, and the contact laws (physics/laws/: every module there) are plain
+#: functions the kernels compile in, with their model codes
+_COMPILED_IN = ("physics/chain",)
+_COMPILED_IN_FOLDERS = ("physics/laws",)
+
+
+def kernel_sources() -> list[Path]:
+    """The files whose text the compiled kernels depend on, in a fixed order."""
+    here = Path(__file__).parent
+    files = [here / f"{name}.py" for name in KERNEL_MODULES + _COMPILED_IN]
+    for folder in _COMPILED_IN_FOLDERS:
+        files += sorted((here / folder).glob("*.py"))
+    return files
 
 
 def kernel_source_hash() -> str:
     import numba
 
     h = hashlib.sha256(numba.__version__.encode())
-    here = Path(__file__).parent
-    for name in KERNEL_MODULES + _COMPILED_IN:
-        h.update((here / f"{name}.py").read_bytes())
+    for path in kernel_sources():
+        h.update(path.read_bytes())
     return h.hexdigest()[:16]
 
 

@@ -19,8 +19,11 @@ paper-scale point (`configs/models/speed.yaml`: N = 2·10⁴, t_max = 10⁴, 16 
 u = 0.1): the wall time of Hertz's run over the model's.
 
 ``DECISION`` and ``SPEEDUP`` are the two tables of docs/MODELS.md ("Decision table" and the
-cost at the paper's scale); tests/test_advice.py reads both there and compares.  No numpy: the
-CLI's ``status`` prints the advice without loading the kernels.
+cost at the paper's scale); tests/test_advice.py reads both there and compares.  Each law
+declares its own row (physics/laws/: its rank by cost, its speed-up, its runaway amplitude):
+CHEAPEST_FIRST, SPEEDUP and RUNAWAY are read from the laws, and a law without a row gets no
+advice (``no_advice_reason``).  No numpy: the CLI's ``status`` prints the advice without
+loading the kernels.
 """
 
 from __future__ import annotations
@@ -28,10 +31,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
+from .physics.laws import LAWS
+
 #: the two tolerances: (|beta_model - beta_hertz| at t_max, |<P>*_model / <P>*_hertz - 1|)
 TOLERANCES = ((0.01, 0.02), (0.05, 0.10))
-#: the models, cheapest first (their cost at the paper's scale)
-CHEAPEST_FIRST = ("harmonic", "fput3", "fput4", "hertz")
+#: the models of the table, cheapest first (their cost at the paper's scale: each law's rank)
+CHEAPEST_FIRST = tuple(sorted((n for n, law in LAWS.items() if law.advice is not None),
+                              key=lambda n: LAWS[n].advice.rank))
 #: the kinds of excitation the table has columns for, in its order
 KINDS = ("displacement", "momentum")
 #: (lowest amplitude of the row, inclusive; after a displacement the model at TOLERANCES[0],
@@ -47,11 +53,11 @@ DECISION = (
     (0.7, "hertz", "hertz", "hertz", "hertz"),  # gaps: at 1 fput4's <P>* -6.1%, -6.9% (kick)
 )
 #: Hertz's wall time over the model's, the paper-scale point (u = 0.1, N = 2e4, t_max = 1e4)
-SPEEDUP = {"hertz": 1.0, "fput4": 1.92, "fput3": 2.07, "harmonic": 3.53}
+SPEEDUP = {n: LAWS[n].advice.speedup for n in CHEAPEST_FIRST}
 #: the amplitude (u or u̇) from which an FPUT chain's realizations may run away past its
 #: potential's barrier: the smallest threshold bisected over five realizations, rounded down
 #: (docs/STABILITY.md, "The runaway of the FPUT chains")
-RUNAWAY = {"fput4": 1.2, "fput3": 1.7}
+RUNAWAY = {n: law.runaway for n, law in LAWS.items() if law.runaway is not None}
 #: where the measurements and the table are described
 DOC = "docs/MODELS.md"
 #: the scene the table was measured for
@@ -139,9 +145,11 @@ def models_at(kind: str, amplitude: float) -> tuple:
 
 def no_advice_reason(spec) -> Optional[str]:
     """Why the table says nothing of a spec's scene (None: it does)."""
+    if spec.model not in CHEAPEST_FIRST:
+        return f"model {spec.model} (the table measures {', '.join(CHEAPEST_FIRST)})"
     if spec.chain.alpha != 2.0:
         return f"α = {spec.chain.alpha:g}"
-    if not spec.chain.precompression:
+    if not spec.linear_spectrum:  # the sonic vacuum: no expansion, no linear chain
         return "F = 0"
     if spec.excitation.kind not in ("displacement", "momentum"):
         return f"a {spec.excitation.kind} excitation"

@@ -34,10 +34,14 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.core.dispatcher import Dispatcher
 
-from .chain import FPUT3, FPUT4, HERTZ, HERTZ_F0
+from .physics.laws import fput3, fput4, harmonic, hertz
 
 _SIXTH = 1.0 / 6.0
+#: the model codes the loops branch on, each a law's (physics/laws/)
+HERTZ, HERTZ_F0, HARMONIC, FPUT3, FPUT4 = (hertz.CODE, hertz.CODE_SONIC, harmonic.CODE,
+                                           fput3.CODE, fput4.CODE)
 
 
 class Scratch(NamedTuple):
@@ -57,51 +61,46 @@ class Deviation(NamedTuple):
     dp: np.ndarray
 
 
+def _compiled(module, form):
+    """A law's three per-contact kernels (physics/laws/base.py), compiled to be inlined into
+    the loops below: (force, force and stiffness, energy).  The plain helpers they call (the
+    law module's ``HELPERS``) are compiled in their module's namespace first, where the
+    kernels look them up."""
+    inline = njit(inline="always")
+    for name in getattr(module, "HELPERS", ()):
+        helper = getattr(module, name)
+        if not isinstance(helper, Dispatcher):
+            setattr(module, name, inline(helper))
+    return inline(form.force), inline(form.force_stiffness), inline(form.energy)
+
+
+_hz_c, _hz_ck, _hz_v = _compiled(hertz, hertz.LAW.form)
+_h0_c, _h0_ck, _h0_v = _compiled(hertz, hertz.LAW.sonic)
+_ha_c, _ha_ck, _ha_v = _compiled(harmonic, harmonic.LAW.form)
+_f3_c, _f3_ck, _f3_v = _compiled(fput3, fput3.LAW.form)
+_f4_c, _f4_ck, _f4_v = _compiled(fput4, fput4.LAW.form)
+g_and_root = hertz.g_and_root  # compiled by _compiled
+
+
 @njit(inline="always")
 def g_hertz(y):
-    """g(y) = [1+y]_+^(3/2) - 1, accurate to ~4e-16 relative for every y, g(0) = 0 exactly.
-
-    d = s - 1 with s = sqrt(1+y) has an absolute rounding error ~1e-16, fatal for tiny y; one
-    Newton step on d^2 + 2d - y = 0 with the approximate reciprocal 1/(2+2d) ~ (1-d)/2 (only
-    needed, and only accurate, for |d| < 1/2) restores full relative accuracy.  Then
-    g = (1+d)^3 - 1 = d (d^2 + 3d + 3).  Division-free: ~1.4x faster than
-    y (2 + y + s) / (1 + s) and as accurate (see docs/PERFORMANCE.md).  y <= -1 (a gap) gives
-    d = -1 and g = -1 exactly.
-    """
+    """g(y) = [1+y]_+^(3/2) - 1 of Hertz's law (physics/laws/hertz.py: g_and_root)."""
     return g_and_root(y)[0]
 
 
 @njit(inline="always")
-def g_and_root(y):
-    """(g(y), s) with s = sqrt([1+y]_+): the force change and the stiffness factor, one sqrt."""
-    y = max(y, -1.0)
-    s = math.sqrt(1.0 + y)
-    d = s - 1.0
-    r = d * (d + 2.0) - y
-    d -= r * ((0.5 - 0.5 * d) if abs(d) < 0.5 else 0.0)
-    return d * ((d + 3.0) * d + 3.0), s
-
-
-@njit(inline="always")
 def contact_energy(model, x, A, delta, invdelta, K, K3, K4):
-    """Potential V of one contact (Eq. 4), zero at rest, cancellation-free (docs/MODEL.md §3);
-    FPUT: V = K2 x^2/2 + K3 x^3/3 (+ K4 x^4/4), with x^2 taken out (docs/MODEL.md §7)."""
+    """Potential V of one contact (Eq. 4), zero at rest: the law's of this model code
+    (physics/laws/)."""
     if model == HERTZ:
-        y = x * invdelta
-        if y > -1.0:
-            s = math.sqrt(1.0 + y)
-            sm1 = y / (1.0 + s)
-            return delta / 15.0 * sm1 * sm1 * (((s + 2.0) * s + 3.0) * s + 1.5)
-        return -delta / 15.0 - x * _SIXTH
+        return _hz_v(x, A, delta, invdelta, K, K3, K4)
     elif model == HERTZ_F0:
-        if x > 0.0:
-            return 0.4 * A * x * x * math.sqrt(x)
-        return 0.0
+        return _h0_v(x, A, delta, invdelta, K, K3, K4)
     elif model == FPUT3:
-        return x * x * (0.5 * K + x * K3 / 3.0)
+        return _f3_v(x, A, delta, invdelta, K, K3, K4)
     elif model == FPUT4:
-        return x * x * (0.5 * K + x * (K3 / 3.0 + 0.25 * K4 * x))
-    return 0.5 * K * x * x
+        return _f4_v(x, A, delta, invdelta, K, K3, K4)
+    return _ha_v(x, A, delta, invdelta, K, K3, K4)
 
 
 _JIT = dict(cache=True, error_model="numpy")  # IEEE division: no zero checks, vectorizable
@@ -122,22 +121,19 @@ def _contact_forces(model, u, A, invdelta, K, K3, K4, c):
     m = u.size
     if model == HERTZ:
         for i in range(1, m):
-            c[i] = _SIXTH * g_hertz((u[i - 1] - u[i]) * invdelta[i])
+            c[i] = _hz_c(u[i - 1] - u[i], A[i], invdelta[i], K[i], K3[i], K4[i])
     elif model == HERTZ_F0:
         for i in range(1, m):
-            x = max(u[i - 1] - u[i], 0.0)
-            c[i] = A[i] * x * math.sqrt(x)
+            c[i] = _h0_c(u[i - 1] - u[i], A[i], invdelta[i], K[i], K3[i], K4[i])
     elif model == FPUT3:
         for i in range(1, m):
-            x = u[i - 1] - u[i]
-            c[i] = x * (K[i] + K3[i] * x)
+            c[i] = _f3_c(u[i - 1] - u[i], A[i], invdelta[i], K[i], K3[i], K4[i])
     elif model == FPUT4:
         for i in range(1, m):
-            x = u[i - 1] - u[i]
-            c[i] = x * (K[i] + x * (K3[i] + K4[i] * x))
+            c[i] = _f4_c(u[i - 1] - u[i], A[i], invdelta[i], K[i], K3[i], K4[i])
     else:
         for i in range(1, m):
-            c[i] = K[i] * (u[i - 1] - u[i])
+            c[i] = _ha_c(u[i - 1] - u[i], A[i], invdelta[i], K[i], K3[i], K4[i])
 
 
 @njit(**_JIT)
@@ -147,29 +143,19 @@ def _contact_forces_stiffness(model, u, A, invdelta, K, K3, K4, c, k):
     m = u.size
     if model == HERTZ:
         for i in range(1, m):
-            g, s = g_and_root((u[i - 1] - u[i]) * invdelta[i])
-            c[i] = _SIXTH * g
-            k[i] = 0.25 * s * invdelta[i]
+            c[i], k[i] = _hz_ck(u[i - 1] - u[i], A[i], invdelta[i], K[i], K3[i], K4[i])
     elif model == HERTZ_F0:
         for i in range(1, m):
-            x = max(u[i - 1] - u[i], 0.0)
-            s = math.sqrt(x)
-            c[i] = A[i] * x * s
-            k[i] = 1.5 * A[i] * s
+            c[i], k[i] = _h0_ck(u[i - 1] - u[i], A[i], invdelta[i], K[i], K3[i], K4[i])
     elif model == FPUT3:
         for i in range(1, m):
-            x = u[i - 1] - u[i]
-            c[i] = x * (K[i] + K3[i] * x)
-            k[i] = K[i] + 2.0 * K3[i] * x
+            c[i], k[i] = _f3_ck(u[i - 1] - u[i], A[i], invdelta[i], K[i], K3[i], K4[i])
     elif model == FPUT4:
         for i in range(1, m):
-            x = u[i - 1] - u[i]
-            c[i] = x * (K[i] + x * (K3[i] + K4[i] * x))
-            k[i] = K[i] + x * (2.0 * K3[i] + 3.0 * K4[i] * x)
+            c[i], k[i] = _f4_ck(u[i - 1] - u[i], A[i], invdelta[i], K[i], K3[i], K4[i])
     else:
         for i in range(1, m):
-            c[i] = K[i] * (u[i - 1] - u[i])
-            k[i] = K[i]
+            c[i], k[i] = _ha_ck(u[i - 1] - u[i], A[i], invdelta[i], K[i], K3[i], K4[i])
 
 
 @njit(**_JIT)

@@ -23,7 +23,7 @@ def sound_speed(spec: RunSpec) -> Optional[float]:
     linearized chain: sqrt(k_eff / <m>), 1/k_eff = <1/K_n>; None for F = 0 (no linear sound)."""
     from .chain import build_chain, draw_radii, model_code  # no numba: status stays quick
 
-    if spec.model == "hertz" and not spec.chain.precompression:
+    if not spec.linear_spectrum:
         return None
     ch = spec.chain  # an intensive property: 10^5 beads tell it (realization 0's radii)
     c = build_chain(draw_radii(min(ch.N, 100000), ch.alpha, spec.ensemble.seed, 0), ch.alpha,

@@ -21,6 +21,7 @@ from .files import VersionMismatch
 from ._version import __version__
 from . import observe
 from .checkpoint import Checkpoint, OutputLock, parts_folder
+from .observe.radii import NO_HASH
 from .observe.status import SUGGEST_DT_TOLERANCE
 from .spec import RunSpec, SpecError, spec_from_dict
 
@@ -188,12 +189,30 @@ def _differing_key(a: RunSpec, b: RunSpec) -> str:
     return "their specs differ"
 
 
+def check_chain(inp: RunInput, i: int, part: dict) -> None:
+    """SpecError (one line) where realization i of ``inp`` ran another chain than this code
+    draws for its spec: its recorded chain_hash (observe/radii.py) against the hash of
+    initial.make_chain.  A part that records none (a file from before chain_hash) passes."""
+    recorded = part.get("chain_hash")
+    if recorded is None or int(recorded) == NO_HASH:
+        return
+    from .initial import make_chain
+
+    drawn = make_chain(inp.ran, i).hash
+    if int(recorded) != drawn:
+        raise SpecError(f"realization {i} of '{inp.path}' ran another chain (chain hash "
+                        f"{int(recorded)}) than this granchain draws for its spec ({drawn}): "
+                        f"its realizations are not mixed with this code's; give another -o "
+                        f"PATH, or --force to compute them again")
+
+
 def import_parts(ckpt: Checkpoint, inp: RunInput, indices, have: set) -> list[int]:
     """Save the realizations ``indices`` of ``inp`` as parts of ``ckpt``; one already in
     ``have`` must be bit-equal (SpecError naming it).  Returns those saved."""
     saved = []
     for i in indices:
         part = inp.part(i)
+        check_chain(inp, i, part)
         if i in have:
             if not _same(part, ckpt.load(i)):
                 raise SpecError(f"merge: realization {i} of '{inp.path}' differs from the one "

@@ -30,7 +30,8 @@ from typing import Optional
 
 import numpy as np
 
-from .chain import HERTZ_F0, Chain
+from .chain import Chain
+from .physics.laws import linear_spectrum
 
 #: bytes of the work arrays of one band of eigenvectors (``mode_statistics``: BAND_ARRAYS
 #: arrays of N x b doubles): the modes are reduced band by band, so only O(N) per mode is kept
@@ -45,7 +46,7 @@ NO_SPECTRUM = ("chain.precompression: false (F = 0, the sonic vacuum) has no lin
 
 def check_linear(chain: Chain) -> None:
     """ValueError (one line) for a chain without a linear spectrum (F = 0)."""
-    if chain.model == HERTZ_F0:
+    if not linear_spectrum(chain.model):
         raise ValueError(NO_SPECTRUM)
 
 

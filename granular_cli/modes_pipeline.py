@@ -66,7 +66,7 @@ def modes_hash(spec: RunSpec, shapes: bool) -> str:
 
 
 def check_spectrum(spec: RunSpec) -> None:
-    if spec.model == "hertz" and not spec.chain.precompression:
+    if not spec.linear_spectrum:
         from .modes import NO_SPECTRUM
 
         raise SpecError(f"modes: {NO_SPECTRUM}")

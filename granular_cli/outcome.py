@@ -9,7 +9,8 @@ from pathlib import Path
 from typing import Optional
 
 from .errors import GranchainError
-from .names import EXIT_INTERRUPTED, EXIT_RUN_FAILED, EXIT_STORAGE, FPUT_MODELS
+from .names import EXIT_INTERRUPTED, EXIT_RUN_FAILED, EXIT_STORAGE
+from .physics.laws import with_runaway
 
 
 class RunFailure(GranchainError, RuntimeError):
@@ -132,7 +133,7 @@ class RunResult:
         """One line per blown-up realization (the run's other realizations are kept)."""
         runaway = (f", or, if it blows up at that dt too, a contact ran past the {self.model} "
                    f"potential's barrier, which no dt mends (docs/STABILITY.md): use model "
-                   f"hertz or a smaller amplitude" if self.model in FPUT_MODELS else "")
+                   f"hertz or a smaller amplitude" if self.model in with_runaway() else "")
         return [f"realization {i} blew up at t = {t:g} (energy error {e:.2e}); its later "
                 f"samples are NaN; try integration.dt: {d:g}{runaway}"
                 for i, t, e, d in self.blown_up]

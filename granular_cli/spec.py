@@ -22,8 +22,8 @@ from pydantic import (BaseModel, Field, ValidationError, create_model, field_val
 
 from . import observe
 from .errors import GranchainError
-from .names import (BACKENDS, DEFAULT_POINTS_PER_DECADE, EXIT_BAD_INPUT, FPUT_MODELS,
-                    METHOD_NAMES, MODEL_NAMES)
+from .names import (BACKENDS, DEFAULT_POINTS_PER_DECADE, EXIT_BAD_INPUT, METHOD_NAMES,
+                    MODEL_NAMES)
 from .sections import Section as _Section
 
 
@@ -236,18 +236,25 @@ class RunSpec(_Section):
             raise ValueError(f"excitation.overlap.within must leave the beads N//2 +- within "
                              f"inside 1..N: at most {max(0, min(N // 2 - 1, N - N // 2))} for "
                              f"N = {N} (got {ov.within})")
-        if self.model == "harmonic" and not self.chain.precompression:
-            raise ValueError("model: 'harmonic' needs chain.precompression: true "
-                             "(without precompression there is no linear coupling)")
-        if self.model in FPUT_MODELS and not self.chain.precompression:
-            raise ValueError(f"model: '{self.model}' needs chain.precompression: true (it expands "
-                             "the Hertz force about the precompression; there is no expansion "
-                             "about F = 0)")
+        self.law.form_for(self.chain.precompression)  # a law that needs F > 0 says why
         for row in observe.active(self):  # each observable checks its own section
             row.check(self)
         return self
 
     # -- derived -----------------------------------------------------------------------------
+    @property
+    def law(self):
+        """The contact law of ``model`` (physics/laws/)."""
+        from .physics.laws import law
+
+        return law(self.model)
+
+    @property
+    def linear_spectrum(self) -> bool:
+        """Whether the chain linearized at rest has a spectrum (normal modes, a sound speed):
+        the law's answer for chain.precompression (not the sonic vacuum)."""
+        return self.law.has_linear_spectrum(self.chain.precompression)
+
     @property
     def site(self) -> int:
         """The excited bead n0 (1-based, walls are 0 and N+1)."""

@@ -17,7 +17,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from .chain import HERTZ_F0, Chain
+from .chain import Chain
+from .physics.laws import linear_spectrum
 from .integrators import CORRECTOR, DRIFT, Method, get_method
 
 
@@ -118,7 +119,7 @@ class DtLimit:
 def dt_limit(chain: Chain, u: np.ndarray, method: str) -> DtLimit | None:
     """The dt limits of ``method`` on ``chain`` linearized at ``u``; None without stiffness
     (F = 0 at rest has no linear waves: there only the blow-up check guards the run)."""
-    if chain.model == HERTZ_F0 and not np.any(u):
+    if not linear_spectrum(chain.model) and not np.any(u):
         return None
     lo, hi = omega_max_bounds(chain, u)
     if hi == 0.0:

@@ -181,15 +181,18 @@ class _Assembly:
         names = [v.name for v in scalars] + [n for n in RECORD if n != "dt_to_try"]
         fill = {v.name: v.fill for v in scalars}
         fill["dt_used"] = self.spec.integration.dt
+        # integers (a chain's hash) stay integers: a float holds only 53 of their 64 bits
+        exact = {v.name: np.dtype(v.dtype) for v in scalars if np.dtype(v.dtype).kind in "iu"}
         scal = {k: [] for k in names + ["err"]}
         for i in self.real:  # one opening of each part
             got = self.src.members(i, names + ["energy_error"])
             for k in names:
-                scal[k].append(float(got.get(k, fill.get(k, np.nan))))
+                value = got.get(k, fill.get(k, np.nan))
+                scal[k].append(int(value) if k in exact else float(value))
             e = np.asarray(got["energy_error"])
             with np.errstate(invalid="ignore"):
                 scal["err"].append(np.nanmax(np.where(np.isnan(e), -1.0, e)) if e.size else -1.0)
-        col = {k: np.array(v, dtype=np.float64) for k, v in scal.items()}
+        col = {k: np.array(v, dtype=exact.get(k, np.float64)) for k, v in scal.items()}
         self.put("blow_up_time", col["blow_up_time"])
         for v in scalars:
             self.put(v.name, col[v.name])

@@ -248,6 +248,8 @@ def _paired_runs(R=64, seed=3, curve=0.0, spread=0.05, **over_b):
     of B as 3 t^(s_i - d_i) 10^(-curve (log10 t)^2), d_i = 0.1 + spread N(0, 1).  With
     curve = 0, beta_A - beta_B over any set of realizations is exactly the mean of their d_i
     (beta is linear in <log10 m2> and exact on a straight line).  Returns A, B, d."""
+    from granular_cli.initial import make_chain
+
     g = np.random.default_rng(seed)
     slopes = 1.0 + 0.2 * g.standard_normal(R)
     d = 0.1 + spread * g.standard_normal(R)
@@ -255,10 +257,12 @@ def _paired_runs(R=64, seed=3, curve=0.0, spread=0.05, **over_b):
     for b, over in ((False, {}), (True, over_b)):
         spec = spec_from_dict(small_spec(**{**LONG, "ensemble.realizations": R, **over}))
         t = make_schedule(spec).samples * spec.integration.dt
+        chains = [make_chain(spec, i) for i in range(R)]  # the chains the runs would draw
         res = {i: {"m2": 3.0 * t ** (s - d[i]) * 10 ** (-curve * np.log10(t) ** 2) if b
                    else t ** s, "participation": 10 + 0 * t,
                    "center_energy": 1 + 0 * t, "energy": 1 + 0 * t, "energy_error": 0 * t,
-                   "radii": np.ones(spec.chain.N + 2)} for i, s in enumerate(slopes)}
+                   "radii": chains[i].radii, "chain_hash": np.array(chains[i].hash)}
+               for i, s in enumerate(slopes)}
         runs.append(build_dataset(spec, res))
     return runs[0], runs[1], d
 
@@ -437,9 +441,12 @@ def test_paired_difference_drops_a_blown_up_realization_from_both():
     assert c["realizations"] == 5 and c["diff_last"] == pytest.approx(d[keep].mean(), abs=1e-9)
 
 
-@pytest.mark.parametrize("over, what", [({"ensemble.seed": 8}, "seed 7 against 8"),
-                                         ({"chain.alpha": 1.5}, "alpha 2.0 against 1.5"),
-                                         ({"chain.N": 60}, "N 50 against 60"),
+OTHER_CHAINS = "not the same chains: realization 0 has another chain hash"
+
+
+@pytest.mark.parametrize("over, what", [({"ensemble.seed": 8}, OTHER_CHAINS),
+                                         ({"chain.alpha": 1.5}, OTHER_CHAINS),
+                                         ({"chain.N": 60}, OTHER_CHAINS),
                                          ({"integration.t_max": 5e3}, "t_max 10000.0 against 5000.0")])
 def test_paired_difference_refuses_runs_of_other_chains(over, what):
     from granular_cli.analysis import AnalysisError, compare_paired
@@ -447,6 +454,30 @@ def test_paired_difference_refuses_runs_of_other_chains(over, what):
     a, b, _ = _paired_runs(R=8, **over)
     with pytest.raises(AnalysisError, match=what):
         compare_paired(a, b, AnalysisParams(n_bootstrap=10))
+
+
+def test_paired_difference_asks_the_chains_not_the_specs():
+    """Equal seed, N and alpha but other chains (one realization's radii changed, as a turn by
+    excitation.overlap changes them) are refused, naming the realization; the same chains run
+    by another law pair (the hash is the beads', whatever the law); files without chain_hash
+    are compared by their radii."""
+    from granular_cli.analysis import AnalysisError, compare_paired
+
+    a, b, _ = _paired_runs(R=8)
+    h = b["chain_hash"].values.copy()
+    h[3] += 1
+    with pytest.raises(AnalysisError, match="realization 3 has another chain hash .1 of 8"):
+        compare_paired(a, b.assign(chain_hash=("realization", h)), AnalysisParams(n_bootstrap=10))
+    a2, b2, _ = _paired_runs(R=8, model="harmonic")
+    assert np.array_equal(a2["chain_hash"].values, b2["chain_hash"].values)
+    assert compare_paired(a2, b2, AnalysisParams(n_bootstrap=10))["realizations"] == 8
+    old_a, old_b = a.drop_vars("chain_hash"), b.drop_vars("chain_hash")
+    assert compare_paired(old_a, old_b, AnalysisParams(n_bootstrap=10))["realizations"] == 8
+    r = old_b["radii"].values.copy()
+    r[5, 7] *= 1.001
+    with pytest.raises(AnalysisError, match="realization 5 has another radii"):
+        compare_paired(old_a, old_b.assign(radii=(("realization", "bead"), r)),
+                       AnalysisParams(n_bootstrap=10))
 
 
 def test_paired_difference_refuses_other_realizations():

@@ -21,8 +21,8 @@ def paired_beta_difference(t: np.ndarray, log10_m2_a: np.ndarray, log10_m2_b: np
                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(log10 t grid, beta_a - beta_b, its band low, high) for two ensembles of the same chains.
 
-    Row i of both arrays must be the same realization (the same radii: seed, N and alpha
-    equal), run two ways (two kinds of excitation, two amplitudes), sampled at the same times
+    Row i of both arrays must be the same realization (the same chain: compare_paired checks
+    their chain hashes), run two ways (two kinds of excitation, two amplitudes), sampled at the same times
     t.  The bootstrap resamples the rows of both together (one index draw for both), so
     whatever the two runs share chain by chain cancels in the difference: where their
     chain-to-chain variations are positively correlated, its band is narrower than the two
@@ -46,7 +46,8 @@ def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[Analysis
     at t_max (one-sided, as ``beta_last``) and where the centred fits last apply (as
     ``beta_centered``).
 
-    The runs must share seed, N and alpha (their specs), the realization indices and the
+    The runs must hold the same chains (``check_same_chains``: each realization's chain hash,
+    whatever the specs say), the realization indices and the
     sample times (so dt, t_max and output.points_per_decade too: of the amplitude map's
     points, the two kinds pair at 9 of the 13 grid amplitudes and at the two `_cross` ones; at
     0.215, 0.464, 46.4 and 100 their dt differ); a realization that blew up in either is left
@@ -63,12 +64,6 @@ def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[Analysis
     for ds, name in ((ds_a, names[0]), (ds_b, names[1])):
         check_run(ds, name)
     sa, sb = yaml.safe_load(ds_a.attrs["spec"]), yaml.safe_load(ds_b.attrs["spec"])
-    for what, va, vb in (("seed", sa["ensemble"].get("seed"), sb["ensemble"].get("seed")),
-                         ("N", sa["chain"]["N"], sb["chain"]["N"]),
-                         ("alpha", sa["chain"].get("alpha"), sb["chain"].get("alpha"))):
-        if va != vb:
-            raise AnalysisError(f"{names[0]} and {names[1]} are not the same chains: {what} "
-                                f"{va} against {vb} (pairing needs equal seed, N and alpha)")
     ra, rb = ds_a["realization"].values, ds_b["realization"].values
     if not np.array_equal(ra, rb):
         k = next((i for i in range(min(ra.size, rb.size)) if ra[i] != rb[i]), min(ra.size, rb.size))
@@ -76,6 +71,7 @@ def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[Analysis
                  if k < min(ra.size, rb.size) else f"{ra.size} against {rb.size} realizations")
         raise AnalysisError(f"{names[0]} and {names[1]} hold different realizations ({first}); "
                             f"pairing needs the same indices")
+    check_same_chains(ds_a, ds_b, names)
     t = ds_a["time"].values.astype(np.float64)
     if not np.array_equal(t, ds_b["time"].values):
         ia, ib = sa["integration"], sb["integration"]
@@ -108,6 +104,31 @@ def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[Analysis
         if pos.sum() >= need:
             out.update(_paired_mean("log10_lyapunov", np.log10(la[pos]), np.log10(lb[pos]), p))
     return out
+
+
+def check_same_chains(ds_a: xr.Dataset, ds_b: xr.Dataset, names: tuple[str, str]) -> None:
+    """AnalysisError (one line) unless row k of both runs is the same chain, for every k: their
+    ``chain_hash`` equal (the beads' radii, masses and Hertz constants, physics/chain.py), or
+    for files that record none, their ``radii`` equal.  Whatever the two specs say of seed, N
+    and alpha: two chains of equal spec may differ (excitation.overlap turns them; a kind of
+    chain draws more than radii), two of unequal spec may not."""
+    ra = ds_a["realization"].values
+    if "chain_hash" in ds_a and "chain_hash" in ds_b:
+        ha, hb = ds_a["chain_hash"].values, ds_b["chain_hash"].values
+        differ = np.flatnonzero(ha != hb)
+        what = "chain hash"
+    else:  # files from before chain_hash: their beads' radii
+        xa, xb = ds_a["radii"].values, ds_b["radii"].values
+        if xa.shape != xb.shape:
+            raise AnalysisError(f"{names[0]} and {names[1]} are not the same chains: "
+                                f"{xa.shape[1] - 2} against {xb.shape[1] - 2} beads; pairing "
+                                f"needs the same chains")
+        differ = np.flatnonzero(np.any(xa != xb, axis=1))
+        what = "radii"
+    if differ.size:
+        raise AnalysisError(f"{names[0]} and {names[1]} are not the same chains: realization "
+                            f"{ra[differ[0]]} has another {what} ({differ.size} of {ra.size} "
+                            f"differ); pairing needs the same chains")
 
 
 def _paired_mean(name: str, a: np.ndarray, b: np.ndarray, params: AnalysisParams) -> dict:

@@ -9,6 +9,7 @@ from typing import Sequence
 import numpy as np
 import xarray as xr
 
+from ..physics.laws import LAWS
 from .chaos import CHAOS_SLOPE
 from .profiles import ETA_NARROW_FACTOR
 
@@ -18,7 +19,9 @@ def run_label(attrs: dict) -> str:
     model = attrs.get("model", "?")
     amp = attrs.get("amplitude", float("nan"))
     sym = "u" if attrs.get("excitation") == "displacement" else "u̇"
-    parts = [{"hertz": "Hertz"}.get(model, model), f"α={attrs.get('alpha', float('nan')):g}"]
+    law = LAWS.get(model)  # a law this code does not know: its name as written
+    linear = law is not None and law.linear  # the amplitude scales out of a linear chain
+    parts = [law.label if law else model, f"α={attrs.get('alpha', float('nan')):g}"]
     which = ""  # a mode excitation: the mode asked for, by index or frequency
     if "excitation_mode" in attrs:
         which = f" k={int(attrs['excitation_mode'])}"
@@ -29,8 +32,8 @@ def run_label(attrs: dict) -> str:
         parts.append(f"{'mode' + which if kind == 'mode' else kind} "
                      f"E={float(attrs['energy']):g}")
     elif attrs.get("excitation") == "mode":  # one normal mode, largest displacement a
-        parts.append(f"mode{which} a={amp:g}" if model != "harmonic" else f"mode{which}")
-    elif model != "harmonic":
+        parts.append(f"mode{which}" if linear else f"mode{which} a={amp:g}")
+    elif not linear:
         parts.append(f"{sym}={amp:g}")
     else:
         parts.append("displacement" if sym == "u" else "momentum")

@@ -19,7 +19,7 @@ class ExcitedMode(Observable):
 
     def check(self, spec):
         ex, c = spec.excitation, spec.chain
-        if spec.model == "hertz" and not c.precompression:
+        if not spec.linear_spectrum:
             raise ValueError("excitation.kind mode: chain.precompression: false (F = 0, the "
                              "sonic vacuum) has no linear spectrum; use F > 0 or another kind")
         if ex.mode is not None and not 1 <= ex.mode <= c.N:
@@ -52,7 +52,7 @@ class ExcitedSite(Observable):
         return spec.excitation.overlap is not None
 
     def check(self, spec):
-        if not spec.chain.precompression:
+        if not spec.linear_spectrum:
             raise ValueError("excitation.overlap: chain.precompression: false (F = 0) has no "
                              "linear spectrum to choose a bead by; use F > 0 or "
                              "excitation.site")

@@ -26,7 +26,7 @@ class ModesSpec(Section):
 
 
 def _no_spectrum(spec) -> None:
-    if spec.model == "hertz" and not spec.chain.precompression:
+    if not spec.linear_spectrum:
         raise ValueError("observe.modes: chain.precompression: false (F = 0, the sonic vacuum) "
                          "has no linear spectrum, hence no modes; use F > 0")
 
