@@ -54,6 +54,8 @@ DECISION = (
 )
 #: Hertz's wall time over the model's, the paper-scale point (u = 0.1, N = 2e4, t_max = 1e4)
 SPEEDUP = {n: LAWS[n].advice.speedup for n in CHEAPEST_FIRST}
+#: the law the others are measured against: the dearest, Hertz's (speed-up 1)
+REFERENCE = CHEAPEST_FIRST[-1]
 #: the amplitude (u or u̇) from which an FPUT chain's realizations may run away past its
 #: potential's barrier: the smallest threshold bisected over five realizations, rounded down
 #: (docs/STABILITY.md, "The runaway of the FPUT chains")
@@ -86,7 +88,7 @@ class Advice:
         (b0, p0), (b1, p1) = TOLERANCES
         m0, m1 = self.models
         scene = f"model: at {sym} = {self.amplitude:g} ({self.kind}, α = 2, F > 0)"
-        if m0 == m1 == "hertz":
+        if m0 == m1 == REFERENCE:
             return (f"{scene} no cheaper model agrees with Hertz within {b0:g} in β / "
                     f"{p0:.0%} in ⟨P⟩*, nor within {b1:g} / {p1:.0%}: hertz ({DOC})")
         return (f"{scene} the cheapest that agrees with Hertz is {m0}{_speed(m0)} within "
@@ -131,7 +133,7 @@ def _ratio(fast: str, slow: str) -> str:
 
 
 def _speed(model: str) -> str:
-    return "" if model == "hertz" else f" ({SPEEDUP[model]:.2f}× faster)"
+    return "" if model == REFERENCE else f" ({SPEEDUP[model]:.2f}× faster)"
 
 
 def models_at(kind: str, amplitude: float) -> tuple:

@@ -609,3 +609,30 @@ def test_a_run_file_of_another_version_is_not_grown_nor_merged(tmp_path):
                                     str(tmp_path / "m.nc")])
     assert res.exit_code == 2 and "0.0.9" in one_error_line(res.output)
     assert out.read_bytes() == before and not (tmp_path / "m.nc").exists()
+
+
+def test_a_run_file_of_other_chains_is_not_grown_nor_merged(tmp_path):
+    """A realization whose recorded chain (chain_hash) is not the one this code draws for its
+    spec is never mixed in: growing or merging the file is refused in one line naming the
+    realization (exit 2), nothing overwritten; the recorded hashes are those of the chains."""
+    from granular_cli.initial import make_chain
+
+    out = tmp_path / "run.nc"
+    run(spec(3), output=out, n_jobs=1, progress=False)
+    with netCDF4.Dataset(out) as nc:
+        recorded = [int(h) for h in nc.variables["chain_hash"][:]]
+    assert recorded == [make_chain(spec(3), i).hash for i in range(3)]
+    with netCDF4.Dataset(out, "a") as nc:
+        nc.variables["chain_hash"][1] = recorded[1] + 1  # realization 1: another chain
+    before = out.read_bytes()
+    f = tmp_path / "spec5.yaml"
+    f.write_text(yaml.safe_dump(small_spec(**{**BASE, "ensemble.realizations": 5})))
+    res = CliRunner().invoke(main, ["run", str(f), "-o", str(out), "-j", "1", "-q"])
+    assert res.exit_code == 2
+    line = one_error_line(res.output)
+    assert "realization 1 of" in line and "another chain" in line and "not mixed" in line
+    other = run(spec(3), output=tmp_path / "b.nc", n_jobs=1, progress=False).path
+    res = CliRunner().invoke(main, ["merge", str(out), str(other), "-o",
+                                    str(tmp_path / "m.nc")])
+    assert res.exit_code == 2 and "another chain" in one_error_line(res.output)
+    assert out.read_bytes() == before and not (tmp_path / "m.nc").exists()
