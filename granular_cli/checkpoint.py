@@ -245,10 +245,6 @@ class Checkpoint:
         return load_verified(self._part(i), "part", i, self.hashes())
 
     # -- stop requests (SIGINT/SIGTERM): a file, seen by every worker, local or on Dask ------
-    @property
-    def stop_file(self) -> Path:
-        return self.folder / self.STOP
-
     def request_stop(self, name: str = STOP) -> None:
         try:
             (self.folder / name).touch()
@@ -483,7 +479,7 @@ class StopOnSignals(OnSignals):
 class RaiseOnSignals(OnSignals):
     """Outside the computation (dt pilots, scanning, assembly): a signal raises Interrupted at
     once (a half-written file is removed; parts are kept), so the exit code is 5 there too.
-    pipeline._compute's StopOnSignals takes over while realizations run."""
+    executor.execute's StopOnSignals takes over while realizations run."""
 
     def _handler(self, signum, frame):
         from .outcome import Interrupted

@@ -29,7 +29,6 @@ kernels unpack them on entry, the loop kernels (``_contact_forces`` ...) take pl
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np

@@ -31,7 +31,7 @@ from numba import njit
 
 from .chain import ChainArrays
 from .forces import Deviation, Scratch, corrector, drift, kick, kick_tangent
-from .names import METHOD_NAMES
+from .names import METHOD_NAMES, TANGENT_METHODS
 
 #: stage kinds (compile-time constants in the kernels)
 DRIFT, KICK, CORRECTOR = 0, 1, 2
@@ -79,9 +79,11 @@ class Method:
     def __post_init__(self):
         if self.kinds != tuple(reversed(self.kinds)) or len(self.kinds) < 3:
             raise ValueError(f"method {self.name}: the stage table must be palindromic")
-
-    def coefficient_sum(self, kind: int) -> float:
-        return float(sum(c for k, c in zip(self.kinds, self.coefs) if k == kind))
+        for kind, what in ((DRIFT, "drift"), (KICK, "kick")):  # consistent: one step is dt
+            total = sum(c for k, c in zip(self.kinds, self.coefs) if k == kind)
+            if abs(total - 1.0) > 1e-12:
+                raise ValueError(f"method {self.name}: its {what} coefficients sum to "
+                                 f"{total:.15g}, not 1")
 
     def force_evaluations_per_step(self) -> int:
         """Force evaluations per step with merged end stages (a corrector counts as one)."""
@@ -134,6 +136,11 @@ _TABLE = {
                        "Yoshida 1990 / Forest & Ruth 1990"),
 }
 METHODS = {name: _TABLE[name] for name in METHOD_NAMES}  # the names: names.py, defined once
+#: names.TANGENT_METHODS (read by the spec without numba) follows from the stage kinds: the
+#: methods without a corrector, whose every stage has its tangent map (_stage)
+if TANGENT_METHODS != tuple(n for n, m in METHODS.items() if CORRECTOR not in m.kinds):
+    raise ImportError(f"names.TANGENT_METHODS {TANGENT_METHODS} is not the methods without a "
+                      f"corrector")
 
 
 def get_method(name: str) -> Method:

@@ -20,9 +20,9 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Callable
 
-from .checkpoint import Checkpoint, OutputLock, StateStore, StopOnSignals
+from .checkpoint import Checkpoint, OutputLock, StateStore
 from .claims import Claims
-from .outcome import Interrupted, RunFailure, RunResult
+from .outcome import Interrupted, RunResult
 from .spec import RunSpec
 
 POLL_S = 0.5  # seconds between two looks at the parts and claims while waiting for others
@@ -75,7 +75,7 @@ def _work(ran: RunSpec, missing: list, ckpt: Checkpoint, claims: Claims, states:
     """Claim up to n_jobs of the realizations ``missing`` (those of no live claim) and compute
     them, saving each part and releasing its claim as it arrives; False if none was free."""
     from .backends import iter_realizations, resolve_n_jobs
-    from .realization import EnergyToleranceError
+    from .executor import execute
 
     jobs = resolve_n_jobs(opts.n_jobs, len(missing)) if opts.backend == "loky" else len(missing)
     mine = []
@@ -89,30 +89,12 @@ def _work(ran: RunSpec, missing: list, ckpt: Checkpoint, claims: Claims, states:
                 mine.append(i)
     if not mine:
         return False
-    with StopOnSignals(on_stop=lambda: ckpt.request_stop(stop_name)) as stop:
-        gen = iter_realizations(ran, mine, jobs, opts.strict, opts.backend, opts.scheduler,
-                                states)
-        try:
-            for i, res in gen:
-                if res is not None:
-                    ckpt.save(i, res)
-                    computed.append(i)
-                claims.release(i)
-        except EnergyToleranceError as exc:
-            raise RunFailure(str(exc)) from None
-        except OSError:
-            raise
-        except Exception:
-            if not stop.requested:
-                raise
-        finally:
-            gen.close()
-            for i in mine:
-                claims.release(i)
-            if stop.requested:
-                ckpt.clear_stop(stop_name)
-    if stop.requested:
-        raise Interrupted(f"stopped by {stop.requested} (--join: this process's unfinished "
+    saved, stopped = execute(lambda todo: iter_realizations(
+        ran, todo, jobs, opts.strict, opts.backend, opts.scheduler, states),
+        mine, ckpt, claims=claims, stop_name=stop_name)
+    computed.extend(saved)
+    if stopped:
+        raise Interrupted(f"stopped by {stopped} (--join: this process's unfinished "
                           f"realizations saved their states and were released; the other "
                           f"processes take them over, or run the same command again)")
     return True

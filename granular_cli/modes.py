@@ -415,4 +415,9 @@ def spectral_entropy(E: np.ndarray) -> float:
 def mode_fraction(E: np.ndarray) -> float:
     """xi = e^S / N: the effective fraction of modes that share the energy (1: all equally;
     e^(gamma - 1) ~ 0.655: thermal equipartition)."""
-    return float(np.exp(spectral_entropy(E)) / np.asarray(E).size)
+    return fraction_of_entropy(spectral_entropy(E), np.asarray(E).size)
+
+
+def fraction_of_entropy(S: float, N: int) -> float:
+    """xi = e^S / N from the spectral entropy S of N modes (mode_fraction's last step)."""
+    return float(np.exp(S) / N)

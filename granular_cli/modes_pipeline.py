@@ -8,8 +8,6 @@ file written atomically with the spec and its hash; then its analysis (analysis/
 from __future__ import annotations
 
 import datetime as _dt
-import hashlib
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Optional, Union
@@ -17,10 +15,9 @@ from typing import Callable, Optional, Union
 import numpy as np
 
 from ._version import __version__
+from .identity import MODES_FORMAT, modes_hash  # noqa: F401 (MODES_FORMAT: its home was here)
 from .spec import RunSpec, SpecError, load_spec
 
-#: the layout of a modes file (part of its hash: a file of another layout is not reused)
-MODES_FORMAT = 1
 MODES_TITLE = "granchain normal modes"
 
 #: name -> (dims, units, long_name) of the variables of a modes file
@@ -48,21 +45,6 @@ def default_modes_path(spec: RunSpec) -> Path:
     results/run_modes.nc."""
     p = Path(spec.output.path)
     return p.with_name(p.stem + "_modes.nc")
-
-
-def modes_hash(spec: RunSpec, shapes: bool) -> str:
-    """sha256 of what the numbers of a modes file depend on: the chain section, the seed, the
-    number of realizations, whether it holds the shapes, and excitation.overlap with the kind
-    where given (it turns the chains); the model does not matter: harmonic and Hertz with
-    F > 0 share the spectrum."""
-    d = spec.model_dump(mode="json")
-    key = {"chain": d["chain"], "seed": d["ensemble"]["seed"],
-           "realizations": d["ensemble"]["realizations"], "shapes": bool(shapes),
-           "format": MODES_FORMAT}
-    if spec.excitation.overlap is not None:  # the chains are turned: the bead it picks, its kind
-        key["overlap"] = d["excitation"]["overlap"]
-        key["overlap_kind"] = spec.excitation.kind
-    return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()
 
 
 def check_spectrum(spec: RunSpec) -> None:
@@ -147,19 +129,25 @@ def modes_of_realization(spec: RunSpec, i: int, shapes: bool = False) -> dict:
     return out
 
 
-def _task(spec: RunSpec, i: int, shapes: bool):
+def _task(spec: RunSpec, i: int, shapes: bool, stop_file: Optional[str] = None):
+    """(i, its modes), or (i, None) once a stop was requested (the checkpoint's stop file)."""
+    import os
+
+    if stop_file is not None and os.path.exists(stop_file):
+        return i, None
     return i, modes_of_realization(spec, i, shapes)
 
 
-def _iter(spec: RunSpec, todo: list, n_jobs: int, shapes: bool):
+def _iter(spec: RunSpec, todo: list, n_jobs: int, shapes: bool,
+          stop_file: Optional[str] = None):
     if n_jobs == 1:
         for i in todo:
-            yield _task(spec, i, shapes)
+            yield _task(spec, i, shapes, stop_file)
         return
     from joblib import Parallel, delayed
 
     yield from Parallel(n_jobs=n_jobs, return_as="generator_unordered")(
-        delayed(_task)(spec, i, shapes) for i in todo)
+        delayed(_task)(spec, i, shapes, stop_file) for i in todo)
 
 
 # -- the file ----------------------------------------------------------------------------------
@@ -268,6 +256,7 @@ def modes_of(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]]
 
     from .backends import Progress, resolve_n_jobs
     from .checkpoint import Checkpoint, OutputLock, remove_stale_temps
+    from .executor import execute
     from .outcome import Interrupted, storage_failure
     from .store import check_writable, write_atomic
 
@@ -299,18 +288,21 @@ def modes_of(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]]
                                 f"is bad ({why}); recomputing it")
             resumed = len(done)
             todo = [i for i in range(R) if i not in done]
+            stop_file = str(ckpt.folder / ckpt.STOP)
+            stopped = "an interruption"
             try:
                 with Progress(R, resumed, progress, "granchain modes",
                               "writing the modes file...") as bar:
-                    for i, res in _iter(spec, todo, resolve_n_jobs(jobs, len(todo) or 1),
-                                        shapes):
-                        ckpt.save(i, res)
-                        done.add(i)
-                        bar.update(1)
-            except KeyboardInterrupt:
-                raise Interrupted(f"stopped after {len(done)} of {R} realizations (kept in "
-                                  f"{ckpt.folder}); run the same command again to resume") \
-                    from None
+                    saved, stopped = execute(lambda todo: _iter(
+                        spec, todo, resolve_n_jobs(jobs, len(todo) or 1), shapes, stop_file),
+                        todo, ckpt, bar=bar)
+            except KeyboardInterrupt:  # a second SIGINT: what was saved is kept
+                pass
+            done |= ckpt.present() & set(range(R))
+            if len(done) < R:
+                raise Interrupted(f"stopped by {stopped or 'an interruption'} after "
+                                  f"{len(done)} of {R} realizations (kept in {ckpt.folder}); "
+                                  f"run the same command again to resume")
             ds = _dataset(spec, ckpt, R, shapes, h)
             write_atomic(ds, path)
             ckpt.remove()

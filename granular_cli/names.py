@@ -5,8 +5,9 @@ The tables keyed by these names (integrators.METHODS, plots.KINDS) are built fro
 name here without its table entry fails at import, and an entry without a name is never used.
 """
 
-#: contact laws (spec key ``model``; chain.py's model codes, docs/MODEL.md §1, §7): Hertz (Eq. 1),
-#: the linearized chain (Eq. 5) and the Hertz force expanded about the precompression
+#: contact laws (spec key ``model``; one module each in physics/laws/, which checks its list
+#: against this one; docs/MODEL.md §1, §7): Hertz (Eq. 1), the linearized chain (Eq. 5) and the
+#: Hertz force expanded about the precompression
 FPUT_MODELS = ("fput3", "fput4")
 MODEL_NAMES = ("hertz", "harmonic") + FPUT_MODELS
 #: splitting integrators (integrators.py; docs/MODEL.md §4, docs/ACCURACY.md)
@@ -15,12 +16,10 @@ METHOD_NAMES = ("SABA2C", "SABA2", "ABA2", "ABA864", "YOSHIDA4")
 TANGENT_METHODS = ("SABA2", "ABA2", "ABA864", "YOSHIDA4")
 #: where realizations run: a local process pool, or a Dask distributed cluster
 BACKENDS = ("loky", "dask")
-#: figure kinds of granchain plot (plots.py)
+#: figure kinds of granchain plot (plots/)
 PLOT_KINDS = ("m2", "beta", "participation", "pstar", "amplitude", "center", "profile", "gaps",
               "spacetime", "velocity", "lyapunov", "dvd", "spectrum", "equipartition",
               "mode_energy")
-#: the plot kinds of mode space (docs/MODES.md); spectrum draws the analysis of a modes file
-MODE_PLOT_KINDS = ("spectrum", "equipartition", "mode_energy")
 
 #: log-spaced samples per decade of t (output.points_per_decade) unless the spec says
 DEFAULT_POINTS_PER_DECADE = 50

@@ -14,7 +14,7 @@ import numpy as np
 from .backends import resolve_n_jobs
 from .checkpoint import (BadPart, Checkpoint, CheckpointMismatch, OutputLock, StateStore,
                          VersionMismatch, parts_folder, remove_stale_temps)
-from .checkpoint import RaiseOnSignals as _RaiseOnSignals, StopOnSignals as _StopOnSignals
+from .checkpoint import RaiseOnSignals as _RaiseOnSignals
 from .names import BACKENDS
 from .outcome import Interrupted, RunFailure, RunResult, storage_failure
 from .spec import RunSpec, SpecError, load_spec
@@ -294,38 +294,21 @@ def _compute(ran: RunSpec, todo: list, done: set, ckpt: Checkpoint, states: Stat
     """Run the realizations ``todo``, saving each part as it arrives (adds to ``done``);
     ``total``: the realizations of the run (Interrupted if not all are done at the end)."""
     from .backends import iter_realizations, progress_bar
-    from .realization import EnergyToleranceError
+    from .executor import execute
 
     if not todo:
         return
     R = total
-    with _StopOnSignals(on_stop=ckpt.request_stop) as stop, \
-            progress_bar(R, len(done), opts.progress, opts.label,
-                         "assembling the run file...") as bar:
-        gen = iter_realizations(ran, todo, opts.n_jobs, opts.strict, opts.backend,
-                                opts.scheduler, states)
-        try:
-            for i, res in gen:  # after a stop request the rest return (i, None) at once
-                if res is None:
-                    continue
-                ckpt.save(i, res)
-                done.add(i)
-                bar.update(1)
-        except EnergyToleranceError as exc:
-            raise RunFailure(str(exc)) from None
-        except OSError:
-            raise
-        except Exception:
-            if not stop.requested:  # a worker hit by the same signal: treat as the stop
-                raise
-        finally:
-            gen.close()
-            if stop.requested:
-                ckpt.clear_stop()
+    with progress_bar(R, len(done), opts.progress, opts.label,
+                      "assembling the run file...") as bar:
+        saved, stopped = execute(lambda todo: iter_realizations(
+            ran, todo, opts.n_jobs, opts.strict, opts.backend, opts.scheduler, states),
+            todo, ckpt, bar=bar)
+    done.update(saved)
     if len(done) < R:
         saved = len(ckpt.states())
         mid = f", {saved} unfinished one(s) saved mid-way" if saved else ""
-        raise Interrupted(f"stopped by {stop.requested or 'an interruption'} after {len(done)} "
+        raise Interrupted(f"stopped by {stopped or 'an interruption'} after {len(done)} "
                           f"of {R} realizations{mid} (kept in {ckpt.folder}); run the same "
                           f"command again to resume")
 

@@ -9,8 +9,6 @@ mean-radius beads).
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 import re
 from pathlib import Path
@@ -276,49 +274,38 @@ class RunSpec(_Section):
     def to_yaml(self) -> str:
         return yaml.safe_dump(self._dump(), sort_keys=False)
 
+    # -- identity: the rules live in identity.py ----------------------------------------
     def physics_hash(self) -> str:
         """sha256 of the resolved spec without output.path: equal hashes mean equal files (the
         ``spec_hash`` of a run file; numbers alike on x86-64 machines with FMA: the user guide,
-        "Long runs").  It counts the realizations; ``realization_hash`` does not."""
-        return self._hash(self._identity())
+        "Long runs").  It counts the realizations; ``realization_hash`` does not
+        (identity.physics_hash)."""
+        from .identity import physics_hash
+
+        return physics_hash(self)
 
     def realization_hash(self) -> str:
         """sha256 of what realization i's numbers depend on besides i: the physics_hash's spec
         without ensemble.realizations and ensemble.subset (realization i of R = 100 is
         realization i of R = 200).  The identity of checkpoint parts and states, and the
-        ``realization_hash`` of a run file."""
-        d = self._identity()
-        d["ensemble"].pop("realizations", None)
-        d["ensemble"].pop("subset", None)
-        return self._hash(d)
+        ``realization_hash`` of a run file (identity.realization_hash)."""
+        from .identity import realization_hash
+
+        return realization_hash(self)
 
     def count_hashes(self, counts) -> set[str]:
         """The physics_hash of this spec with ``ensemble.realizations`` = each of ``counts``
         (None skipped) and no subset: what files made before realization_hash carried as their
-        only identity (a run or checkpoint of R realizations carried the hash of its R)."""
-        out = set()
-        for R in {c for c in counts if c is not None}:
-            d = self._identity()
-            d["ensemble"]["realizations"] = int(R)
-            d["ensemble"].pop("subset", None)
-            out.add(self._hash(d))
-        return out
+        only identity (identity.count_hashes)."""
+        from .identity import count_hashes
 
-    @staticmethod
-    def _hash(d: dict) -> str:
-        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
+        return count_hashes(self, counts)
 
     def _identity(self) -> dict:
-        d = self._dump()
-        d["output"].pop("path", None)
-        d["output"].pop("walls", None)  # what the warnings expect: not the numbers
-        d["integration"].pop("window", None)  # bit-identical output either way
-        if not d["integration"].get("retries"):  # specs from before retries keep their hash
-            d["integration"].pop("retries", None)
-        d["ensemble"].pop("backend", None)  # so is where the realizations ran
-        d["ensemble"].pop("scheduler", None)
-        d.pop("checkpoint", None)  # when states are saved does not change the numbers
-        return d
+        """The spec as plain data without what does not change a number (identity.py)."""
+        from .identity import spec_identity
+
+        return spec_identity(self)
 
 
 # -- loading ----------------------------------------------------------------------------------

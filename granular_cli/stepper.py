@@ -13,8 +13,9 @@ from typing import Optional, Union
 import numpy as np
 
 from .chain import Chain
+from .engines import DEFAULT, Engine
 from .forces import Deviation, Scratch
-from .integrators import CORRECTOR, Method, get_method, integrate_plain
+from .integrators import CORRECTOR, Method, get_method
 from .names import TANGENT_METHODS
 
 
@@ -27,15 +28,18 @@ class Stepper:
     (lo, hi) an extended initial state covers, e.g. a normal mode's, initial.support) is
     required: the window (the current [lo, hi]) starts as [start, start] (or [lo, hi]) and only
     grows, and it looks for motion only inside itself, so an excitation outside it would never
-    be integrated.
+    be integrated.  ``engine`` advances the state (engines/: the numba CPU engine unless
+    given); the stepper never calls a kernel itself.
     """
 
     CHECK_EVERY = 16  # steps between window updates
 
     def __init__(self, chain: Chain, method: Union[str, Method], dt: float, window: bool = False,
-                 start: Union[int, tuple, None] = None):
+                 start: Union[int, tuple, None] = None, engine: Optional[Engine] = None):
         m = method if isinstance(method, Method) else get_method(method)
         self.chain, self.method, self.dt = chain, m, dt
+        self.engine = engine or DEFAULT
+        self._advance = self.engine.advance_one
         n = chain.N
         if window:
             if start is None:
@@ -93,10 +97,10 @@ class Stepper:
         A followed deviation vector is renormalized afterwards if its norm left the safe
         range (Tangent.keep_safe)."""
         w = self.tangent
-        integrate_plain(self._stages, int(n_steps), float(self.dt), self._chain, u, p,
-                        self._scratch, (self.window, self._check, self._reach),  # Window
-                        (self.watch_lo, self.first_open, int(step0)),  # Watch
-                        self._none if w is None else (w.du, w.dp))  # Deviation
+        self._advance(self._stages, int(n_steps), float(self.dt), self._chain, u, p,  # a Job
+                      self._scratch, (self.window, self._check, self._reach),  # Window
+                      (self.watch_lo, self.first_open, int(step0)),  # Watch
+                      self._none if w is None else (w.du, w.dp))  # Deviation
         if w is not None:
             w.keep_safe()
 

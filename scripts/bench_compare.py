@@ -82,7 +82,8 @@ def _worker():
     import numpy as np
 
     from granular_cli import Stepper, make_chain, run_realization, spec_from_dict
-    from granular_cli.ensemble import Tangent, initial_state
+    from granular_cli.initial import initial_state
+    from granular_cli.stepper import Tangent
 
     def spec(**over):
         d = {"model": "hertz", "chain": {"N": 200, "alpha": 2.0, "precompression": True},
@@ -115,8 +116,10 @@ def _worker():
             t0 = time.perf_counter()
             out = run_realization(what, 0)
             dt = time.perf_counter() - t0
+            # the numbers of the realization (its chain_hash is an identity, not a number)
             return dt, float(sum(np.nansum(np.abs(np.asarray(v, dtype=float)))
-                                 for v in out.values() if np.asarray(v).dtype.kind in "fiu"))
+                                 for k, v in out.items()
+                                 if k != "chain_hash" and np.asarray(v).dtype.kind in "fiu"))
         m, tangent, N, steps, chunk = what
         if N not in chains:
             s = spec(**{"chain.N": N})

@@ -16,10 +16,25 @@ from granular_cli.measures import total_energy
 @pytest.mark.parametrize("name", list(METHODS))
 def test_drift_and_kick_coefficients_each_sum_to_one(name):
     m = METHODS[name]
-    assert m.coefficient_sum(DRIFT) == pytest.approx(1.0, abs=1e-15)
-    assert m.coefficient_sum(KICK) == pytest.approx(1.0, abs=1e-15)
+    assert sum(c for k, c in zip(m.kinds, m.coefs) if k == DRIFT) == pytest.approx(1.0, abs=1e-15)
+    assert sum(c for k, c in zip(m.kinds, m.coefs) if k == KICK) == pytest.approx(1.0, abs=1e-15)
     assert list(m.kinds) == list(reversed(m.kinds))  # palindromic: time-symmetric
     assert list(m.coefs) == list(reversed(m.coefs))
+
+
+def test_an_inconsistent_table_is_no_method():
+    """Drifts or kicks that do not add up to one step are refused where the method is made."""
+    with pytest.raises(ValueError, match="BAD: its kick coefficients sum to 0.9, not 1"):
+        Method("BAD", 2, (DRIFT, KICK, DRIFT), (0.5, 0.9, 0.5), "")
+    with pytest.raises(ValueError, match="its drift coefficients sum to 1.2"):
+        Method("BAD", 2, (DRIFT, KICK, DRIFT), (0.6, 1.0, 0.6), "")
+
+
+def test_the_tangent_methods_are_those_without_a_corrector():
+    from granular_cli.names import TANGENT_METHODS
+
+    assert TANGENT_METHODS == tuple(n for n, m in METHODS.items() if CORRECTOR not in m.kinds)
+    assert TANGENT_METHODS == ("SABA2", "ABA2", "ABA864", "YOSHIDA4")
 
 
 # -- the SABA2C corrector on the harmonic oscillator q'' = -w^2 q (m = 1, p scaled by w) ----------

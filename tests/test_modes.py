@@ -412,11 +412,11 @@ def test_a_killed_modes_computation_resumes_from_its_parts(tmp_path, monkeypatch
     real = mp._task
     calls = []
 
-    def dies_at_the_third(spec, i, shapes):
+    def dies_at_the_third(spec, i, shapes, *stop_file):
         calls.append(i)
         if len(calls) == 3:
             raise KeyboardInterrupt
-        return real(spec, i, shapes)
+        return real(spec, i, shapes, *stop_file)
 
     monkeypatch.setattr(mp, "_task", dies_at_the_third)
     with pytest.raises(Interrupted, match="2 of 4"):
@@ -431,6 +431,36 @@ def test_a_killed_modes_computation_resumes_from_its_parts(tmp_path, monkeypatch
             np.testing.assert_array_equal(ds["frequency"].values[i], st.frequency)
             np.testing.assert_array_equal(ds["localization_length"].values[i],
                                           st.localization_length)
+
+
+def test_a_modes_computation_stops_on_sigterm_as_a_run_does(tmp_path, monkeypatch):
+    """granchain modes computes through the run's executor: a SIGTERM during realization 1
+    lets it finish, the others see the stop file and return at once, the parts are kept
+    (exit 5's Interrupted names the signal) and the next call resumes from them."""
+    import os
+    import signal
+
+    from granular_cli import modes_pipeline as mp
+    from granular_cli.outcome import Interrupted
+
+    spec = spec_from_dict(small_spec(**{"chain.N": 50, "ensemble.realizations": 4}))
+    out = tmp_path / "m.nc"
+    real = mp.modes_of_realization
+    calls = []
+
+    def terminated_in_the_second(spec, i, shapes=False):
+        calls.append(i)
+        if len(calls) == 2:
+            os.kill(os.getpid(), signal.SIGTERM)
+        return real(spec, i, shapes)
+
+    monkeypatch.setattr(mp, "modes_of_realization", terminated_in_the_second)
+    with pytest.raises(Interrupted, match="stopped by SIGTERM after 2 of 4"):
+        mp.modes_of(spec, out, n_jobs=1, progress=False, analyze=False)
+    assert calls == [0, 1] and not out.exists()
+    monkeypatch.setattr(mp, "modes_of_realization", real)
+    r = mp.modes_of(spec, out, n_jobs=1, progress=False, analyze=False)
+    assert r.resumed == 2 and r.status == "written"
 
 
 def test_run_analysis_and_mode_space_figures(tmp_path):

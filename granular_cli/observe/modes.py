@@ -120,12 +120,12 @@ class ModeEntropy(Observable):
                 for n in ("spectral_entropy", "mode_fraction")}
 
     def record(self, obs, out, j):
-        from ..modes import basis, spectral_entropy
+        from ..modes import basis, fraction_of_entropy, spectral_entropy
 
         E = basis(obs.chain).energies(obs.u, obs.p)
         S = spectral_entropy(E)
         out["spectral_entropy"][j] = S
-        out["mode_fraction"][j] = np.exp(S) / E.size
+        out["mode_fraction"][j] = fraction_of_entropy(S, E.size)
 
     @property
     def reducers(self):

@@ -1,0 +1,100 @@
+"""Every identity and hash rule, in one place, with its compatibility with older files.
+
+What a file's numbers depend on decides whether two files (or a file and a spec) may be mixed:
+
+- ``physics_hash(spec)``: the resolved spec without what does not change a number (output
+  path, the walls warning's expectation, the window, where realizations ran, when states are
+  saved, ``retries`` where absent) — the run file's ``spec_hash``; it counts the realizations;
+- ``realization_hash(spec)``: the same without ``ensemble.realizations`` and ``subset``
+  (realization i of R = 100 is realization i of R = 200): the identity of checkpoint parts and
+  states, and the run file's ``realization_hash``;
+- ``count_hashes(spec, counts)``: the physics_hash at other counts, which files made before
+  realization_hash carried as their only identity;
+- ``modes_hash(spec, shapes)``: what a modes file's numbers depend on (the chains, not the law);
+- the chain's hash (physics/chain.py: ``Chain.hash``, recorded per realization as
+  ``chain_hash``): the beads, whatever the law, checked by pairing, merges and growth;
+- the engine's: an engine bit-identical across machines (engines/: the numba CPU engine) adds
+  nothing, so that every file made before engines had a name keeps its hash; one that is not
+  adds its name, so that its realizations are never mixed with another engine's under one hash.
+
+Compatibility: the spec's text leaves out sections and keys added later where they are absent
+(spec.RunSpec._dump), and the identity drops ``retries`` where it is 0, so that the specs of
+earlier versions keep their text and hash (tests/test_mode_sites.py, test_tolerance.py).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Iterable, Optional
+
+# "RunSpec" (spec.py) and "Engine" (engines/base.py) are named in annotations only: the spec
+# calls these functions, so this module imports neither (no circle)
+
+#: the layout of a modes file (part of its hash: a file of another layout is not reused)
+MODES_FORMAT = 1
+
+
+def sha256_of(d: dict) -> str:
+    """The hash of a plain-data identity: sha256 of its JSON with sorted keys."""
+    return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
+
+
+def engine_identity(engine: Optional["Engine"]) -> dict:
+    """What an engine adds to an identity: nothing where its numbers are bit-identical across
+    machines (and to every other such engine), else its name."""
+    if engine is None or engine.bit_identical:
+        return {}
+    return {"engine": engine.name}
+
+
+def spec_identity(spec: "RunSpec", engine: Optional["Engine"] = None) -> dict:
+    """The resolved spec as plain data, without what does not change a number."""
+    d = spec._dump()
+    d["output"].pop("path", None)
+    d["output"].pop("walls", None)  # what the warnings expect: not the numbers
+    d["integration"].pop("window", None)  # bit-identical output either way
+    if not d["integration"].get("retries"):  # specs from before retries keep their hash
+        d["integration"].pop("retries", None)
+    d["ensemble"].pop("backend", None)  # so is where the realizations ran
+    d["ensemble"].pop("scheduler", None)
+    d.pop("checkpoint", None)  # when states are saved does not change the numbers
+    d.update(engine_identity(engine))
+    return d
+
+
+def physics_hash(spec: "RunSpec", engine: Optional["Engine"] = None) -> str:
+    return sha256_of(spec_identity(spec, engine))
+
+
+def realization_hash(spec: "RunSpec", engine: Optional["Engine"] = None) -> str:
+    d = spec_identity(spec, engine)
+    d["ensemble"].pop("realizations", None)
+    d["ensemble"].pop("subset", None)
+    return sha256_of(d)
+
+
+def count_hashes(spec: "RunSpec", counts: Iterable[Optional[int]],
+                 engine: Optional["Engine"] = None) -> set[str]:
+    out = set()
+    for R in {c for c in counts if c is not None}:
+        d = spec_identity(spec, engine)
+        d["ensemble"]["realizations"] = int(R)
+        d["ensemble"].pop("subset", None)
+        out.add(sha256_of(d))
+    return out
+
+
+def modes_hash(spec: "RunSpec", shapes: bool) -> str:
+    """sha256 of what the numbers of a modes file depend on: the chain section, the seed, the
+    number of realizations, whether it holds the shapes, and excitation.overlap with the kind
+    where given (it turns the chains); the model does not matter: harmonic and Hertz with
+    F > 0 share the spectrum."""
+    d = spec.model_dump(mode="json")
+    key = {"chain": d["chain"], "seed": d["ensemble"]["seed"],
+           "realizations": d["ensemble"]["realizations"], "shapes": bool(shapes),
+           "format": MODES_FORMAT}
+    if spec.excitation.overlap is not None:  # the chains are turned: the bead it picks, its kind
+        key["overlap"] = d["excitation"]["overlap"]
+        key["overlap_kind"] = spec.excitation.kind
+    return sha256_of(key)
