@@ -21,7 +21,7 @@ from .files import VersionMismatch
 from ._version import __version__
 from . import observe
 from .checkpoint import Checkpoint, OutputLock, parts_folder
-from .observe.radii import NO_HASH
+from .observe.radii import CHAIN_HASH, NO_HASH
 from .observe.status import SUGGEST_DT_TOLERANCE
 from .spec import RunSpec, SpecError, spec_from_dict
 
@@ -193,7 +193,7 @@ def check_chain(inp: RunInput, i: int, part: dict) -> None:
     """SpecError (one line) where realization i of ``inp`` ran another chain than this code
     draws for its spec: its recorded chain_hash (observe/radii.py) against the hash of
     initial.make_chain.  A part that records none (a file from before chain_hash) passes."""
-    recorded = part.get("chain_hash")
+    recorded = part.get(CHAIN_HASH)
     if recorded is None or int(recorded) == NO_HASH:
         return
     from .initial import make_chain

@@ -11,6 +11,7 @@ from typing import Callable, Optional, Union
 
 import numpy as np
 
+from . import observe
 from .backends import resolve_n_jobs
 from .checkpoint import (BadPart, Checkpoint, CheckpointMismatch, OutputLock, StateStore,
                          VersionMismatch, parts_folder, remove_stale_temps)
@@ -280,7 +281,7 @@ def _result_of(ds, ran: RunSpec, ckpt: Checkpoint, path: Path, wall_s: float, au
     blown = tuple((int(i), float(bt[k]), float(ds["energy_error_max"].values[k]),
                    float(ckpt.member(int(i), "dt_to_try")))
                   for k, i in enumerate(real) if np.isfinite(bt[k]))
-    walls = tuple(int(i) for k, i in enumerate(real) if np.isfinite(ds["wall_time"].values[k]))
+    walls = tuple(int(i) for i in real[observe.reached_wall(ds)])
     retried = tuple(int(i) for k, i in enumerate(real)
                     if ds["dt_used"].values[k] < ran.integration.dt)
     max_err = float(np.max(ds["energy_error_max"].values))

@@ -154,7 +154,8 @@ class Attempt:
         """Save the state (between two advances: a resumed run is bit-identical)."""
         if self.watcher is not None:
             self.watcher.watched(self.out, self.stepper.first_open, self.sched.dt)
-        saved = {k: v for k, v in self.out.items() if k != "radii"}
+        static = observe.not_in_state(self.spec)  # the chain's arrays: allocated on restore
+        saved = {k: v for k, v in self.out.items() if k not in static}
         saved.update(_u=self.u, _p=self.p, _window=self.stepper.window.copy(),
                      _step=np.array(self.step), _attempt=np.array(self.attempt),
                      _E0=np.array(self.E0))

@@ -185,11 +185,11 @@ class _Assembly:
         exact = {v.name: np.dtype(v.dtype) for v in scalars if np.dtype(v.dtype).kind in "iu"}
         scal = {k: [] for k in names + ["err"]}
         for i in self.real:  # one opening of each part
-            got = self.src.members(i, names + ["energy_error"])
+            got = self.src.members(i, names + [observe.ENERGY_ERROR])
             for k in names:
                 value = got.get(k, fill.get(k, np.nan))
                 scal[k].append(int(value) if k in exact else float(value))
-            e = np.asarray(got["energy_error"])
+            e = np.asarray(got[observe.ENERGY_ERROR])
             with np.errstate(invalid="ignore"):
                 scal["err"].append(np.nanmax(np.where(np.isnan(e), -1.0, e)) if e.size else -1.0)
         col = {k: np.array(v, dtype=exact.get(k, np.float64)) for k, v in scal.items()}

@@ -9,6 +9,7 @@ from typing import Optional
 
 import numpy as np
 
+from . import observe
 from .spec import RunSpec, SpecError
 
 #: dt: auto tries these (largest first) and keeps the largest whose pilot passes
@@ -57,7 +58,7 @@ def resolve_dt(spec: RunSpec) -> tuple[RunSpec, Optional[DtChoice]]:
         pilot.observe = type(spec.observe)()
         with np.errstate(all="ignore"):
             r = run_realization(pilot, 0)
-        err = float(np.nanmax(r["energy_error"])) if np.isnan(r["blow_up_time"]) else np.inf
+        err = float(np.nanmax(r[observe.ENERGY_ERROR])) if np.isnan(r["blow_up_time"]) else np.inf
         tried.append((dt, err))
         if np.isfinite(err) and err <= PILOT_SAFETY * tol:
             break

@@ -106,14 +106,49 @@ def test_one_list_of_kernel_modules():
     assert jitted <= set(KERNEL_MODULES), jitted - set(KERNEL_MODULES)
 
 
+#: the modules of the run's machinery and the interface: they read what observe/ declares
+DRIVER = ("realization.py", "store.py", "resources.py", "spec.py", "backends.py", "pipeline.py",
+          "join.py", "merge.py", "checkpoint.py", "executor.py", "claims.py", "files.py",
+          "outcome.py", "api.py", "cli.py", "sweep.py", "timestep.py", "calibration.py")
+
+
+def _every_observable_name() -> set:
+    """Every observable variable and observe section a run file can hold, less the driver's
+    own record (observe/status.py) and what is also a key of the spec's excitation (its
+    ``energy``: excitation.energy is the spec's and the run file's attribute)."""
+    from conftest import small_spec
+    from granular_cli import observe, spec_from_dict
+    from granular_cli.observe.status import RECORD, STATUS_VARIABLES
+    from granular_cli.spec import ExcitationSpec
+
+    everything = spec_from_dict(small_spec(**{
+        "integration.method": "ABA864", "observe.profiles": {"times": [10]},
+        "observe.gaps": {"half_width": 5, "interval": 5.0}, "observe.spacetime": {"interval": 5.0},
+        "observe.velocities": {"times": [10]}, "observe.lyapunov": {"initial": "site"},
+        "observe.dvd": {"times": [10]}}))
+    names = set(observe.all_variables()) | set(observe.all_variables(everything))
+    names |= set(observe.sections())
+    names -= set(RECORD) | {v.name for v in STATUS_VARIABLES} | set(ExcitationSpec.model_fields)
+    return names
+
+
+def _spelled(path: Path) -> set:
+    """The string constants of a module, but the names its CLI commands are given."""
+    tree = ast.parse(path.read_text())
+    commands = {id(a) for n in ast.walk(tree) if isinstance(n, ast.Call)
+                and getattr(n.func, "attr", "") == "command" for a in n.args}
+    return {n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
+            and isinstance(n.value, str) and id(n) not in commands}
+
+
 def test_only_observe_names_an_observable():
-    """The driver, the store, the estimate and the spec read what observe/ declares; none of
-    them spells an observable's section or variable."""
-    for name in ("realization.py", "store.py", "resources.py", "spec.py", "backends.py"):
-        text = (PKG / name).read_text()
-        for word in ("profiles", "gaps", "spacetime", "velocities", "lyapunov", "dvd",
-                     "energy_profile", "gap_open", "wall_time"):
-            assert f'"{word}"' not in text and f".{word}" not in text, (name, word)
+    """The driver, the store, the estimate, the spec and the interface read what observe/
+    declares; none of them spells an observable's section or variable."""
+    names = _every_observable_name()
+    assert {"m2", "radii", "chain_hash", "energy_error", "wall_time", "lyapunov"} <= names
+    for name in DRIVER:
+        spelled = _spelled(PKG / name) & names
+        assert not spelled, f"{name} spells {sorted(spelled)}: ask observe/ instead"
 
 
 def test_the_points_per_decade_default_is_stated_once():

@@ -20,11 +20,11 @@ from .lyapunov import Lyapunov
 from .modes import ModeEnergy, ModeEntropy
 from .profiles import Profiles
 from .radii import Radii
-from .series import Series
+from .series import ENERGY_ERROR, Series
 from .spacetime import Spacetime
 from .status import STATUS_VARIABLES
 from .velocities import Velocities
-from .walls import Walls
+from .walls import Walls, reached as reached_wall
 
 #: the observables, in the order their variables appear in the run file
 ROWS = (Series(), Radii(), Walls(), Profiles(), Gaps(), Spacetime(), Velocities(), Lyapunov(),
@@ -77,10 +77,16 @@ def all_variables(spec=None) -> dict:
     return out
 
 
+def not_in_state(spec) -> set:
+    """The variables a saved state leaves out (allocated from the chain again on restore)."""
+    return {v.name for r in active(spec) if not r.in_state for v in r.variables(spec)}
+
+
 def realization_dims() -> set:
     """The dimensions that index realizations (the first of every variable)."""
     return {v.dims[0] for v in all_variables().values()}
 
 
-__all__ = ["ROWS", "STATUS_VARIABLES", "Observable", "Observation", "Variable", "active",
-           "all_variables", "initial_tangent", "make_schedule", "realization_dims", "sections"]
+__all__ = ["ENERGY_ERROR", "ROWS", "STATUS_VARIABLES", "Observable", "Observation", "Variable",
+           "active", "all_variables", "initial_tangent", "make_schedule", "not_in_state",
+           "reached_wall", "realization_dims", "sections"]

@@ -77,6 +77,9 @@ class Observable:
 
     name = ""
     section: Optional[str] = None  # spec.observe.<section> that asks for it; None: always
+    #: its arrays change as the realization runs and go into a saved state; False: set once by
+    #: ``allocate`` (from the chain), rebuilt there when a saved state is restored
+    in_state = True
     Section = None  # the pydantic model of that section (sections.Section)
     dump_when_absent = True  # False: an absent section is left out of the spec's text and hash
     schedule: Optional[str] = None  # the Schedule kind of its steps; None: records nothing

@@ -8,7 +8,9 @@ import numpy as np
 
 from .base import Observable, Variable
 
-#: the hash of a part that holds none (a file written before chain_hash was recorded)
+#: the variable of the chain's hash (merges and grown runs check it) and the hash of a part that
+#: holds none (a file written before chain_hash was recorded)
+CHAIN_HASH = "chain_hash"
 NO_HASH = 0
 
 
@@ -16,18 +18,19 @@ class Radii(Observable):
     """The radii of the realization (its disorder), R_n / R, and the hash of its chain."""
 
     name = "radii"
+    in_state = False  # the chain's: allocated again when a state is restored
 
     def variables(self, spec):
         return (Variable("radii", ("realization", "bead"), "1",
                          "bead radius R_n / R (R = chain.radius_m)"),
-                Variable("chain_hash", ("realization",), "1",
+                Variable(CHAIN_HASH, ("realization",), "1",
                          "the chain's identity: the first 8 bytes of the sha256 of its radii, "
                          "1/m' and Hertz constants A' (float64), a signed integer; equal in "
                          "two files of the same beads, whatever the contact law",
                          dtype=np.int64, fill=NO_HASH))
 
     def shapes(self, spec, sched):
-        return {"radii": (spec.chain.N + 2,), "chain_hash": ()}
+        return {"radii": (spec.chain.N + 2,), CHAIN_HASH: ()}
 
     def allocate(self, spec, sched, chain):
-        return {"radii": chain.radii, "chain_hash": np.array(chain.hash, dtype=np.int64)}
+        return {"radii": chain.radii, CHAIN_HASH: np.array(chain.hash, dtype=np.int64)}

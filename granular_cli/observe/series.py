@@ -8,6 +8,10 @@ import numpy as np
 from .base import IN_ENERGY, NORMALIZED_ENERGY, Observable, Variable
 
 
+#: the relative energy error at the samples: the store's energy_error_max is its largest value
+ENERGY_ERROR = "energy_error"
+
+
 class Series(Observable):
     """m2, P, h_n0, H and the energy error at the log-spaced samples."""
 
@@ -26,7 +30,7 @@ class Series(Observable):
                      "energy fraction h_n0 = E_n0 / E at the excited bead"),
             Variable("energy", d, NORMALIZED_ENERGY,
                      "total energy H (the conserved Hamiltonian)" + IN_ENERGY),
-            Variable("energy_error", d, "1", "relative energy error |H(t) - H(0)| / H(0)"),
+            Variable(ENERGY_ERROR, d, "1", "relative energy error |H(t) - H(0)| / H(0)"),
         )
 
     def shapes(self, spec, sched):

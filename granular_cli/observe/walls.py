@@ -19,6 +19,11 @@ def wall_beads(N: int) -> np.ndarray:
     return np.unique(np.r_[np.arange(1, ws + 1), np.arange(N - ws + 1, N + 1)])
 
 
+def reached(ds) -> np.ndarray:
+    """Per realization of a run Dataset: whether its energy reached a wall (a wall_time)."""
+    return np.isfinite(ds["wall_time"].values)
+
+
 class Walls(Observable):
     """The largest wall share and the first time it passed WALL_FRACTION."""
 
