@@ -1,11 +1,19 @@
 """granchain: energy transport in one-dimensional disordered granular chains.
 
-Data path: spec (spec.py) -> chain realization (chain.py, initial.py) -> integrator
-(integrators.py over the kernels of forces.py, bound to a chain by stepper.py) + observables
-(observe/, over the kernels of measures.py) -> one realization (realization.py) -> the ensemble
-(backends.py) -> netCDF store (store.py) -> analysis (analysis/) -> plots (plots/).  The
-CLI (cli.py) only parses, validates and calls the functions exported here (api.py).
-The model and the numerics are described in docs/MODEL.md.
+The package by layer (docs/DESIGN.md):
+    interface/  spec, sections, names, errors, api, cli: what a user writes and calls
+    physics/    contact laws, kinds of chain, boundaries, the chain, its initial state, modes
+    numerics/   the kernels (forces, integrators, measures), the stepper, stability limits
+    observe/    one module per observable
+    ensemble/   one realization, the executor, backends, engines, checkpoints, claims,
+                merges, the run file, identity, sweeps
+    estimates/  time step, compute time, walls forecast, resources, model advice
+    analysis/, plots/
+Data path: interface.spec -> physics (chain realization, initial state) -> numerics (the
+stepper over the kernels) + observe -> ensemble (one realization, the realizations, the
+netCDF store) -> analysis -> plots.  The CLI only parses, validates and calls the functions exported here.
+The model and the numerics are described in docs/MODEL.md.  The modules' earlier top-level
+names (granular_cli.spec, granular_cli.realization, ...) import the same modules (MOVED).
 
 Nothing heavy is imported with the package itself: the names below are loaded on first use
 (a module ``__getattr__``), so that ``granchain --help`` answers at Python start-up speed.
@@ -16,6 +24,7 @@ on their sources, see _numba_cache.py), however they are imported.
 import importlib
 import importlib.abc
 import importlib.machinery
+import importlib.util
 import sys
 
 from ._version import __version__
@@ -60,24 +69,99 @@ class _KernelFinder(importlib.abc.MetaPathFinder):
 if not any(isinstance(f, _KernelFinder) for f in sys.meta_path):
     sys.meta_path.insert(0, _KernelFinder())
 
+#: a module's earlier top-level name -> where it lives now: ``import granular_cli.spec`` gives
+#: the very module granular_cli.interface.spec (one object under both names)
+MOVED = {
+         "spec": "interface.spec",
+         "sections": "interface.sections",
+         "names": "interface.names",
+         "errors": "interface.errors",
+         "api": "interface.api",
+         "cli": "interface.cli",
+         "realization": "ensemble.realization",
+         "backends": "ensemble.backends",
+         "executor": "ensemble.executor",
+         "pipeline": "ensemble.pipeline",
+         "join": "ensemble.join",
+         "claims": "ensemble.claims",
+         "checkpoint": "ensemble.checkpoint",
+         "files": "ensemble.files",
+         "merge": "ensemble.merge",
+         "store": "ensemble.store",
+         "outcome": "ensemble.outcome",
+         "schedule": "ensemble.schedule",
+         "sweep": "ensemble.sweep",
+         "identity": "ensemble.identity",
+         "modes_pipeline": "ensemble.modes_pipeline",
+         "engines": "ensemble.engines",
+         "timestep": "estimates.timestep",
+         "calibration": "estimates.calibration",
+         "forecast": "estimates.forecast",
+         "resources": "estimates.resources",
+         "advice": "estimates.advice",
+         "initial": "physics.initial",
+         "excite": "physics.excite",
+         "modes": "physics.modes",
+         "chain": "physics.build",
+         "forces": "numerics.forces",
+         "integrators": "numerics.integrators",
+         "measures": "numerics.measures",
+         "stepper": "numerics.stepper",
+         "stability": "numerics.stability",
+}
+
+
+class _AliasLoader(importlib.abc.Loader):
+    def __init__(self, target: str):
+        self.target = target
+
+    def create_module(self, spec):
+        return importlib.import_module(self.target)  # the module itself, under its old name
+
+    def exec_module(self, module):
+        pass
+
+    def get_code(self, fullname):  # python -m granular_cli.cli runs the module where it is
+        return compile(f"import runpy\nrunpy.run_module({self.target!r}, run_name='__main__', "
+                       f"alter_sys=True)\n", f"<{fullname}>", "exec")
+
+    def is_package(self, fullname):
+        return importlib.util.find_spec(self.target).submodule_search_locations is not None
+
+
+class _MovedFinder(importlib.abc.MetaPathFinder):
+    def find_spec(self, fullname, path, target=None):
+        head, _, rest = fullname.partition(".")
+        if head != __name__ or not rest:
+            return None
+        first, _, tail = rest.partition(".")
+        if first not in MOVED:
+            return None
+        new = ".".join([__name__, MOVED[first]] + ([tail] if tail else []))
+        return importlib.machinery.ModuleSpec(fullname, _AliasLoader(new))
+
+
+if not any(isinstance(f, _MovedFinder) for f in sys.meta_path):
+    sys.meta_path.append(_MovedFinder())  # after the path finders: only names no file has
+
 #: public name -> the submodule that defines it
 _EXPORTS = {
     "analysis": ("AnalysisError", "AnalysisParams", "analyze", "compare_paired"),
-    "api": ("Interrupted", "RunFailure", "RunResult", "analyze_files", "plot_files",
+    "interface.api": ("Interrupted", "RunFailure", "RunResult", "analyze_files", "plot_files",
             "prepare_output", "run", "run_plan", "status", "summary_table"),
-    "sweep": ("Plan", "load_plan", "select_points"),
-    "advice": ("Advice", "advise", "advice_lines"),
-    "chain": ("Chain", "Units", "build_chain", "draw_radii", "units"),
-    "backends": ("run_realizations",),
-    "initial": ("initial_state", "make_chain"),
-    "modes_pipeline": ("modes_of",),
+    "ensemble.sweep": ("Plan", "load_plan", "select_points"),
+    "estimates.advice": ("Advice", "advise", "advice_lines"),
+    "physics.build": ("Chain", "Units", "build_chain", "draw_radii", "units"),
+    "ensemble.backends": ("run_realizations",),
+    "physics.initial": ("initial_state", "make_chain"),
+    "ensemble.modes_pipeline": ("modes_of",),
     "observe": ("make_schedule",),
     "observe.lyapunov": ("initial_tangent",),
-    "realization": ("run_realization",),
-    "stepper": ("Stepper", "Tangent"),
-    "integrators": ("METHODS", "Method", "get_method"),
-    "spec": ("RunSpec", "SpecError", "load_spec", "spec_from_dict"),
-    "store": ("build_dataset", "write_atomic"),
+    "ensemble.realization": ("run_realization",),
+    "numerics.stepper": ("Stepper", "Tangent"),
+    "numerics.integrators": ("METHODS", "Method", "get_method"),
+    "interface.spec": ("RunSpec", "SpecError", "load_spec", "spec_from_dict"),
+    "ensemble.store": ("build_dataset", "write_atomic"),
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
 

@@ -17,18 +17,19 @@ from pathlib import Path
 
 #: the modules that define numba kernels (the one list: the package loads each of them inside
 #: kernel_cache(), and the cache folder is named by a hash of their sources)
-KERNEL_MODULES = ("forces", "integrators", "measures")
+KERNEL_MODULES = ("numerics.forces", "numerics.integrators", "numerics.measures")
 #: hashed with them: physics/chain.py defines no kernel (it imports without numba) but the
 #: ChainArrays they take, and the contact laws (physics/laws/: every module there) are plain
 #: functions the kernels compile in, with their model codes
-_COMPILED_IN = ("physics/chain",)
+_COMPILED_IN = ("physics.chain",)
 _COMPILED_IN_FOLDERS = ("physics/laws",)
 
 
 def kernel_sources() -> list[Path]:
     """The files whose text the compiled kernels depend on, in a fixed order."""
     here = Path(__file__).parent
-    files = [here / f"{name}.py" for name in KERNEL_MODULES + _COMPILED_IN]
+    files = [here.joinpath(*name.split(".")).with_suffix(".py")
+             for name in KERNEL_MODULES + _COMPILED_IN]
     for folder in _COMPILED_IN_FOLDERS:
         files += sorted((here / folder).glob("*.py"))
     return files
@@ -54,7 +55,7 @@ def cache_is_cold() -> bool:
     """True if no kernel of this granchain install (its sources, their folder and the numba
     version) is cached yet: the first run compiles them (~20 s)."""
     try:
-        from . import forces
+        from .numerics import forces
 
         folder = Path(forces.kick._cache._cache_path)  # numba's cache folder of the kernels
     except (ImportError, AttributeError):  # another numba layout: any cached kernel counts

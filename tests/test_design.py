@@ -55,9 +55,12 @@ def test_the_user_guide_layout_lists_every_module_and_script():
     text = (root / "docs" / "USER_GUIDE.md").read_text()
     start = text.index("\n## Layout\n")
     layout = text[start:text.index("\n## ", start + 1)]
-    modules = [p.name for p in (root / "granular_cli").glob("*.py") if not p.name.startswith("_")]
-    modules += [f"{p.name}/" for p in (root / "granular_cli").iterdir()
-                if (p / "__init__.py").exists()]  # the packages
+    pkg = root / "granular_cli"
+    modules = [p.name for p in pkg.glob("*.py") if not p.name.startswith("_")]
+    modules += [f"{p.name}/" for p in pkg.iterdir() if (p / "__init__.py").exists()]
+    for layer in ("interface", "physics", "numerics", "ensemble", "estimates"):  # each module
+        modules += [p.name for p in (pkg / layer).glob("*.py") if p.name != "__init__.py"]
+        modules += [f"{p.name}/" for p in (pkg / layer).iterdir() if (p / "__init__.py").exists()]
     scripts = [p.name for p in (root / "scripts").iterdir() if p.suffix in (".py", ".sh")]
     missing = [m for m in modules + scripts if m not in layout]
     assert not missing, f"not in the user guide's layout: {missing}"

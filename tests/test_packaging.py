@@ -38,3 +38,24 @@ def test_ci_builds_and_runs_the_wheel():
     script = (ROOT / "scripts" / "check_wheel.sh").read_text()
     for step in ("pip wheel", "-m venv", "site-packages", '"$gc" run', '"$gc" analyze'):
         assert step in script, step
+
+
+def test_the_earlier_module_names_are_the_same_modules():
+    """Every module that moved into a layer imports under its earlier top-level name as the
+    very same object (monkeypatching either patches both), and python -m runs it."""
+    import importlib
+    import subprocess
+    import sys
+
+    import granular_cli
+
+    assert len(granular_cli.MOVED) >= 36
+    for old, new in granular_cli.MOVED.items():
+        assert importlib.import_module(f"granular_cli.{old}") is \
+            importlib.import_module(f"granular_cli.{new}"), old
+    from granular_cli.spec import RunSpec
+    from granular_cli.interface.spec import RunSpec as R2
+    assert RunSpec is R2
+    out = subprocess.run([sys.executable, "-m", "granular_cli.cli", "--version"],
+                         capture_output=True, text=True, cwd="/")
+    assert out.returncode == 0 and "granchain, version" in out.stdout

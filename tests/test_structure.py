@@ -107,9 +107,12 @@ def test_one_list_of_kernel_modules():
 
 
 #: the modules of the run's machinery and the interface: they read what observe/ declares
-DRIVER = ("realization.py", "store.py", "resources.py", "spec.py", "backends.py", "pipeline.py",
-          "join.py", "merge.py", "checkpoint.py", "executor.py", "claims.py", "files.py",
-          "outcome.py", "api.py", "cli.py", "sweep.py", "timestep.py", "calibration.py")
+DRIVER = ("ensemble/realization.py", "ensemble/store.py", "estimates/resources.py",
+          "interface/spec.py", "ensemble/backends.py", "ensemble/pipeline.py",
+          "ensemble/join.py", "ensemble/merge.py", "ensemble/checkpoint.py",
+          "ensemble/executor.py", "ensemble/claims.py", "ensemble/files.py",
+          "ensemble/outcome.py", "interface/api.py", "interface/cli.py",
+          "ensemble/sweep.py", "estimates/timestep.py", "estimates/calibration.py")
 
 
 def _every_observable_name() -> set:

@@ -17,7 +17,7 @@ context    the parameters and the reducers' context (Reduction)
 reduce     the run checks, the usable realizations and ``analyze``
 """
 
-from ..errors import AnalysisError  # noqa: F401 (defined without xarray: errors.py)
+from ..interface.errors import AnalysisError  # noqa: F401 (defined without xarray: errors.py)
 from .numerics import (FD8, REDUCE_BLOCK_BYTES, band_variables, beta_curve,  # noqa: F401
                        bootstrap_band, bootstrap_beta, centred_index, derivative_fd8,
                        fit_power_law, half_window_points, log_grid, mean_over_realizations,

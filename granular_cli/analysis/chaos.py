@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..schedule import FLOOR_SLACK
+from ..ensemble.schedule import FLOOR_SLACK
 from .context import Reduction
 from .numerics import (band_variables, beta_curve, bootstrap_band, bootstrap_beta,
                        centred_index, half_window_points, mean_over_realizations, var_attrs)

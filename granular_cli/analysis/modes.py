@@ -11,8 +11,8 @@ from typing import Optional
 import numpy as np
 import xarray as xr
 
-from ..errors import AnalysisError
-from ..modes import XI_EQUIPARTITION  # e^(gamma - 1), thermal equipartition for large N
+from ..interface.errors import AnalysisError
+from ..physics.modes import XI_EQUIPARTITION  # e^(gamma - 1), thermal equipartition for large N
 from .context import AnalysisParams, Reduction
 from .numerics import REDUCE_BLOCK_BYTES, band_variables, bootstrap_band, var_attrs
 

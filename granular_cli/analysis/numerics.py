@@ -23,7 +23,7 @@ import math
 import numpy as np
 import xarray as xr
 
-from ..errors import AnalysisError
+from ..interface.errors import AnalysisError
 
 #: 8th-order central first-derivative stencil (offsets -4..4), docs/MODEL.md §6
 FD8 = np.array([1 / 280, -4 / 105, 1 / 5, -4 / 5, 0.0, 4 / 5, -1 / 5, 4 / 105, -1 / 280])

@@ -8,8 +8,8 @@ from typing import Optional
 import numpy as np
 import xarray as xr
 
-from ..errors import AnalysisError
-from ..names import DEFAULT_POINTS_PER_DECADE
+from ..interface.errors import AnalysisError
+from ..interface.names import DEFAULT_POINTS_PER_DECADE
 from .context import AnalysisParams
 from .numerics import (beta_curve, bootstrap_band, centred_index, half_window_points,
                        time_average)

@@ -11,8 +11,8 @@ import numpy as np
 import xarray as xr
 
 from .._version import __version__
-from ..errors import AnalysisError
-from ..names import DEFAULT_POINTS_PER_DECADE
+from ..interface.errors import AnalysisError
+from ..interface.names import DEFAULT_POINTS_PER_DECADE
 from .context import AnalysisParams, Reduction
 from .summary import run_label
 

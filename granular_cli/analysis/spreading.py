@@ -13,7 +13,7 @@ from typing import Optional
 
 import numpy as np
 
-from ..errors import AnalysisError
+from ..interface.errors import AnalysisError
 from .context import Reduction
 from .numerics import (band_variables, beta_curve, bootstrap_beta, centred_index,
                        half_window_points, time_average, var_attrs)

@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import Optional
 
 
-from ..schedule import Schedule, log_sample_steps
+from ..ensemble.schedule import Schedule, log_sample_steps
 from .base import Observable, Observation, Variable  # noqa: F401 (the interface)
 from .dvd import DeviationDistribution
 from .excitation import ExcitationAmplitude, ExcitedMode, ExcitedSite

@@ -55,7 +55,7 @@ class Observation:
 
     def __init__(self, spec, chain, u, p, H: float, error: float, t: float, E: np.ndarray,
                  tangent=None):
-        from ..measures import energies
+        from ..numerics.measures import energies
 
         self.spec, self.chain, self.u, self.p, self.n0 = spec, chain, u, p, spec.site
         self.H, self.error, self.t = H, error, t
@@ -67,7 +67,7 @@ class Observation:
     def moments(self) -> tuple[float, float, float]:
         """(sum_n E_n, m2 about n0, P) over beads 1..N."""
         if self._moments is None:
-            from ..measures import energy_moments
+            from ..numerics.measures import energy_moments
             self._moments = energy_moments(self.E, self.n0, 1, self.chain.N)
         return self._moments
 

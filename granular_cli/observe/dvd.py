@@ -9,8 +9,8 @@ from typing import List
 import numpy as np
 from pydantic import Field
 
-from ..schedule import to_steps
-from ..sections import Section
+from ..ensemble.schedule import to_steps
+from ..interface.sections import Section
 from .base import IN_TIME, NORMALIZED_TIME, Observable, Variable, check_times, num
 
 #: the energy's front drawn over a DVD: the outermost beads with E_n >= this * max_n E_n
@@ -57,7 +57,7 @@ class DeviationDistribution(Observable):
                 "dvd_energy_front": (sched.dvd.size, 2)}
 
     def record(self, obs, out, j):
-        from ..measures import deviation_weights, front_edges
+        from ..numerics.measures import deviation_weights, front_edges
 
         xi = deviation_weights(obs.tangent.du, obs.tangent.dp)
         out["dvd"][j] = xi / xi.sum()

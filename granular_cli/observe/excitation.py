@@ -36,7 +36,7 @@ class ExcitedMode(Observable):
         )
 
     def allocate(self, spec, sched, chain):
-        from ..modes import choose_mode
+        from ..physics.modes import choose_mode
 
         k, w = choose_mode(chain, spec.excitation.mode, spec.excitation.frequency)
         return {"excited_mode": np.array(float(k)), "excited_frequency": np.array(w)}
@@ -91,11 +91,11 @@ class ExcitationAmplitude(Observable):
                          f"{what}"),)
 
     def allocate(self, spec, sched, chain):
-        from ..excite import amplitude_for_energy
+        from ..physics.excite import amplitude_for_energy
 
         ex, shape = spec.excitation, None
         if ex.kind == "mode":
-            from ..modes import choose_mode, mode_shape
+            from ..physics.modes import choose_mode, mode_shape
 
             shape = mode_shape(chain, choose_mode(chain, ex.mode, ex.frequency)[0])[1]
         a = amplitude_for_energy(ex.kind, chain, spec.site, ex.energy, shape)

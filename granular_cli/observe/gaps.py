@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 from pydantic import Field
 
-from ..schedule import linear_steps
-from ..sections import Section
+from ..ensemble.schedule import linear_steps
+from ..interface.sections import Section
 from .base import IN_TIME, NORMALIZED_TIME, Observable, Variable, check_interval
 
 
@@ -63,7 +63,7 @@ class Gaps(Observable):
         return out
 
     def record(self, obs, out, j):
-        from ..measures import gap_open
+        from ..numerics.measures import gap_open
         out["gap_open"][j] = gap_open(obs.chain, obs.u, gap_contacts(obs.spec))
 
     def watch(self, spec):

@@ -10,8 +10,8 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from ..names import TANGENT_METHODS
-from ..sections import Section
+from ..interface.names import TANGENT_METHODS
+from ..interface.sections import Section
 from .base import Observable, Variable
 
 #: w(0) of observe.lyapunov when the spec does not say (docs/CHAOS.md recommends random: a
@@ -35,7 +35,7 @@ def initial_tangent(spec, chain, realization: int):
     everything else 0; ``random``, du_n and dp_n standard normal deviates for the beads within
     half_width of n0 (the second child of SeedSequence([seed, realization]), whose entropy also
     draws the radii), divided by their norm."""
-    from ..stepper import Tangent
+    from ..numerics.stepper import Tangent
 
     lyap = spec.observe.lyapunov
     du, dp = np.zeros(chain.N + 2), np.zeros(chain.N + 2)
@@ -91,7 +91,7 @@ class Lyapunov(Observable):
         return {n: np.full(sched.samples.size, np.nan) for n in self.NAMES}
 
     def record(self, obs, out, j):
-        from ..measures import centroid, deviation_weights, energy_moments
+        from ..numerics.measures import centroid, deviation_weights, energy_moments
 
         w = obs.tangent
         ln = w.renormalize()

@@ -13,8 +13,8 @@ from typing import List
 import numpy as np
 from pydantic import Field
 
-from ..schedule import to_steps
-from ..sections import Section
+from ..ensemble.schedule import to_steps
+from ..interface.sections import Section
 from .base import IN_ENERGY, IN_TIME, NORMALIZED_ENERGY, NORMALIZED_TIME, Observable, Variable
 from .base import check_times
 
@@ -64,7 +64,7 @@ class ModeEnergy(Observable):
         return {"mode_frequency": (N,), "mode_energy": (sched.modes.size, N)}
 
     def allocate(self, spec, sched, chain):
-        from ..modes import basis
+        from ..physics.modes import basis
 
         out = super().allocate(spec, sched, chain)
         out["mode_energy"][:] = np.nan
@@ -72,7 +72,7 @@ class ModeEnergy(Observable):
         return out
 
     def record(self, obs, out, j):
-        from ..modes import basis
+        from ..physics.modes import basis
 
         out["mode_energy"][j] = basis(obs.chain).energies(obs.u, obs.p)
 
@@ -83,7 +83,7 @@ class ModeEnergy(Observable):
                          "normal mode index k (1..N, increasing frequency)", "1")}
 
     def work_bytes(self, spec):
-        from ..modes import basis_bytes
+        from ..physics.modes import basis_bytes
 
         return basis_bytes(spec.chain.N) + 2 * 8 * spec.chain.N  # V, and (Q, Pi) of a sample
 
@@ -120,7 +120,7 @@ class ModeEntropy(Observable):
                 for n in ("spectral_entropy", "mode_fraction")}
 
     def record(self, obs, out, j):
-        from ..modes import basis, fraction_of_entropy, spectral_entropy
+        from ..physics.modes import basis, fraction_of_entropy, spectral_entropy
 
         E = basis(obs.chain).energies(obs.u, obs.p)
         S = spectral_entropy(E)

@@ -7,8 +7,8 @@ from typing import List
 
 from pydantic import Field
 
-from ..schedule import to_steps
-from ..sections import Section
+from ..ensemble.schedule import to_steps
+from ..interface.sections import Section
 from .base import IN_TIME, NORMALIZED_TIME, Observable, Variable, check_times
 
 

@@ -8,8 +8,8 @@ from typing import List
 import numpy as np
 from pydantic import Field
 
-from ..schedule import linear_steps
-from ..sections import Section
+from ..ensemble.schedule import linear_steps
+from ..interface.sections import Section
 from .base import (IN_ENERGY, IN_TIME, NORMALIZED_ENERGY, NORMALIZED_TIME, Observable, Variable,
                    check_interval, check_realizations)
 

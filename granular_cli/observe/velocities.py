@@ -8,8 +8,8 @@ from typing import List
 import numpy as np
 from pydantic import Field
 
-from ..schedule import to_steps
-from ..sections import Section
+from ..ensemble.schedule import to_steps
+from ..interface.sections import Section
 from .base import (IN_TIME, IN_VELOCITY, NORMALIZED_TIME, NORMALIZED_VELOCITY, Observable,
                    Variable, check_realizations, check_times)
 
@@ -46,7 +46,7 @@ class Velocities(Observable):
         return {"velocity": (sched.velocities.size, spec.chain.N + 2)}
 
     def record(self, obs, out, j):
-        from ..measures import velocities
+        from ..numerics.measures import velocities
         out["velocity"][j] = velocities(obs.chain, obs.p)
 
     def coords(self, spec, sched, present):

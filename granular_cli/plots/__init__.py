@@ -18,7 +18,7 @@ from typing import Callable, Optional, Sequence, Union
 
 import xarray as xr
 
-from ..names import PLOT_KINDS
+from ..interface.names import PLOT_KINDS
 from .base import (DEFAULT_DPI, DPI_RANGE, MAX_PIXELS, MIN_FONT_PT, SIZE_RANGE,  # noqa: F401
                    PlotError, _plt, _STYLE, check_dpi, parse_size)
 from .chaos import plot_dvd, plot_lyapunov

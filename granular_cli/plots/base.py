@@ -8,8 +8,8 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from ..errors import GranchainError
-from ..names import EXIT_BAD_INPUT
+from ..interface.errors import GranchainError
+from ..interface.names import EXIT_BAD_INPUT
 
 #: dots per inch of a written figure unless told otherwise (print resolution; for a PDF it is
 #: the resolution of the rasterized colour maps, the rest stays vector)

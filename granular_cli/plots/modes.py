@@ -38,7 +38,7 @@ def plot_equipartition(analyses):
     """<xi>(t) against log10 t with its band, the equipartition value e^(gamma-1) and the level
     the equipartition time is read at."""
     have = _need(analyses, "mode_fraction_mean", "equipartition", "run with observe.modes")
-    from ..modes import XI_EQUIPARTITION as xi_eq
+    from ..physics.modes import XI_EQUIPARTITION as xi_eq
     level = float(have[0].attrs.get("equipartition_level", xi_eq))
     fig, ax = _timeseries(
         have, "time", "mode_fraction_mean",

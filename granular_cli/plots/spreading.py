@@ -7,7 +7,7 @@ import math
 import numpy as np
 import xarray as xr
 
-from ..sweep import format_value
+from ..ensemble.sweep import format_value
 from .base import (_band_patch, _need, _plt, _timeseries)
 
 

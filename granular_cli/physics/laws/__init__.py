@@ -7,7 +7,7 @@ No numba and no numpy: the kernels compile the laws' plain functions in forces.p
 
 from __future__ import annotations
 
-from ...names import MODEL_NAMES
+from ...interface.names import MODEL_NAMES
 from . import fput3, fput4, harmonic, hertz
 from .base import AdviceRow, Form, Law
 

@@ -1,0 +1,175 @@
+"""Where realizations run: in this process, a local joblib (loky) pool, or the workers of a Dask
+distributed cluster; and the progress bar over them.  The numbers are the same either way
+(realization i depends only on the spec and i)."""
+
+from __future__ import annotations
+
+import os
+import sys
+from typing import Iterable, Iterator, Optional
+
+from ..interface.names import BACKENDS
+from ..interface.spec import RunSpec
+
+
+def resolve_n_jobs(n_jobs: Optional[int], n_tasks: int) -> int:
+    """-1 or None: all cores this process may use (its CPU affinity and its cgroup's CPU
+    quota: resources.available_cpus).  Never more workers than tasks."""
+    if n_jobs is None or n_jobs == -1:
+        from ..estimates.resources import available_cpus
+
+        n_jobs = available_cpus()
+    if n_jobs < 1:
+        raise ValueError(f"n_jobs must be -1 (all cores) or >= 1 (got {n_jobs})")
+    return max(1, min(n_jobs, n_tasks))
+
+
+def _task(spec: RunSpec, i: int, schedule, strict: bool, states=None):
+    """One realization in a worker: (i, observables), or (i, None) if it was stopped (its
+    state saved).  ``states``: a checkpoint.StateStore (saves, stop requests, the parent)."""
+    from .realization import StopRequested, run_realization
+
+    if states is None:
+        return i, run_realization(spec, i, schedule, strict)
+    with states.worker() as w:
+        if w.stop_requested():
+            return i, None
+        try:
+            return i, run_realization(spec, i, schedule, strict, w.realization(i))
+        except StopRequested:
+            return i, None
+
+
+def iter_realizations(spec: RunSpec, todo: Iterable[int], n_jobs: Optional[int] = -1,
+                      strict: bool = False, backend: str = "loky",
+                      scheduler=None, states=None) -> Iterator[tuple[int, Optional[dict]]]:
+    """Yield (index, observables) of the realizations ``todo`` as they finish, in any order.
+
+    ``states`` (a checkpoint.StateStore): realizations resume from and save their states;
+    after a stop request the rest yield (index, None) at once.
+
+    backend "loky": a local joblib pool of ``n_jobs`` processes (1: in this process).
+    backend "dask": the workers of the Dask distributed cluster at ``scheduler`` (an address
+    such as "tcp://host:8786", or a distributed.Client).  The numbers are the same either way.
+    Closing the generator early stops handing out realizations.
+    """
+    from ..observe import make_schedule
+
+    todo = list(todo)
+    if not todo:
+        return
+    sched = make_schedule(spec)
+    if backend == "dask":
+        yield from _iter_dask(spec, todo, sched, strict, scheduler, states)
+        return
+    if backend != "loky":
+        raise ValueError(f"unknown backend '{backend}' (allowed: {', '.join(BACKENDS)})")
+    jobs = resolve_n_jobs(n_jobs, len(todo))
+    if jobs == 1:
+        local = states.in_process() if states is not None else None
+        for i in todo:
+            yield _task(spec, i, sched, strict, local)
+        return
+    from joblib import Parallel, delayed
+
+    remote = states.in_workers(parent_pid=os.getpid()) if states is not None else None
+    yield from Parallel(n_jobs=jobs, return_as="generator_unordered")(
+        delayed(_task)(spec, i, sched, strict, remote) for i in todo)
+
+
+def _iter_dask(spec, todo, sched, strict, scheduler, states=None):
+    from distributed import Client, as_completed
+
+    if scheduler is None:
+        raise ValueError("backend dask needs a scheduler address (--scheduler tcp://HOST:PORT)")
+    own = not isinstance(scheduler, Client)
+    client = Client(scheduler) if own else scheduler
+    remote = states.in_workers(parent_pid=None) if states is not None else None
+    futures = client.map(_task, [spec] * len(todo), todo, [sched] * len(todo),
+                         [strict] * len(todo), [remote] * len(todo), pure=False)
+    try:
+        for fut in as_completed(futures):
+            yield fut.result()
+    finally:
+        client.cancel(futures)
+        if own:
+            client.close()
+
+
+class Progress:
+    """Realizations done/total of one run (or sweep point) on stderr.
+
+    On a terminal: a bar labelled ``label`` with the time taken and left, shown for runs longer than
+    2 s, and once all are done the line "LABEL: <then>" (e.g. "assembling the run file...")
+    while the caller goes on.  Elsewhere (a log file, a pipe): no bar, one line when all are
+    done, "LABEL: 16 realizations in 12.3 s" (+ "; <then>").  Nothing when not ``enabled``.
+    """
+
+    DELAY = 2.0  # s before the bar appears
+
+    def __init__(self, total: int, initial: int = 0, enabled: bool = True,
+                 label: str = "granchain", then: Optional[str] = None, file=None,
+                 terminal: Optional[bool] = None):
+        import time
+
+        self.total, self.initial, self.n = total, initial, initial
+        self.enabled, self.label, self.then = enabled, label, then
+        self.file = file if file is not None else sys.stderr
+        isatty = getattr(self.file, "isatty", None)
+        self.terminal = terminal if terminal is not None else bool(isatty and isatty())
+        self._t0 = time.perf_counter()
+        self._bar = None
+        if enabled and self.terminal:
+            from tqdm.auto import tqdm
+
+            self._bar = tqdm(total=total, initial=initial, unit="realizations", desc=label,
+                             file=self.file, delay=self.DELAY, dynamic_ncols=True,
+                             bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} {unit} "
+                                        "[{elapsed}<{remaining}]")
+
+    def update(self, n: int = 1) -> None:
+        self.n += n
+        if self._bar is not None:
+            self._bar.update(n)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self) -> None:
+        import time
+
+        if self._bar is not None:
+            self._bar.close()
+        if not self.enabled or self.n < self.total:  # stopped: the caller says why
+            return
+        elapsed = time.perf_counter() - self._t0
+        then = f"; {self.then}" if self.then else ""
+        if not self.terminal:
+            resumed = f" ({self.initial} from the checkpoint)" if self.initial else ""
+            n = self.total
+            print(f"{self.label}: {n} realization{'' if n == 1 else 's'}{resumed} in "
+                  f"{elapsed:.1f} s{then}", file=self.file, flush=True)
+        elif self.then and elapsed >= self.DELAY:  # the bar was shown: say what comes next
+            print(f"{self.label}: {self.then}", file=self.file, flush=True)
+
+
+def progress_bar(total: int, initial: int = 0, enabled: bool = True, label: str = "granchain",
+                 then: Optional[str] = None) -> Progress:
+    """Progress of ``total`` realizations (``initial`` done already) on stderr: see Progress."""
+    return Progress(total, initial, enabled, label, then)
+
+
+def run_realizations(spec: RunSpec, realizations: Optional[Iterable[int]] = None,
+                     n_jobs: Optional[int] = -1, progress: bool = True,
+                     strict: bool = False) -> dict[int, dict]:
+    """Run the given realizations (default: all) locally; {index: observables}.  No I/O."""
+    todo = list(range(spec.ensemble.realizations) if realizations is None else realizations)
+    results: dict[int, dict] = {}
+    with progress_bar(len(todo), 0, progress) as bar:
+        for i, res in iter_realizations(spec, todo, n_jobs, strict):
+            results[i] = res
+            bar.update(1)
+    return results

@@ -1,0 +1,24 @@
+"""The numba CPU engine: each job through the stage loop (integrators.integrate), one after
+the other.  Bit-identical across x86-64 machines with FMA (the user guide, "Long runs": the
+kernels use IEEE arithmetic without fast-math, the chain's powers the C library's pow)."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+from ...numerics.integrators import integrate_plain
+from .base import Engine, Job
+
+
+class NumbaCPU(Engine):
+    name = "numba-cpu"
+    bit_identical = True
+    batch = 1
+
+    #: one job: the stage loop itself, called with Job's fields (no Python in between)
+    advance_one = staticmethod(integrate_plain)
+
+    def advance(self, jobs: Sequence[Job]) -> None:
+        for j in jobs:
+            integrate_plain(j.stages, j.n_steps, j.dt, j.chain, j.u, j.p, j.scratch, j.window,
+                            j.watch, j.dev)
