@@ -161,6 +161,7 @@ _EXPORTS = {
     "numerics.stepper": ("Stepper", "Tangent"),
     "numerics.integrators": ("METHODS", "Method", "get_method"),
     "interface.spec": ("RunSpec", "SpecError", "load_spec", "spec_from_dict"),
+    "interface.report": ("status_report",),
     "ensemble.store": ("build_dataset", "write_atomic"),
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}

@@ -39,7 +39,8 @@ def test_shown_lists_ten_and_counts_the_rest():
 
 
 def test_summary_of_16_realizations_says_6_more():
-    r = RunResult(Path("r.nc"), "written", 20, 1.0, 1e-3, 0.1, exceeded=tuple(range(16)),
+    r = RunResult(path=Path("r.nc"), status="written", realizations=20, wall_s=1.0,
+                  max_energy_error=1e-3, dt=0.1, exceeded=tuple(range(16)),
                   tolerance=1e-4, reached_wall=tuple(range(4, 20)), retried=tuple(range(16)))
     s = r.summary()
     assert s.count(", ... and 6 more]") == 3 and "12, 13, ... and 6 more]" in s, s
@@ -310,3 +311,45 @@ def test_process_age_is_the_time_since_this_process_started():
     a = _process_age()
     time.sleep(0.2)
     assert 0 < a < 3600 and _process_age() - a == pytest.approx(0.2, abs=0.05)
+
+
+def test_status_says_in_python_what_the_cli_prints(tmp_path):
+    """granchain status only prints granular_cli.status_report's lines: the same text, the
+    warnings on stderr."""
+    import granular_cli as gc
+
+    f = tmp_path / "s.yaml"
+    f.write_text("model: harmonic\nchain: {N: 100}\nexcitation: {kind: momentum, amplitude: 0.01}\n"
+                 "ensemble: {realizations: 2}\nintegration: {dt: 0.1, t_max: 400}\n"
+                 f"output: {{path: {tmp_path / 'r.nc'}}}\n")
+    lines = gc.status_report(gc.load_plan(str(f)), n_jobs=1, calibrate=False)
+    res = CliRunner().invoke(main, ["status", str(f), "-j", "1", "--no-calibrate"])
+    assert res.exit_code == 0
+    assert res.stdout.splitlines() == [t for t, warn in lines if not warn]
+    assert res.stderr.splitlines() == [t for t, warn in lines if warn]
+    assert lines[0][0].endswith("0/2      pending") and any(w for _, w in lines)  # walls
+
+
+def test_the_cost_model_by_hand():
+    """calibration.predict, the model apart from the timing: one worker, the whole chain every
+    step (window off), N = 200 beads x 500 steps x 3 realizations at 1e7 bead-steps/s = 0.03 s;
+    start-up = age + imports + xarray + screening; the kernels' load; observers 0.01 s a
+    realization; the assembly from its constants and the parts' bytes."""
+    from granular_cli import spec_from_dict
+    from granular_cli.estimates import calibration as cal
+    from granular_cli.estimates.resources import estimate
+
+    spec = spec_from_dict(small_spec(**{"integration.window": False}))  # N 200, t 50, dt 0.1
+    t = cal.Timings(age_s=0.5, import_s=1.0, xarray_s=0.25, joblib_s=0.0, screening_s=0.125,
+                    kernels_s=2.0, cold=False, rate=1e7, steps=100, beads=200,
+                    observers_per_realization_s=0.01)
+    c = cal.predict(spec, t, 1)
+    assembly = cal.ASSEMBLY_BASE_S + estimate(spec, 1).parts_bytes / cal.ASSEMBLY_BYTES_PER_S
+    assert c.bead_steps == 200 * 500 * 3 and not c.windowed
+    assert c.startup_s == 0.5 + 1.0 + 0.25 + 0.125
+    assert c.steps_s == pytest.approx(0.03) and c.observers_s == pytest.approx(0.03)
+    assert c.seconds == pytest.approx(1.875 + 2.0 + 0.03 + 0.03 + assembly)
+    import dataclasses
+
+    cold = cal.predict(spec, dataclasses.replace(t, cold=True), 1)
+    assert cold.seconds == pytest.approx(c.seconds - 2.0 + 1.0)  # the run loads from the cache

@@ -42,7 +42,8 @@ def run_joined(spec: RunSpec, path: Path, opts, setup: Callable, finish: Callabl
     indices = list(spec.ensemble.indices)
     with OutputLock(path, shared=True):
         if path.exists() and output_state(spec, path)[0] == "complete":  # (no folder made)
-            return RunResult(path, "skipped", spec.ensemble.realizations, 0.0, float("nan"))
+            return RunResult(path=path, status="skipped",
+                             realizations=spec.ensemble.realizations, wall_s=0.0)
         ran, ckpt, states = setup()
     stop_name = f"STOP.{socket.gethostname()}.{os.getpid()}"
     states = replace(states, stop_name=stop_name)
@@ -66,8 +67,8 @@ def run_joined(spec: RunSpec, path: Path, opts, setup: Callable, finish: Callabl
                 time.sleep(POLL_S)
     finally:
         claims.release_all()
-    return RunResult(path, "joined", len(indices), time.perf_counter() - t0, float("nan"),
-                     computed=len(computed))
+    return RunResult(path=path, status="joined", realizations=len(indices),
+                     wall_s=time.perf_counter() - t0, computed=len(computed))
 
 
 def _work(ran: RunSpec, missing: list, ckpt: Checkpoint, claims: Claims, states: StateStore,

@@ -56,13 +56,13 @@ def shown(items, limit: int = 10) -> str:
     return f"[{head}, ... and {more} more]" if more > 0 else f"[{head}]"
 
 
-@dataclass
+@dataclass(kw_only=True)
 class RunResult:
     path: Path
     status: str  # "written" | "skipped" (an existing output of the same spec) | "joined"
     realizations: int
     wall_s: float
-    max_energy_error: float
+    max_energy_error: float = float("nan")
     dt: Optional[float] = None
     dt_auto: bool = False
     exceeded: tuple = ()  # realizations over integration.energy_tolerance

@@ -191,7 +191,8 @@ def _checks_before_work(spec: RunSpec, path: Path, opts: "RunOptions") -> list[s
 
 
 def _skipped(spec: RunSpec, path: Path) -> RunResult:
-    return RunResult(path, "skipped", spec.ensemble.realizations, 0.0, float("nan"))
+    return RunResult(path=path, status="skipped", realizations=spec.ensemble.realizations,
+                     wall_s=0.0)
 
 
 def resolve_ran(spec: RunSpec):
@@ -285,8 +286,10 @@ def _result_of(ds, ran: RunSpec, ckpt: Checkpoint, path: Path, wall_s: float, au
     retried = tuple(int(i) for k, i in enumerate(real)
                     if ds["dt_used"].values[k] < ran.integration.dt)
     max_err = float(np.max(ds["energy_error_max"].values))
-    return RunResult(path, "written", int(ds.sizes["realization"]), wall_s, max_err,
-                     ran.integration.dt, auto, exceeded, tol, resumed, blown, walls, retried,
+    return RunResult(path=path, status="written", realizations=int(ds.sizes["realization"]),
+                     wall_s=wall_s, max_energy_error=max_err, dt=ran.integration.dt,
+                     dt_auto=auto, exceeded=exceeded, tolerance=tol, resumed=resumed,
+                     blown_up=blown, reached_wall=walls, retried=retried,
                      walls_expected=ran.output.walls == "expected", model=ran.model)
 
 

@@ -117,11 +117,7 @@ def _observer_seconds(cal: RunSpec, spec: RunSpec, chain, u, p, tangent) -> tupl
         for k in range(3):  # the first call loads the row's kernels
             obs = observe.Observation(cal, chain, u, p, E0, 0.0, 1.0, E, tangent)
             t0 = time.perf_counter()
-            try:
-                r.record(obs, out, 0)
-            except Exception:  # a row that needs its own state: not timed
-                best = 0.0
-                break
+            r.record(obs, out, 0)  # every row records from the calibration chain's state
             dt = time.perf_counter() - t0
             if k == 0:
                 first += dt
@@ -145,7 +141,7 @@ def _screening_seconds(spec: RunSpec) -> float:
     from ..physics.initial import initial_state, make_chain
     from .timestep import STABILITY_CHECK_REALIZATIONS
 
-    t = _timed_import("granular_cli.stability")
+    t = _timed_import("granular_cli.numerics.stability")
     from ..numerics.stability import gershgorin_omega
 
     t0 = time.perf_counter()
@@ -155,18 +151,82 @@ def _screening_seconds(spec: RunSpec) -> float:
     return t + n * (time.perf_counter() - t0)
 
 
+@dataclass(frozen=True)
+class Timings:
+    """What a calibration measured on this machine (seconds, bead-steps per second), from which
+    ``predict`` extrapolates: the process's age and its imports (granchain's kernels and
+    stepper, xarray and netCDF4, joblib), the kernels' first load (or compilation: ``cold``),
+    the steps (``rate`` over ``steps`` steps of ``beads`` beads), the observers' first calls
+    and their seconds per realization, the screening before a run."""
+
+    age_s: float
+    import_s: float
+    xarray_s: float
+    joblib_s: float
+    screening_s: float
+    kernels_s: float
+    cold: bool
+    rate: float
+    steps: int
+    beads: int
+    observers_per_realization_s: float
+
+
+def predict(spec: RunSpec, t: Timings, n_jobs: int = 1) -> Calibration:
+    """The wall time of ``granchain run`` of ``spec`` with ``n_jobs`` workers from the timings
+    (the cost model, no measurement): start-up, loading the kernels, starting the workers, the
+    ensemble's bead-steps at the measured rate (the window following the front at
+    WINDOW_SPEED_FACTOR times the sound speed, then the whole chain), the observers, the
+    assembly of the run file; the workers as fast as effective_workers says."""
+    N = spec.chain.N
+    dt = spec.integration.dt
+    n_steps = spec.integration.n_steps
+    c = sound_speed(spec) if spec.integration.window else None
+    if c is not None:  # sum over the steps of min(N, a t + b): the window, then the chain
+        a, b = 2 * WINDOW_SPEED_FACTOR * c, 200.0
+        k_sat = min(n_steps, max(0, int((N - b) / (a * dt))))  # steps before it fills the chain
+        per_real = b * k_sat + a * dt * k_sat * (k_sat + 1) / 2 + float(N) * (n_steps - k_sat)
+    else:
+        per_real = float(N) * n_steps
+    R = spec.ensemble.realizations
+    total = per_real * R
+    jobs = max(1, min(n_jobs, R))
+    startup = t.age_s + t.import_s + t.xarray_s + t.screening_s
+    # cold: this calibration compiled the kernels (kernels_s), the run will load them from the
+    # cache; loading takes about as long as importing numba and the kernel modules (measured)
+    load = t.import_s if t.cold else t.kernels_s
+    workers = 0.0
+    load_in_run = load
+    eff = effective_workers(jobs) if jobs > 1 else 1.0
+    if jobs > 1:  # each worker starts an interpreter as this one did (its age before the
+        # imports), imports granchain and loads its kernels, eff of them at a time
+        workers = t.joblib_s + (t.age_s + t.import_s + load) * jobs / eff
+        load_in_run = 0.0  # the parent computes nothing: the workers load the kernels
+    steps_s = total / t.rate / eff
+    observers = t.observers_per_realization_s * R / eff
+    assembly = ASSEMBLY_BASE_S + estimate(spec, jobs).parts_bytes / ASSEMBLY_BYTES_PER_S
+    seconds = startup + load_in_run + workers + steps_s + observers + assembly
+    return Calibration(t.rate, t.steps, t.beads, total, seconds, c is not None, startup,
+                       t.kernels_s, t.cold, workers, steps_s, observers, assembly)
+
+
 def calibrate(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
               max_beads: int = 20000) -> Calibration:
     """Time a few hundred steps of realization 0 (over at most ``max_beads`` beads, the whole
     chain every step; with the deviation vector an observable asks for) and its observables once
-    each, and extrapolate to the wall time of ``granchain run``: start-up of the process (its
-    age so far and the imports of numba, the kernels, xarray and netCDF4), loading the kernels
-    (compiling them when the cache is cold), starting the workers, the steps and observers
-    of the ensemble over the workers, and assembling the run file."""
+    each (``measure``), and extrapolate to the wall time of ``granchain run`` (``predict``)."""
+    timings, spec = measure(spec, n_jobs, min_seconds, max_beads)
+    return predict(spec, timings, n_jobs)
+
+
+def measure(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
+            max_beads: int = 20000) -> tuple[Timings, RunSpec]:
+    """(the Timings of realization 0 of ``spec`` on at most ``max_beads`` beads, the spec they
+    predict: with dt: auto, its dt chosen on the capped chain)."""
     from .._numba_cache import cache_is_cold
 
     age = _process_age()
-    t_import = _timed_import("granular_cli.realization", "granular_cli.stepper")
+    t_import = _timed_import("granular_cli.ensemble.realization", "granular_cli.numerics.stepper")
     cold = cache_is_cold()
     from .. import observe
     from ..physics.initial import initial_state, make_chain
@@ -200,40 +260,14 @@ def calibrate(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
         elapsed += time.perf_counter() - t0
         steps += n
         n *= 2
-    rate = steps * chain.N / max(elapsed, 1e-9)
     first_obs, obs_per_real = _observer_seconds(cal, spec, chain, u, p, tangent)
-    t_kernels += first_obs
-    N = spec.chain.N
-    dt = spec.integration.dt
-    n_steps = spec.integration.n_steps
-    c = sound_speed(spec) if spec.integration.window else None
-    if c is not None:  # sum over the steps of min(N, a t + b): the window, then the chain
-        a, b = 2 * WINDOW_SPEED_FACTOR * c, 200.0
-        k_sat = min(n_steps, max(0, int((N - b) / (a * dt))))  # steps before it fills the chain
-        per_real = b * k_sat + a * dt * k_sat * (k_sat + 1) / 2 + float(N) * (n_steps - k_sat)
-    else:
-        per_real = float(N) * n_steps
-    R = spec.ensemble.realizations
-    total = per_real * R
-    jobs = max(1, min(n_jobs, R))
-    t_xr = _timed_import("xarray", "netCDF4")
-    startup = age + t_import + t_xr + _screening_seconds(spec)
-    # cold: this calibration compiled the kernels (t_kernels), the run will load them from the
-    # cache; loading takes about as long as importing numba and the kernel modules (measured)
-    load = t_import if cold else t_kernels
-    workers = 0.0
-    load_in_run = load
-    eff = effective_workers(jobs) if jobs > 1 else 1.0
-    if jobs > 1:  # each worker starts an interpreter as this one did (its age before the
-        # imports), imports granchain and loads its kernels, eff of them at a time
-        workers = _timed_import("joblib") + (age + t_import + load) * jobs / eff
-        load_in_run = 0.0  # the parent computes nothing: the workers load the kernels
-    steps_s = total / rate / eff
-    observers = obs_per_real * R / eff
-    assembly = ASSEMBLY_BASE_S + estimate(spec, jobs).parts_bytes / ASSEMBLY_BYTES_PER_S
-    seconds = startup + load_in_run + workers + steps_s + observers + assembly
-    return Calibration(rate, steps, chain.N, total, seconds, c is not None, startup, t_kernels,
-                       cold, workers, steps_s, observers, assembly)
+    jobs = max(1, min(n_jobs, spec.ensemble.realizations))
+    t = Timings(age_s=age, import_s=t_import, xarray_s=_timed_import("xarray", "netCDF4"),
+                joblib_s=_timed_import("joblib") if jobs > 1 else 0.0,
+                screening_s=_screening_seconds(spec), kernels_s=t_kernels + first_obs,
+                cold=cold, rate=steps * chain.N / max(elapsed, 1e-9), steps=steps,
+                beads=chain.N, observers_per_realization_s=obs_per_real)
+    return t, spec
 
 
 def _fmt_time(s: float) -> str:

@@ -157,64 +157,12 @@ def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate, points):
 
     It takes the YAML spec the outputs are made from, not a run file.
     """
-    from .api import status
     from ..ensemble.sweep import load_plan, parse_overrides
+    from .report import status_report
 
     plan = load_plan(spec_file, output, parse_overrides(overrides), points)
-    rows = status(plan)
-    width = max(len(str(r[2])) for r in rows)
-    for name, params, path, st, done, total in rows:
-        click.echo(f"{str(path):{width}s}  {done:6d}/{total:<6d} {st}")
-    n_done = sum(1 for r in rows if r[3] == "complete")
-    click.echo(f"{n_done} of {len(rows)} point(s) complete")
-    _echo_model_advice(plan)
-    from ..ensemble.backends import resolve_n_jobs
-    from ..estimates.calibration import calibrate
-    from ..estimates.forecast import wall_forecast
-    from ..estimates.resources import estimate
-
-    for pt, r in zip(plan.points, rows):  # before the estimate: it is the first thing to fix
-        f = wall_forecast(pt.spec) if r[3] != "complete" else None
-        if f is not None and f.warns:
-            click.echo(f"warning: {pt.path}: {f.line()}", err=True)
-
-    pending = [pt for pt, r in zip(plan.points, rows) if r[3] != "complete"]
-    for pt in pending[:1] if plan.is_sweep else pending:
-        jobs = resolve_n_jobs(n_jobs, pt.spec.ensemble.realizations)
-        label = f" (first pending point, {pt.name})" if plan.is_sweep else ""
-        click.echo(f"estimate{label}:")
-        for line in estimate(pt.spec, jobs).lines():
-            click.echo(f"  {line}")
-        if wall_forecast(pt.spec) is None:
-            click.echo("  walls: not forecast (F = 0, no long-wave sound speed to bound the "
-                       "front); wall_time in the run file tells afterwards")
-        if not no_calibrate:
-            try:
-                click.echo(f"  {calibrate(pt.spec, jobs).line(jobs)}")
-            except ValueError as exc:  # dt: auto found no dt
-                click.echo(f"  compute: unknown ({exc})")
-
-
-def _echo_model_advice(plan) -> None:
-    """The model the scene requires (advice.py, docs/MODELS.md): one or two lines for a spec;
-    for a sweep, those of each point, its name first (a line without advice once); a model
-    cheaper than the advice is a warning (stderr)."""
-    from ..estimates.advice import advice_lines
-
-    said = set()
-    for pt in plan.points:
-        lines, warnings = advice_lines(pt.spec)
-        if lines[0].startswith("model: no measured"):
-            if lines[0] not in said:
-                click.echo(lines[0])
-            said.add(lines[0])
-            continue
-        name = f"{pt.name}: " if plan.is_sweep else ""
-        click.echo(f"{name}{lines[0]}")
-        for line in lines[1:]:
-            click.echo(line)
-        for w in warnings:
-            click.echo(f"warning: {name}{w}", err=True)
+    for line, warning in status_report(plan, n_jobs, calibrate=not no_calibrate):
+        click.echo(line, err=warning)
 
 
 @main.command("merge")
