@@ -24,12 +24,12 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from granular_cli.analysis import value_at
+
 
 def at(a: xr.Dataset, var: str, t: float) -> float:
-    """var (on the sample times) at the last sample <= t."""
-    tt = a["time"].values
-    k = np.searchsorted(tt, t * (1 + 1e-9), side="right") - 1
-    return float(a[var].values[k]) if k >= 0 else float("nan")
+    """var (on the sample times) at the last sample <= t (analysis.value_at, "last")."""
+    return value_at(a["time"].values, a[var].values, t, how="last")
 
 
 def fmt(x: float, spec: str = ".2f") -> str:

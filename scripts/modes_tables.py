@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from granular_cli.analysis import value_at
 from granular_cli.analysis.summary import run_label
 
 #: a mode "is localized" when its mean localization length is below this (sites)
@@ -53,11 +54,9 @@ def fmt(x: float, digits: int = 3) -> str:
 
 
 def at(ds: xr.Dataset, var: str, t: float) -> float:
-    """var (over one time coordinate) at the sample nearest t (NaN beyond the run)."""
-    times = ds[ds[var].dims[0]].values
-    if t > times[-1] * 1.01:
-        return float("nan")
-    return float(ds[var].values[int(np.argmin(np.abs(np.log(times / t))))])
+    """var (over one time coordinate) at the sample nearest t, NaN more than 1% beyond the
+    run (analysis.value_at)."""
+    return value_at(ds[ds[var].dims[0]].values, ds[var].values, t, above=0.01, below=None)
 
 
 def spectra(folder: Path) -> list[str]:

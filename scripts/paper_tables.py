@@ -41,14 +41,14 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from granular_cli.analysis import centred_index, leading_pulse, pulse_width, time_average
+from granular_cli.analysis import (centred_index, leading_pulse, pulse_width, time_average,
+                                   value_at)
 
 
 def _at(t, y, t0):
-    """y at the sample nearest to t0 (nan when t0 lies outside the run)."""
-    if t0 > t[-1] * 1.0001 or t0 < t[0] * 0.9999:
-        return float("nan")
-    return float(y[np.argmin(abs(np.log(t) - np.log(t0)))])
+    """y at the sample nearest to t0 (nan when t0 lies outside the run by more than 1e-4:
+    analysis.value_at)."""
+    return value_at(t, y, t0)
 
 
 def _g(x, fmt=".2g"):

@@ -589,3 +589,20 @@ def test_paired_lyapunov_is_the_difference_of_log10_lambda_at_t_max():
     assert c["log10_lyapunov_diff_ci"] == pytest.approx((np.log10(2),) * 2, abs=1e-12)
     assert c["log10_lyapunov_a"] == pytest.approx(np.log10(2e-3), abs=1e-12)
     assert c["log10_lyapunov_b"] == pytest.approx(-3.0, abs=1e-12)
+
+
+def test_value_at_as_the_tables_quote_it():
+    """analysis.value_at, the one "value at t" of the study tables: the last sample <= t0, or
+    the sample nearest t0 in log t, NaN beyond the run by more than the stated ratio."""
+    from granular_cli.analysis import value_at
+
+    t = np.array([1.0, 10.0, 100.0, 1000.0])
+    y = np.array([0.1, 0.2, 0.3, 0.4])
+    assert value_at(t, y, 99.0, how="last") == 0.2 and value_at(t, y, 100.0, how="last") == 0.3
+    assert np.isnan(value_at(t, y, 0.5, how="last")) and value_at(t, y, 5e3, how="last") == 0.4
+    assert value_at(t, y, 40.0) == 0.3 and value_at(t, y, 30.0) == 0.2  # sqrt(1000) = 31.6
+    assert value_at(t, y, 1000.05) == 0.4 and np.isnan(value_at(t, y, 1000.2))  # 1e-4 above
+    assert np.isnan(value_at(t, y, 0.9)) and value_at(t, y, 0.9, below=None) == 0.1
+    assert value_at(t, y, 1009.0, above=0.01) == 0.4 and np.isnan(value_at(t, y, 1011.0, above=0.01))
+    with pytest.raises(ValueError, match="how must be 'last' or 'nearest'"):
+        value_at(t, y, 10.0, how="first")

@@ -21,7 +21,7 @@ from ..interface.errors import AnalysisError  # noqa: F401 (defined without xarr
 from .numerics import (FD8, REDUCE_BLOCK_BYTES, band_variables, beta_curve,  # noqa: F401
                        bootstrap_band, bootstrap_beta, centred_index, derivative_fd8,
                        fit_power_law, half_window_points, log_grid, mean_over_realizations,
-                       smooth_lowess, time_average, var_attrs)
+                       smooth_lowess, time_average, value_at, var_attrs)
 from .context import AnalysisParams, Reduction  # noqa: F401
 from .spreading import (beta_end_attrs, participation_star, reduce_beta,  # noqa: F401
                         reduce_center_energy, reduce_energy_error, reduce_participation)

@@ -155,6 +155,26 @@ def time_average(t: np.ndarray, y: np.ndarray, t0: float, t1: float) -> np.ndarr
     return np.trapezoid(yy, tt, axis=-1) / (t1 - t0)
 
 
+def value_at(t: np.ndarray, y: np.ndarray, t0: float, how: str = "nearest",
+             above: float = 1e-4, below: float = 1e-4) -> float:
+    """y at the time t0 of the increasing sample times t, as a table quotes it:
+
+    - ``how="last"``: y at the last sample t_k <= t0 (1 + 1e-9), what the run had reached;
+      NaN before the first sample;
+    - ``how="nearest"``: y at the sample nearest t0 in log t; NaN where t0 lies beyond the run
+      by more than the ratios ``above`` (t0 > t_last (1 + above)) or ``below``
+      (t0 < t_first (1 - below); None: no lower bound)."""
+    t = np.asarray(t, dtype=np.float64)
+    if how == "last":
+        k = int(np.searchsorted(t, t0 * (1 + 1e-9), side="right")) - 1
+        return float(y[k]) if k >= 0 else float("nan")
+    if how != "nearest":
+        raise ValueError(f"how must be 'last' or 'nearest' (got {how!r})")
+    if t0 > t[-1] * (1 + above) or (below is not None and t0 < t[0] * (1 - below)):
+        return float("nan")
+    return float(y[int(np.argmin(np.abs(np.log(t) - np.log(t0))))])
+
+
 def mean_over_realizations(var: xr.DataArray) -> np.ndarray:
     """Mean over the leading ``realization`` axis of a (lazily read) variable, reading blocks
     of at most REDUCE_BLOCK_BYTES and adding realizations one after another: the same numbers
