@@ -1,6 +1,8 @@
-"""The worked examples of docs/DESIGN.md work as written: a new observable is one module."""
+"""The worked examples of docs/DESIGN.md work as written: a new observable is one module, a
+kind of chain is one module (the dimer's bands)."""
 
 import numpy as np
+import pytest
 import xarray as xr
 
 from conftest import small_spec
@@ -117,3 +119,49 @@ def test_a_new_plot_kind_is_one_function_and_one_entry(tmp_path, monkeypatch):
     fig = plot_max_share([a])
     line = fig.axes[0].lines[0]
     np.testing.assert_allclose(line.get_ydata(), a["max_share_mean"].values)
+
+
+# -- the worked example of a kind of chain: a dimer --------------------------------------------
+
+def _design_block(heading: str, until: str) -> dict:
+    from pathlib import Path
+    import re
+
+    text = (Path(__file__).parent.parent / "docs" / "DESIGN.md").read_text()
+    section = text[text.index(heading):text.index(until)]
+    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
+    scope: dict = {}
+    exec(compile(blocks[-1], "DESIGN.md", "exec"), scope)
+    return scope
+
+
+def test_a_new_kind_of_chain_as_written_has_the_dimers_bands():
+    """DESIGN.md's dimer, assembled with the harmonic law: its frequencies fill the acoustic
+    band up to sqrt(2K/m_h), a gap, and the optical band from sqrt(2K/m_l) to
+    sqrt(2K (1/m_l + 1/m_h)) (K = K' = 1/4, m_l = 1, m_h = 3), to O(1/N) with fixed walls; the
+    chain runs under the stepper, conserving its energy."""
+    from granular_cli.numerics.measures import total_energy
+    from granular_cli.numerics.stepper import Stepper
+    from granular_cli.physics import laws
+    from granular_cli.physics.assemble import assemble
+    from granular_cli.physics.modes import frequencies
+
+    kind = _design_block("## Kinds of chain and boundaries", "## Add an engine")
+    N, ratio, K = 400, 3.0, 0.25
+    chain = assemble(kind["draw"](N, ratio, 1, 0), laws.law("harmonic").form)
+    assert np.all(chain.K[1:] == K) and np.all(chain.masses[1::2] == ratio)
+    w = frequencies(chain)
+    acoustic_top, optical_bottom = np.sqrt(2 * K / ratio), np.sqrt(2 * K / 1.0)
+    optical_top = np.sqrt(2 * K * (1.0 + 1.0 / ratio))
+    gap = w[(w > acoustic_top + 1e-9) & (w < optical_bottom - 1e-9)]
+    assert gap.size == 0  # N even, light bead first: no end mode in the gap
+    assert w[N // 2 - 1] == pytest.approx(acoustic_top, rel=1e-4) and w[N // 2 - 1] < acoustic_top
+    assert w[N // 2] == pytest.approx(optical_bottom, rel=1e-4) and w[N // 2] > optical_bottom
+    assert w[-1] == pytest.approx(optical_top, rel=1e-4) and w[-1] < optical_top
+    assert np.sum(w < acoustic_top * (1 + 1e-9)) == N // 2
+    u, p = np.zeros(N + 2), np.zeros(N + 2)
+    p[N // 2] = 0.1
+    E0 = total_energy(chain, u, p)
+    st = Stepper(chain, "ABA864", 0.1, window=True, start=N // 2)
+    st.advance(u, p, 500)
+    assert abs(total_energy(chain, u, p) / E0 - 1) < 1e-8
