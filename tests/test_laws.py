@@ -147,3 +147,18 @@ def test_no_module_but_the_laws_tests_a_model_name():
                 assert not any(n in code for n in names), f"{rel}: {line.strip()}"
             assert "not spec.chain.precompression" not in code, f"{rel}: {line.strip()}"
             assert "not c.precompression" not in code, f"{rel}: {line.strip()}"
+
+
+def test_a_law_that_is_not_conservative_is_refused_in_one_line(monkeypatch):
+    """The blow-up check, energy_tolerance and dt: auto compare H with H(0): a law that does not
+    conserve H (Law.conservative False) is refused by the spec, naming the laws allowed."""
+    import dataclasses
+
+    from granular_cli import SpecError
+
+    monkeypatch.setitem(laws.LAWS, "fput3", dataclasses.replace(laws.LAWS["fput3"],
+                                                                conservative=False))
+    with pytest.raises(SpecError, match=r"model: 'fput3' does not conserve the energy.*"
+                                        r"allowed: a conservative law \(hertz, harmonic, fput4\)"):
+        spec_from_dict(small_spec(model="fput3"))
+    assert spec_from_dict(small_spec(model="fput4")).law.conservative

@@ -213,6 +213,12 @@ ObserveSpec = create_model("ObserveSpec", __base__=_Section,
                               for name, (model, _) in observe.sections().items()})
 
 
+def _laws() -> dict:
+    from ..physics.laws import LAWS
+
+    return LAWS
+
+
 class RunSpec(_Section):
     model: Literal[MODEL_NAMES] = "hertz"
     chain: ChainSpec = ChainSpec()
@@ -235,6 +241,11 @@ class RunSpec(_Section):
                              f"inside 1..N: at most {max(0, min(N // 2 - 1, N - N // 2))} for "
                              f"N = {N} (got {ov.within})")
         self.law.form_for(self.chain.precompression)  # a law that needs F > 0 says why
+        if not self.law.conservative:  # the energy checks compare H with H(0)
+            raise ValueError(f"model: '{self.model}' does not conserve the energy, and the "
+                             f"blow-up check, energy_tolerance and dt: auto compare H with "
+                             f"H(0); allowed: a conservative law "
+                             f"({', '.join(n for n, x in _laws().items() if x.conservative)})")
         for row in observe.active(self):  # each observable checks its own section
             row.check(self)
         return self
