@@ -131,7 +131,8 @@ def _design_block(heading: str, until: str) -> dict:
     section = text[text.index(heading):text.index(until)]
     blocks = re.findall(r"```python\n(.*?)```", section, re.S)
     scope: dict = {}
-    exec(compile(blocks[-1], "DESIGN.md", "exec"), scope)
+    for block in blocks:  # every block of the section, as written, in one namespace
+        exec(compile(block, "DESIGN.md", "exec"), scope)
     return scope
 
 
@@ -165,3 +166,40 @@ def test_a_new_kind_of_chain_as_written_has_the_dimers_bands():
     st = Stepper(chain, "ABA864", 0.1, window=True, start=N // 2)
     st.advance(u, p, 500)
     assert abs(total_energy(chain, u, p) / E0 - 1) < 1e-8
+
+
+# -- the worked example of a boundary: pistons ---------------------------------------------------
+
+def test_a_new_boundary_as_written_frees_the_ends():
+    """DESIGN.md's pistons on a homogeneous chain (alpha = 1: every m' = 1, K' = 1/4): the
+    harmonic chain is free at both ends, omega_k = 2 sqrt(K/m) sin(k pi / 2N), k = 0..N-1 (by
+    hand; fixed walls would give sin(k pi / 2(N+1)), k = 1..N); under Hertz with F > 0 the
+    chain at rest stays exactly at rest, and a kick's energy is conserved to the method's
+    order while it reaches the free ends."""
+    from granular_cli.numerics.measures import total_energy
+    from granular_cli.numerics.stepper import Stepper
+    from granular_cli.physics import laws
+    from granular_cli.physics.assemble import assemble
+    from granular_cli.physics.beads.radii import draw
+    from granular_cli.physics.modes import frequencies
+
+    Pistons = _design_block("## Kinds of chain and boundaries", "## Add an engine")["Pistons"]
+    N, K = 60, 0.25
+    beads = draw(N, 1.0, 1, 0)  # alpha = 1: the homogeneous chain
+    free = assemble(beads, laws.law("harmonic").form, Pistons())
+    k = np.arange(N)
+    np.testing.assert_allclose(frequencies(free), 2 * np.sqrt(K) * np.sin(k * np.pi / (2 * N)),
+                               atol=1e-12)
+    fixed = assemble(beads, laws.law("harmonic").form)
+    np.testing.assert_allclose(frequencies(fixed), 2 * np.sqrt(K) * np.sin(
+        np.arange(1, N + 1) * np.pi / (2 * (N + 1))), atol=1e-12)
+    hertz = assemble(beads, laws.law("hertz").form, Pistons())
+    u, p = np.zeros(N + 2), np.zeros(N + 2)
+    st = Stepper(hertz, "ABA864", 0.1)
+    st.advance(u, p, 100)
+    assert not np.any(u) and not np.any(p)  # at rest, exactly
+    p[N // 2] = 0.3
+    E0 = total_energy(hertz, u, p)
+    st.advance(u, p, 2000)  # t = 200: the pulse has reached both ends (speed ~1 site / unit)
+    assert abs(total_energy(hertz, u, p) / E0 - 1) < 1e-6
+    assert abs(u[1]) > 1e-3 and abs(u[N]) > 1e-3  # the free ends moved

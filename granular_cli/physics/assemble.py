@@ -32,5 +32,6 @@ def assemble(beads: Beads, form: Form, boundary: FixedWalls = FIXED) -> Chain:
     """The chain of these beads run by a law's form, its ends held by ``boundary``; the law's
     extra coefficients (K3, K4) follow from K' and 1/delta' (Chain)."""
     A, delta, invdelta, K = contact_arrays(beads.a, form.overlap)
-    invm = boundary.apply(beads.invm.copy())
+    invm = beads.invm.copy()
+    boundary.hold(invm, A, delta, invdelta, K)
     return Chain(form.code, beads.radii, invm, A, delta, invdelta, K)
