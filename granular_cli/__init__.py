@@ -116,10 +116,12 @@ class _AliasLoader(importlib.abc.Loader):
         self.target = target
 
     def create_module(self, spec):
-        return importlib.import_module(self.target)  # the module itself, under its old name
+        module = importlib.import_module(self.target)  # the module itself, under its old name
+        self._spec = module.__spec__  # importlib sets the alias's spec on it: put back below
+        return module
 
     def exec_module(self, module):
-        pass
+        module.__spec__ = self._spec  # its own spec: reload() and relative imports see it
 
     def get_code(self, fullname):  # python -m granular_cli.cli runs the module where it is
         return compile(f"import runpy\nrunpy.run_module({self.target!r}, run_name='__main__', "
@@ -141,8 +143,10 @@ class _MovedFinder(importlib.abc.MetaPathFinder):
         return importlib.machinery.ModuleSpec(fullname, _AliasLoader(new))
 
 
-if not any(isinstance(f, _MovedFinder) for f in sys.meta_path):
-    sys.meta_path.append(_MovedFinder())  # after the path finders: only names no file has
+if not any(type(f).__name__ == "_MovedFinder" for f in sys.meta_path):
+    # before the path finders: granular_cli.engines.base must be the module of its new name,
+    # not a second copy that the path finder would load below the alias of its package
+    sys.meta_path.insert(0, _MovedFinder())
 
 #: public name -> the submodule that defines it
 _EXPORTS = {

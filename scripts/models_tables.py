@@ -15,7 +15,7 @@ tolerance with 95% confidence; a model with a blown-up realization does not agre
 kind and tolerance, the amplitude from which each model departs (the first of the points done
 from which it never agrees again), the decision table (the cheapest model that agrees:
 harmonic, fput3, fput4, hertz) and where it differs from the table `granchain status` prints
-(granular_cli/advice.py), and the machines and dates of the points.
+(granular_cli/estimates/advice.py), and the machines and dates of the points.
 """
 
 from __future__ import annotations
@@ -147,7 +147,7 @@ def kind_section(kind: str, points: list[dict]) -> list[str]:
 
 def decision_section(points: list[dict]) -> list[str]:
     """Per tolerance: the cheapest model that agrees, kinds against the amplitudes done, and
-    where the advice of granular_cli/advice.py says otherwise."""
+    where the advice of granular_cli/estimates/advice.py says otherwise."""
     us = sorted({p["amplitude"] for p in points})
     out = []
     for i, tol in enumerate(TOLERANCES):
@@ -163,7 +163,7 @@ def decision_section(points: list[dict]) -> list[str]:
             out.append(f"| {kind} | " + " | ".join(got.get(u, "–") for u in us) + " |")
             differ += [f"{kind} u = {u:g}: {m} (advice: {models_at(kind, u)[i]})"
                        for u, m in got.items() if models_at(kind, u)[i] != m]
-        out += ["", "Where granular_cli/advice.py (what `granchain status` says) differs: "
+        out += ["", "Where granular_cli/estimates/advice.py (what `granchain status` says) differs: "
                 + ("; ".join(differ) if differ else "nowhere") + ".", ""]
     return out
 

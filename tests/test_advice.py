@@ -1,4 +1,4 @@
-"""The model a scene requires (granular_cli/advice.py): the decision table and the speed-ups
+"""The model a scene requires (granular_cli/estimates/advice.py): the decision table and the speed-ups
 of docs/MODELS.md, read there and compared with the module; its rows by hand; what
 `granchain status` prints."""
 

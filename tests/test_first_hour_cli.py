@@ -353,3 +353,41 @@ def test_the_cost_model_by_hand():
 
     cold = cal.predict(spec, dataclasses.replace(t, cold=True), 1)
     assert cold.seconds == pytest.approx(c.seconds - 2.0 + 1.0)  # the run loads from the cache
+
+
+def test_the_cost_model_of_the_window_by_hand():
+    """predict with the window on: the beads integrated at step k are min(N, a k dt + b), the
+    window's two fronts at WINDOW_SPEED_FACTOR = 1.4 times the sound speed and b = 200 beads at
+    the start; summed here step by step, against the model's closed form."""
+    import dataclasses
+
+    from granular_cli import spec_from_dict
+    from granular_cli.estimates import calibration as cal
+    from granular_cli.estimates.forecast import WINDOW_SPEED_FACTOR, sound_speed
+
+    assert WINDOW_SPEED_FACTOR == 1.4
+    spec = spec_from_dict(small_spec(**{"chain.N": 2000, "integration.t_max": 5000.0}))
+    t = cal.Timings(age_s=0.0, import_s=0.0, xarray_s=0.0, joblib_s=0.0, screening_s=0.0,
+                    kernels_s=0.0, cold=False, rate=1e8, steps=100, beads=2000,
+                    observers_per_realization_s=0.0)
+    c = cal.predict(spec, t, 1)
+    a, b, dt, N = 2 * 1.4 * sound_speed(spec), 200.0, 0.1, 2000
+    k = np.arange(1, spec.integration.n_steps + 1)
+    by_step = np.minimum(N, a * k * dt + b).sum()
+    assert np.any(a * k * dt + b > N) and np.any(a * k * dt + b < N)  # both regimes
+    assert c.windowed and c.bead_steps == pytest.approx(3 * by_step, rel=1e-9)
+    off = cal.predict(spec_from_dict(small_spec(**{"chain.N": 2000, "integration.t_max": 5000.0,
+                                                   "integration.window": False})), t, 1)
+    assert off.bead_steps == 3 * N * spec.integration.n_steps
+
+
+def test_status_estimates_the_first_pending_point_of_a_sweep_only(tmp_path):
+    import granular_cli as gc
+
+    f = tmp_path / "sweep.yaml"
+    f.write_text(yaml.safe_dump({**small_spec(), "output": {"path": str(tmp_path / "sw")},
+                                 "sweep": {"excitation.amplitude": [0.5, 1.0, 2.0]}}))
+    lines = [t for t, _ in gc.status_report(gc.load_plan(str(f)), n_jobs=1, calibrate=False)]
+    heads = [t for t in lines if t.startswith("estimate")]
+    assert len(heads) == 1 and "first pending point" in heads[0] and "0.5" in heads[0]
+    assert sum(1 for t in lines if "0/3" in t) == 3

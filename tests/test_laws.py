@@ -78,7 +78,9 @@ def test_the_law_kernels_against_the_formulas():
             K * x * x / 2 + K3 * x ** 3 / 3 + K4 * x ** 4 / 4)
     assert hertz.sonic_force_stiffness(0.3, A, 0, K, K3, K4) == pytest.approx(
         (A * 0.3 ** 1.5, 1.5 * A * 0.3 ** 0.5))
-    assert hertz.sonic_force(-0.3, A, 0, K, K3, K4) == 0.0
+    assert hertz.sonic_force(-0.3, A, 0, K, K3, K4) == 0.0  # F = 0: no tension, no touch
+    assert hertz.sonic_force_stiffness(-0.3, A, 0, K, K3, K4) == (0.0, 0.0)
+    assert hertz.sonic_energy(-0.3, A, 0, 0, K, K3, K4) == 0.0
     assert hertz.sonic_energy(0.3, A, 0, 0, K, K3, K4) == pytest.approx(0.4 * A * 0.3 ** 2.5)
     assert hertz.force(-5.0, A, 1 / d, K, K3, K4) == -1.0 / 6.0  # a gap: the static force gone
 
@@ -162,3 +164,18 @@ def test_a_law_that_is_not_conservative_is_refused_in_one_line(monkeypatch):
                                         r"allowed: a conservative law \(hertz, harmonic, fput4\)"):
         spec_from_dict(small_spec(model="fput3"))
     assert spec_from_dict(small_spec(model="fput4")).law.conservative
+
+
+def test_the_sonic_vacuum_at_rest_has_no_dt_limit_but_a_compressed_one_has():
+    """stability.dt_limit asks the law whether the chain at rest has linear waves: F = 0 at
+    rest has none (None), F = 0 compressed and F > 0 at rest have a limit."""
+    from granular_cli.numerics.stability import dt_limit
+    from granular_cli.physics.initial import make_chain
+
+    sonic = make_chain(spec_from_dict(small_spec(**{"chain.precompression": False})), 0)
+    u = np.zeros(sonic.N + 2)
+    assert dt_limit(sonic, u, "ABA864") is None
+    u[1:-1] = -1e-3 * np.arange(1, sonic.N + 1)  # every contact compressed
+    assert dt_limit(sonic, u, "ABA864").dt_safe > 0
+    pre = make_chain(spec_from_dict(small_spec()), 0)
+    assert dt_limit(pre, np.zeros(pre.N + 2), "ABA864").dt_safe > 0

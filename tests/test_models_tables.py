@@ -100,10 +100,10 @@ def test_the_decision_table_from_point_files_alone(tmp_path):
                                           "| displacement | fput3 | hertz |"]
     assert lines[loose + 2:loose + 5] == ["| kind | u = 0.1 | u = 1 |", "|---|---|---|",
                                           "| displacement | harmonic | hertz |"]
-    # the advice (granular_cli/advice.py) says fput3 at 0.05 / 10% for u = 0.1
-    assert lines[tight + 6] == ("Where granular_cli/advice.py (what `granchain status` says) "
+    # the advice (granular_cli/estimates/advice.py) says fput3 at 0.05 / 10% for u = 0.1
+    assert lines[tight + 6] == ("Where granular_cli/estimates/advice.py (what `granchain status` says) "
                                 "differs: nowhere.")
-    assert lines[loose + 6] == ("Where granular_cli/advice.py (what `granchain status` says) "
+    assert lines[loose + 6] == ("Where granular_cli/estimates/advice.py (what `granchain status` says) "
                                 "differs: displacement u = 0.1: harmonic (advice: fput3).")
     assert ("Departs from Hertz (displacement, 0.01 / 2%): fput4 from u = 1; fput3 from u = 1; "
             "harmonic from u = 0.1  ") in lines

@@ -40,10 +40,12 @@ def test_ci_builds_and_runs_the_wheel():
         assert step in script, step
 
 
-def test_the_earlier_module_names_are_the_same_modules():
+def test_the_earlier_module_names_are_the_same_modules(tmp_path):
     """Every module that moved into a layer imports under its earlier top-level name as the
-    very same object (monkeypatching either patches both), and python -m runs it."""
+    very same object (monkeypatching either patches both) keeping its own __spec__, a module
+    of a moved package too, and python -m runs it."""
     import importlib
+    import os
     import subprocess
     import sys
 
@@ -53,9 +55,15 @@ def test_the_earlier_module_names_are_the_same_modules():
     for old, new in granular_cli.MOVED.items():
         assert importlib.import_module(f"granular_cli.{old}") is \
             importlib.import_module(f"granular_cli.{new}"), old
+        assert importlib.import_module(f"granular_cli.{old}").__spec__.name == \
+            f"granular_cli.{new}", old
     from granular_cli.spec import RunSpec
     from granular_cli.interface.spec import RunSpec as R2
     assert RunSpec is R2
+    import granular_cli.engines.base as moved
+    import granular_cli.ensemble.engines.base as here
+    assert moved is here
+    env = dict(os.environ, PYTHONPATH=str(ROOT))  # this checkout, whatever is installed
     out = subprocess.run([sys.executable, "-m", "granular_cli.cli", "--version"],
-                         capture_output=True, text=True, cwd="/")
+                         capture_output=True, text=True, cwd=tmp_path, env=env)
     assert out.returncode == 0 and "granchain, version" in out.stdout

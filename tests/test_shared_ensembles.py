@@ -636,3 +636,35 @@ def test_a_run_file_of_other_chains_is_not_grown_nor_merged(tmp_path):
                                     str(tmp_path / "m.nc")])
     assert res.exit_code == 2 and "another chain" in one_error_line(res.output)
     assert out.read_bytes() == before and not (tmp_path / "m.nc").exists()
+
+
+def test_a_run_file_from_before_chain_hash_grows_merges_and_pairs(tmp_path):
+    """A file that records no chain_hash (made before it was recorded) is checked by its
+    radii: grown, its rows get their chains' hashes and equal a fresh run bit for bit; merged
+    with a file that has them, the overlapping realizations agree; paired with a fresh run of
+    the same chains it pairs, and a radius changed in one row is refused naming that row."""
+    from granular_cli.analysis import AnalysisError, AnalysisParams, compare_paired
+
+    old = tmp_path / "old.nc"
+    run(spec(4), output=old, n_jobs=1, progress=False)
+    with xr.open_dataset(old) as ds:
+        ds.load().drop_vars("chain_hash").to_netcdf(tmp_path / "stripped.nc")
+    stripped = tmp_path / "stripped.nc"
+    grown = tmp_path / "grown.nc"
+    import shutil
+
+    shutil.copy(stripped, grown)
+    run(spec(6), output=grown, n_jobs=1, progress=False)
+    fresh = run(spec(6), output=tmp_path / "fresh.nc", n_jobs=1, progress=False).path
+    same_data(grown, fresh)
+    res = CliRunner().invoke(main, ["merge", str(stripped), str(fresh), "-o",
+                                    str(tmp_path / "m.nc")])
+    assert res.exit_code == 0, res.output
+    same_data(tmp_path / "m.nc", fresh)
+    with xr.open_dataset(stripped) as a, xr.open_dataset(old) as b:
+        assert compare_paired(a, b, AnalysisParams(n_bootstrap=10))["realizations"] == 4
+        r = a["radii"].values.copy()
+        r[2, 5] *= 1.01
+        with pytest.raises(AnalysisError, match="realization 2 has another radii"):
+            compare_paired(a.assign(radii=(("realization", "bead"), r)), b,
+                           AnalysisParams(n_bootstrap=10))

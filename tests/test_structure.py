@@ -167,3 +167,16 @@ def test_the_points_per_decade_default_is_stated_once():
     for name in ("reduce.py", "paired.py"):
         text = (PKG / "analysis" / name).read_text()
         assert '"points_per_decade", DEFAULT_POINTS_PER_DECADE' in text
+
+
+def test_every_mutation_of_the_mutation_check_applies():
+    """scripts/mutation_check.py's rows name files and texts of today's code: each old text
+    occurs exactly once (a row left behind by a move would stop the whole check)."""
+    import importlib.util
+
+    path = PKG.parent / "scripts" / "mutation_check.py"
+    spec = importlib.util.spec_from_file_location("mutation_check", path)
+    mc = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mc)
+    assert len(mc.MUTATIONS) >= 160
+    assert mc.check_texts() == []

@@ -109,21 +109,26 @@ def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[Analysis
 def check_same_chains(ds_a: xr.Dataset, ds_b: xr.Dataset, names: tuple[str, str]) -> None:
     """AnalysisError (one line) unless row k of both runs is the same chain, for every k: their
     ``chain_hash`` equal (the beads' radii, masses and Hertz constants, physics/chain.py), or
-    for files that record none, their ``radii`` equal.  Whatever the two specs say of seed, N
+    for rows that record none (a file, or the rows of a grown file, from before chain_hash),
+    their ``radii`` equal.  Whatever the two specs say of seed, N
     and alpha: two chains of equal spec may differ (excitation.overlap turns them; a kind of
     chain draws more than radii), two of unequal spec may not."""
+    from ..observe.radii import CHAIN_HASH, NO_HASH
+
     ra = ds_a["realization"].values
-    if "chain_hash" in ds_a and "chain_hash" in ds_b:
-        ha, hb = ds_a["chain_hash"].values, ds_b["chain_hash"].values
-        differ = np.flatnonzero(ha != hb)
-        what = "chain hash"
-    else:  # files from before chain_hash: their beads' radii
+    R = ra.size
+    ha, hb = (ds[CHAIN_HASH].values if CHAIN_HASH in ds else np.full(R, NO_HASH)
+              for ds in (ds_a, ds_b))
+    known = (ha != NO_HASH) & (hb != NO_HASH)  # rows from before chain_hash: their radii
+    differ = np.flatnonzero(known & (ha != hb))
+    what = "chain hash"
+    if not differ.size and not known.all():
         xa, xb = ds_a["radii"].values, ds_b["radii"].values
         if xa.shape != xb.shape:
             raise AnalysisError(f"{names[0]} and {names[1]} are not the same chains: "
                                 f"{xa.shape[1] - 2} against {xb.shape[1] - 2} beads; pairing "
                                 f"needs the same chains")
-        differ = np.flatnonzero(np.any(xa != xb, axis=1))
+        differ = np.flatnonzero(~known & np.any(xa != xb, axis=1))
         what = "radii"
     if differ.size:
         raise AnalysisError(f"{names[0]} and {names[1]} are not the same chains: realization "

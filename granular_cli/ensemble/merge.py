@@ -21,7 +21,7 @@ from .files import VersionMismatch
 from .._version import __version__
 from .. import observe
 from .checkpoint import Checkpoint, OutputLock, parts_folder
-from ..observe.radii import CHAIN_HASH, NO_HASH
+from ..observe.radii import CHAIN_HASH, NO_HASH, RADII
 from ..observe.status import SUGGEST_DT_TOLERANCE
 from ..interface.spec import RunSpec, SpecError, spec_from_dict
 
@@ -192,18 +192,25 @@ def _differing_key(a: RunSpec, b: RunSpec) -> str:
 def check_chain(inp: RunInput, i: int, part: dict) -> None:
     """SpecError (one line) where realization i of ``inp`` ran another chain than this code
     draws for its spec: its recorded chain_hash (observe/radii.py) against the hash of
-    initial.make_chain.  A part that records none (a file from before chain_hash) passes."""
-    recorded = part.get(CHAIN_HASH)
-    if recorded is None or int(recorded) == NO_HASH:
-        return
+    initial.make_chain.  A part that records none (a file from before chain_hash) is checked
+    by its radii, and given the hash of the chain it ran (so that it merges with parts that
+    hold one)."""
     from ..physics.initial import make_chain
 
-    drawn = make_chain(inp.ran, i).hash
-    if int(recorded) != drawn:
-        raise SpecError(f"realization {i} of '{inp.path}' ran another chain (chain hash "
-                        f"{int(recorded)}) than this granchain draws for its spec ({drawn}): "
-                        f"its realizations are not mixed with this code's; give another -o "
-                        f"PATH, or --force to compute them again")
+    drawn = make_chain(inp.ran, i)
+    recorded = part.get(CHAIN_HASH)
+    if recorded is None or int(recorded) == NO_HASH:
+        same = np.array_equal(np.asarray(part.get(RADII)), drawn.radii)
+        what = f"its {RADII}"
+    else:
+        same = int(recorded) == drawn.hash
+        what = f"chain hash {int(recorded)}, this granchain's {drawn.hash}"
+    if not same:
+        raise SpecError(f"realization {i} of '{inp.path}' ran another chain ({what}) than "
+                        f"this granchain draws for its spec: its realizations are not mixed "
+                        f"with this code's; compute them again (granchain run with another "
+                        f"-o PATH, or --force)")
+    part[CHAIN_HASH] = np.array(drawn.hash, dtype=np.int64)
 
 
 def import_parts(ckpt: Checkpoint, inp: RunInput, indices, have: set) -> list[int]:

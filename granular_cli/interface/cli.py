@@ -158,10 +158,10 @@ def status_cmd(spec_file, output, overrides, n_jobs, no_calibrate, points):
     It takes the YAML spec the outputs are made from, not a run file.
     """
     from ..ensemble.sweep import load_plan, parse_overrides
-    from .report import status_report
+    from .report import status_lines
 
     plan = load_plan(spec_file, output, parse_overrides(overrides), points)
-    for line, warning in status_report(plan, n_jobs, calibrate=not no_calibrate):
+    for line, warning in status_lines(plan, n_jobs, calibrate=not no_calibrate):
         click.echo(line, err=warning)
 
 

@@ -5,26 +5,33 @@ forecast, and for the pending point(s) the memory, disk and compute estimate.  A
 
 from __future__ import annotations
 
+from typing import Iterator
+
 Line = tuple[str, bool]
 
 
 def status_report(plan, n_jobs: int = -1, calibrate: bool = True) -> list[Line]:
     """The lines of ``granchain status`` for a sweep.Plan; ``calibrate``: the compute-time
     estimate (a short timed run of realization 0), else none."""
+    return list(status_lines(plan, n_jobs, calibrate))
+
+
+def status_lines(plan, n_jobs: int = -1, calibrate: bool = True) -> Iterator[Line]:
+    """status_report's lines as they are found (the CLI prints each at once: the calibration
+    takes seconds, and a first run compiles the kernels)."""
     from ..ensemble.pipeline import status
 
     rows = status(plan)
     width = max(len(str(r[2])) for r in rows)
-    out: list[Line] = [(f"{str(path):{width}s}  {done:6d}/{total:<6d} {st}", False)
-                       for name, params, path, st, done, total in rows]
+    for name, params, path, st, done, total in rows:
+        yield f"{str(path):{width}s}  {done:6d}/{total:<6d} {st}", False
     n_done = sum(1 for r in rows if r[3] == "complete")
-    out.append((f"{n_done} of {len(rows)} point(s) complete", False))
-    out += _model_advice(plan)
+    yield f"{n_done} of {len(rows)} point(s) complete", False
+    yield from _model_advice(plan)
     pending = [pt for pt, r in zip(plan.points, rows) if r[3] != "complete"]
-    out += _walls(pending)
+    yield from _walls(pending)
     for pt in pending[:1] if plan.is_sweep else pending:
-        out += _estimate(pt, plan.is_sweep, n_jobs, calibrate)
-    return out
+        yield from _estimate(pt, plan.is_sweep, n_jobs, calibrate)
 
 
 def _model_advice(plan) -> list[Line]:
@@ -62,7 +69,7 @@ def _walls(pending) -> list[Line]:
     return out
 
 
-def _estimate(pt, is_sweep: bool, n_jobs: int, calibrate: bool) -> list[Line]:
+def _estimate(pt, is_sweep: bool, n_jobs: int, calibrate: bool) -> Iterator[Line]:
     from ..ensemble.backends import resolve_n_jobs
     from ..estimates.calibration import calibrate as timed_run
     from ..estimates.forecast import wall_forecast
@@ -70,14 +77,14 @@ def _estimate(pt, is_sweep: bool, n_jobs: int, calibrate: bool) -> list[Line]:
 
     jobs = resolve_n_jobs(n_jobs, pt.spec.ensemble.realizations)
     label = f" (first pending point, {pt.name})" if is_sweep else ""
-    out: list[Line] = [(f"estimate{label}:", False)]
-    out += [(f"  {line}", False) for line in estimate(pt.spec, jobs).lines()]
+    yield f"estimate{label}:", False
+    for line in estimate(pt.spec, jobs).lines():
+        yield f"  {line}", False
     if wall_forecast(pt.spec) is None:
-        out.append(("  walls: not forecast (F = 0, no long-wave sound speed to bound the "
-                    "front); wall_time in the run file tells afterwards", False))
+        yield ("  walls: not forecast (F = 0, no long-wave sound speed to bound the front); "
+               "wall_time in the run file tells afterwards", False)
     if calibrate:
         try:
-            out.append((f"  {timed_run(pt.spec, jobs).line(jobs)}", False))
+            yield f"  {timed_run(pt.spec, jobs).line(jobs)}", False
         except ValueError as exc:  # dt: auto found no dt
-            out.append((f"  compute: unknown ({exc})", False))
-    return out
+            yield f"  compute: unknown ({exc})", False

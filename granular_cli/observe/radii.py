@@ -11,6 +11,7 @@ from .base import Observable, Variable
 #: the variable of the chain's hash (merges and grown runs check it) and the hash of a part that
 #: holds none (a file written before chain_hash was recorded)
 CHAIN_HASH = "chain_hash"
+RADII = "radii"
 NO_HASH = 0
 
 

@@ -7,8 +7,10 @@
 - ``beads/``: the kinds of chain (today's: radii uniform in [R, alpha R]), each drawing
   realization i's beads from ``SeedSequence([seed, i])``;
 - ``boundaries.py``: what holds the chain at its ends (two fixed walls);
-- ``assemble.py``: beads, law and boundary into the chain the kernels take, and its hash.
+- ``chain.py``: the chain the kernels take, its units and its hash; ``assemble.py``: beads, law
+  and boundary into it; ``build.py``: the chain of a model code.
 
-Light: numpy and math only, no numba (the kernels compile the laws' plain functions in
-forces.py), so that ``granchain status`` and the spec checks can ask a law without the kernels.
+Light: numpy and math only, it imports no numba (the kernels compile the laws' plain functions
+in forces.py, and the helpers they call in place, when the kernels load), so that ``granchain
+status`` and the spec checks can ask a law without the kernels.
 """

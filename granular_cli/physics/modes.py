@@ -41,7 +41,7 @@ BAND_BYTES = 512 * 1024 ** 2
 XI_EQUIPARTITION = float(np.exp(np.euler_gamma - 1.0))
 
 NO_SPECTRUM = ("chain.precompression: false (F = 0, the sonic vacuum) has no linear spectrum: "
-               "normal modes need F > 0 (model hertz with precompression, or harmonic)")
+               "normal modes need F > 0 (chain.precompression: true, with any model)")
 
 
 def check_linear(chain: Chain) -> None:
