@@ -597,18 +597,25 @@ def test_a_run_file_of_another_version_is_not_grown_nor_merged(tmp_path):
     run(spec(3), output=out, n_jobs=1, progress=False)
     with netCDF4.Dataset(out, "a") as nc:
         nc.setncattr("granchain_version", "0.0.9")
+    grown, merged = _refused_to_grow_and_merge(tmp_path, out)
+    assert "0.0.9" in grown and "not mixed" in grown and "0.0.9" in merged
+
+
+def _refused_to_grow_and_merge(tmp_path, out) -> tuple[str, str]:
+    """Grow ``out`` (3 realizations) to 5 and merge it with a fresh run: both refused (exit 2,
+    one line each, returned), ``out`` byte-identical and no merged file."""
     before = out.read_bytes()
     f = tmp_path / "spec5.yaml"
     f.write_text(yaml.safe_dump(small_spec(**{**BASE, "ensemble.realizations": 5})))
     res = CliRunner().invoke(main, ["run", str(f), "-o", str(out), "-j", "1", "-q"])
     assert res.exit_code == 2
-    line = one_error_line(res.output)
-    assert "0.0.9" in line and "not mixed" in line
+    grown = one_error_line(res.output)
     other = run(spec(3), output=tmp_path / "b.nc", n_jobs=1, progress=False).path
     res = CliRunner().invoke(main, ["merge", str(out), str(other), "-o",
                                     str(tmp_path / "m.nc")])
-    assert res.exit_code == 2 and "0.0.9" in one_error_line(res.output)
+    assert res.exit_code == 2
     assert out.read_bytes() == before and not (tmp_path / "m.nc").exists()
+    return grown, one_error_line(res.output)
 
 
 def test_a_run_file_of_other_chains_is_not_grown_nor_merged(tmp_path):
@@ -624,18 +631,9 @@ def test_a_run_file_of_other_chains_is_not_grown_nor_merged(tmp_path):
     assert recorded == [make_chain(spec(3), i).hash for i in range(3)]
     with netCDF4.Dataset(out, "a") as nc:
         nc.variables["chain_hash"][1] = recorded[1] + 1  # realization 1: another chain
-    before = out.read_bytes()
-    f = tmp_path / "spec5.yaml"
-    f.write_text(yaml.safe_dump(small_spec(**{**BASE, "ensemble.realizations": 5})))
-    res = CliRunner().invoke(main, ["run", str(f), "-o", str(out), "-j", "1", "-q"])
-    assert res.exit_code == 2
-    line = one_error_line(res.output)
-    assert "realization 1 of" in line and "another chain" in line and "not mixed" in line
-    other = run(spec(3), output=tmp_path / "b.nc", n_jobs=1, progress=False).path
-    res = CliRunner().invoke(main, ["merge", str(out), str(other), "-o",
-                                    str(tmp_path / "m.nc")])
-    assert res.exit_code == 2 and "another chain" in one_error_line(res.output)
-    assert out.read_bytes() == before and not (tmp_path / "m.nc").exists()
+    grown, merged = _refused_to_grow_and_merge(tmp_path, out)
+    assert "realization 1 of" in grown and "another chain" in grown and "not mixed" in grown
+    assert "another chain" in merged
 
 
 def test_a_run_file_from_before_chain_hash_grows_merges_and_pairs(tmp_path):
