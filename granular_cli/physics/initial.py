@@ -11,7 +11,10 @@ from typing import Optional
 import numpy as np
 
 from . import excite
-from .build import Chain, build_chain, draw_radii, model_code
+from .assemble import assemble
+from .beads import KINDS
+from .boundaries import FIXED
+from .build import Chain, build_chain, draw_radii
 from ..interface.spec import RunSpec, SpecError
 
 
@@ -20,15 +23,16 @@ def make_chain(spec: RunSpec, realization: int) -> Chain:
     With excitation.overlap, those radii turned (turned_site) so that the bead it chooses is
     n0 = N//2."""
     c = spec.chain
-    code = model_code(spec.model, c.precompression)
+    form = spec.law.form_for(c.precompression)
+    kind = KINDS["radii"]  # today's kind of chain (physics/beads/)
     ov = spec.excitation.overlap
     if ov is None:
-        return build_chain(draw_radii(c.N, c.alpha, spec.ensemble.seed, realization), c.alpha,
-                           code)
+        return assemble(kind.draw(c.N, c.alpha, spec.ensemble.seed, realization), form, FIXED)
     turned = turned_site(spec, realization)
-    radii = draw_radii(c.N, c.alpha, spec.ensemble.seed, realization)
+    radii = kind.draw_radii(c.N, c.alpha, spec.ensemble.seed, realization)
     radii[1:-1] = np.roll(radii[1:-1], spec.site - turned[0])
-    return dataclasses.replace(build_chain(radii, c.alpha, code), turned=turned)
+    return dataclasses.replace(assemble(kind.from_radii(radii, c.alpha), form, FIXED),
+                               turned=turned)
 
 
 @functools.lru_cache(maxsize=8)

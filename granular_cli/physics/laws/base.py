@@ -50,7 +50,7 @@ class Law:
 
     name: str
     label: str  # as a run's label writes it
-    summary: str  # one line for the docs and --help
+    summary: str  # one line: what the law is
     form: Form
     sonic: Optional[Form] = None
     needs_precompression_why: str = ""
