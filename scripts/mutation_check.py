@@ -344,6 +344,9 @@ MUTATIONS = [
     (S, "self.law.form_for(self.chain.precompression)",
         'self.law.form_for(self.chain.precompression or self.model in ("fput3", "fput4"))',
         "fput spec: F = 0 accepted (the law's form_for asked with precompression for FPUT)"),
+    # -- the wall zone (docs: within 5 beads of either wall) ------------------------------------
+    ("granular_cli/observe/walls.py", "WALL_SITES = 5", "WALL_SITES = 4",
+     "walls: a zone of 4 beads (the documented 5 pinned by a bead at its edge)"),
     # -- the window's start -------------------------------------------------------------------
     (ST, "            if start is None:\n", "            if False:\n",
      "window: a missing start is not refused"),

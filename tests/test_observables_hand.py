@@ -432,3 +432,23 @@ def test_first_sample_of_a_realization_by_hand(case, N, site, n0):
         assert any(u[c - 1] - u[c] < 0 and not g for c, g in zip(contacts, gaps))
     assert abs(hn[n0] - hn[n0 + 1]) > 1e-3
     assert abs(h.moments(E, n0 + 1)[1] - m2) > 1e-3
+
+
+def test_the_wall_zone_is_five_beads_wide_by_behaviour():
+    """docs: energy "within 5 beads of either wall". A state whose only energy is bead 5
+    (kinetic, p_5 = 1, m'_5 = 1) has all of it in the wall zone; at bead 6 none, and bead N - 4
+    is the right zone's edge: the Walls observable records 1, 0, 1 as the largest share, and
+    the first sample time only where it passed 1e-8."""
+    from granular_cli.observe.base import Observation
+    from granular_cli.observe.walls import Walls
+
+    spec = spec_from_dict(small_spec(**{"chain.N": 30, "model": "harmonic"}))
+    chain = build_chain(np.ones(32), 1.0, HARMONIC)
+    for bead, share in ((5, 1.0), (6, 0.0), (26, 1.0), (25, 0.0)):
+        u, p = np.zeros(32), np.zeros(32)
+        p[bead] = 1.0
+        out = Walls().allocate(spec, None, chain)
+        obs = Observation(spec, chain, u, p, 0.5, 0.0, 7.0, np.zeros(32))
+        Walls().record(obs, out, 0)
+        assert float(out["wall_energy_max"]) == share, bead
+        assert (float(out["wall_time"]) == 7.0) == (share > 0), bead

@@ -290,6 +290,24 @@ def test_a_claim_of_a_dead_process_is_taken_over_and_a_live_one_is_not(tmp_path)
     assert not a.path(1).exists() and a.claimable(1)
 
 
+def test_a_claim_whose_pid_was_reused_is_taken_over(tmp_path):
+    """A claim names its process by pid and start time: a live process of that pid that
+    started at another time (the pid reused after the claimant died) does not hold it."""
+    from granular_cli.claims import Claims, host_id, pid_alive, start_time
+
+    me, born = os.getpid(), start_time(os.getpid())
+    assert born is not None and pid_alive(me, born) and pid_alive(me, None)
+    other_start = str(int(born) + 1)
+    assert not pid_alive(me, other_start)
+    c = Claims(tmp_path)
+    c.path(3).write_text(json.dumps({"host": host_id(), "pid": me, "token": "old",
+                                     "started": other_start}))
+    assert c.claimable(3) and c.claim(3)
+    c.path(4).write_text(json.dumps({"host": host_id(), "pid": me, "token": "mine",
+                                     "started": born}))
+    assert not c.claimable(4)
+
+
 def test_a_claim_of_another_host_lives_for_its_lease(tmp_path):
     from granular_cli.claims import LEASE_S, RENEW_S, Claims
 
