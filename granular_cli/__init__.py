@@ -152,7 +152,7 @@ if not any(type(f).__name__ == "_MovedFinder" for f in sys.meta_path):
 _EXPORTS = {
     "analysis": ("AnalysisError", "AnalysisParams", "analyze", "compare_paired"),
     "interface.api": ("Interrupted", "RunFailure", "RunResult", "analyze_files", "plot_files",
-            "prepare_output", "run", "run_plan", "status", "summary_table"),
+            "prepare_output", "run", "run_plan", "status", "summary_table", "compare_files"),
     "ensemble.sweep": ("Plan", "load_plan", "select_points"),
     "estimates.advice": ("Advice", "advise", "advice_lines"),
     "physics.build": ("Chain", "Units", "build_chain", "draw_radii", "units"),
@@ -165,7 +165,7 @@ _EXPORTS = {
     "numerics.stepper": ("Stepper", "Tangent"),
     "numerics.integrators": ("METHODS", "Method", "get_method"),
     "interface.spec": ("RunSpec", "SpecError", "load_spec", "spec_from_dict"),
-    "interface.report": ("status_report",),
+    "interface.report": ("status_report", "compare_lines"),
     "ensemble.store": ("build_dataset", "write_atomic"),
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}

@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from granular_cli.analysis import AnalysisError, compare_paired
+from granular_cli import compare_files
+from granular_cli.analysis import AnalysisError
 
 MODELS = ("hertz", "fput4", "fput3", "harmonic")
 
@@ -84,7 +85,7 @@ def main(argv=None) -> int:
             if not f.exists():
                 continue
             try:
-                c = compare_paired(xr.open_dataset(f), ds_h, names=(model, "hertz"))
+                c = compare_files(f, h)  # what `granchain compare` prints, as numbers
             except AnalysisError as exc:
                 print(f"| {u:g} | {model} | – | – | {exc} | – | – |")
                 continue

@@ -24,7 +24,8 @@ from pathlib import Path
 
 import xarray as xr
 
-from granular_cli.analysis import AnalysisError, AnalysisParams, analyze, compare_paired
+from granular_cli import compare_files
+from granular_cli.analysis import AnalysisError, AnalysisParams, analyze
 
 
 def label(ds: xr.Dataset) -> str:
@@ -34,12 +35,8 @@ def label(ds: xr.Dataset) -> str:
 
 
 def row(fa: Path, fb: Path, p: AnalysisParams) -> str:
-    try:
-        a, b = xr.open_dataset(fa), xr.open_dataset(fb)
-    except (OSError, ValueError) as e:
-        raise AnalysisError(f"cannot read {fa} or {fb} as netCDF ({type(e).__name__})") from None
-    with a, b:
-        c = compare_paired(a, b, p, (fa.name, fb.name))
+    c = compare_files(fa, fb, p)  # what `granchain compare A B` prints (refuses other chains)
+    with xr.open_dataset(fa) as a, xr.open_dataset(fb) as b:
         own = [analyze(ds, p, name).attrs for ds, name in ((a, fa.name), (b, fb.name))]
         la, lb = label(a), label(b)
     f = lambda x, ci: f"{x:+.3f} [{ci[0]:+.3f}, {ci[1]:+.3f}]"

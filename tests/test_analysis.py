@@ -606,3 +606,35 @@ def test_value_at_as_the_tables_quote_it():
     assert value_at(t, y, 1009.0, above=0.01) == 0.4 and np.isnan(value_at(t, y, 1011.0, above=0.01))
     with pytest.raises(ValueError, match="how must be 'last' or 'nearest'"):
         value_at(t, y, 10.0, how="first")
+
+
+def test_granchain_compare_prints_the_paired_differences_and_refuses_other_chains(tmp_path):
+    """granchain compare A B prints compare_paired's numbers (two laws on the same chains: the
+    Hertz chain against its fput4 expansion), exits 2 in one line for runs of other chains
+    (another seed) and for a missing file."""
+    from click.testing import CliRunner
+
+    import granular_cli as gc
+    from granular_cli.cli import main
+
+    paths = {}
+    for name, over in (("a", {}), ("b", {"model": "fput4"}), ("c", {"ensemble.seed": 9})):
+        spec = spec_from_dict(small_spec(**{"ensemble.realizations": 6, **over}))
+        paths[name] = gc.run(spec, output=tmp_path / f"{name}.nc", n_jobs=1, progress=False).path
+    with xr.open_dataset(paths["a"]) as a, xr.open_dataset(paths["b"]) as b:
+        want = gc.compare_paired(a, b, AnalysisParams(n_bootstrap=50))
+    got = gc.compare_files(paths["a"], paths["b"], AnalysisParams(n_bootstrap=50))
+    assert got["diff_last"] == want["diff_last"] and got["pstar_diff_ci"] == want["pstar_diff_ci"]
+    res = CliRunner().invoke(main, ["compare", str(paths["a"]), str(paths["b"]),
+                                    "--bootstrap", "50"])
+    assert res.exit_code == 0, res.output
+    lines = res.output.splitlines()
+    assert lines[0].startswith("a.nc - b.nc: 6 realization(s) paired")
+    lo, hi = want["diff_last_ci"]
+    assert f"{want['diff_last']:+.3f} [{lo:+.3f}, {hi:+.3f}]" in lines[1]
+    pct = 100 * want["pstar_diff"] / want["pstar_b"]
+    assert f"{pct:+.1f}% [" in lines[3] and f"{want['pstar_a']:.4g} (a.nc)" in lines[3]
+    for args, what in (([paths["a"], paths["c"]], "not the same chains: realization 0"),
+                       ([paths["a"], tmp_path / "nope.nc"], "does not exist")):
+        res = CliRunner().invoke(main, ["compare", *map(str, args)])
+        assert res.exit_code == 2 and res.output.count("\n") == 1 and what in res.output

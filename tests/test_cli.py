@@ -103,6 +103,10 @@ def test_version_and_help():
     assert __version__ in r.invoke(main, ["--version"]).output
     assert "run" in r.invoke(main, ["--help"]).output
     assert "CONFIG.yaml" in r.invoke(main, ["run", "--help"]).output
+    for name, command in main.commands.items():  # every command has its --help
+        res = r.invoke(main, [name, "--help"])
+        assert res.exit_code == 0 and f" {name} [OPTIONS]" in res.output.splitlines()[0], name
+    assert set(main.commands) >= {"run", "status", "merge", "analyze", "compare", "modes", "plot"}
 
 
 def test_run_writes_self_describing_netcdf_and_skips_a_complete_rerun(tmp_path):

@@ -229,3 +229,30 @@ def plot_files(analysis_files, kind: str, output: Union[str, Path], *,
         return plot(analyses, kind, output, dpi=dpi, size=size)
     except OSError as exc:
         raise storage_failure(exc, output) from None
+
+
+def compare_files(a: Union[str, Path], b: Union[str, Path],
+                  params: Optional["AnalysisParams"] = None) -> dict:
+    """The paired comparison of two run files of the same chains (analysis.compare_paired:
+    beta_a - beta_b at t_max and where the centred fits last apply, <P>*_a - <P>*_b, and
+    log10 Lambda where both have tangent dynamics, each with its paired bootstrap band), plus
+    ``names`` (the two file names).  AnalysisError (one line) for a file that is not a run file
+    or two files of different chains, realizations or sample times."""
+    import xarray as xr
+
+    from ..analysis import compare_paired
+
+    a, b = Path(a), Path(b)
+    for f in (a, b):
+        if not f.is_file():
+            raise AnalysisError(f"run file '{f}' does not exist")
+    try:
+        da, db = xr.open_dataset(a), xr.open_dataset(b)
+    except (OSError, ValueError) as exc:
+        raise AnalysisError(f"cannot read '{a}' or '{b}' as netCDF ({type(exc).__name__})") \
+            from None
+    with da, db:
+        out = compare_paired(da, db, params, (a.name, b.name))
+    out["names"] = (a.name, b.name)
+    return out
+

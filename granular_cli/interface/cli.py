@@ -178,6 +178,27 @@ def merge_cmd(runs, output):
                f"{len(runs)} run(s)")
 
 
+@main.command("compare")
+@click.argument("run_a", metavar="A.nc", type=str)
+@click.argument("run_b", metavar="B.nc", type=str)
+@click.option("--bootstrap", "n_bootstrap", type=click.IntRange(min=1), default=200,
+              show_default=True, help="Paired bootstrap resamples for the bands.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Bootstrap seed.")
+def compare_cmd(run_a, run_b, n_bootstrap, seed):
+    """Compare two runs of the same chains pairwise: beta_A - beta_B and <P>*_A - <P>*_B (and
+    log10 Lambda where both have it), each realization against its own chain, with paired
+    bootstrap bands (docs/ANALYSIS.md).  Two files of different chains (their chain_hash),
+    realizations or sample times are refused.
+    """
+    from ..analysis import AnalysisParams
+    from .api import compare_files
+    from .report import compare_lines
+
+    c = compare_files(run_a, run_b, AnalysisParams(n_bootstrap=n_bootstrap, seed=seed))
+    for line in compare_lines(c):
+        click.echo(line)
+
+
 @main.command("analyze")
 @click.argument("runs", metavar="RUN.nc|SWEEP_FOLDER...", nargs=-1, required=True)
 @click.option("-o", "--output", type=click.Path(), default=None,

@@ -88,3 +88,27 @@ def _estimate(pt, is_sweep: bool, n_jobs: int, calibrate: bool) -> Iterator[Line
             yield f"  {timed_run(pt.spec, jobs).line(jobs)}", False
         except ValueError as exc:  # dt: auto found no dt
             yield f"  compute: unknown ({exc})", False
+
+
+def compare_lines(c: dict) -> list[str]:
+    """What ``granchain compare A B`` prints of api.compare_files' result: the realizations
+    paired, beta_a - beta_b at t_max and at t_c with their 95% paired bands, <P>* of both and
+    their difference (also relative to B's), and log10 Lambda(t_max) where both have it."""
+    a, b = c["names"]
+    f = lambda x, ci, fmt="+.3f": f"{x:{fmt}} [{ci[0]:{fmt}}, {ci[1]:{fmt}}]"  # noqa: E731
+    ref = c["pstar_b"]
+    pct = [100 * x / ref for x in (c["pstar_diff"], *c["pstar_diff_ci"])]
+    lines = [f"{a} - {b}: {c['realizations']} realization(s) paired (each against its own "
+             f"chain; bands: 95% paired bootstrap)",
+             f"  beta at t_max = {c['t_last']:.4g}: {f(c['diff_last'], c['diff_last_ci'])} "
+             f"(one-sided fits)",
+             f"  beta at t_c = {c['t_centered']:.4g}: "
+             f"{f(c['diff_centered'], c['diff_centered_ci'])} (where the centred fits last apply)",
+             f"  <P>*: {c['pstar_a']:.4g} ({a}), {ref:.4g} ({b}); difference "
+             f"{f(c['pstar_diff'], c['pstar_diff_ci'], '+.4g')}, "
+             f"{pct[0]:+.1f}% [{pct[1]:+.1f}%, {pct[2]:+.1f}%] of {b}'s"]
+    if "log10_lyapunov_diff" in c:
+        lines.append(f"  log10 Lambda(t_max): {c['log10_lyapunov_a']:.3f} ({a}), "
+                     f"{c['log10_lyapunov_b']:.3f} ({b}); difference "
+                     f"{f(c['log10_lyapunov_diff'], c['log10_lyapunov_diff_ci'])}")
+    return lines
