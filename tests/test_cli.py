@@ -4,6 +4,7 @@ import os
 
 import numpy as np
 import pytest
+from pathlib import Path
 import xarray as xr
 import yaml
 from click.testing import CliRunner
@@ -191,3 +192,28 @@ def test_output_that_is_a_folder_is_refused(tmp_path):
     spec = write_spec(tmp_path, small_spec())
     res = CliRunner().invoke(main, ["run", str(spec), "-o", str(tmp_path), "-q"])
     assert_one_line_error(res, "is a folder")
+
+
+@pytest.mark.parametrize("where", ["file", "proc"])
+def test_an_output_folder_that_cannot_be_made_is_told_in_one_line(tmp_path, where):
+    """run, modes and analyze into a folder that cannot be made (a file in the way, or under
+    /proc) exit 2 naming the folder, before any work (not 'parts need ... but 0 B is free', nor
+    exit 6 naming a hidden temporary file); nothing is written."""
+    import os
+
+    if where == "proc" and not os.path.isdir("/proc/self"):
+        pytest.skip("no /proc")
+    spec = write_spec(tmp_path, small_spec(**{"ensemble.realizations": 4}))
+    r = CliRunner()
+    run_file = tmp_path / "run.nc"
+    assert r.invoke(main, ["run", str(spec), "-o", str(run_file), "-q"]).exit_code == 0
+    (tmp_path / "afile").write_text("")
+    folder = tmp_path / "afile" if where == "file" else Path("/proc/granchain-nope")
+    for args in (["run", str(spec), "-o", str(folder / "x.nc"), "-q"],
+                 ["modes", str(spec), "-o", str(folder / "m.nc"), "-q"],
+                 ["analyze", str(run_file), "-o", str(folder / "a.nc")]):
+        res = r.invoke(main, args)
+        assert res.exit_code == 2, (args, res.output)
+        assert res.output.count("\n") == 1 and f"output folder '{folder}' cannot be made" in \
+            res.output, res.output
+    assert (tmp_path / "afile").read_text() == ""

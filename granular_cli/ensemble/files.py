@@ -172,3 +172,19 @@ def load_verified(path: Path, kind: str, realization: int, spec_hash) -> dict:
             f"granchain {__version__}; mixing two versions' realizations in one ensemble is "
             f"refused: pass --force to discard the checkpoint, or use granchain {meta.version}")
     return arrays
+
+
+def folder_problem(path) -> Optional[str]:
+    """Why no file can be written in the folder of ``path`` (one line, naming the folder), or
+    None; a missing folder is made (the run, the analysis and the modes would make it)."""
+    folder = Path(path).parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        return f"output folder '{folder}' cannot be made: a file of that name is in the way"
+    except OSError as exc:
+        return f"output folder '{folder}' cannot be made ({exc.strerror or exc})"
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return f"output folder '{folder}' is not writable"
+    return None
+

@@ -274,6 +274,11 @@ def modes_of(spec: Union[RunSpec, str, Path], output: Optional[Union[str, Path]]
         if analyze and not analysis_path(path).exists():
             res.analysis_path = _analyze(path)
         return res
+    from .files import folder_problem
+
+    problem = folder_problem(path)  # before the disk estimate, which would read 0 B free there
+    if problem:
+        raise SpecError(f"{problem}; choose another -o PATH")
     _check_resources(spec, path, jobs, shapes)
     t0 = time.perf_counter()
     try:

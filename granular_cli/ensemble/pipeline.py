@@ -181,7 +181,11 @@ def _checks_before_work(spec: RunSpec, path: Path, opts: "RunOptions") -> list[s
     from ..estimates.forecast import wall_warnings
     from ..physics.initial import check_excitation
     from ..estimates.resources import check_resources
+    from .files import folder_problem
 
+    problem = folder_problem(path)  # before the disk estimate, which would read 0 B free there
+    if problem:
+        raise SpecError(f"{problem}; choose another -o PATH")
     check_excitation(spec)  # a mode excitation's frequency inside every realization's spectrum
     warnings = check_resources(spec, path, resolve_n_jobs(opts.n_jobs, spec.ensemble.realizations),
                                local_workers=opts.backend == "loky")

@@ -166,6 +166,12 @@ def _analyze_files(runs, output, params):
             raise AnalysisError(f"two runs would write the same analysis file '{dest}'; "
                                 f"analyze them into different -o folders")
         dests.append(dest)
+    from ..ensemble.files import folder_problem
+
+    for dest in dests:  # before any work: a folder that cannot hold the analysis
+        problem = folder_problem(dest)
+        if problem:
+            raise AnalysisError(f"{problem}; choose another -o")
     with chunk_cache():  # read in order, each chunk once: a small cache is enough
         done, failures = _analyze_each(runs, dests, from_folder, params)
     for dest, a in done:
