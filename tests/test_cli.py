@@ -84,7 +84,7 @@ def test_unwritable_output_folder_and_bad_n_jobs(tmp_path):
     blocker.write_text("x")
     r = CliRunner()
     assert_one_line_error(r.invoke(main, ["run", str(spec), "-o", str(blocker / "out.nc")]),
-                          "not writable")
+                          "a file of that name is in the way")
     assert_one_line_error(r.invoke(main, ["run", str(spec), "-o", str(tmp_path / "o.nc"),
                                           "--n-jobs", "0"]), "--n-jobs")
     assert not (tmp_path / "o.nc").exists()
