@@ -21,4 +21,4 @@ output:
   points_per_decade: 20
 observe:
   profiles:
-    times: [100, 500, 1000]
+    times: [100, 300, 1000]  # each profile wide enough for its eta fit (no narrow warning)
