@@ -239,12 +239,37 @@ def test_progress_on_a_terminal_is_a_labelled_bar_then_the_assembly(monkeypatch)
     assert out.splitlines()[-1] == "amplitude=0.1: assembling the run file..."
     f = io.StringIO()
     with Progress(4, 1, True, "granchain", file=f, terminal=False) as bar:
-        bar.update(2)  # stopped at 3 of 4: the caller says why
-    assert f.getvalue() == ""
+        bar.update(2)  # stopped at 3 of 4: the caller says why; the log line of 3/4 only
+    assert f.getvalue().startswith("granchain: 3/4 realizations, ") and f.getvalue().count("\n") == 1
+    f = io.StringIO()
     with Progress(3, 1, True, "x", file=f, terminal=False) as bar:
         bar.update(2)
     assert f.getvalue().startswith("x: 3 realizations (1 from the checkpoint) in ")
     assert progress_bar(2, 0, False).close() is None
+
+
+def test_progress_in_a_log_is_a_line_every_tenth_or_every_minute():
+    """Off a terminal (a log, a batch job): no carriage return; a line at every tenth of the
+    realizations (100 of them: at 10, 20, ...), and one a minute apart when they are slow,
+    with done/total, the elapsed time and an estimate of what is left."""
+    import io
+
+    from granular_cli.backends import Progress
+
+    f = io.StringIO()
+    clock = [0.0]
+    bar = Progress(100, 0, True, "p", file=f, terminal=False)
+    bar._clock, bar._t0, bar._logged_t = (lambda: clock[0]), 0.0, 0.0
+    for k in range(1, 26):
+        clock[0] = 2.0 * k  # 2 s a realization
+        bar.update(1)
+    lines = f.getvalue().splitlines()
+    assert "\r" not in f.getvalue()
+    assert lines == ["p: 10/100 realizations, 20.0 s, about 3 min 0 s left",
+                     "p: 20/100 realizations, 40.0 s, about 2 min 40 s left"]
+    clock[0] = 50.0 + 61.0  # a minute with no realization, then one
+    bar.update(1)
+    assert f.getvalue().splitlines()[-1] == "p: 26/100 realizations, 1 min 51 s, about 5 min 15 s left"  # 111 / 26 x 74 s
 
 
 # -- 4. the compute estimate of status: start-up, kernels, workers, observers, the run file -----

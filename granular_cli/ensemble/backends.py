@@ -101,11 +101,17 @@ class Progress:
 
     On a terminal: a bar labelled ``label`` with the time taken and left, shown for runs longer than
     2 s, and once all are done the line "LABEL: <then>" (e.g. "assembling the run file...")
-    while the caller goes on.  Elsewhere (a log file, a pipe): no bar, one line when all are
-    done, "LABEL: 16 realizations in 12.3 s" (+ "; <then>").  Nothing when not ``enabled``.
+    while the caller goes on.  Elsewhere (a log file, a pipe, a batch job): no bar and no
+    carriage return, but a plain line each time another LOG_FRACTION of the realizations is
+    done or LOG_SECONDS have passed since the last line, whichever comes first ("LABEL: 5/16
+    realizations, 1 min 2 s, about 2 min 16 s left"), and one line when all are done,
+    "LABEL: 16 realizations in 12.3 s" (+ "; <then>").  Nothing when not ``enabled``.
     """
 
     DELAY = 2.0  # s before the bar appears
+    #: off a terminal: a line every tenth of the realizations, or every minute
+    LOG_FRACTION = 0.1
+    LOG_SECONDS = 60.0
 
     def __init__(self, total: int, initial: int = 0, enabled: bool = True,
                  label: str = "granchain", then: Optional[str] = None, file=None,
@@ -118,6 +124,8 @@ class Progress:
         isatty = getattr(self.file, "isatty", None)
         self.terminal = terminal if terminal is not None else bool(isatty and isatty())
         self._t0 = time.perf_counter()
+        self._clock = time.perf_counter
+        self._logged_n, self._logged_t = initial, self._t0
         self._bar = None
         if enabled and self.terminal:
             from tqdm.auto import tqdm
@@ -131,6 +139,21 @@ class Progress:
         self.n += n
         if self._bar is not None:
             self._bar.update(n)
+        elif self.enabled and not self.terminal and self.n < self.total:
+            self._log()
+
+    def _log(self) -> None:
+        """A plain line, where a tenth more of the realizations is done or a minute passed."""
+        now = self._clock()
+        step = max(1, int(self.LOG_FRACTION * (self.total - self.initial) + 0.5))
+        if self.n - self._logged_n < step and now - self._logged_t < self.LOG_SECONDS:
+            return
+        self._logged_n, self._logged_t = self.n, now
+        elapsed = now - self._t0
+        done_here = self.n - self.initial
+        left = elapsed / done_here * (self.total - self.n) if done_here else float("nan")
+        print(f"{self.label}: {self.n}/{self.total} realizations, {_duration(elapsed)}, about "
+              f"{_duration(left)} left", file=self.file, flush=True)
 
     def __enter__(self):
         return self
@@ -154,6 +177,17 @@ class Progress:
                   f"{elapsed:.1f} s{then}", file=self.file, flush=True)
         elif self.then and elapsed >= self.DELAY:  # the bar was shown: say what comes next
             print(f"{self.label}: {self.then}", file=self.file, flush=True)
+
+
+def _duration(s: float) -> str:
+    """12.3 s, 4 min 5 s, 2 h 3 min."""
+    if not s == s:
+        return "? s"
+    if s < 60:
+        return f"{s:.1f} s"
+    if s < 3600:
+        return f"{int(s // 60)} min {int(s % 60)} s"
+    return f"{int(s // 3600)} h {int(s % 3600 // 60)} min"
 
 
 def progress_bar(total: int, initial: int = 0, enabled: bool = True, label: str = "granchain",
