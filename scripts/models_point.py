@@ -84,8 +84,9 @@ def plan_points(points: str | None) -> list[tuple[str, str, str]]:
     return out
 
 
-_WROTE = re.compile(r"wrote \S+: (\d+) realizations?(?: \((\d+) from the checkpoint\))? in "
-                    r"([0-9.]+) s")
+_WROTE = re.compile(r"wrote \S+: (\d+) realizations?(?: \(([^)]*)\))? in ([0-9.]+) s")
+#: the realizations a run took rather than computed: from its checkpoint, from its run file
+_TAKEN = re.compile(r"(\d+) (?:from the checkpoint|reused from the run file)")
 
 
 def wall_of(log: Path) -> dict:
@@ -96,7 +97,8 @@ def wall_of(log: Path) -> dict:
             found = m
     if found is None:
         return {"wall_s": None, "computed": None}
-    R, resumed, s = int(found.group(1)), int(found.group(2) or 0), float(found.group(3))
+    R, s = int(found.group(1)), float(found.group(3))
+    resumed = sum(int(n) for n in _TAKEN.findall(found.group(2) or ""))
     return {"wall_s": s, "computed": R - resumed}
 
 

@@ -244,7 +244,7 @@ def test_progress_on_a_terminal_is_a_labelled_bar_then_the_assembly(monkeypatch)
     f = io.StringIO()
     with Progress(3, 1, True, "x", file=f, terminal=False) as bar:
         bar.update(2)
-    assert f.getvalue().startswith("x: 3 realizations (1 from the checkpoint) in ")
+    assert f.getvalue().startswith("x: 3 realizations (1 done before) in ")
     assert progress_bar(2, 0, False).close() is None
 
 

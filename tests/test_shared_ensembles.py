@@ -90,7 +90,8 @@ def test_raising_the_count_computes_only_the_new_realizations(tmp_path, fresh, c
     assert computed == [0, 1, 2]
     assert point_status(spec(5), out) == ("partial, 3 reused from the run file", 3, 5)
     r = run(spec(5), output=out, n_jobs=1, progress=False)
-    assert computed == [0, 1, 2, 3, 4] and r.resumed == 3
+    assert computed == [0, 1, 2, 3, 4] and r.reused == 3 and r.resumed == 0
+    assert "(3 reused from the run file)" in r.summary()
     same_data(out, fresh[5])  # every variable and attribute but the creation time
     assert not parts_folder(out).exists()
 

@@ -171,7 +171,7 @@ class Progress:
         elapsed = time.perf_counter() - self._t0
         then = f"; {self.then}" if self.then else ""
         if not self.terminal:
-            resumed = f" ({self.initial} from the checkpoint)" if self.initial else ""
+            resumed = f" ({self.initial} done before)" if self.initial else ""
             n = self.total
             print(f"{self.label}: {n} realization{'' if n == 1 else 's'}{resumed} in "
                   f"{elapsed:.1f} s{then}", file=self.file, flush=True)

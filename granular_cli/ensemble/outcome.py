@@ -68,6 +68,7 @@ class RunResult:
     exceeded: tuple = ()  # realizations over integration.energy_tolerance
     tolerance: Optional[float] = None
     resumed: int = 0  # realizations taken from a checkpoint
+    reused: int = 0  # realizations read back from the run file (an ensemble that grows)
     blown_up: tuple = ()  # (realization, time, error, dt to try) of realizations that blew up
     reached_wall: tuple = ()  # realizations whose energy reached a wall
     retried: tuple = ()  # realizations rerun with a smaller dt (integration.retries)
@@ -75,6 +76,7 @@ class RunResult:
     computed: Optional[int] = None  # --join: the realizations this process computed
     walls_expected: bool = False  # output.walls: expected (energy is meant to reach them)
     model: str = "hertz"  # the contact law (an FPUT chain's blow-up may be its runaway)
+    variables: tuple = ()  # the data variables of the file written
 
     def summary(self) -> str:
         here = (f"; {plural(self.computed, 'realization')} computed here (--join)"
@@ -85,7 +87,9 @@ class RunResult:
                     f"another process")
         if self.status == "skipped":
             return f"{self.path}: already complete for this spec, nothing to do"
-        resumed = f" ({self.resumed} from the checkpoint)" if self.resumed else ""
+        came = [f"{n} {where}" for n, where in ((self.reused, "reused from the run file"),
+                                                (self.resumed, "from the checkpoint")) if n]
+        resumed = f" ({', '.join(came)})" if came else ""
         s = (f"wrote {self.path}: {plural(self.realizations, 'realization')}{resumed} "
              f"in {self.wall_s:.1f} s, "
              f"dt {self.dt:g}{' (auto)' if self.dt_auto else ''}, "

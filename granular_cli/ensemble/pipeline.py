@@ -158,7 +158,8 @@ def _run_joined(spec: RunSpec, path: Path, opts: RunOptions, collected: list) ->
 
     def setup():
         ran, extra = resolve_ran(spec)
-        ckpt, _, states = open_checkpoint(spec, ran, path, opts, exclusive=False, extra=extra)
+        ckpt, _, states, _ = open_checkpoint(spec, ran, path, opts, exclusive=False,
+                                             extra=extra)
         return ran, ckpt, states
 
     def finish():  # waits for the lock alone; finds every part there (or the file written)
@@ -217,10 +218,10 @@ def resolve_ran(spec: RunSpec):
 
 def open_checkpoint(spec: RunSpec, ran: RunSpec, path: Path, opts: RunOptions,
                     exclusive: bool = True, extra: Optional[dict] = None
-                    ) -> tuple[Checkpoint, set, StateStore]:
+                    ) -> tuple[Checkpoint, set, StateStore, int]:
     """The checkpoint of ``path`` opened for ``spec``, with the realizations of an existing run
     file of another count read back into it (merge.reuse_run_file; not with --force): (it, the
-    realizations of the spec done, where states go).  ``extra``: the run file's attributes of
+    realizations of the spec done, where states go, how many of them came from the run file).  ``extra``: the run file's attributes of
     an automatic dt, kept with the spec in the checkpoint (merge.record_source)."""
     from .merge import checkpoint_for, record_source, reuse_run_file
 
@@ -233,11 +234,12 @@ def open_checkpoint(spec: RunSpec, ran: RunSpec, path: Path, opts: RunOptions,
     except (CheckpointMismatch, VersionMismatch) as exc:  # the API's one error for bad input
         raise SpecError(str(exc)) from None
     _report_bad(ckpt, path, "is", opts.warn)
+    in_checkpoint = len(done)
     if not opts.force:
         reuse_run_file(spec, path, ckpt, done)
     states = StateStore(str(ckpt.folder), ckpt.spec_hash, spec.checkpoint.interval,
                         started=time.time(), accepted=tuple(ckpt.hashes()))
-    return ckpt, done, states
+    return ckpt, done, states, len(done) - in_checkpoint
 
 
 def _run_locked(spec: RunSpec, path: Path, opts: RunOptions) -> RunResult:
@@ -247,8 +249,8 @@ def _run_locked(spec: RunSpec, path: Path, opts: RunOptions) -> RunResult:
     t0 = time.perf_counter()
     ran, extra = resolve_ran(spec)
     indices = list(spec.ensemble.indices)
-    ckpt, done, states = open_checkpoint(spec, ran, path, opts, extra=extra)
-    resumed = len(done)
+    ckpt, done, states, reused = open_checkpoint(spec, ran, path, opts, extra=extra)
+    resumed = len(done) - reused
     for attempt in range(2):  # a second pass only if a part went bad during assembly
         todo = [i for i in indices if i not in done]
         _compute(ran, todo, done, ckpt, states, opts, len(indices))
@@ -264,6 +266,7 @@ def _run_locked(spec: RunSpec, path: Path, opts: RunOptions) -> RunResult:
             done = ckpt.scan() & set(indices)
             _report_bad(ckpt, path, "went", opts.warn)
     result = _result_of(ds, ran, ckpt, path, time.perf_counter() - t0, bool(extra), resumed)
+    result.reused = reused
     ckpt.remove(keep=ckpt.present() - set(indices))  # beyond a lowered count: kept
     return result
 
@@ -294,7 +297,8 @@ def _result_of(ds, ran: RunSpec, ckpt: Checkpoint, path: Path, wall_s: float, au
                      wall_s=wall_s, max_energy_error=max_err, dt=ran.integration.dt,
                      dt_auto=auto, exceeded=exceeded, tolerance=tol, resumed=resumed,
                      blown_up=blown, reached_wall=walls, retried=retried,
-                     walls_expected=ran.output.walls == "expected", model=ran.model)
+                     walls_expected=ran.output.walls == "expected", model=ran.model,
+                     variables=tuple(str(v) for v in ds.data_vars))
 
 
 def _compute(ran: RunSpec, todo: list, done: set, ckpt: Checkpoint, states: StateStore,

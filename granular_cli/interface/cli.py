@@ -129,8 +129,7 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
                        + (f" ({n} of them run: --point)" if n != of else "")
                        + f"; index: {plan.index_path}")
         elif results and results[0].status == "written":
-            click.echo(f"  variables: m2, participation, center_energy, energy, energy_error, "
-                       f"radii (+ requested extras); open with "
+            click.echo(f"  variables: {', '.join(results[0].variables)}; open with "
                        f"xarray.open_dataset('{results[0].path}')")
     problems = [line for r in results for line in r.problems()]
     if problems:
