@@ -43,7 +43,9 @@ def test_summary_of_16_realizations_says_6_more():
                   max_energy_error=1e-3, dt=0.1, exceeded=tuple(range(16)),
                   tolerance=1e-4, reached_wall=tuple(range(4, 20)), retried=tuple(range(16)))
     s = r.summary()
-    assert s.count(", ... and 6 more]") == 3 and "12, 13, ... and 6 more]" in s, s
+    assert s.count(", ... and 6 more]") == 2, s
+    walls = [w for w in r.warning_lines() if "reached a wall" in w]  # said once: the warning
+    assert len(walls) == 1 and "12, 13, ... and 6 more]" in walls[0] and "wall" not in s
     assert "16 realization(s) over energy_tolerance" in s
 
 

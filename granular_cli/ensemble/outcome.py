@@ -101,10 +101,9 @@ class RunResult:
         if self.retried:
             s += (f"; {len(self.retried)} realization(s) rerun with a smaller dt: "
                   f"{shown(self.retried)}")
-        if self.reached_wall:
-            s += (f"; energy reached a wall in {len(self.reached_wall)} realization(s)"
-                  + (" (expected: output.walls)" if self.walls_expected else
-                     f": {shown(self.reached_wall)}"))
+        if self.reached_wall and self.walls_expected:  # else the warning says it, once
+            s += (f"; energy reached a wall in {len(self.reached_wall)} realization(s) "
+                  f"(expected: output.walls)")
         if self.blown_up:
             s += f"; {len(self.blown_up)} realization(s) blew up"
         return s + here
