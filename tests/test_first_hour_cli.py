@@ -415,6 +415,42 @@ def test_status_estimates_the_first_pending_point_of_a_sweep_only(tmp_path):
     f.write_text(yaml.safe_dump({**small_spec(), "output": {"path": str(tmp_path / "sw")},
                                  "sweep": {"excitation.amplitude": [0.5, 1.0, 2.0]}}))
     lines = [t for t, _ in gc.status_report(gc.load_plan(str(f)), n_jobs=1, calibrate=False)]
-    heads = [t for t in lines if t.startswith("estimate")]
+    heads = [t for t in lines if t.startswith("estimate (")]
     assert len(heads) == 1 and "first pending point" in heads[0] and "0.5" in heads[0]
     assert sum(1 for t in lines if "0/3" in t) == 3
+
+
+def test_status_of_a_sweep_gives_each_points_estimate_and_the_total(tmp_path, monkeypatch):
+    """Each pending point in a line (memory, disk, compute from the cost model of one timed run
+    per law and method: measured twice for a sweep over amplitudes and two laws) and the
+    total of disk and compute, the points one after another."""
+    import re
+
+    import granular_cli as gc
+    from granular_cli.estimates import calibration as cal
+
+    measured = []
+    t = cal.Timings(age_s=0.0, import_s=0.0, xarray_s=0.0, joblib_s=0.0, screening_s=0.0,
+                    kernels_s=1.0, cold=False, rate=1e6, steps=100, beads=200,
+                    observers_per_realization_s=0.0)
+
+    def fake(spec, n_jobs=1, *a):
+        measured.append((spec.model, spec.excitation.amplitude))
+        return t, spec
+
+    monkeypatch.setattr(cal, "measure", fake)
+    f = tmp_path / "sweep.yaml"
+    f.write_text(yaml.safe_dump({**small_spec(), "output": {"path": str(tmp_path / "sw")},
+                                 "sweep": {"excitation.amplitude": [0.5, 2.0],
+                                           "model": ["hertz", "harmonic"]}}))
+    plan = gc.load_plan(str(f))
+    lines = [x for x, _ in gc.status_report(plan, n_jobs=1, calibrate=True)]
+    k = lines.index("estimate of each pending point (compute: the cost model of one timed run "
+                    "per law and method):")
+    points, total = lines[k + 1:k + 5], lines[k + 5]
+    assert [p.split(":")[0].strip() for p in points] == [pt.name for pt in plan.points]
+    assert sorted(m for m, _ in measured) == ["harmonic", "hertz"]  # one timed run per law
+    want = sum(cal.predict(pt.spec, t, 1).seconds for pt in plan.points)
+    assert total.startswith("  total (4 points, one after another): disk ")
+    assert total.endswith(f"compute about {cal._fmt_time(want)}")
+    assert all(re.search(r"memory .+, disk .+, compute about ", p) for p in points)

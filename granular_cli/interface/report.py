@@ -30,8 +30,11 @@ def status_lines(plan, n_jobs: int = -1, calibrate: bool = True) -> Iterator[Lin
     yield from _model_advice(plan)
     pending = [pt for pt, r in zip(plan.points, rows) if r[3] != "complete"]
     yield from _walls(pending)
+    timings: dict = {}  # one timed run per law and method, shared by the lines below
     for pt in pending[:1] if plan.is_sweep else pending:
-        yield from _estimate(pt, plan.is_sweep, n_jobs, calibrate)
+        yield from _estimate(pt, plan.is_sweep, n_jobs, calibrate, timings)
+    if plan.is_sweep and len(pending) > 1:
+        yield from _sweep_estimate(pending, n_jobs, calibrate, timings)
 
 
 def _model_advice(plan) -> list[Line]:
@@ -69,9 +72,23 @@ def _walls(pending) -> list[Line]:
     return out
 
 
-def _estimate(pt, is_sweep: bool, n_jobs: int, calibrate: bool) -> Iterator[Line]:
+def _timed(spec, jobs: int, timings: dict):
+    """calibration.calibrate of ``spec``, its measurement kept in ``timings`` by law and method
+    (and reused from there): (the Calibration, the spec it predicts)."""
+    from ..estimates.calibration import measure, predict
+
+    if spec.integration.dt == "auto":  # its pilots choose dt on the capped chain: each its own
+        t, resolved = measure(spec, jobs)
+        return predict(resolved, t, jobs)
+    key = (spec.model, spec.chain.precompression, spec.integration.method)
+    if key not in timings:
+        timings[key] = measure(spec, jobs)[0]
+    return predict(spec, timings[key], jobs)
+
+
+def _estimate(pt, is_sweep: bool, n_jobs: int, calibrate: bool,
+              timings: dict) -> Iterator[Line]:
     from ..ensemble.backends import resolve_n_jobs
-    from ..estimates.calibration import calibrate as timed_run
     from ..estimates.forecast import wall_forecast
     from ..estimates.resources import estimate
 
@@ -85,9 +102,46 @@ def _estimate(pt, is_sweep: bool, n_jobs: int, calibrate: bool) -> Iterator[Line
                "wall_time in the run file tells afterwards", False)
     if calibrate:
         try:
-            yield f"  {timed_run(pt.spec, jobs).line(jobs)}", False
+            yield f"  {_timed(pt.spec, jobs, timings).line(jobs)}", False
         except ValueError as exc:  # dt: auto found no dt
             yield f"  compute: unknown ({exc})", False
+
+
+def _sweep_estimate(pending, n_jobs: int, calibrate: bool, timings: dict) -> Iterator[Line]:
+    """Each pending point of a sweep in one line (its largest memory, its disk, its compute
+    time) and their total, the points run one after another.  The compute times come from the
+    cost model (calibration.predict) of one timed run per law and method (the rate of the
+    steps depends on them, not on the amplitude), that of the point's first of them."""
+    from ..ensemble.backends import resolve_n_jobs
+    from ..estimates.resources import _human, estimate
+
+    yield ("estimate of each pending point (compute: the cost model of one timed run per law "
+           "and method):" if calibrate else "estimate of each pending point:"), False
+    disk, seconds = 0, 0.0
+    for pt in pending:
+        jobs = resolve_n_jobs(n_jobs, pt.spec.ensemble.realizations)
+        e = estimate(pt.spec, jobs)
+        disk += e.parts_bytes + e.output_bytes
+        line = (f"  {pt.name}: memory {_human(e.run_memory)}, disk "
+                f"{_human(e.parts_bytes + e.output_bytes)}")
+        if calibrate:
+            try:
+                c = _timed(pt.spec, jobs, timings)
+                seconds += c.seconds
+                line += f", compute about {_fmt_seconds(c.seconds)}"
+            except ValueError as exc:  # dt: auto found no dt
+                line += f", compute unknown ({exc})"
+        yield line, False
+    total = f"  total ({len(pending)} points, one after another): disk {_human(disk)}"
+    if calibrate:
+        total += f", compute about {_fmt_seconds(seconds)}"
+    yield total, False
+
+
+def _fmt_seconds(s: float) -> str:
+    from ..estimates.calibration import _fmt_time
+
+    return _fmt_time(s)
 
 
 def compare_lines(c: dict) -> list[str]:
