@@ -217,3 +217,25 @@ def test_an_output_folder_that_cannot_be_made_is_told_in_one_line(tmp_path, wher
         assert res.output.count("\n") == 1 and f"output folder '{folder}' cannot be made" in \
             res.output, res.output
     assert (tmp_path / "afile").read_text() == ""
+
+
+def test_a_run_grown_past_its_analysis_says_analyze_again(tmp_path):
+    """run and status say that RUN_analysis.nc is of fewer realizations than the run file
+    holds now (an ensemble that grew); once analyzed again they say nothing of it."""
+    spec = write_spec(tmp_path, small_spec(**{"ensemble.realizations": 4}))
+    out = tmp_path / "g.nc"
+    r = CliRunner()
+    assert r.invoke(main, ["run", str(spec), "-o", str(out), "-q"]).exit_code == 0
+    assert r.invoke(main, ["analyze", str(out), "-q"]).exit_code == 0
+    grown = r.invoke(main, ["run", str(spec), "-o", str(out), "--set",
+                            "ensemble.realizations=6"])
+    want = (f"stale: {tmp_path / 'g_analysis.nc'} is of 4 realization(s), {out} now holds 6: "
+            f"analyze again")
+    assert grown.exit_code == 0 and want in grown.output
+    status = r.invoke(main, ["status", str(spec), "-o", str(out), "--set",
+                             "ensemble.realizations=6", "--no-calibrate"])
+    assert want in status.output
+    assert r.invoke(main, ["analyze", str(out), "-q"]).exit_code == 0
+    again = r.invoke(main, ["status", str(spec), "-o", str(out), "--set",
+                            "ensemble.realizations=6", "--no-calibrate"])
+    assert "stale" not in again.output

@@ -131,6 +131,12 @@ def run_cmd(spec_file, output, n_jobs, quiet, force, strict, wait, backend, sche
         elif results and results[0].status == "written":
             click.echo(f"  variables: {', '.join(results[0].variables)}; open with "
                        f"xarray.open_dataset('{results[0].path}')")
+        from .report import stale_analysis
+
+        for r in results:
+            stale = stale_analysis(r.path) if r.status == "written" else None
+            if stale:
+                click.echo(f"stale: {stale}")
     problems = [line for r in results for line in r.problems()]
     if problems:
         for line in problems[:-1]:

@@ -5,7 +5,7 @@ forecast, and for the pending point(s) the memory, disk and compute estimate.  A
 
 from __future__ import annotations
 
-from typing import Iterator
+from typing import Iterator, Optional
 
 Line = tuple[str, bool]
 
@@ -27,6 +27,10 @@ def status_lines(plan, n_jobs: int = -1, calibrate: bool = True) -> Iterator[Lin
         yield f"{str(path):{width}s}  {done:6d}/{total:<6d} {st}", False
     n_done = sum(1 for r in rows if r[3] == "complete")
     yield f"{n_done} of {len(rows)} point(s) complete", False
+    for name, params, path, st, done, total in rows:
+        stale = stale_analysis(path) if st == "complete" else None
+        if stale:
+            yield f"stale: {stale}", False
     yield from _model_advice(plan)
     pending = [pt for pt, r in zip(plan.points, rows) if r[3] != "complete"]
     yield from _walls(pending)
@@ -142,6 +146,32 @@ def _fmt_seconds(s: float) -> str:
     from ..estimates.calibration import _fmt_time
 
     return _fmt_time(s)
+
+
+def stale_analysis(run_path) -> Optional[str]:
+    """One line where the analysis file beside a run file (RUN_analysis.nc) was made from
+    fewer (or other) realizations of the same run than the run file now holds (an ensemble
+    that grew): "analyze again"; None where there is none, or it is up to date."""
+    from pathlib import Path
+
+    from .api import default_analysis_path
+
+    run_path = Path(run_path)
+    analysis = default_analysis_path(run_path)
+    if not (analysis.is_file() and run_path.is_file()):
+        return None
+    try:
+        import netCDF4
+
+        with netCDF4.Dataset(run_path) as r, netCDF4.Dataset(analysis) as a:
+            same_run = a.getncattr("realization_hash") == r.getncattr("realization_hash")
+            used, now = int(a.getncattr("realizations_total")), r.dimensions["realization"].size
+    except (OSError, AttributeError, KeyError, ValueError):  # not ours, or unreadable: silent
+        return None
+    if not same_run or used == now:
+        return None
+    return (f"{analysis} is of {used} realization(s), {run_path} now holds {now}: analyze "
+            f"again (granchain analyze {run_path})")
 
 
 def compare_lines(c: dict) -> list[str]:
