@@ -536,3 +536,26 @@ def test_every_mode_of_a_disordered_chain_starts_with_its_largest_displacement_p
         big = np.argmax(np.abs(f))
         np.testing.assert_allclose(u[1:-1], -0.5 * f / f[big], rtol=1e-9, atol=1e-12)
         assert u[1 + big] == pytest.approx(-0.5) and not p.any()
+
+
+def test_the_analyze_summary_says_xi_at_the_last_time_and_the_equipartition_time():
+    """A run with modes: the summary adds <xi> at its last sample with its band, and the
+    equipartition time with its band, or that it was not reached by then."""
+    from granular_cli.analysis.summary import format_summary, summary_row
+
+    t = np.array([1.0, 10.0, 100.0])
+    a = xr.Dataset({"participation_star": ((), 5.0),
+                    "mode_fraction_mean": (("mode_time",), [0.1, 0.4, 0.63]),
+                    "mode_fraction_ci_low": (("mode_time",), [0.05, 0.3, 0.6]),
+                    "mode_fraction_ci_high": (("mode_time",), [0.2, 0.5, 0.66])},
+                   coords={"mode_time": t},
+                   attrs={"source_run": "r/m.nc", "equipartition_level": 0.622,
+                          "equipartition_time": 42.0, "equipartition_time_earliest": 30.0,
+                          "equipartition_time_latest": 60.0})
+    text = format_summary([summary_row(a)])
+    assert ("m.nc: modes: <xi> = 0.630 [0.600, 0.660] at t = 100; equipartition (xi = 0.622) "
+            "at t = 42 [30, 60]") in text
+    a.attrs["equipartition_time"] = float("nan")
+    assert "equipartition (xi = 0.622) not reached by t = 100" in format_summary([summary_row(a)])
+    del a["mode_fraction_mean"]
+    assert "modes:" not in format_summary([summary_row(a)])

@@ -73,7 +73,23 @@ def summary_row(a: xr.Dataset) -> dict:
         "P_dvd": a.attrs.get("dvd_participation_last", float("nan")),
         "dvd_distance": a.attrs.get("dvd_energy_distance_relative_last", float("nan")),
         "eta_narrow": _narrow_eta_times(a),
+        **_mode_space(a),
     }
+
+
+def _mode_space(a: xr.Dataset) -> dict:
+    """Of a run with observe.modes: <xi> at its last sample with the band, the equipartition
+    level and time (NaN: not reached) with their band (analysis/modes.py); else nothing."""
+    if "mode_fraction_mean" not in a:
+        return {}
+    xi = a["mode_fraction_mean"]
+    last = lambda v: float(a[v].values[-1]) if v in a else float("nan")  # noqa: E731
+    return {"xi": float(xi.values[-1]), "xi_t": float(a[xi.dims[0]].values[-1]),
+            "xi_ci": (last("mode_fraction_ci_low"), last("mode_fraction_ci_high")),
+            "xi_eq": a.attrs.get("equipartition_level", float("nan")),
+            "t_eq": a.attrs.get("equipartition_time", float("nan")),
+            "t_eq_ci": (a.attrs.get("equipartition_time_earliest", float("nan")),
+                        a.attrs.get("equipartition_time_latest", float("nan")))}
 
 
 def format_summary(rows: Sequence[dict]) -> str:
@@ -103,6 +119,7 @@ def format_summary(rows: Sequence[dict]) -> str:
             lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} "
                          f"{r['lyapunov']:13.3e} {r['lyapunov_slope']:8.2f} {r['chaotic']:8.2f} "
                          f"{r['P_dvd']:8.1f} {r['dvd_distance']:14.2f}")
+    lines += [_mode_space_line(r) for r in rows if "xi" in r]
     lines.append("beta* at t_max comes from one-sided LOWESS and stencils and trails a beta that "
                  "still changes; beta_c is beta where the centred ones last apply (t_c)")
     if chaos:
@@ -112,6 +129,17 @@ def format_summary(rows: Sequence[dict]) -> str:
                      f"distribution; dvd-E: <|its centroid - the energy's|> / sqrt(m2), at t_max")
     lines += [w for w in map(_narrow_eta_warning, rows) if w]
     return "\n".join(lines)
+
+
+def _mode_space_line(r: dict) -> str:
+    """One line of a run with modes: <xi> at its last time, the equipartition time."""
+    lo, hi = r["xi_ci"]
+    band = f" [{lo:.3f}, {hi:.3f}]" if np.isfinite(lo) else ""
+    t_eq = (f"equipartition (xi = {r['xi_eq']:.3f}) at t = {r['t_eq']:.3g} "
+            f"[{r['t_eq_ci'][0]:.3g}, {r['t_eq_ci'][1]:.3g}]" if np.isfinite(r["t_eq"]) else
+            f"equipartition (xi = {r['xi_eq']:.3f}) not reached by t = {r['xi_t']:.3g}")
+    return (f"{Path(str(r['run'])).name}: modes: <xi> = {r['xi']:.3f}{band} at t = "
+            f"{r['xi_t']:.3g}; {t_eq}")
 
 
 def narrow_eta_warnings(analyses) -> list[str]:
