@@ -176,15 +176,30 @@ def load_verified(path: Path, kind: str, realization: int, spec_hash) -> dict:
 
 def folder_problem(path) -> Optional[str]:
     """Why no file can be written in the folder of ``path`` (one line, naming the folder), or
-    None; a missing folder is made (the run, the analysis and the modes would make it)."""
+    None.  Nothing is left behind: folders made to find out are removed again (the run makes
+    them when it writes)."""
     folder = Path(path).parent
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except FileExistsError:
+    missing = []
+    here = folder
+    while not here.exists() and here != here.parent:
+        missing.append(here)
+        here = here.parent
+    if not here.is_dir():
         return f"output folder '{folder}' cannot be made: a file of that name is in the way"
+    made = []
+    try:
+        for d in reversed(missing):
+            d.mkdir()
+            made.append(d)
     except OSError as exc:
         return f"output folder '{folder}' cannot be made ({exc.strerror or exc})"
-    if not os.access(folder, os.W_OK | os.X_OK):
+    finally:
+        for d in reversed(made):
+            try:
+                d.rmdir()
+            except OSError:
+                pass
+    if not os.access(here if missing else folder, os.W_OK | os.X_OK):
         return f"output folder '{folder}' is not writable"
     return None
 
