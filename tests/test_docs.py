@@ -190,3 +190,13 @@ def test_the_user_guide_lists_every_run_file_variable():
     text = (ROOT / "docs" / "USER_GUIDE.md").read_text()
     missing = [v for v in observe.all_variables() if f"`{v}`" not in text]
     assert not missing, f"variables the user guide does not list: {missing}"
+
+
+def test_the_readme_counts_and_names_every_plot_kind():
+    """The README's "one of N kinds" is the code's count (names.PLOT_KINDS), each kind named."""
+    from granular_cli.names import PLOT_KINDS
+
+    text = README.read_text()
+    m = re.search(r"one of (\d+) kinds: (.*?)\)", text, re.S)
+    assert m and int(m.group(1)) == len(PLOT_KINDS)
+    assert re.findall(r"`(\w+)`", m.group(2)) == list(PLOT_KINDS)
