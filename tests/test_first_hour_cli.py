@@ -446,7 +446,7 @@ def test_status_of_a_sweep_gives_each_points_estimate_and_the_total(tmp_path, mo
     plan = gc.load_plan(str(f))
     lines = [x for x, _ in gc.status_report(plan, n_jobs=1, calibrate=True)]
     k = lines.index("estimate of each pending point (compute: the cost model of one timed run "
-                    "per law and method):")
+                    "per point but its amplitude):")
     points, total = lines[k + 1:k + 5], lines[k + 5]
     assert [p.split(":")[0].strip() for p in points] == [pt.name for pt in plan.points]
     assert sorted(m for m, _ in measured) == ["harmonic", "hertz"]  # one timed run per law
@@ -454,3 +454,8 @@ def test_status_of_a_sweep_gives_each_points_estimate_and_the_total(tmp_path, mo
     assert total.startswith("  total (4 points, one after another): disk ")
     assert total.endswith(f"compute about {cal._fmt_time(want)}")
     assert all(re.search(r"memory .+, disk .+, compute about ", p) for p in points)
+    measured.clear()  # chain.N changes the observers' cost: each N is timed
+    f.write_text(yaml.safe_dump({**small_spec(), "output": {"path": str(tmp_path / "sn")},
+                                 "sweep": {"chain.N": [100, 200]}}))
+    gc.status_report(gc.load_plan(str(f)), n_jobs=1, calibrate=True)
+    assert len(measured) == 2

@@ -265,8 +265,8 @@ def _run_locked(spec: RunSpec, path: Path, opts: RunOptions) -> RunResult:
                                  f"disk") from None
             done = ckpt.scan() & set(indices)
             _report_bad(ckpt, path, "went", opts.warn)
-    result = _result_of(ds, ran, ckpt, path, time.perf_counter() - t0, bool(extra), resumed)
-    result.reused = reused
+    result = _result_of(ds, ran, ckpt, path, time.perf_counter() - t0, bool(extra), resumed,
+                        reused)
     ckpt.remove(keep=ckpt.present() - set(indices))  # beyond a lowered count: kept
     return result
 
@@ -278,7 +278,7 @@ def _report_bad(ckpt: Checkpoint, path: Path, verb: str, warn) -> None:
 
 
 def _result_of(ds, ran: RunSpec, ckpt: Checkpoint, path: Path, wall_s: float, auto: bool,
-               resumed: int) -> RunResult:
+               resumed: int, reused: int) -> RunResult:
     """What the written run file says of its realizations: over tolerance, blown up, at a
     wall, rerun with a smaller dt."""
     tol = ran.integration.energy_tolerance
@@ -296,6 +296,7 @@ def _result_of(ds, ran: RunSpec, ckpt: Checkpoint, path: Path, wall_s: float, au
     return RunResult(path=path, status="written", realizations=int(ds.sizes["realization"]),
                      wall_s=wall_s, max_energy_error=max_err, dt=ran.integration.dt,
                      dt_auto=auto, exceeded=exceeded, tolerance=tol, resumed=resumed,
+                     reused=reused,
                      blown_up=blown, reached_wall=walls, retried=retried,
                      walls_expected=ran.output.walls == "expected", model=ran.model,
                      variables=tuple(str(v) for v in ds.data_vars))

@@ -77,14 +77,22 @@ def _walls(pending) -> list[Line]:
 
 
 def _timed(spec, jobs: int, timings: dict):
-    """calibration.calibrate of ``spec``, its measurement kept in ``timings`` by law and method
-    (and reused from there): (the Calibration, the spec it predicts)."""
+    """calibration.calibrate of ``spec``: its Calibration.  The measurement is kept in
+    ``timings`` and reused for another point that differs from it only in its amplitude, seed
+    or count (the steps' rate, the observers' cost per realization and the kernels' load do
+    not depend on them; they do on the law, method, dt, N, t_max and the observables)."""
+    import json
+
     from ..estimates.calibration import measure, predict
 
     if spec.integration.dt == "auto":  # its pilots choose dt on the capped chain: each its own
         t, resolved = measure(spec, jobs)
         return predict(resolved, t, jobs)
-    key = (spec.model, spec.chain.precompression, spec.integration.method)
+    d = spec._identity()
+    d["excitation"].pop("amplitude", None)
+    for k in ("seed", "realizations", "subset"):
+        d["ensemble"].pop(k, None)
+    key = json.dumps(d, sort_keys=True)
     if key not in timings:
         timings[key] = measure(spec, jobs)[0]
     return predict(spec, timings[key], jobs)
@@ -114,13 +122,14 @@ def _estimate(pt, is_sweep: bool, n_jobs: int, calibrate: bool,
 def _sweep_estimate(pending, n_jobs: int, calibrate: bool, timings: dict) -> Iterator[Line]:
     """Each pending point of a sweep in one line (its largest memory, its disk, its compute
     time) and their total, the points run one after another.  The compute times come from the
-    cost model (calibration.predict) of one timed run per law and method (the rate of the
-    steps depends on them, not on the amplitude), that of the point's first of them."""
+    cost model (calibration.predict) of one timed run per point that differs in more than its
+    amplitude, seed or count (a sweep over amplitudes: one; see _timed)."""
     from ..ensemble.backends import resolve_n_jobs
+    from ..estimates.calibration import _fmt_time
     from ..estimates.resources import _human, estimate
 
-    yield ("estimate of each pending point (compute: the cost model of one timed run per law "
-           "and method):" if calibrate else "estimate of each pending point:"), False
+    yield ("estimate of each pending point (compute: the cost model of one timed run per "
+           "point but its amplitude):" if calibrate else "estimate of each pending point:"), False
     disk, seconds = 0, 0.0
     for pt in pending:
         jobs = resolve_n_jobs(n_jobs, pt.spec.ensemble.realizations)
@@ -132,20 +141,14 @@ def _sweep_estimate(pending, n_jobs: int, calibrate: bool, timings: dict) -> Ite
             try:
                 c = _timed(pt.spec, jobs, timings)
                 seconds += c.seconds
-                line += f", compute about {_fmt_seconds(c.seconds)}"
+                line += f", compute about {_fmt_time(c.seconds)}"
             except ValueError as exc:  # dt: auto found no dt
                 line += f", compute unknown ({exc})"
         yield line, False
     total = f"  total ({len(pending)} points, one after another): disk {_human(disk)}"
     if calibrate:
-        total += f", compute about {_fmt_seconds(seconds)}"
+        total += f", compute about {_fmt_time(seconds)}"
     yield total, False
-
-
-def _fmt_seconds(s: float) -> str:
-    from ..estimates.calibration import _fmt_time
-
-    return _fmt_time(s)
 
 
 def stale_analysis(run_path) -> Optional[str]:
