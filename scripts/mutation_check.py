@@ -420,8 +420,17 @@ MUTATIONS = [
     (AM, "level = XI_EQUIPARTITION * (1 - EQUIPARTITION_TOLERANCE)",
      "level = XI_EQUIPARTITION * (1 + EQUIPARTITION_TOLERANCE)",
      "modes: equipartition level above e^(gamma-1)"),
-    (AM, "acc += (E / E.sum(axis=2, keepdims=True)).sum(axis=0)", "acc += E.sum(axis=0)",
+    (AM, "shares = E / E.sum(axis=2, keepdims=True)", "shares = E",
      "modes: mode energy shares not normalized"),
+    (AM, "np.unique(np.asarray(ds[\"excited_mode\"].values)).size > 1)",
+     "np.unique(np.asarray(ds[\"excited_mode\"].values)).size > 2)",
+     "modes: shares by frequency only where three excited modes differ"),
+    (AM, "binned_count[j] += np.isfinite(rows).sum(axis=0)", "binned_count[j] += 1",
+     "modes: by frequency, a bin's mean over every realization, with a mode there or not"),
+    (OX, "            a = u.max()", "            a = u.min()",
+     "excitation_amplitude of a mode read from its smallest entry"),
+    (OX, "            a = u[spec.site]", "            a = u[spec.site + 1]",
+     "excitation_amplitude of a displacement read beside n0"),
 ]
 
 

@@ -200,3 +200,51 @@ def test_the_readme_counts_and_names_every_plot_kind():
     m = re.search(r"one of (\d+) kinds: (.*?)\)", text, re.S)
     assert m and int(m.group(1)) == len(PLOT_KINDS)
     assert re.findall(r"`(\w+)`", m.group(2)) == list(PLOT_KINDS)
+
+
+def test_the_figure_constants_the_guide_states_are_the_code_s():
+    from granular_cli.analysis.modes import FREQUENCY_BINS
+    from granular_cli.plots.base import PLAIN_LOG_RANGE, RUN_LEGEND_INSIDE
+    from granular_cli.plots.maps import PROFILE_DECADES, PROFILE_FLOOR_QUANTILE
+    from granular_cli.plots.modes import MODE_SHARE_FLOOR
+    from granular_cli.plots.spreading import PSTAR_DODGE
+
+    guide = " ".join(GUIDE.read_text().split())
+    assert "where their view lies within 10⁻³…10⁴" in guide and PLAIN_LOG_RANGE == (1e-3, 1e4)
+    assert "a legend of more than 3 entries sits beside the axes" in guide
+    assert RUN_LEGEND_INSIDE == 3
+    assert "below the 2 % quantile" in guide and PROFILE_FLOOR_QUANTILE == 0.02
+    assert "at most 14 decades below the top" in guide and PROFILE_DECADES == 14
+    assert "by 6 % of the α spacing" in guide and PSTAR_DODGE == 0.06
+    assert "no lower than 10⁻¹⁰" in guide and MODE_SHARE_FLOOR == 1e-10
+    modes = " ".join((ROOT / "docs" / "MODES.md").read_text().split())
+    assert "each of 60 equal bins" in modes and FREQUENCY_BINS == 60
+
+
+def test_the_thresholds_the_docs_state_are_the_code_s():
+    """Constants the docs state in words, each against the sentence that states it: a change
+    of either fails here."""
+    from granular_cli.analysis.fronts import FRONT_THRESHOLD, FRONT_WIDTH
+    from granular_cli.analysis.modes import EQUIPARTITION_TOLERANCE
+    from granular_cli.estimates.timestep import PILOT_T_MAX
+    from granular_cli.interface import names
+    from granular_cli.observe.dvd import ENERGY_FRONT_FRACTION
+    from granular_cli.observe.status import BLOWUP_ENERGY_ERROR
+    from granular_cli.observe.walls import WALL_FRACTION, WALL_SITES
+
+    def text(name):
+        return " ".join((ROOT / "docs" / name).read_text().split())
+
+    assert "n_f − max(10, 0.1 n_f)" in text("ANALYSIS.md") and FRONT_WIDTH == 0.1
+    assert "first reaches 10⁻⁶ of its maximum" in text("MODEL.md") and FRONT_THRESHOLD == 1e-6
+    assert "e^{γ−1} (1 − 0.05)" in text("MODES.md") and EQUIPARTITION_TOLERANCE == 0.05
+    assert "to t = min(t_max, 500)" in text("USER_GUIDE.md") and PILOT_T_MAX == 500.0
+    assert "when the energy error passed 0.1" in text("USER_GUIDE.md")
+    assert BLOWUP_ENERGY_ERROR == 0.1
+    assert "E_n ≥ 10⁻¹² max E_n" in text("CHAOS.md") and ENERGY_FRONT_FRACTION == 1e-12
+    assert ("`WALL_FRACTION` = 1e-8 of the energy within `WALL_SITES` = 5 beads"
+            in text("DESIGN.md")) and (WALL_FRACTION, WALL_SITES) == (1e-8, 5)
+    guide = text("USER_GUIDE.md")
+    for code, name in ((0, "EXIT_OK"), (2, "EXIT_BAD_INPUT"), (3, "EXIT_RUN_FAILED"),
+                       (4, "EXIT_BUSY"), (5, "EXIT_INTERRUPTED"), (6, "EXIT_STORAGE")):
+        assert getattr(names, name) == code and f"| {code} |" in guide, name

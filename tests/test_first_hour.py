@@ -227,13 +227,17 @@ def test_figures_keep_tick_labels_and_axis_labels_inside(sweep, kind):
 def test_pstar_draws_one_line_per_amplitude_with_a_legend(sweep):
     fig = _draw("pstar", analyses(sweep[1]))
     ax = fig.axes[0]
-    legend = ax.get_legend()
-    assert legend is not None
+    (legend,) = fig.legends  # below the axes, off the data
     assert [t.get_text() for t in legend.get_texts()] == ["amplitude=1", "amplitude=10"]
+    assert "set apart" in legend.get_title().get_text()
     lines = [c.lines[0] for c in ax.containers]  # the data line of each errorbar
     assert len(lines) == 2
-    for ln in lines:
-        assert list(ln.get_xdata()) == [1.5, 2.0]
+    # set apart sideways by 6 % of the alpha spacing 0.5 each (0.03), centred on the alphas,
+    # each with a marker of its own: two amplitudes of equal <P>* stay visible
+    for ln, shift in zip(lines, (-0.015, 0.015)):
+        np.testing.assert_allclose(ln.get_xdata(), [1.5 + shift, 2.0 + shift], rtol=1e-12)
+    assert lines[0].get_marker() != lines[1].get_marker()
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["1.5", "2"]  # ticks stay put
 
 
 def test_pstar_of_one_amplitude_is_one_line_without_a_legend(sweep):

@@ -250,6 +250,57 @@ def test_progress_on_a_terminal_is_a_labelled_bar_then_the_assembly(monkeypatch)
     assert progress_bar(2, 0, False).close() is None
 
 
+def test_progress_on_a_terminal_moves_within_the_running_realizations(monkeypatch):
+    """With ``running`` (the fractions the running realizations have reached), the bar shows
+    done + that sum, and never a whole realization more than is done."""
+    import io
+    import time
+
+    from granular_cli.backends import Progress
+    monkeypatch.setattr(Progress, "DELAY", 0.0)
+    monkeypatch.setattr(Progress, "LOOK_EVERY", 0.01)
+    f, reached = io.StringIO(), [0.0]
+    with Progress(4, 1, True, "granchain", file=f, terminal=True,
+                  running=lambda: reached[0]) as bar:
+        reached[0] = 0.4  # two running, 0.2 each
+        time.sleep(0.2)
+        assert "1.4/4 realizations" in f.getvalue()
+        reached[0] = 7.0  # more than is left: at most up to the last one
+        time.sleep(0.2)
+        assert bar._bar.n < 4
+        reached[0] = 0.0
+        bar.update(3)
+    assert "4.0/4 realizations" in f.getvalue()
+
+
+def test_a_worker_tells_how_far_its_realization_is(tmp_path, monkeypatch):
+    """The progress file a realization's worker writes (the fraction of its steps, at most
+    every PROGRESS_EVERY_S), and the sum the main process reads: fresh files only."""
+    import os
+    import time
+
+    from granular_cli import spec_from_dict
+    from granular_cli.checkpoint import PROGRESS_EVERY_S, PROGRESS_FRESH_S, StateStore
+    from granular_cli.realization import run_realization
+
+    assert (PROGRESS_EVERY_S, PROGRESS_FRESH_S) == (1.0, 30.0)
+    store = StateStore(str(tmp_path), "h", 0.0, started=time.time())
+    told = []
+    state = store.realization(2)
+    real = state.reached
+    monkeypatch.setattr(state, "reached", lambda f: (told.append(f), real(f)))
+    spec = spec_from_dict(small_spec(**{"integration.t_max": 50.0}))  # 500 steps
+    run_realization(spec, 2, resumable=state)
+    assert told[0] == 0.0 and told == sorted(told) and told[-1] < 1.0
+    # the first look is written at once (0 of the steps); later ones within a second are not
+    assert float(store.progress_path(2).read_text()) == 0.0
+    store.progress_path(3).write_text("0.25")
+    assert store.reached([2, 3]) == 0.25
+    old = time.time() - PROGRESS_FRESH_S - 1
+    os.utime(store.progress_path(3), (old, old))  # a stopped worker's
+    assert store.reached([2, 3]) == 0.0 and store.reached([]) == 0.0
+
+
 def test_progress_in_a_log_is_a_line_every_tenth_or_every_minute():
     """Off a terminal (a log, a batch job): no carriage return; a line at every tenth of the
     realizations (100 of them: at 10, 20, ...), and one a minute apart when they are slow,
@@ -295,15 +346,45 @@ def test_calibration_adds_start_up_kernels_workers_observers_and_the_run_file(mo
     spec = spec_from_dict(small_spec(**{"ensemble.realizations": 4}))
     c = res.calibrate(spec, 1, min_seconds=0.05)
     assert c.startup_s >= 100 and c.workers_s == 0
-    parts = res.estimate(spec, 1).parts_bytes
-    assert c.assembly_s == pytest.approx(res.ASSEMBLY_BASE_S + parts / res.ASSEMBLY_BYTES_PER_S)
-    assert c.steps_s == pytest.approx(c.bead_steps / c.bead_steps_per_s)
-    assert c.seconds == pytest.approx(c.startup_s + c.kernels_s + c.steps_s + c.observers_s
-                                      + c.assembly_s)
     two = res.calibrate(spec, 2, min_seconds=0.05)  # one effective core: two workers start
     assert two.workers_s >= 2 * 100  # one after the other, each an interpreter like this one
-    assert two.steps_s == pytest.approx(two.bead_steps / two.bead_steps_per_s)  # not halved
     assert "start-up" in c.line(1) and "run file" in c.line(1) and "observers" in c.line(1)
+
+
+#: the compute estimate of status and the time the run then takes agree within this factor
+ESTIMATE_FACTOR = 3.0
+
+
+def test_the_compute_estimate_of_status_is_within_a_factor_3_of_the_run(tmp_path):
+    """What status says a run will take against what it then takes, both as a user runs them
+    (fresh processes, one worker, the kernels cached): the estimate is a model of start-up,
+    kernels, steps, observers and the run file, not of its own sums."""
+    import re
+    import subprocess
+    import time
+
+    from test_checkpoints import GRANCHAIN
+
+    spec = tmp_path / "s.yaml"
+    spec.write_text(yaml.safe_dump(small_spec(**{
+        "chain.N": 2000, "integration.t_max": 400.0, "ensemble.realizations": 4,
+        "observe.profiles.times": [100.0, 400.0], "output.path": str(tmp_path / "r.nc")})))
+    warm = subprocess.run([*GRANCHAIN, "run", str(spec), "-q", "-j", "1", "-o",
+                           str(tmp_path / "warm.nc"), "--set", "ensemble.realizations=1"],
+                          capture_output=True, text=True)  # the kernels in the cache
+    assert warm.returncode == 0, warm.stderr
+    status = subprocess.run([*GRANCHAIN, "status", str(spec), "-j", "1"], capture_output=True,
+                            text=True)
+    assert status.returncode == 0, status.stderr
+    m = re.search(r"compute: about ([0-9.]+) (s|min)", status.stdout)
+    assert m, status.stdout
+    estimate = float(m.group(1)) * (60 if m.group(2) == "min" else 1)
+    t0 = time.perf_counter()
+    ran = subprocess.run([*GRANCHAIN, "run", str(spec), "-q", "-j", "1"], capture_output=True,
+                         text=True)
+    measured = time.perf_counter() - t0
+    assert ran.returncode == 0, ran.stderr
+    assert 1 / ESTIMATE_FACTOR <= estimate / measured <= ESTIMATE_FACTOR, (estimate, measured)
 
 
 def test_observers_scale_with_the_samples_and_the_blow_up_checks(monkeypatch):

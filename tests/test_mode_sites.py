@@ -388,3 +388,22 @@ def test_a_value_that_is_not_yaml_is_one_line(args, what, tmp_path):
     (tmp_path / "s.yaml").write_text(yaml.safe_dump(d))
     r = CliRunner().invoke(main, ["status", str(tmp_path / "s.yaml"), "--no-calibrate", *args])
     assert r.exit_code == 2 and what in r.output and "Traceback" not in r.output
+
+
+@pytest.mark.parametrize("over", [{}, {"excitation.kind": "momentum"},
+                                  {"excitation.kind": "mode", "excitation.mode": 4}])
+def test_the_amplitude_is_solved_once_a_realization_and_recorded_exactly(monkeypatch, over):
+    from granular_cli.ensemble.realization import Attempt
+    from granular_cli.observe import make_schedule
+    from granular_cli.physics import excite
+
+    s = spec_from_dict(energy_spec(**{"excitation.energy": 0.5, "integration.t_max": 1.0,
+                                      **over}))
+    expected = solve_amplitude(s, make_chain(s, 1))
+    calls = []
+    solve = excite.amplitude_for_energy
+    monkeypatch.setattr(excite, "amplitude_for_energy",
+                        lambda *a, **k: calls.append(a[0]) or solve(*a, **k))
+    attempt = Attempt(s, 1, make_schedule(s, s.integration.dt))
+    assert calls == [s.excitation.kind] * (2 if s.excitation.kind == "momentum" else 1)
+    assert float(attempt.out["excitation_amplitude"]) == expected  # bit for bit

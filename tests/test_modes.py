@@ -354,6 +354,40 @@ def test_mode_energy_shares_by_hand():
     np.testing.assert_allclose(out["mode_frequency_mean"][1], [1.5, 2.5, 3.5])
 
 
+def test_mode_energy_shares_by_frequency_where_the_excited_mode_differs():
+    from granular_cli.analysis import AnalysisParams
+    from granular_cli.analysis.context import Reduction
+    from granular_cli.analysis.modes import FREQUENCY_BINS, reduce_mode_energy
+
+    # two realizations, 4 modes; all energy in mode 2 (omega 0.51) in the first, in mode 3
+    # (omega 0.51 too, its spectrum shifted) in the second: by index the excited energy is
+    # split between k = 2 and 3, by frequency it is in one bin (no omega on a bin's edge)
+    E = np.array([[[0.0, 2.0, 0.0, 0.0]], [[0.0, 0.0, 5.0, 0.0]]])
+    w = np.array([[0.26, 0.51, 0.76, 1.0], [0.06, 0.31, 0.51, 1.0]])
+    ds = xr.Dataset({"mode_energy": (("realization", "mode_time", "mode"), E),
+                     "mode_frequency": (("realization", "mode"), w),
+                     "excited_mode": (("realization",), [2.0, 3.0])},
+                    coords={"mode_time": [0.0], "mode": [1, 2, 3, 4]})
+    out, coords, _ = reduce_mode_energy(Reduction(ds, AnalysisParams(), "x", 10, 1,
+                                                  np.array([0.0]), 2))
+    np.testing.assert_allclose(out["mode_energy_share_mean"][1], [[0, 2, 2, 0]])  # N/2 each
+    by_w = out["mode_energy_share_of_frequency"][1][0]
+    centres = coords["mode_frequency_bin"][1]
+    assert by_w.size == centres.size == FREQUENCY_BINS
+    width = 1.0 / FREQUENCY_BINS  # bins of equal width from 0 to the largest omega, 1
+    np.testing.assert_allclose(centres[[0, -1]], [width / 2, 1 - width / 2], rtol=1e-9)
+    b = int(0.51 // width)  # the bin of omega = 0.51 (each realization's only mode in it)
+    assert by_w[b] == pytest.approx(4.0)  # N x 1 in both realizations
+    for omega in (0.26, 0.76, 0.06, 0.31, 1.0):  # bins holding a mode with no energy
+        assert by_w[min(int(omega // width), FREQUENCY_BINS - 1)] == 0.0
+    assert np.isnan(by_w[int(0.62 // width)])  # no mode there in either realization
+    # the same excited mode in every realization: by index only
+    same = ds.assign(excited_mode=(("realization",), [2.0, 2.0]))
+    out, coords, _ = reduce_mode_energy(Reduction(same, AnalysisParams(), "x", 10, 1,
+                                                  np.array([0.0]), 2))
+    assert "mode_energy_share_of_frequency" not in out and "mode_frequency_bin" not in coords
+
+
 # -- the modes command -------------------------------------------------------------------------
 
 def _modes_yaml(tmp_path, **over):

@@ -287,3 +287,165 @@ def test_format_value_writes_point_names_and_legends_alike():
         a.attrs["spec"] = yaml.safe_dump({"chain": {"precompression": f, "alpha": 2.0}})
     assert [g[0] for g in pstar_groups(runs)] == ["precompression=true",
                                                   "precompression=false"]
+
+
+# -- figures that cannot mislead ---------------------------------------------------------------
+
+def _tick_texts(fig, axis="y"):
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    ticks = (ax.yaxis if axis == "y" else ax.xaxis)
+    lo, hi = sorted(ax.get_ylim() if axis == "y" else ax.get_xlim())
+    shown = [(t.get_loc(), t.label1.get_text()) for t in
+             [*ticks.get_major_ticks(), *ticks.get_minor_ticks()]]
+    return [s for loc, s in shown if s and lo <= loc <= hi]
+
+
+def participation_analysis(p0, p1, label="Hertz α=2 u=1"):
+    t = 10.0 ** np.linspace(0, 3, 31)
+    p = np.geomspace(p0, p1, 31)
+    return xr.Dataset({"participation_mean": ("time", p),
+                       "participation_sem": ("time", 0.01 * p)},
+                      coords={"time": t}, attrs={"label": label})
+
+
+def test_log_axes_within_a_decade_label_plain_numbers():
+    # <P> from 2.5 to 8: within a decade matplotlib labels 3, 4, 6 ... as "6×10⁰"; here "6"
+    fig = KINDS["participation"]([participation_analysis(2.5, 8.0)])
+    labels = _tick_texts(fig)
+    assert labels and all("times" not in s and "^" not in s for s in labels), labels
+    assert {"3", "4", "6"} <= set(labels), labels
+
+
+def test_log_axes_over_many_decades_keep_powers_of_ten():
+    fig = KINDS["participation"]([participation_analysis(1e-6, 1e3)])
+    labels = _tick_texts(fig)
+    assert "$\\mathdefault{10^{-6}}$" in labels and "times" not in "".join(labels), labels
+
+
+def test_log_axes_within_the_plain_range_write_decades_plainly():
+    fig = KINDS["participation"]([participation_analysis(0.5, 300.0)])
+    labels = _tick_texts(fig)
+    assert {"1", "10", "100"} <= set(labels), labels
+
+
+def profile_analysis(narrow=(0, 1)):
+    """Two profile times of <h> = |n - n0|^-2.5 on 2001 beads (n0 = 1000), the second with a
+    front beyond r = 600 that falls by 300 decades."""
+    off = np.arange(-1000, 1001)
+    r = np.maximum(np.abs(off), 1).astype(float)
+    h0 = r ** -2.5
+    h1 = np.where(r <= 600, r ** -2.5, 1e-300)
+    return xr.Dataset(
+        {"energy_profile_mean": (("profile_time", "bead"), np.stack([h0, h1])),
+         "eta": ("profile_time", [2.5, 38.0]), "eta_r_max": ("profile_time", [250.0, 500.0]),
+         "eta_narrow": ("profile_time", np.array(narrow, np.uint8)),
+         "offset": ("bead", off)},
+        coords={"profile_time": [1000.0, 2000.0]}, attrs={"label": "Hertz α=2 u=1"})
+
+
+def test_profile_marks_a_narrow_eta_and_clips_its_y_axis_near_the_data():
+    from granular_cli.plots.maps import PROFILE_DECADES, PROFILE_FLOOR_QUANTILE
+
+    assert (PROFILE_DECADES, PROFILE_FLOOR_QUANTILE) == (14, 0.02)
+    fig = KINDS["profile"]([profile_analysis()])
+    (legend,) = fig.legends
+    labels = [t.get_text() for t in legend.get_texts()]
+    assert "Hertz α=2 u=1, t=1000 (η=2.50)" in labels
+    assert "Hertz α=2 u=1, t=2000 (η=38.00†)" in labels
+    assert any(s.startswith("† η fitted over less than a factor 2 in |n − n0|") for s in labels)
+    lo, hi = fig.axes[0].get_ylim()
+    # the top: 3 x the largest <h> (1 at r = 1); the bottom: a third of the 2 % quantile of
+    # the first curve's 1000 values r^-2.5, r = 1..1000 (the 1e-300 of the second's front
+    # are more than 14 decades below its top and set nothing)
+    q = np.quantile(np.arange(1, 1001, dtype=float) ** -2.5, 0.02)
+    assert hi == pytest.approx(3.0) and lo == pytest.approx(q / 3, rel=1e-9)
+    assert lo > 1e-14  # not the 14 decades of a fixed axis
+    fig = KINDS["profile"]([profile_analysis(narrow=(0, 0))])
+    assert not any("†" in t.get_text() for t in fig.legends[0].get_texts())
+
+
+def test_profile_colours_a_run_and_lightens_its_earlier_times():
+    from matplotlib.colors import to_rgb
+
+    a, b = profile_analysis(), profile_analysis().assign_attrs(label="Hertz α=2 u=10")
+    lines = KINDS["profile"]([a, b]).axes[0].get_lines()[:4]
+    first, last = to_rgb(lines[0].get_color()), to_rgb(lines[1].get_color())
+    assert last == to_rgb("C0") and to_rgb(lines[3].get_color()) == to_rgb("C1")
+    assert all(f > l for f, l in zip(first, last) if l < 1)  # the earlier: lighter
+
+
+def mode_energy_analysis(binned=False):
+    share = np.array([[4.0, 1.0, 1e-13, 0.5], [1.2, 0.9, 1e-4, 1.0]])
+    ds = xr.Dataset({"mode_energy_share_mean": (("mode_time", "mode"), share),
+                     "mode_frequency_mean": ("mode", [0.2, 0.5, 0.8, 1.1])},
+                    coords={"mode_time": [10.0, 1000.0], "mode": [1, 2, 3, 4]},
+                    attrs={"label": "Hertz α=2 f=0.5"})
+    if binned:
+        ds["mode_energy_share_of_frequency"] = (("mode_time", "mode_frequency_bin"),
+                                                [[2.0, 0.25], [1.0, 1.5]])
+        ds = ds.assign_coords(mode_frequency_bin=[0.3, 0.9])
+    return ds
+
+
+def test_mode_energy_clips_the_round_off_floor_and_keeps_its_legend_off_the_data():
+    from granular_cli.plots.modes import MODE_SHARE_FLOOR
+
+    assert MODE_SHARE_FLOOR == 1e-10
+    fig = KINDS["mode_energy"]([mode_energy_analysis()])
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    lo, hi = ax.get_ylim()
+    assert lo == pytest.approx(1e-4 / 2) and hi == pytest.approx(8.0)  # 1e-13 is round-off
+    legend = ax.get_legend()
+    box, frame = legend.get_window_extent(), ax.get_window_extent()
+    assert box.x0 >= frame.x1  # beside the axes
+    assert "by mode index" in ax.get_title()
+
+
+def test_mode_energy_draws_the_frequency_bins_where_the_analysis_has_them():
+    fig = KINDS["mode_energy"]([mode_energy_analysis(binned=True)])
+    ax = fig.axes[0]
+    line = ax.get_lines()[0]
+    np.testing.assert_array_equal(line.get_xdata(), [0.3, 0.9])
+    np.testing.assert_array_equal(line.get_ydata(), [2.0, 0.25])
+    assert "frequency bins" in ax.get_title() and "bin" in ax.get_xlabel()
+
+
+def test_equipartition_reference_lines_are_labelled():
+    t = 10.0 ** np.linspace(0, 4, 41)
+    xi = np.linspace(0.05, 0.66, 41)
+    a = xr.Dataset({"mode_fraction_mean": ("time", xi)}, coords={"time": t},
+                   attrs={"label": "Hertz α=2 u=1", "equipartition_level": 0.6224,
+                          "equipartition_time": 1000.0})
+    fig = KINDS["equipartition"]([a, a.assign_attrs(label="u=10", equipartition_time=100.0)])
+    (below,) = fig.legends
+    labels = [t.get_text() for t in below.get_texts()]
+    assert labels[0].endswith("= 0.655$ (equipartition)")
+    assert labels[1].startswith("equipartition level 0.622")
+    assert sum(s.startswith("equipartition time") for s in labels) == 1  # said once
+    verticals = [ln for ln in fig.axes[0].get_lines() if ln.get_xdata()[0] == ln.get_xdata()[1]
+                 and ln.get_linestyle() == "-."]
+    assert sorted(float(ln.get_xdata()[0]) for ln in verticals) == [2.0, 3.0]
+
+
+def test_a_legend_of_more_than_three_entries_goes_beside_the_axes():
+    from granular_cli.plots.base import RUN_LEGEND_INSIDE
+
+    assert RUN_LEGEND_INSIDE == 3
+    few = KINDS["m2"]([m2_of(f"u={k}") for k in range(2)])  # 3 entries with the band's
+    many = KINDS["m2"]([m2_of(f"u={k}") for k in range(3)])
+    for fig in (few, many):
+        fig.canvas.draw()
+    assert few.get_size_inches()[0] < many.get_size_inches()[0]  # widened for the legend
+    ax = many.axes[0]
+    assert ax.get_legend().get_window_extent().x0 >= ax.get_window_extent().x1
+    ax = few.axes[0]
+    assert ax.get_legend().get_window_extent().x1 <= ax.get_window_extent().x1
+
+
+def m2_of(label):
+    t = 10.0 ** np.linspace(0, 3, 31)
+    y = np.linspace(0, 3, 31)
+    return xr.Dataset({"log10_m2_mean": ("time", y), "log10_m2_std": ("time", 0.1 + 0 * y)},
+                      coords={"time": t}, attrs={"label": label})

@@ -224,8 +224,24 @@ def test_three_joined_processes_share_the_work(tmp_path, join_ref):
     counts = [_computed_by(o) for o in outs]
     assert sum(counts) == 9 and min(counts) >= 1, counts
     assert sum("wrote " in o for o in outs) == 1, outs  # one process wrote the file
+    import re  # each says how long it computed its own realizations
+    assert all(re.search(r"computed here in \d+\.\d s \(--join\)", o) for o in outs), outs
     same_data(out, join_ref)
     assert not parts_folder(out).exists()
+
+
+def test_a_joined_summary_names_this_process_s_compute_time():
+    from granular_cli.outcome import RunResult
+
+    joined = RunResult(path=Path("r.nc"), status="joined", realizations=9, wall_s=30.0,
+                       computed=2, computed_s=12.34)
+    assert joined.summary() == ("r.nc: 2 realizations of 9 computed here in 12.3 s (--join); "
+                                "the run file was written by another process")
+    wrote = RunResult(path=Path("r.nc"), status="written", realizations=9, wall_s=30.0,
+                      resumed=9, dt=0.1, max_energy_error=1e-9, computed=3, computed_s=20.0)
+    assert wrote.summary().startswith("wrote r.nc: 9 realizations (9 from the checkpoint) in "
+                                      "30.0 s")
+    assert wrote.summary().endswith("; 3 realizations computed here in 20.0 s (--join)")
 
 
 def test_a_killed_joined_process_is_replaced_by_the_others(tmp_path, join_ref):
@@ -419,7 +435,7 @@ def test_merging_other_physics_is_one_line_exit_2(tmp_path):
     res = CliRunner().invoke(main, ["merge", str(a), str(b), "-o", str(tmp_path / "m.nc")])
     assert res.exit_code == 2
     line = one_error_line(res.output)
-    assert "other physics" in line and "chain.alpha: 2.0 against 3.0" in line
+    assert "other physics" in line and "chain.alpha: 2.0 in the first, 3.0 in this one" in line
     assert not (tmp_path / "m.nc").exists() and not parts_folder(tmp_path / "m.nc").exists()
 
 
@@ -685,3 +701,35 @@ def test_a_run_file_from_before_chain_hash_grows_merges_and_pairs(tmp_path):
         with pytest.raises(AnalysisError, match="realization 2 has another radii"):
             compare_paired(a.assign(radii=(("realization", "bead"), r)), b,
                            AnalysisParams(n_bootstrap=10))
+
+
+def test_a_file_of_the_earlier_lyapunov_default_is_refused_saying_how_to_go_on(tmp_path):
+    """observe.lyapunov.initial was site by default before it became random: a spec written
+    `lyapunov: {}` is another spec than the one such a file was made from (another deviation
+    vector, other numbers), and the refusal says so and how to continue the file."""
+    from granular_cli.identity import DEFAULT_CHANGES
+    from granular_cli.observe.lyapunov import DEFAULT_INITIAL
+
+    assert DEFAULT_CHANGES["observe.lyapunov.initial"] == ("site", DEFAULT_INITIAL)
+    out = tmp_path / "l.nc"
+    base = {"model": "harmonic", "ensemble.realizations": 1, "integration.method": "SABA2",
+            "integration.t_max": 5.0, "chain.N": 40}
+    old = tmp_path / "old.yaml"
+    old.write_text(yaml.safe_dump(small_spec(**base, **{"observe": {"lyapunov": {
+        "initial": "site"}}})))
+    new = tmp_path / "new.yaml"
+    new.write_text(yaml.safe_dump(small_spec(**base, **{"observe": {"lyapunov": {}}})))
+    r = CliRunner()
+    assert r.invoke(main, ["run", str(old), "-o", str(out), "-q", "-j", "1"]).exit_code == 0
+    before = out.read_bytes()
+    res = r.invoke(main, ["run", str(new), "-o", str(out), "-q", "-j", "1"])
+    assert res.exit_code == 2
+    line = one_error_line(res.output)
+    assert ("is a run of a different spec (observe.lyapunov.initial: site in the file, random "
+            "here (random is the default now, site was before: where the spec does not say, "
+            "write initial: site under observe.lyapunov to go on with it))") in line
+    assert out.read_bytes() == before  # nothing overwritten
+    res = r.invoke(main, ["run", str(new), "-o", str(out), "-j", "1",  # as the note says
+                          "--set", "observe.lyapunov.initial=site"])
+    assert res.exit_code == 0 and "already complete" in res.output, res.output
+    assert out.read_bytes() == before

@@ -109,7 +109,7 @@ def test_one_list_of_kernel_modules():
 #: the modules of the run's machinery and the interface: they read what observe/ declares
 DRIVER = ("ensemble/realization.py", "ensemble/store.py", "estimates/resources.py",
           "interface/spec.py", "ensemble/backends.py", "ensemble/pipeline.py",
-          "ensemble/join.py", "ensemble/merge.py", "ensemble/checkpoint.py",
+          "ensemble/join.py", "ensemble/merge.py", "ensemble/checkpoint.py", "ensemble/states.py",
           "ensemble/executor.py", "ensemble/claims.py", "ensemble/files.py",
           "ensemble/outcome.py", "interface/api.py", "interface/cli.py",
           "ensemble/sweep.py", "estimates/timestep.py", "estimates/calibration.py")

@@ -57,19 +57,34 @@ def reduce_mode_fraction(ctx: Reduction) -> tuple[dict, dict, dict]:
 def reduce_mode_energy(ctx: Reduction) -> tuple[dict, dict, dict]:
     """N <eps_k> at every mode time (eps_k = E_k / sum E: 1 for every k at equipartition, N
     for the one mode of a single-mode state) and <omega_k> over realizations; read in blocks
-    (bounded memory)."""
+    (bounded memory).  Where the excited mode (excited_mode) differs between realizations, an
+    average by mode index mixes different modes, so the shares are also averaged by frequency:
+    mode_energy_share_of_frequency, the mean of N eps_k over the modes in each of
+    FREQUENCY_BINS equal bins from 0 to the largest omega_k, then over realizations."""
     ds = ctx.ds
     if "mode_energy" not in ds:
         return {}, {}, {}
     var = ds["mode_energy"]
     R, T, N = var.shape
+    omega = np.asarray(ds["mode_frequency"].values, dtype=np.float64)
+    by_frequency = ("excited_mode" in ds
+                    and np.unique(np.asarray(ds["excited_mode"].values)).size > 1)
+    edges = np.linspace(0.0, float(omega.max()) * (1 + 1e-12), FREQUENCY_BINS + 1)
     block = max(1, REDUCE_BLOCK_BYTES // max(1, 8 * T * N))
     acc = np.zeros((T, N))
+    binned_sum = np.zeros((T, FREQUENCY_BINS))
+    binned_count = np.zeros((T, FREQUENCY_BINS))
     for k in range(0, R, block):
         E = np.asarray(var.isel(realization=slice(k, k + block)).values, dtype=np.float64)
-        acc += (E / E.sum(axis=2, keepdims=True)).sum(axis=0)
+        shares = E / E.sum(axis=2, keepdims=True)
+        acc += shares.sum(axis=0)
+        if by_frequency:
+            for j in range(T):
+                rows = _binned(N * shares[:, j], omega[k:k + block], edges)
+                binned_sum[j] += np.nansum(rows, axis=0)
+                binned_count[j] += np.isfinite(rows).sum(axis=0)
     share = N * acc / R
-    w = np.asarray(ds["mode_frequency"].values, dtype=np.float64).mean(axis=0)
+    w = omega.mean(axis=0)
     out = {"mode_energy_share_mean": (("mode_time", "mode"), share, var_attrs(
                "N <E_k / sum E> over realizations: 1 at equipartition")),
            "mode_frequency_mean": (("mode",), w, var_attrs(
@@ -77,6 +92,16 @@ def reduce_mode_energy(ctx: Reduction) -> tuple[dict, dict, dict]:
     coords = {"mode_time": ("mode_time", ds["mode_time"].values, var_attrs(
                   "time of the modal energies" + ctx.IN_T, ctx.T)),
               "mode": ("mode", ds["mode"].values, var_attrs("normal mode index k"))}
+    if by_frequency:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean = np.where(binned_count > 0, binned_sum / binned_count, np.nan)
+        out["mode_energy_share_of_frequency"] = (
+            ("mode_time", "mode_frequency_bin"), mean, var_attrs(
+                "N E_k / sum E averaged over the modes of each frequency bin, then over the "
+                "realizations with a mode in it (NaN: none): 1 at equipartition"))
+        coords["mode_frequency_bin"] = ("mode_frequency_bin", 0.5 * (edges[1:] + edges[:-1]),
+                                        var_attrs("centre of the frequency bin, in units of "
+                                                  "the normalized frequency omega_c"))
     return out, coords, {}
 
 

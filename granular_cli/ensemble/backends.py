@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import os
 import sys
-from typing import Iterable, Iterator, Optional
+from typing import Callable, Iterable, Iterator, Optional
 
 from ..interface.names import BACKENDS
 from ..interface.spec import RunSpec
@@ -106,16 +106,23 @@ class Progress:
     done or LOG_SECONDS have passed since the last line, whichever comes first ("LABEL: 5/16
     realizations, 1 min 2 s, about 2 min 16 s left"), and one line when all are done,
     "LABEL: 16 realizations in 12.3 s" (+ "; <then>").  Nothing when not ``enabled``.
+    With ``running`` (the summed fraction of their steps the running realizations have
+    reached), the bar on a terminal also moves within them: "2.4/16 realizations".
     """
 
     DELAY = 2.0  # s before the bar appears
+    #: on a terminal, with ``running``: seconds between two looks at how far the running
+    #: realizations are (the bar moves within a long realization)
+    LOOK_EVERY = 0.5
     #: off a terminal: a line every tenth of the realizations, or every minute
     LOG_FRACTION = 0.1
     LOG_SECONDS = 60.0
 
     def __init__(self, total: int, initial: int = 0, enabled: bool = True,
                  label: str = "granchain", then: Optional[str] = None, file=None,
-                 terminal: Optional[bool] = None):
+                 terminal: Optional[bool] = None,
+                 running: Optional[Callable[[], float]] = None):
+        import threading
         import time
 
         self.total, self.initial, self.n = total, initial, initial
@@ -130,17 +137,44 @@ class Progress:
         if enabled and self.terminal:
             from tqdm.auto import tqdm
 
+            count = "{n:.1f}" if running is not None else "{n_fmt}"
             self._bar = tqdm(total=total, initial=initial, unit="realizations", desc=label,
                              file=self.file, delay=self.DELAY, dynamic_ncols=True,
-                             bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} {unit} "
+                             bar_format="{l_bar}{bar}| " + count + "/{total_fmt} {unit} "
                                         "[{elapsed}<{remaining}]")
+        self._running, self._part = running, 0.0
+        self._lock, self._done = threading.Lock(), threading.Event()
+        if self._bar is not None and running is not None:
+            threading.Thread(target=self._look, name="granchain-progress", daemon=True).start()
+
+    def _look(self) -> None:
+        """Every LOOK_EVERY s: the bar at the realizations done plus the fractions the running
+        ones have reached (``running()``), never past the next whole one."""
+        while not self._done.wait(self.LOOK_EVERY):
+            try:
+                part = float(self._running())
+            except (OSError, ValueError):  # a look that fails only leaves the bar still
+                continue
+            with self._lock:
+                self._part = min(max(part, 0.0), self.total - self.n - 1e-9)
+                self._show()
+
+    def _show(self) -> None:
+        bar = self._bar
+        bar.n = self.n + self._part if self._running is not None else self.n
+        if self._clock() - self._t0 < self.DELAY:  # not yet shown: a short run shows none
+            return
+        bar.refresh()
+        bar.last_print_n, bar.last_print_t = bar.n, bar._time()  # shown: close leaves it
 
     def update(self, n: int = 1) -> None:
-        self.n += n
-        if self._bar is not None:
-            self._bar.update(n)
-        elif self.enabled and not self.terminal and self.n < self.total:
-            self._log()
+        with self._lock:
+            self.n += n
+            if self._bar is not None:
+                self._part = 0.0  # until the next look: the finished one's share is counted
+                self._show()
+            elif self.enabled and not self.terminal and self.n < self.total:
+                self._log()
 
     def _log(self) -> None:
         """A plain line, where a tenth more of the realizations is done or a minute passed."""
@@ -164,8 +198,10 @@ class Progress:
     def close(self) -> None:
         import time
 
+        self._done.set()
         if self._bar is not None:
-            self._bar.close()
+            with self._lock:
+                self._bar.close()
         if not self.enabled or self.n < self.total:  # stopped: the caller says why
             return
         elapsed = time.perf_counter() - self._t0
@@ -191,9 +227,11 @@ def _duration(s: float) -> str:
 
 
 def progress_bar(total: int, initial: int = 0, enabled: bool = True, label: str = "granchain",
-                 then: Optional[str] = None) -> Progress:
-    """Progress of ``total`` realizations (``initial`` done already) on stderr: see Progress."""
-    return Progress(total, initial, enabled, label, then)
+                 then: Optional[str] = None,
+                 running: Optional[Callable[[], float]] = None) -> Progress:
+    """Progress of ``total`` realizations (``initial`` done already) on stderr: see Progress;
+    ``running()``: the summed fractions the running realizations have reached."""
+    return Progress(total, initial, enabled, label, then, running=running)
 
 
 def run_realizations(spec: RunSpec, realizations: Optional[Iterable[int]] = None,

@@ -63,6 +63,40 @@ def spec_identity(spec: "RunSpec", engine: Optional["Engine"] = None) -> dict:
     return d
 
 
+#: defaults that changed, key -> (the earlier default, today's): a file made with the earlier
+#: one from a spec that does not write the key is of a different spec now, and the refusal says
+#: how to continue it
+DEFAULT_CHANGES = {"observe.lyapunov.initial": ("site", "random")}
+
+
+def _flat(d: dict, pre: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        out.update(_flat(v, f"{pre}{k}.") if isinstance(v, dict) else {f"{pre}{k}": v})
+    return out
+
+
+def spec_difference(here: "RunSpec", there: "RunSpec",
+                    names: tuple[str, str] = ("here", "in the file")) -> str:
+    """The first key (dotted, sorted) whose value tells two specs' identities apart, as
+    "KEY: THERE in the file, HERE here" (``names``: how to call the two; the ensemble's count
+    and subset aside: they make no other spec); where a default changed between them
+    (DEFAULT_CHANGES), how to go on with the older one.  "their specs differ" where only a
+    field the identity does not show does."""
+    fa, fb = _flat(spec_identity(here)), _flat(spec_identity(there))
+    for k in sorted(set(fa) | set(fb)):
+        if k in ("ensemble.realizations", "ensemble.subset") or fa.get(k) == fb.get(k):
+            continue
+        text = f"{k}: {fb.get(k)} {names[1]}, {fa.get(k)} {names[0]}"
+        if DEFAULT_CHANGES.get(k) == (fb.get(k), fa.get(k)):
+            section, leaf = k.rsplit(".", 1)
+            text += (f" ({fa.get(k)} is the default now, {fb.get(k)} was before: where the "
+                     f"spec does not say, write {leaf}: {fb.get(k)} under {section} to go on "
+                     f"with it)")
+        return text
+    return "their specs differ"
+
+
 def physics_hash(spec: "RunSpec", engine: Optional["Engine"] = None) -> str:
     return sha256_of(spec_identity(spec, engine))
 

@@ -33,8 +33,8 @@ def run_joined(spec: RunSpec, path: Path, opts, setup: Callable, finish: Callabl
 
     ``setup()`` -> (the spec that runs, the open Checkpoint, its StateStore), called holding
     the lock shared; ``finish()``: the ordinary run that writes the run file (a RunResult).
-    Returns that result (``computed`` set) if this process wrote the file, else a "joined"
-    one.  SIGINT/SIGTERM: the running realization saves its state and releases its claim,
+    Returns that result (``computed``, ``computed_s`` set, and ``wall_s`` this process's
+    from its start) if this process wrote the file, else a "joined" one.  SIGINT/SIGTERM: the running realization saves its state and releases its claim,
     then Interrupted (exit 5); the others take it over."""
     from .merge import output_state
 
@@ -49,6 +49,7 @@ def run_joined(spec: RunSpec, path: Path, opts, setup: Callable, finish: Callabl
     states = replace(states, stop_name=stop_name)
     claims = Claims(ckpt.folder)
     computed: list[int] = []
+    busy = 0.0  # seconds this process spent computing its realizations
     try:
         while True:
             if path.exists() and output_state(spec, path)[0] == "complete":
@@ -58,17 +59,20 @@ def run_joined(spec: RunSpec, path: Path, opts, setup: Callable, finish: Callabl
             if not missing:
                 result = finish()
                 if result.status == "written":
-                    result.computed = len(computed)
+                    result.computed, result.computed_s = len(computed), busy
+                    result.wall_s = time.perf_counter() - t0  # this process's, from its start
                     return result
                 break
             with OutputLock(path, shared=True):
+                began = time.perf_counter()
                 worked = _work(ran, missing, ckpt, claims, states, opts, computed, stop_name)
+                busy += time.perf_counter() - began if worked else 0.0
             if not worked:  # every missing one is claimed by a live process: wait
                 time.sleep(POLL_S)
     finally:
         claims.release_all()
     return RunResult(path=path, status="joined", realizations=len(indices),
-                     wall_s=time.perf_counter() - t0, computed=len(computed))
+                     wall_s=time.perf_counter() - t0, computed=len(computed), computed_s=busy)
 
 
 def _work(ran: RunSpec, missing: list, ckpt: Checkpoint, claims: Claims, states: StateStore,

@@ -23,6 +23,7 @@ from .. import observe
 from .checkpoint import Checkpoint, OutputLock, parts_folder
 from ..observe.radii import CHAIN_HASH, NO_HASH, RADII
 from ..observe.status import SUGGEST_DT_TOLERANCE
+from .identity import spec_difference
 from ..interface.spec import RunSpec, SpecError, spec_from_dict
 
 #: what the run file derives and a part does not hold
@@ -178,17 +179,6 @@ def _same(a: dict, b: dict) -> bool:
         for k in a)
 
 
-def _differing_key(a: RunSpec, b: RunSpec) -> str:
-    def flat(d, pre=""):
-        for k, v in d.items():
-            yield from flat(v, f"{pre}{k}.") if isinstance(v, dict) else [(f"{pre}{k}", v)]
-    fa, fb = dict(flat(a._identity())), dict(flat(b._identity()))
-    for k in sorted(set(fa) | set(fb)):
-        if k not in ("ensemble.realizations", "ensemble.subset") and fa.get(k) != fb.get(k):
-            return f"{k}: {fa.get(k)} against {fb.get(k)}"
-    return "their specs differ"
-
-
 def check_chain(inp: RunInput, i: int, part: dict) -> None:
     """SpecError (one line) where realization i of ``inp`` ran another chain than this code
     draws for its spec: its recorded chain_hash (observe/radii.py) against the hash of
@@ -265,7 +255,8 @@ def merge(paths, output) -> tuple[Path, int]:
         for inp in inputs[1:]:
             if inp.ran.realization_hash() != key:
                 raise SpecError(f"merge: '{inp.path}' is a run of other physics than "
-                                f"'{inputs[0].path}' ({_differing_key(inputs[0].ran, inp.ran)})")
+                                f"'{inputs[0].path}' ("
+                                f"{spec_difference(inp.ran, inputs[0].ran, _NAMES)})")
         union = sorted(set().union(*(i.indices for i in inputs)))
         if not union:
             raise SpecError("merge: the inputs hold no finished realization")
@@ -279,6 +270,9 @@ def merge(paths, output) -> tuple[Path, int]:
         for inp in inputs:
             inp.close()
     return output, len(union)
+
+
+_NAMES = ("in this one", "in the first")  # spec_difference's names of two inputs
 
 
 def _check_free(output: Path) -> None:
@@ -328,6 +322,21 @@ def output_state(spec: RunSpec, path: Path):
     if set(ident.indices) == set(spec.ensemble.indices):
         return "complete", ident
     return "reusable", ident
+
+
+def difference_from_file(spec: RunSpec, path: Path) -> str:
+    """What tells ``spec`` apart from the spec the run file at ``path`` records
+    (identity.spec_difference), or "" where the file's spec cannot be read."""
+    import netCDF4
+    import yaml
+
+    try:
+        with netCDF4.Dataset(path) as nc:
+            text = getattr(nc, "spec", None)
+        theirs = spec_from_dict(yaml.safe_load(text)) if text else None
+    except (OSError, ValueError, yaml.YAMLError):  # not a spec of this version: say no more
+        return ""
+    return spec_difference(spec, theirs) if theirs is not None else ""
 
 
 def checkpoint_for(spec: RunSpec, path: Path, force: bool = False) -> Checkpoint:

@@ -74,17 +74,19 @@ class RunResult:
     retried: tuple = ()  # realizations rerun with a smaller dt (integration.retries)
     warnings: tuple = ()
     computed: Optional[int] = None  # --join: the realizations this process computed
+    computed_s: Optional[float] = None  # --join: the seconds this process spent on them
     walls_expected: bool = False  # output.walls: expected (energy is meant to reach them)
     model: str = "hertz"  # the contact law (an FPUT chain's blow-up may be its runaway)
     variables: tuple = ()  # the data variables of the file written
 
     def summary(self) -> str:
-        here = (f"; {plural(self.computed, 'realization')} computed here (--join)"
+        took = f" in {self.computed_s:.1f} s" if self.computed_s is not None else ""
+        here = (f"; {plural(self.computed, 'realization')} computed here{took} (--join)"
                 if self.computed is not None else "")
         if self.status == "joined":
             return (f"{self.path}: {plural(self.computed, 'realization')} of "
-                    f"{self.realizations} computed here (--join); the run file was written by "
-                    f"another process")
+                    f"{self.realizations} computed here{took} (--join); the run file was "
+                    f"written by another process")
         if self.status == "skipped":
             return f"{self.path}: already complete for this spec, nothing to do"
         came = [f"{n} {where}" for n, where in ((self.reused, "reused from the run file"),

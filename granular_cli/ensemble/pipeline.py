@@ -68,7 +68,7 @@ def prepare_output(spec: RunSpec, output: Optional[Union[str, Path]] = None,
     shrinks); any other existing file is refused unless ``force``.  ``create``: make the
     folder and check it is writable.  Raises SpecError with a one-line message.
     """
-    from .merge import output_state
+    from .merge import difference_from_file, output_state
 
     path = Path(output if output is not None else spec.output.path)
     if path.is_dir():
@@ -78,8 +78,10 @@ def prepare_output(spec: RunSpec, output: Optional[Union[str, Path]] = None,
         if state == "complete" and not force:
             return path, True
         if state not in ("complete", "reusable") and not force:
-            what = "a run of a different spec" if state != "not a run" else \
-                "not a granchain run file"
+            what = "not a granchain run file"
+            if state != "not a run":
+                how = difference_from_file(spec, path)
+                what = f"a run of a different spec ({how})" if how else "a run of a different spec"
             raise SpecError(f"output '{path}' exists and is {what}; "
                             f"choose another -o PATH or pass --force to overwrite it")
     if not create:
@@ -312,8 +314,12 @@ def _compute(ran: RunSpec, todo: list, done: set, ckpt: Checkpoint, states: Stat
     if not todo:
         return
     R = total
+    def running() -> float:  # how far the realizations still computing are
+        have = ckpt.present()
+        return states.reached(i for i in todo if i not in have)
+
     with progress_bar(R, len(done), opts.progress, opts.label,
-                      "assembling the run file...") as bar:
+                      "assembling the run file...", running=running) as bar:
         saved, stopped = execute(lambda todo: iter_realizations(
             ran, todo, opts.n_jobs, opts.strict, opts.backend, opts.scheduler, states),
             todo, ckpt, bar=bar)

@@ -61,6 +61,7 @@ class Resumable(Protocol):
     def stop_requested(self) -> bool: ...
     def save_due(self) -> bool: ...
     def save(self, state: dict) -> None: ...
+    # optional: reached(fraction) is told the fraction of the steps done, now and then
 
 
 def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule] = None,
@@ -127,6 +128,7 @@ class Attempt:
         self.due = {}  # step -> [(row, index in its schedule)]
         for r in self.rows:
             self.out.update(r.allocate(spec, sched, chain))
+            r.start(spec, self.out, chain, self.u, self.p)
             for j, s in enumerate(r.steps(sched)):
                 self.due.setdefault(int(s), []).append((r, j))
         self.samples = set(int(s) for s in sched.samples)
@@ -207,6 +209,9 @@ class Attempt:
         r = self.resumable
         if r is None:
             return
+        reached = getattr(r, "reached", None)  # the progress bar's look into the realization
+        if reached is not None:
+            reached(self.step / max(self.sched.n_steps, 1))
         stop = r.stop_requested()
         if stop or r.save_due():
             self.save()

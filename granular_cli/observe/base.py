@@ -126,6 +126,9 @@ class Observable:
         shapes = self.shapes(spec, sched)
         return {v.name: np.zeros(shapes.get(v.name, ()), v.dtype) for v in self.variables(spec)}
 
+    def start(self, spec, out: dict, chain, u: np.ndarray, p: np.ndarray) -> None:
+        """Set what the initial state (u, p) gives, once ``allocate`` has made the arrays."""
+
     def record(self, obs: Observation, out: dict, j: int) -> None:
         """Record the state at the j-th step of its schedule."""
 

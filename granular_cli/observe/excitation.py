@@ -90,13 +90,17 @@ class ExcitationAmplitude(Observable):
                          f"the amplitude that gives the initial state excitation.energy: "
                          f"{what}"),)
 
-    def allocate(self, spec, sched, chain):
-        from ..physics.excite import amplitude_for_energy
+    def start(self, spec, out, chain, u, p):
+        """Read from the initial state, which holds the solved amplitude a exactly: u_n0 = a
+        after a displacement, max_n u_n = a of a mode (its shape's largest entry is +1); a
+        kick's a = sqrt(2 E / m'_n0) is closed-form (excite.amplitude_for_energy)."""
+        kind = spec.excitation.kind
+        if kind == "displacement":
+            a = u[spec.site]
+        elif kind == "mode":
+            a = u.max()
+        else:
+            from ..physics.excite import amplitude_for_energy
 
-        ex, shape = spec.excitation, None
-        if ex.kind == "mode":
-            from ..physics.modes import choose_mode, mode_shape
-
-            shape = mode_shape(chain, choose_mode(chain, ex.mode, ex.frequency)[0])[1]
-        a = amplitude_for_energy(ex.kind, chain, spec.site, ex.energy, shape)
-        return {"excitation_amplitude": np.array(a)}
+            a = amplitude_for_energy(kind, chain, spec.site, spec.excitation.energy)
+        out["excitation_amplitude"] = np.array(float(a))

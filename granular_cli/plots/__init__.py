@@ -20,7 +20,8 @@ import xarray as xr
 
 from ..interface.names import PLOT_KINDS
 from .base import (DEFAULT_DPI, DPI_RANGE, MAX_PIXELS, MIN_FONT_PT, SIZE_RANGE,  # noqa: F401
-                   PlotError, _plt, _STYLE, check_dpi, parse_size)
+                   PlotError, _plt, _STYLE, check_dpi, parse_size,
+                   plain_log_ticks)
 from .chaos import plot_dvd, plot_lyapunov
 from .maps import plot_gaps, plot_profile, plot_spacetime, plot_velocity
 from .modes import plot_equipartition, plot_mode_energy, plot_spectrum
@@ -48,11 +49,14 @@ _KINDS: dict[str, Callable] = {
 
 
 def _styled(kind: Callable) -> Callable:
-    """A kind drawn with the print style (_STYLE: text of at least MIN_FONT_PT points)."""
+    """A kind drawn with the print style (_STYLE: text of at least MIN_FONT_PT points) and
+    plain tick labels on its log axes (base.plain_log_ticks)."""
     @functools.wraps(kind)
     def draw(analyses):
         with _plt().rc_context(_STYLE):
-            return kind(analyses)
+            fig = kind(analyses)
+            plain_log_ticks(fig)
+            return fig
     return draw
 
 

@@ -76,6 +76,45 @@ def check_dpi(dpi) -> float:
     return float(dpi)
 
 
+#: a log axis whose view lies within this range labels its ticks as plain numbers (0.01, 1,
+#: 300); beyond it, decades as powers of ten
+PLAIN_LOG_RANGE = (1e-3, 1e4)
+
+
+def _plain_number(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def plain_log_formatter(minor: bool = False):
+    """The tick formatter of a log axis: matplotlib's choice of which ticks to label (decades;
+    within about a decade also 2, 3, 5, ...), each label a plain number ("6", not "6×10⁰")
+    where the whole view lies within PLAIN_LOG_RANGE, or is not a decade; decades beyond the
+    range as powers of ten."""
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    class PlainLogFormatter(LogFormatterSciNotation):
+        def __call__(self, x, pos=None):
+            text = super().__call__(x, pos)
+            if not text or x <= 0:
+                return text
+            lo, hi = sorted(abs(v) for v in self.axis.get_view_interval())
+            decade = abs(np.log10(x) - round(np.log10(x))) < 1e-9
+            if (PLAIN_LOG_RANGE[0] <= lo and hi <= PLAIN_LOG_RANGE[1]) or not decade:
+                return _plain_number(x)
+            return text
+
+    return PlainLogFormatter(10.0, labelOnlyBase=not minor)
+
+
+def plain_log_ticks(fig) -> None:
+    """Every log axis of the figure labelled by plain_log_formatter (major and minor ticks)."""
+    for ax in fig.axes:
+        for axis, scale in ((ax.xaxis, ax.get_xscale()), (ax.yaxis, ax.get_yscale())):
+            if scale == "log":
+                axis.set_major_formatter(plain_log_formatter())
+                axis.set_minor_formatter(plain_log_formatter(minor=True))
+
+
 def _label(a: xr.Dataset) -> str:
     return a.attrs.get("label", a.attrs.get("source_run", "run"))
 
@@ -93,11 +132,39 @@ def _band_patch(text, color="0.45"):
     return Patch(facecolor=color, alpha=0.3, lw=0, label=text)
 
 
+#: a legend of up to this many entries goes where it covers the fewest data (matplotlib's
+#: "best"); a longer one goes beside the axes, off the data
+RUN_LEGEND_INSIDE = 3
+#: the width of a legend character at the print style's legend font, inches (about)
+LEGEND_INCH_PER_CHAR = 0.068
+
+
+def run_legend(ax, handles):
+    """The legend of the lines of ``ax``: inside when short (RUN_LEGEND_INSIDE), else beside
+    the axes at their upper right, where it covers nothing."""
+    if len(handles) <= RUN_LEGEND_INSIDE:
+        return ax.legend(handles=handles)
+    fig = ax.figure
+    if not getattr(fig, "_legend_room", False):  # widen the figure by the legend's width once
+        chars = max(len(h.get_label()) for h in handles)
+        w, h = fig.get_size_inches()
+        fig.set_size_inches(w + 0.5 + LEGEND_INCH_PER_CHAR * chars, h)
+        fig._legend_room = True
+    return ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                     borderaxespad=0.0)
+
+
+#: a reference line's meaning longer than this many characters puts the legend below the axes
+#: in one column (two side by side would run off a figure of a kind's own width)
+REF_LEGEND_COLUMN_CHARS = 48
+
+
 def _timeseries(analyses, x, y, lo=None, hi=None, ylabel="", logy=False, refs=(),
-                band="", figsize=(6, 4.2)):
+                band="", figsize=(6, 4.2), vrefs=()):
     """One line per analysis of y against log10 x, with an optional band lo..hi (``band``
-    says what it is, in the legend) and reference lines ``refs``: (y, line style, meaning),
-    listed in a legend below the axes."""
+    says what it is, in the legend), horizontal reference lines ``refs``: (y, line style,
+    meaning) and vertical ones ``vrefs``: (log10 x, line style, meaning; the meaning listed
+    once however many lines share it), listed in a legend below the axes."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=figsize, layout="constrained")
     labels = [_label(a) for a in analyses]
@@ -115,13 +182,20 @@ def _timeseries(analyses, x, y, lo=None, hi=None, ylabel="", logy=False, refs=()
     if banded and band:
         handles.append(_band_patch(band, banded[0] if len(analyses) == 1 else "0.45"))
     ref_lines = [ax.axhline(r, ls=ls, lw=0.9, color="0.35", label=text) for r, ls, text in refs]
+    said = set()
+    for r, ls, text in vrefs:
+        line = ax.axvline(r, ls=ls, lw=0.9, color="0.5", label=text)
+        if text not in said:
+            ref_lines.append(line)
+            said.add(text)
     if logy:
         ax.set_yscale("log")
     ax.set_xlabel(r"$\log_{10} t$")
     ax.set_ylabel(ylabel)
-    ax.legend(handles=handles)
-    if ref_lines:
-        fig.legend(handles=ref_lines, loc="outside lower center", ncols=2)
+    run_legend(ax, handles)
+    if ref_lines:  # two columns where the meanings are short enough to fit side by side
+        wide = max(len(line.get_label()) for line in ref_lines) > REF_LEGEND_COLUMN_CHARS
+        fig.legend(handles=ref_lines, loc="outside lower center", ncols=1 if wide else 2)
     return fig, ax
 
 

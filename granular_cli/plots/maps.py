@@ -8,21 +8,54 @@ import numpy as np
 from .base import (_label, _map_panel, _need, _panels, _plt)
 
 
+#: the profile plot's y axis reaches this many decades below its highest <h_n> at most
+PROFILE_DECADES = 14
+#: ... and otherwise starts a factor 3 below this quantile of each curve's values within those
+#: decades (the last sites of a front fall by hundreds of decades: they do not set the axis)
+PROFILE_FLOOR_QUANTILE = 0.02
+
+
+def _shade(color, j: int, n: int):
+    """The run's colour for the j-th of its n profile times: lighter for the earlier ones."""
+    from matplotlib.colors import to_rgb
+
+    f = 0.55 * (n - 1 - j) / max(n - 1, 1)  # the last time: the colour itself
+    return tuple(c + (1 - c) * f for c in to_rgb(color))
+
+
 def plot_profile(analyses):
-    from ..analysis import symmetrized_profile
+    """<h_n> against |n - n0| (log-log; the two sides averaged), one colour per run, lighter
+    for earlier times, each curve labelled with its eta; an eta fitted over sites spanning
+    less than ETA_NARROW_FACTOR in |n - n0| (analyze warns of it) is marked † and said so in
+    the legend.  Slope guides -5/2 and -3/2 from |n - n0| = 10; the y axis clipped near the
+    data (PROFILE_FLOOR_QUANTILE, at most PROFILE_DECADES below the top)."""
+    from matplotlib.lines import Line2D
+
+    from ..analysis import ETA_NARROW_FACTOR, symmetrized_profile
 
     plt = _plt()
     have = _need(analyses, "energy_profile_mean", "profile", "run with observe.profiles")
-    fig, ax = plt.subplots(figsize=(6, 4.2), layout="constrained")
-    top, anchor, rmax = 0.0, None, 10.0
-    for a in have:
+    curves = sum(a.sizes["profile_time"] for a in have)
+    fig, ax = plt.subplots(figsize=(6.4, 4.0 + 0.2 * ((curves + 3) // 2)),
+                           layout="constrained")
+    top, floor, anchor, rmax, marked = 0.0, np.inf, None, 10.0, False
+    for i, a in enumerate(have):
         off = a["offset"].values
-        for j, t in enumerate(a["profile_time"].values):
+        times = a["profile_time"].values
+        narrow = (a["eta_narrow"].values.astype(bool) if "eta_narrow" in a
+                  else np.zeros(times.size, bool))
+        for j, t in enumerate(times):
             r, h = symmetrized_profile(off, a["energy_profile_mean"].values[j])
             ok = h > 0
             eta = float(a["eta"].values[j])
-            ax.loglog(r[ok], h[ok], lw=1, label=f"{_label(a)}, t={t:g} (η={eta:.2f})")
-            top = max(top, h.max())
+            mark = "†" if narrow[j] else ""
+            marked |= bool(narrow[j])
+            ax.loglog(r[ok], h[ok], lw=1, color=_shade(f"C{i % 10}", j, times.size),
+                      label=f"{_label(a)}, t={t:g} (η={eta:.2f}{mark})")
+            if ok.any():
+                top = max(top, h[ok].max())
+                body = h[h >= h.max() * 10.0 ** -PROFILE_DECADES]
+                floor = min(floor, np.quantile(body, PROFILE_FLOOR_QUANTILE) / 3)
             rmax = max(rmax, float(a["eta_r_max"].values[j]))
             if anchor is None and (r == 10).any():
                 anchor = float(h[r == 10][0])
@@ -30,12 +63,17 @@ def plot_profile(analyses):
     for slope, ls in ((2.5, "--"), (1.5, ":")):
         ax.loglog(r, (anchor or top * 1e-2) * (r / 10) ** -slope, ls, color="k", lw=0.8,
                   label=f"slope −{slope}")
-    ax.set_ylim(top * 1e-14, top * 3)
+    handles = ax.get_legend_handles_labels()[0]
+    if marked:
+        handles.append(Line2D([], [], lw=0, label=f"† η fitted over less than a factor "
+                                                  f"{ETA_NARROW_FACTOR:g} in |n − n0|: "
+                                                  f"not to be trusted"))
+    if top > 0:
+        ax.set_ylim(max(floor, top * 10.0 ** -PROFILE_DECADES), top * 3)
     ax.set_xlabel(r"$|n - n_0|$")
     ax.set_ylabel(r"$\langle h_n \rangle$")
-    ax.legend(loc="lower left")
+    fig.legend(handles=handles, loc="outside lower center", ncols=2)
     return fig
-
 
 
 def plot_gaps(analyses):

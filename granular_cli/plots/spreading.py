@@ -8,7 +8,7 @@ import numpy as np
 import xarray as xr
 
 from ..ensemble.sweep import format_value
-from .base import (_band_patch, _need, _plt, _timeseries)
+from .base import (_band_patch, _need, _plt, _timeseries, run_legend)
 
 
 def plot_m2(analyses):
@@ -44,8 +44,7 @@ def plot_beta(analyses):
             shaded = ax.axvspan(x[-k], x[-1], color="0.9", zorder=0,
                                 label="one-sided smoothing (last half window)")
     if shaded is not None:
-        leg = ax.get_legend()
-        ax.legend(handles=[*leg.legend_handles, shaded])
+        run_legend(ax, [*ax.get_legend().legend_handles, shaded])
     return fig
 
 
@@ -134,8 +133,8 @@ def plot_center(analyses):
 
 
 #: spec keys that never tell runs apart in a figure (where and how they ran, what they observe)
-_NOT_PARAMETERS = ("output.", "observe.", "ensemble.backend", "ensemble.scheduler",
-                   "integration.window")
+_NOT_PARAMETERS = ("output.", "observe.", "checkpoint.", "ensemble.backend",
+                   "ensemble.scheduler", "integration.window", "integration.retries")
 
 
 def _flat(d, prefix=""):
@@ -180,23 +179,33 @@ def pstar_groups(analyses, across: str = "chain.alpha",
 
 #: at most this many alpha values are each a tick of the pstar plot (more: matplotlib's ticks)
 PSTAR_ALPHA_TICKS = 12
+#: the pstar plot sets its lines apart sideways by this fraction of the smallest alpha spacing
+#: each (so that lines of equal <P>* stay visible), with a marker of their own
+PSTAR_DODGE = 0.06
+_MARKERS = ("o", "s", "^", "D", "v", "P", "X", "<", ">", "*")
 
 
 def plot_pstar(analyses):
-    """<P>* against alpha (Fig. 2d): one line per combination of the other parameters; the
-    ticks are the alphas of the runs (a single alpha: one tick, the axis a half unit either
-    side)."""
+    """<P>* against alpha (Fig. 2d): one line per combination of the other parameters, each
+    with its own marker and set apart sideways by PSTAR_DODGE of the alpha spacing (lines that
+    overlap stay visible); the ticks are the alphas of the runs (a single alpha: one tick, the
+    axis a half unit either side)."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5, 4), layout="constrained")
     groups = pstar_groups(analyses)
+    every = sorted({float(a.attrs.get("alpha", np.nan)) for _, g in groups for a in g
+                    if math.isfinite(float(a.attrs.get("alpha", np.nan)))})
+    spacing = float(np.diff(every).min()) if len(every) > 1 else 1.0
     alphas = set()
-    for label, group in groups:
+    for i, (label, group) in enumerate(groups):
         al = np.array([float(a.attrs.get("alpha", np.nan)) for a in group])
         ps = np.array([float(a["participation_star"]) for a in group])
         se = np.array([float(a["participation_star"].attrs.get("standard_error", np.nan))
                        for a in group])
         o = np.argsort(al)
-        ax.errorbar(al[o], ps[o], yerr=se[o], marker="o", capsize=3, label=label or None)
+        shift = (i - (len(groups) - 1) / 2) * PSTAR_DODGE * spacing
+        ax.errorbar(al[o] + shift, ps[o], yerr=se[o], marker=_MARKERS[i % len(_MARKERS)],
+                    ms=5, capsize=3, label=label or None)
         alphas |= {x for x in al.tolist() if math.isfinite(x)}
     ax.set_yscale("log")
     ticks = sorted(alphas)
@@ -208,5 +217,5 @@ def plot_pstar(analyses):
     ax.set_xlabel(r"$\alpha$")
     ax.set_ylabel(r"$\langle P \rangle^*$")
     if len(groups) > 1:
-        ax.legend()
+        fig.legend(loc="outside lower center", title="lines set apart sideways to stay visible")
     return fig
