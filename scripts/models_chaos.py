@@ -8,8 +8,9 @@ bootstrap band.
 
 RESULTS holds the sweep folders chaos_MODEL/ of `granchain run configs/models/chaos_MODEL.yaml`
 (run files: pairing needs every realization); with --analysis, each run is analyzed into
-A/chaos_MODEL/ too.  --log: the file holding the runs' "POINT: R realizations in S s" lines
-under a "== chaos_MODEL" line, for the wall times.  A point missing a model is left out.
+A/chaos_MODEL/ too.  The wall times are the run files' compute_wall_time_s; --log, for files
+from before it: the file holding the runs' "POINT: R realizations in S s" lines under a
+"== chaos_MODEL" line.  A point missing a model is left out.
 """
 
 from __future__ import annotations
@@ -29,7 +30,8 @@ MODELS = ("hertz", "fput4", "fput3", "harmonic")
 
 
 def wall_times(log: Path | None) -> dict:
-    """(model, point name) -> seconds, from the runs' progress lines."""
+    """(model, point name) -> seconds, from the runs' progress lines (files from before the
+    run file recorded compute_wall_time_s)."""
     out, model = {}, None
     if log is None or not log.exists():
         return out
@@ -41,6 +43,13 @@ def wall_times(log: Path | None) -> dict:
         if m and model:
             out[(model, m.group(1))] = float(m.group(2))
     return out
+
+
+def wall_time(ds: xr.Dataset, logged: dict, model: str, point: str):
+    """The seconds the run of ``ds`` took: its attribute compute_wall_time_s, else the log's."""
+    if "compute_wall_time_s" in ds.attrs:
+        return float(ds.attrs["compute_wall_time_s"])
+    return logged.get((model, point))
 
 
 def amplitude(name: str) -> float:
@@ -77,7 +86,7 @@ def main(argv=None) -> int:
         u = amplitude(h.name)
         ds_h = xr.open_dataset(h)
         lam_h = np.log10(ds_h["lyapunov"].values[:, -1])
-        t_h = times.get(("hertz", h.stem))
+        t_h = wall_time(ds_h, times, "hertz", h.stem)
         print(f"| {u:g} | hertz | {ds_h.sizes['realization']} | {lam_h.mean():.3f} | – | – | "
               f"{'–' if t_h is None else f'{t_h:.0f}'} |")
         for model in MODELS[1:]:
@@ -89,7 +98,8 @@ def main(argv=None) -> int:
             except AnalysisError as exc:
                 print(f"| {u:g} | {model} | – | – | {exc} | – | – |")
                 continue
-            t_m = times.get((model, h.stem))
+            with xr.open_dataset(f) as ds_m:
+                t_m = wall_time(ds_m, times, model, h.stem)
             lyap = (fmt_band(c["log10_lyapunov_diff"], c["log10_lyapunov_diff_ci"])
                     if "log10_lyapunov_diff" in c else "–")
             lam = f"{c['log10_lyapunov_a']:.3f}" if "log10_lyapunov_a" in c else "–"

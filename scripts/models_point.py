@@ -89,9 +89,20 @@ _WROTE = re.compile(r"wrote \S+: (\d+) realizations?(?: \(([^)]*)\))? in ([0-9.]
 _TAKEN = re.compile(r"(\d+) (?:from the checkpoint|reused from the run file)")
 
 
-def wall_of(log: Path) -> dict:
-    """{"wall_s", "computed"} of the last run that wrote the file (None: no such line)."""
-    found = None
+def wall_of(run: Path) -> dict:
+    """{"wall_s", "computed"} of the run that wrote the file ``run``: its attributes
+    compute_wall_time_s and realizations_computed; for a file from before them, the last
+    "wrote" line of its log beside it (RUN with .log; None: neither says)."""
+    import netCDF4
+
+    try:
+        with netCDF4.Dataset(run) as nc:
+            if "compute_wall_time_s" in nc.ncattrs():
+                return {"wall_s": float(nc.compute_wall_time_s),
+                        "computed": int(nc.realizations_computed)}
+    except OSError:
+        pass
+    found, log = None, run.with_suffix(".log")
     if log.exists():
         for m in _WROTE.finditer(log.read_text()):
             found = m
@@ -191,7 +202,7 @@ def write_point(res: Path, kind: str, amp: str, analysis: Path, out: Path, comma
     models = {}
     for m, f in runs.items():
         models[m] = model_entry(f, analysis / f"{kind}_{m}" / f"{name}_analysis.nc", bootstrap)
-        models[m].update(wall_of(f.with_suffix(".log")))
+        models[m].update(wall_of(f))
         if m != "hertz":
             models[m]["paired"] = paired(f, runs["hertz"], bootstrap)
     doc = {"kind": kind, "amplitude": float(amp), "point": name,

@@ -17,6 +17,7 @@ import xarray as xr
 import yaml
 from click.testing import CliRunner
 
+from granular_cli.ensemble.store import PROVENANCE_ATTRS
 from conftest import small_spec
 from granular_cli import api, run, spec_from_dict
 from granular_cli.checkpoint import Checkpoint, parts_folder, save_verified
@@ -41,7 +42,7 @@ def same_data(a_path, b_path):
             assert a[v].dtype == b[v].dtype, v
             np.testing.assert_array_equal(a[v].values, b[v].values, err_msg=v)
         for k in set(a.attrs) | set(b.attrs):
-            if k not in ("history", "creation_time"):
+            if k not in PROVENANCE_ATTRS:  # when and how each was made
                 assert str(a.attrs.get(k)) == str(b.attrs.get(k)), k
 
 

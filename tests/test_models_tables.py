@@ -3,6 +3,7 @@ and the plan and wall times of scripts/models_point.py."""
 
 import importlib.util
 import json
+import time
 from pathlib import Path
 
 import pytest
@@ -141,13 +142,29 @@ def test_the_plan_puts_the_departures_first_and_checks_the_grid():
             points.plan_points(bad)
 
 
-def test_the_wall_time_is_the_last_run_that_wrote_the_file(tmp_path):
+def test_the_wall_time_is_the_run_file_s_own(tmp_path):
+    from conftest import small_spec
+    from granular_cli import run, spec_from_dict
+
+    out = tmp_path / "a.nc"
+    spec = spec_from_dict(small_spec(**{"ensemble.realizations": 2}))
+    t0 = time.perf_counter()
+    run(spec, output=out, n_jobs=1, progress=False)
+    took = time.perf_counter() - t0
+    got = points.wall_of(out)
+    assert got["computed"] == 2 and 0 < got["wall_s"] <= took
+    grown = spec_from_dict(small_spec(**{"ensemble.realizations": 3}))
+    run(grown, output=out, n_jobs=1, progress=False)  # two reused, one computed
+    assert points.wall_of(out)["computed"] == 1
+
+
+def test_the_wall_time_of_an_older_file_is_the_last_run_that_wrote_it(tmp_path):
     log = tmp_path / "p.log"
-    assert points.wall_of(log) == {"wall_s": None, "computed": None}
+    assert points.wall_of(tmp_path / "p.nc") == {"wall_s": None, "computed": None}
     log.write_text("wrote r/a.nc: 16 realizations in 3.5 s, dt 0.1, ...\n"
                    "r/a.nc: already complete for this spec, nothing to do\n"
                    "wrote r/a.nc: 100 realizations (60 from the checkpoint) in 12.0 s, dt 0.1\n")
-    assert points.wall_of(log) == {"wall_s": 12.0, "computed": 40}
+    assert points.wall_of(tmp_path / "p.nc") == {"wall_s": 12.0, "computed": 40}
 
 
 @pytest.mark.parametrize("survivors,nan_m2", [(3, False), (0, False), (4, True)])

@@ -12,6 +12,7 @@ import xarray as xr
 import yaml
 from click.testing import CliRunner
 
+from granular_cli.ensemble.store import PROVENANCE_ATTRS
 from conftest import small_spec
 from granular_cli import SpecError, load_plan, run, spec_from_dict, status
 from granular_cli.checkpoint import OutputLock, parts_folder
@@ -32,7 +33,7 @@ def assert_same_data(a_path, b_path):
         for v in a.data_vars:
             np.testing.assert_array_equal(a[v].values, b[v].values, err_msg=v)
         for k in a.attrs:
-            if k not in ("history", "creation_time"):
+            if k not in PROVENANCE_ATTRS:
                 assert a.attrs[k] == b.attrs[k], k
 
 

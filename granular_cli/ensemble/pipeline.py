@@ -257,8 +257,10 @@ def _run_locked(spec: RunSpec, path: Path, opts: RunOptions) -> RunResult:
         todo = [i for i in indices if i not in done]
         _compute(ran, todo, done, ckpt, states, opts, len(indices))
         try:
+            timing = {"compute_wall_time_s": time.perf_counter() - t0,  # this invocation's
+                      "realizations_computed": len(indices) - resumed - reused}
             ds = build_dataset(ran, PartsSource(ckpt, indices), source_spec=spec,
-                               extra_attrs=extra)
+                               extra_attrs={**(extra or {}), **timing})
             write_atomic(ds, path)
             break
         except BadPart as exc:

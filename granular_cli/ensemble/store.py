@@ -205,6 +205,14 @@ class _Assembly:
             self.data["energy_tolerance_exceeded"][2]["energy_tolerance"] = tol
 
 
+#: the run file's attributes that say when and how the file was made, not what it holds: a
+#: resumed, grown or joined run and a fresh one of the same spec differ in these alone
+#: (compute_wall_time_s: the seconds from the start of the invocation that wrote it to its
+#: assembly; realizations_computed: how many of its realizations that invocation computed,
+#: the others coming from the checkpoint or the run file it grew from)
+PROVENANCE_ATTRS = ("history", "creation_time", "compute_wall_time_s", "realizations_computed")
+
+
 def _run_attrs(spec: RunSpec, sched, source_spec, extra_attrs) -> dict:
     now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
     return {
