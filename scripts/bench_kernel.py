@@ -30,7 +30,8 @@ from numba import njit
 from granular_cli import METHODS, Stepper, make_chain, spec_from_dict
 from granular_cli.initial import initial_state
 from granular_cli.stepper import Tangent
-from granular_cli.names import MODEL_NAMES, TANGENT_METHODS
+from granular_cli.names import MODEL_NAMES
+from granular_cli.numerics.methods import TANGENT_METHODS
 
 
 @njit(cache=True, error_model="numpy")

@@ -1,54 +1,16 @@
-"""The worked examples of docs/DESIGN.md work as written: a new observable is one module, a
-kind of chain is one module (the dimer's bands)."""
+"""The worked examples of docs/DESIGN.md work as written: the integrator, observable, analysis
+and plot kind applied to a copy of the package and run through its CLI; the integrator's row
+(its order, stability limit, window), a kind of chain (the dimer's bands) and a boundary from the
+blocks as written (the engine's block: tests/test_engines.py)."""
+
+import os
 
 import numpy as np
 import pytest
 import xarray as xr
 
 from conftest import small_spec
-from granular_cli import analysis, observe, run, spec_from_dict
-from granular_cli.analysis.numerics import var_attrs
-from granular_cli.observe import Observable, Variable
-
-
-class MaxShare(Observable):
-    name = "max_share"
-    schedule = "samples"
-
-    def variables(self, spec):
-        return (Variable("max_share", ("realization", "time"), "1",
-                         "largest bead energy share max_n h_n"),)
-
-    def shapes(self, spec, sched):
-        return {"max_share": (sched.samples.size,)}
-
-    def record(self, obs, out, j):
-        out["max_share"][j] = obs.E.max() / obs.moments[0]
-
-    @property
-    def reducers(self):
-        return (reduce_max_share,)
-
-
-def reduce_max_share(ctx):
-    v = ctx.ds["max_share"].values.mean(axis=0)
-    return {"max_share_mean": (("time",), v, var_attrs("<max_n h_n>"))}, {}, {}
-
-
-def test_a_new_observable_is_one_module_written_checkpointed_and_reduced(tmp_path, monkeypatch):
-    monkeypatch.setattr(observe, "ROWS", (*observe.ROWS, MaxShare()))  # one new entry
-    spec = spec_from_dict(small_spec(**{"ensemble.realizations": 4}))
-    out = run(spec, output=tmp_path / "r.nc", n_jobs=1, progress=False).path
-    with xr.open_dataset(out) as ds:
-        assert ds["max_share"].attrs["long_name"] == "largest bead energy share max_n h_n"
-        h_max = ds["max_share"].values
-        P = ds["participation"].values
-        # sum h_n^2 <= max h_n * sum h_n = max h_n, so P >= 1 / max h_n; h_n0(0) is all of it
-        assert np.all(P * h_max >= 1 - 1e-12)
-        assert np.all(h_max >= ds["center_energy"].values - 1e-15)
-        assert np.all(h_max <= 1 + 1e-15)
-        a = analysis.analyze(ds, analysis.AnalysisParams(n_bootstrap=0))
-    np.testing.assert_array_equal(a["max_share_mean"].values, h_max.mean(axis=0))
+from granular_cli import spec_from_dict
 
 
 def test_the_user_guide_layout_lists_every_module_and_script():
@@ -72,12 +34,17 @@ def test_the_user_guide_layout_lists_every_module_and_script():
 
 def test_a_new_integrator_is_one_row_of_its_table():
     from granular_cli.initial import initial_state, make_chain
-    from granular_cli.integrators import DRIFT, KICK, Method
+    from granular_cli.numerics.methods import DRIFT, KICK, Method
     from granular_cli.measures import total_energy
     from granular_cli.stability import step_matrix
     from granular_cli.stepper import Stepper
 
-    bab2 = Method("BAB2", 2, (KICK, DRIFT, KICK), (0.5, 1.0, 0.5), "velocity Verlet")
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).parent.parent / "docs" / "DESIGN.md").read_text()
+    row = re.search(r'# methods.py, in _TABLE\n"BAB2": (Method\(.*\)),\n', text).group(1)
+    bab2 = eval(row, {"Method": Method, "KICK": KICK, "DRIFT": DRIFT})  # the row as written
     spec = spec_from_dict(small_spec(**{"model": "harmonic", "chain.N": 60,
                                         "excitation.kind": "momentum"}))
     chain = make_chain(spec, 0)
@@ -96,29 +63,6 @@ def test_a_new_integrator_is_one_row_of_its_table():
     # trace/2 of its one-step matrix is 1 - x^2/2 (derived by hand)
     for x in (0.5, 1.9, 2.1):
         assert np.isclose(np.trace(step_matrix(bab2, x)) / 2, 1 - x * x / 2)
-
-
-# -- the worked example of a plot kind -----------------------------------------------------------
-
-def test_a_new_plot_kind_is_one_function_and_one_entry(tmp_path, monkeypatch):
-    from granular_cli import plots
-    from granular_cli.plots.base import _timeseries
-
-    def plot_max_share(analyses):
-        return _timeseries(analyses, "time", "max_share_mean",
-                           ylabel=r"$\langle \max_n h_n \rangle$", logy=True)[0]
-
-    monkeypatch.setattr(observe, "ROWS", (*observe.ROWS, MaxShare()))
-    monkeypatch.setitem(plots.KINDS, "max_share", plots._styled(plot_max_share))
-    spec = spec_from_dict(small_spec(**{"ensemble.realizations": 4}))
-    out = run(spec, output=tmp_path / "r.nc", n_jobs=1, progress=False).path
-    with xr.open_dataset(out) as ds:
-        a = analysis.analyze(ds, analysis.AnalysisParams(n_bootstrap=0))
-    png = plots.plot([a], "max_share", tmp_path / "max_share.png", dpi=50)
-    assert png.stat().st_size > 0
-    fig = plot_max_share([a])
-    line = fig.axes[0].lines[0]
-    np.testing.assert_allclose(line.get_ydata(), a["max_share_mean"].values)
 
 
 # -- the worked example of a kind of chain: a dimer --------------------------------------------
@@ -203,3 +147,135 @@ def test_a_new_boundary_as_written_frees_the_ends():
     st.advance(u, p, 2000)  # t = 200: the pulse has reached both ends (speed ~1 site / unit)
     assert abs(total_energy(hertz, u, p) / E0 - 1) < 1e-6
     assert abs(u[1]) > 1e-3 and abs(u[N]) > 1e-3  # the free ends moved
+
+
+# -- every recipe as written, in a copy of the package -------------------------------------------
+
+def _resolve(pkg, name: str):
+    """A recipe's file: a path under the package, or a bare module name found once in it."""
+    p = pkg / name
+    if p.exists() or "/" in name:
+        return p
+    hits = [q for q in pkg.rglob(name) if "__pycache__" not in q.parts]
+    assert len(hits) == 1, (name, hits)
+    return hits[0]
+
+
+def _close(text: str, start: int) -> int:
+    """The index of the bracket closing the one at text[start]."""
+    pairs, depth = {"(": ")", "{": "}", "[": "]"}, 0
+    opening = text[start]
+    for k in range(start, len(text)):
+        if text[k] == opening:
+            depth += 1
+        elif text[k] == pairs[opening]:
+            depth -= 1
+            if depth == 0:
+                return k
+    raise AssertionError(f"no closing bracket for {opening}")
+
+
+def _add_to(text: str, name: str, items: str) -> str:
+    """``items`` added at the end of the tuple or dict assigned to ``name`` at module level."""
+    import re
+
+    m = re.search(rf"^{re.escape(name)}(?:: [^=]+)? = ([({{])", text, re.M)
+    assert m, f"no {name} = (...) or {{...}} to add to"
+    end = _close(text, m.start(1))
+    body = text[m.start(1) + 1:end].rstrip()
+    sep = "" if body.endswith(",") or not body else ","
+    return text[:m.start(1) + 1] + body + sep + " " + items.strip().rstrip(",") + text[end:]
+
+
+def _apply(pkg, block: str) -> None:
+    """Apply one DESIGN.md block to the package copy ``pkg``: a ``# FILE`` line starts a
+    segment for FILE (made if new); ``# FILE, in NAME`` adds the segment's entries to the
+    tuple or dict NAME; in a plain segment ``NAME = (..., X)`` and ``NAME = {..., K: V}`` add
+    to NAME, import lines go after the module's imports, everything else at its end."""
+    import re
+
+    segments, current = [], None
+    for line in block.splitlines():
+        m = re.match(r"# ([\w/]+\.py)(?:, in (\w+))?(?: \(a new module\))?$", line)
+        if m:
+            current = [m.group(1), m.group(2), []]
+            segments.append(current)
+        elif current is not None:
+            current[2].append(line)
+    assert segments, "a recipe block names the file it goes in"
+    for name, into, lines in segments:
+        path = _resolve(pkg, name)
+        text = path.read_text() if path.exists() else ""
+        code = "\n".join(lines).strip("\n")
+        if into:
+            text = _add_to(text, into, code)
+        else:
+            rest = []
+            for stmt in re.split(r"\n(?=\S)", code):
+                m = re.match(r"(\w+) = [({]\.\.\., (.*)[)}]$", stmt, re.S)
+                if m:
+                    text = _add_to(text, m.group(1), m.group(2))
+                elif stmt.startswith(("from ", "import ")) and text:
+                    tops = list(re.finditer(r"^(?:from \S+ import (?:\([^)]*\)|.*)|import .*)$",
+                                            text, re.M))
+                    at = tops[-1].end() if tops else 0
+                    text = text[:at] + "\n" + stmt + text[at:]
+                else:
+                    rest.append(stmt)
+            if rest:
+                text = text.rstrip("\n") + "\n\n\n" + "\n".join(rest) + "\n"
+        path.write_text(text)
+
+
+RECIPES = ("## Add an integrator", "## Add an observable", "## Add an analysis",
+           "## Add a plot kind")
+
+
+def test_the_recipes_run_as_written_in_a_copy_of_the_package(tmp_path):
+    """DESIGN.md's integrator, observable (with a spec section), analysis and plot kind,
+    applied as written to a copy of the package: the CLI then runs a spec that names the new
+    method and asks for the new section, analyzes the run and draws the new kind."""
+    import re
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import yaml
+
+    root = Path(__file__).parent.parent
+    text = (root / "docs" / "DESIGN.md").read_text()
+    pkg = tmp_path / "copy" / "granular_cli"
+    shutil.copytree(root / "granular_cli", pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    for heading in RECIPES:
+        start = text.index(heading)
+        section = text[start:text.index("\n## ", start + 1)]
+        blocks = re.findall(r"```python\n(.*?)```", section, re.S)
+        assert blocks, heading
+        for block in blocks:
+            _apply(pkg, block)
+    spec = small_spec(**{"model": "harmonic", "chain.N": 60, "ensemble.realizations": 3,
+                         "integration.method": "BAB2", "integration.t_max": 20.0,
+                         "output.path": str(tmp_path / "r.nc"),
+                         "observe": {"max_share": {}}})
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(spec))
+    env = {**os.environ, "PYTHONPATH": str(tmp_path / "copy"),
+           "GRANCHAIN_CACHE_DIR": str(tmp_path / "cache")}
+    cli = [sys.executable, "-m", "granular_cli.cli"]
+    for args in (["run", str(tmp_path / "s.yaml"), "-j", "1", "-q"],
+                 ["analyze", str(tmp_path / "r.nc"), "--bootstrap", "0", "-q"],
+                 ["plot", str(tmp_path / "r_analysis.nc"), "-k", "max_share", "-o",
+                  str(tmp_path / "m.png"), "--dpi", "50"]):
+        done = subprocess.run(cli + args, cwd=tmp_path, env=env, capture_output=True, text=True)
+        assert done.returncode == 0, (args[0], done.stdout, done.stderr)
+    with xr.open_dataset(tmp_path / "r.nc") as ds, \
+            xr.open_dataset(tmp_path / "r_analysis.nc") as a:
+        assert ds.attrs["method"] == "BAB2"
+        assert yaml.safe_load(ds.attrs["spec"])["observe"]["max_share"] == {}
+        h_max, P = ds["max_share"].values, ds["participation"].values
+        assert np.all(P * h_max >= 1 - 1e-12) and np.all(h_max <= 1 + 1e-15)
+        np.testing.assert_array_equal(a["max_share_mean"].values, h_max.mean(axis=0))
+    assert (tmp_path / "m.png").stat().st_size > 0
+    # and the package itself is untouched: no BAB2, no max_share
+    from granular_cli.interface.names import METHOD_NAMES, PLOT_KINDS
+    assert "BAB2" not in METHOD_NAMES and "max_share" not in PLOT_KINDS

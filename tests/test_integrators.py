@@ -31,7 +31,7 @@ def test_an_inconsistent_table_is_no_method():
 
 
 def test_the_tangent_methods_are_those_without_a_corrector():
-    from granular_cli.names import TANGENT_METHODS
+    from granular_cli.numerics.methods import TANGENT_METHODS
 
     assert TANGENT_METHODS == tuple(n for n, m in METHODS.items() if CORRECTOR not in m.kinds)
     assert TANGENT_METHODS == ("SABA2", "ABA2", "ABA864", "YOSHIDA4")

@@ -89,7 +89,7 @@ def open_run_file(path: Path) -> Optional[RunInput]:
 def _file_part(nc, ran: RunSpec, rows: dict, i: int) -> dict:
     """Realization i's part as the run that wrote the file saved it."""
     from .realization import suggest_dt
-    from ..numerics.integrators import get_method
+    from ..numerics.methods import get_method
 
     out = {}
     for name, v in observe.all_variables(ran).items():

@@ -12,8 +12,6 @@ FPUT_MODELS = ("fput3", "fput4")
 MODEL_NAMES = ("hertz", "harmonic") + FPUT_MODELS
 #: splitting integrators (integrators.py; docs/MODEL.md §4, docs/ACCURACY.md)
 METHOD_NAMES = ("SABA2C", "SABA2", "ABA2", "ABA864", "YOSHIDA4")
-#: the methods with a tangent map (observe.lyapunov): those without a corrector
-TANGENT_METHODS = ("SABA2", "ABA2", "ABA864", "YOSHIDA4")
 #: where realizations run: a local process pool, or a Dask distributed cluster
 BACKENDS = ("loky", "dask")
 #: figure kinds of granchain plot (plots/)

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..physics.chain import Chain
 from ..physics.laws import linear_spectrum
-from .integrators import CORRECTOR, DRIFT, Method, get_method
+from .methods import CORRECTOR, DRIFT, Method, get_method
 
 
 def step_matrix(method: Method, x: float) -> np.ndarray:

@@ -15,8 +15,7 @@ import numpy as np
 from ..physics.chain import Chain
 from ..ensemble.engines import DEFAULT, Engine
 from .forces import Deviation, Scratch
-from .integrators import CORRECTOR, Method, get_method
-from ..interface.names import TANGENT_METHODS
+from .methods import CORRECTOR, TANGENT_METHODS, Method, get_method
 
 
 class Stepper:

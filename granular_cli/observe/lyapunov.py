@@ -10,7 +10,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from ..interface.names import TANGENT_METHODS
+from ..numerics.methods import TANGENT_METHODS
 from ..interface.sections import Section
 from .base import Observable, Variable
 
