@@ -190,24 +190,28 @@ def _add_to(text: str, name: str, items: str) -> str:
 def _apply(pkg, block: str) -> None:
     """Apply one DESIGN.md block to the package copy ``pkg``: a ``# FILE`` line starts a
     segment for FILE (made if new); ``# FILE, in NAME`` adds the segment's entries to the
-    tuple or dict NAME; in a plain segment ``NAME = (..., X)`` and ``NAME = {..., K: V}`` add
+    tuple or dict NAME; ``# FILE, in FUNCTION, before its last branch`` puts the lines before
+    the last statement of FUNCTION's body (its final else or return); in a plain segment ``NAME = (..., X)`` and ``NAME = {..., K: V}`` add
     to NAME, import lines go after the module's imports, everything else at its end."""
     import re
 
     segments, current = [], None
     for line in block.splitlines():
-        m = re.match(r"# ([\w/]+\.py)(?:, in (\w+))?(?: \(a new module\))?$", line)
+        m = re.match(r"# ([\w/]+\.py)(?:, in (\w+))?(, before its last branch)?"
+                     r"(?: \(a new module\))?$", line)
         if m:
-            current = [m.group(1), m.group(2), []]
+            current = [m.group(1), (m.group(2), bool(m.group(3))), []]
             segments.append(current)
         elif current is not None:
             current[2].append(line)
     assert segments, "a recipe block names the file it goes in"
-    for name, into, lines in segments:
+    for name, (into, branch), lines in segments:
         path = _resolve(pkg, name)
         text = path.read_text() if path.exists() else ""
         code = "\n".join(lines).strip("\n")
-        if into:
+        if branch:
+            text = _before_last_branch(text, into, code)
+        elif into:
             text = _add_to(text, into, code)
         else:
             rest = []
@@ -227,8 +231,8 @@ def _apply(pkg, block: str) -> None:
         path.write_text(text)
 
 
-RECIPES = ("## Add an integrator", "## Add an observable", "## Add an analysis",
-           "## Add a plot kind")
+RECIPES = ("## Add an integrator", "## Add a contact law", "## Add an observable",
+           "## Add an analysis", "## Add a plot kind")
 
 
 def test_the_recipes_run_as_written_in_a_copy_of_the_package(tmp_path):
@@ -276,6 +280,64 @@ def test_the_recipes_run_as_written_in_a_copy_of_the_package(tmp_path):
         assert np.all(P * h_max >= 1 - 1e-12) and np.all(h_max <= 1 + 1e-15)
         np.testing.assert_array_equal(a["max_share_mean"].values, h_max.mean(axis=0))
     assert (tmp_path / "m.png").stat().st_size > 0
-    # and the package itself is untouched: no BAB2, no max_share
-    from granular_cli.interface.names import METHOD_NAMES, PLOT_KINDS
+    # the cubic law: its compiled kernels are the formula, its chain conserves H to the
+    # integrator's order (SABA2: the error falls as dt^2), and the lossy law is refused
+    check = """
+import numpy as np
+from granular_cli.numerics import forces
+from granular_cli.physics.laws import cubic
+K, d = 1.5, 2.0
+for x in (0.3, -0.7):
+    y = x / d
+    assert np.isclose(forces.contact_energy(cubic.CODE, x, 0.0, d, 1 / d, K, 0.0, 0.0),
+                      K * x * x / 2 + K * x ** 4 / (4 * d * d), rtol=1e-14, atol=0)
+u = np.array([0.0, -0.3, 0.0]); c = np.zeros(3); k = np.zeros(3)
+forces._contact_forces_stiffness(cubic.CODE, u, np.zeros(3), np.full(3, 1 / d), np.full(3, K),
+                                 np.zeros(3), np.zeros(3), c, k)
+assert np.allclose(c[1:], [K * 0.3 * (1 + 0.0225), -K * 0.3 * (1 + 0.0225)], rtol=1e-14)
+assert np.allclose(k[1:], K * (1 + 3 * 0.0225), rtol=1e-14)
+print("kernels ok")
+"""
+    done = subprocess.run([sys.executable, "-c", check], cwd=tmp_path, env=env,
+                          capture_output=True, text=True)
+    assert done.returncode == 0 and "kernels ok" in done.stdout, done.stderr
+    errors = []
+    for dt in (0.1, 0.05):
+        over = {"model": "cubic", "chain.N": 60, "ensemble.realizations": 1,
+                "integration.method": "SABA2", "integration.dt": dt,
+                "integration.t_max": 20.0, "excitation.amplitude": 0.5,
+                "output.path": str(tmp_path / f"cubic_{dt}.nc")}
+        (tmp_path / "c.yaml").write_text(yaml.safe_dump(small_spec(**over)))
+        done = subprocess.run(cli + ["run", str(tmp_path / "c.yaml"), "-j", "1", "-q"],
+                              cwd=tmp_path, env=env, capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+        with xr.open_dataset(tmp_path / f"cubic_{dt}.nc") as ds:
+            assert ds.attrs["model"] == "cubic"
+            errors.append(float(ds["energy_error_max"].max()))
+    assert 1e-12 < errors[1] < errors[0] < 1e-2 and 3.0 < errors[0] / errors[1] < 5.0, errors
+    (tmp_path / "l.yaml").write_text(yaml.safe_dump(small_spec(model="lossy")))
+    done = subprocess.run(cli + ["run", str(tmp_path / "l.yaml"), "-j", "1"], cwd=tmp_path,
+                          env=env, capture_output=True, text=True)
+    lines = [ln for ln in (done.stdout + done.stderr).splitlines() if ln.strip()]
+    assert done.returncode == 2 and len(lines) == 1, lines
+    assert "model: 'lossy' does not conserve the energy" in lines[0], lines
+    # and the package itself is untouched: no BAB2, no cubic law, no max_share
+    from granular_cli.interface.names import METHOD_NAMES, MODEL_NAMES, PLOT_KINDS
     assert "BAB2" not in METHOD_NAMES and "max_share" not in PLOT_KINDS
+    assert "cubic" not in MODEL_NAMES
+
+
+def _before_last_branch(text: str, function: str, lines: str) -> str:
+    """``lines`` inserted before the last statement at the body's level of ``function`` (the
+    final else, or the final return of an if/elif chain)."""
+    import re
+
+    m = re.search(rf"^def {re.escape(function)}\(", text, re.M)
+    assert m, f"no function {function}"
+    after = text.index("\n", m.end()) + 1  # the line after the def's
+    end = re.search(r"^\S", text[after:], re.M)
+    stop = after + (end.start() if end else len(text[after:]))
+    body = text[m.start():stop]
+    last = [k.start() for k in re.finditer(r"^    \S", body, re.M)][-1]
+    at = m.start() + last
+    return text[:at] + lines.rstrip("\n") + "\n" + text[at:]

@@ -9,7 +9,7 @@ name here without its table entry fails at import, and an entry without a name i
 #: against this one; docs/MODEL.md §1, §7): Hertz (Eq. 1), the linearized chain (Eq. 5) and the
 #: Hertz force expanded about the precompression
 FPUT_MODELS = ("fput3", "fput4")
-MODEL_NAMES = ("hertz", "harmonic") + FPUT_MODELS
+MODEL_NAMES = ("hertz", "harmonic", *FPUT_MODELS)
 #: splitting integrators (integrators.py; docs/MODEL.md §4, docs/ACCURACY.md)
 METHOD_NAMES = ("SABA2C", "SABA2", "ABA2", "ABA864", "YOSHIDA4")
 #: where realizations run: a local process pool, or a Dask distributed cluster

@@ -11,8 +11,10 @@ from ...interface.names import MODEL_NAMES
 from . import fput3, fput4, harmonic, hertz
 from .base import AdviceRow, Form, Law
 
-#: every law by its name in the spec, in names.MODEL_NAMES' order
-LAWS = {m.LAW.name: m.LAW for m in (hertz, harmonic, fput3, fput4)}
+#: the law modules, in names.MODEL_NAMES' order
+MODULES = (hertz, harmonic, fput3, fput4)
+#: every law by its name in the spec
+LAWS = {m.LAW.name: m.LAW for m in MODULES}
 if tuple(LAWS) != MODEL_NAMES:  # one list of names: the spec's Literal, the CLI's help
     raise ImportError(f"laws {tuple(LAWS)} differ from names.MODEL_NAMES {MODEL_NAMES}")
 
