@@ -136,6 +136,54 @@ def _mean_band(name, what, rows, p, R, units="1"):
     return out
 
 
+#: in a periodic chain's spectrum, two consecutive frequencies more than this factor times the
+#: median spacing apart bound a gap (inside a band of a dimer the spacing stays within 3.3
+#: medians, its largest where the acoustic branch starts: measured at N = 200 and 2000) ...
+GAP_SPACING_FACTOR = 8.0
+#: ... and a cluster of fewer modes than this between two bands is a mode in the gap (held by a
+#: surface or a defect), not a band
+MIN_BAND_MODES = 3
+
+
+def band_gaps(w: np.ndarray) -> tuple[list, int]:
+    """([(top of a band, bottom of the next), ...], how many modes lie in those gaps) of one
+    realization's frequencies: the bands are the runs of at least MIN_BAND_MODES frequencies
+    whose consecutive spacings stay within GAP_SPACING_FACTOR median spacings."""
+    w = np.sort(np.asarray(w, dtype=np.float64))
+    d = np.diff(w)
+    cut = np.flatnonzero(d > GAP_SPACING_FACTOR * np.median(d))
+    runs = np.split(w, cut + 1)
+    bands = [r for r in runs if r.size >= MIN_BAND_MODES]
+    gaps = [(float(a[-1]), float(b[0])) for a, b in zip(bands[:-1], bands[1:])]
+    return gaps, int(sum(r.size for r in runs if r.size < MIN_BAND_MODES))
+
+
+def _gap_variables(w: np.ndarray) -> dict:
+    """A periodic chain's gaps (band_gaps) in each realization, NaN-padded, and their means."""
+    found = [band_gaps(row) for row in w]
+    G = max(len(g) for g, _ in found)
+    low, high = np.full((len(found), G), np.nan), np.full((len(found), G), np.nan)
+    for r, (gaps, _) in enumerate(found):
+        for j, (a, b) in enumerate(gaps):
+            low[r, j], high[r, j] = a, b
+    with np.errstate(invalid="ignore"):
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            lo_mean, hi_mean = np.nanmean(low, axis=0), np.nanmean(high, axis=0)
+    what = "the band below the gap's top frequency"
+    return {"gap_low": (("realization", "band_gap"), low, var_attrs(
+                f"{what} (a periodic chain; NaN: fewer gaps in this realization), normalized "
+                f"frequency")),
+            "gap_high": (("realization", "band_gap"), high, var_attrs(
+                "the band above the gap's bottom frequency, normalized frequency")),
+            "gap_low_mean": (("band_gap",), lo_mean, var_attrs("<gap_low> over realizations")),
+            "gap_high_mean": (("band_gap",), hi_mean, var_attrs("<gap_high> over realizations")),
+            "gap_modes": (("realization",), np.array([n for _, n in found]), var_attrs(
+                "modes lying in the gaps (held by a surface or a defect)"))}
+
+
 def analyze_modes(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
                   name: str = "modes") -> xr.Dataset:
     """The analysis of a modes file: the density of states g(omega) (normalized: its integral
@@ -166,6 +214,8 @@ def analyze_modes(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
                          ("mode_participation", P, "<P_k>, in sites"),
                          ("localization_length", ell, "<l_k>, in sites")):
         out[f"{key}_mean"] = (("mode",), v.mean(axis=0), var_attrs(f"{what} over realizations"))
+    if ds.attrs.get("beads") == "periodic":  # bands and gaps (docs/MODES.md)
+        out.update(_gap_variables(w))
     coords = {"frequency_bin": ("frequency_bin", 0.5 * (edges[1:] + edges[:-1]), var_attrs(
                   "centre of the frequency bin, normalized frequency omega / omega_c")),
               "mode": ("mode", np.arange(1, N + 1), var_attrs("normal mode index k"))}

@@ -21,7 +21,11 @@ def run_label(attrs: dict) -> str:
     sym = "u" if attrs.get("excitation") == "displacement" else "u̇"
     law = LAWS.get(model)  # a law this code does not know: its name as written
     linear = law is not None and law.linear  # the amplitude scales out of a linear chain
-    parts = [law.label if law else model, f"α={attrs.get('alpha', float('nan')):g}"]
+    beads = attrs.get("beads")  # chain.beads: its kind (the spread kinds keep their alpha)
+    spread = beads in (None, "radii", "masses", "contacts")
+    parts = [law.label if law else model]
+    parts += ([f"α={attrs.get('alpha', float('nan')):g}"] if spread else []) + \
+        ([beads] if beads not in (None, "radii") else [])
     which = ""  # a mode excitation: the mode asked for, by index or frequency
     if "excitation_mode" in attrs:
         which = f" k={int(attrs['excitation_mode'])}"

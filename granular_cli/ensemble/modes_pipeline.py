@@ -33,6 +33,10 @@ VARIABLES = {
                             "localization length l_k = sqrt(2 sum_n (n - c_k)^2 v_kn^2) (the "
                             "decay length of an exponentially localized mode), in sites"),
     "radii": (("realization", "bead"), "1", "bead radius R_n / R (R = chain.radius_m)"),
+    "mass": (("realization", "bead"), "1", "with chain.beads: bead mass m_n / m~ (inf at a "
+                                           "fixed wall)"),
+    "contact_A": (("realization", "chain_contact"), "1", "with chain.beads: Hertz constant "
+                                                         "A'_n of contact n = 1..N+1"),
     "mode_shape": (("realization", "mode", "bead"), "1",
                    "orthonormal eigenvector v_kn of D = M^-1/2 L M^-1/2 (walls 0); the "
                    "displacement shape is v_kn / sqrt(m_n), m_n = (R_n / R~)^3"),
@@ -124,6 +128,10 @@ def modes_of_realization(spec: RunSpec, i: int, shapes: bool = False) -> dict:
     out = {"frequency": st.frequency, "mode_participation": st.participation,
            "mode_centre": st.centre, "localization_length": st.localization_length,
            "radii": chain.radii}
+    if spec.chain.beads is not None:  # the chain rebuilt from the file alone
+        with np.errstate(divide="ignore"):
+            out["mass"] = 1.0 / chain.invm
+        out["contact_A"] = chain.A[1:].copy()
     if shapes:
         out["mode_shape"] = st.shapes
     return out
@@ -189,7 +197,8 @@ def _dataset(spec: RunSpec, ckpt, R: int, shapes: bool, h: str):
 
     N = spec.chain.N
     src = PartsSource(ckpt, range(R))
-    cols = {k: [] for k in (*_STATS, "radii")}
+    beads = ("mass", "contact_A") if spec.chain.beads is not None else ()
+    cols = {k: [] for k in (*_STATS, "radii", *beads)}
     for i in range(R):
         got = ckpt.members(i, list(cols))
         for k in cols:
@@ -213,12 +222,16 @@ def _dataset(spec: RunSpec, ckpt, R: int, shapes: bool, h: str):
                   "long_name": "normal mode index k (1..N, increasing frequency)", "units": "1"}),
               "bead": ("bead", np.arange(N + 2), {
                   "long_name": "bead index n (0 and N+1 are the walls)", "units": "1"}),
+              **({"chain_contact": ("chain_contact", np.arange(1, N + 2), {
+                  "long_name": "contact n, between beads n-1 and n", "units": "1"})}
+                 if beads else {}),
               }
     attrs = {"Conventions": "CF-1.10", "title": MODES_TITLE, "source": f"granchain {__version__}",
              "granchain_version": __version__, "history": f"{now} granchain modes",
              "creation_time": now, "spec": spec.to_yaml(), "spec_hash": spec.physics_hash(),
              "modes_hash": h, "model": spec.model, "precompression": int(spec.chain.precompression),
-             "alpha": spec.chain.alpha, "N": N, "realizations_total": R,
+             "alpha": spec.chain.spread, "N": N, "realizations_total": R,
+             **({"beads": spec.chain.beads.kind} if beads else {}),
              "seed": spec.ensemble.seed, "shapes": int(shapes), **units(spec.chain).as_attrs()}
     return xr.Dataset(data, coords=coords, attrs=attrs)
 

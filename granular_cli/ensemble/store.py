@@ -227,7 +227,8 @@ def _run_attrs(spec: RunSpec, sched, source_spec, extra_attrs) -> dict:
         "realization_hash": (source_spec or spec).realization_hash(),
         "model": spec.model,
         "precompression": int(spec.chain.precompression),
-        "alpha": spec.chain.alpha,
+        "alpha": spec.chain.spread,
+        **({"beads": spec.chain.beads.kind} if spec.chain.beads is not None else {}),
         "N": spec.chain.N,
         "excitation": spec.excitation.kind,
         # excitation.energy: the amplitude is each realization's (excitation_amplitude)

@@ -149,6 +149,8 @@ def no_advice_reason(spec) -> Optional[str]:
     """Why the table says nothing of a spec's scene (None: it does)."""
     if spec.model not in CHEAPEST_FIRST:
         return f"model {spec.model} (the table measures {', '.join(CHEAPEST_FIRST)})"
+    if spec.chain.beads is not None:
+        return f"a chain of kind {spec.chain.beads.kind} (chain.beads)"
     if spec.chain.alpha != 2.0:
         return f"α = {spec.chain.alpha:g}"
     if not spec.linear_spectrum:  # the sonic vacuum: no expansion, no linear chain

@@ -26,8 +26,14 @@ def sound_speed(spec: RunSpec) -> Optional[float]:
     if not spec.linear_spectrum:
         return None
     ch = spec.chain  # an intensive property: 10^5 beads tell it (realization 0's radii)
-    c = build_chain(draw_radii(min(ch.N, 100000), ch.alpha, spec.ensemble.seed, 0), ch.alpha,
-                    model_code(spec.model, ch.precompression))
+    if ch.beads is None:
+        c = build_chain(draw_radii(min(ch.N, 100000), ch.alpha, spec.ensemble.seed, 0),
+                        ch.alpha, model_code(spec.model, ch.precompression))
+    else:  # another kind of chain (physics/beads/): realization 0's, whole
+        from ..physics.assemble import assemble
+        from ..physics.beads import draw
+
+        c = assemble(draw(ch, spec.ensemble.seed, 0), spec.law.form_for(ch.precompression))
     k = c.K[2:-1] if c.N > 1 else c.K[1:]
     m = c.masses
     return float(math.sqrt(1.0 / np.mean(1.0 / k) / np.mean(m)))

@@ -22,6 +22,7 @@ from .. import observe
 from .errors import GranchainError
 from .names import (BACKENDS, DEFAULT_POINTS_PER_DECADE, EXIT_BAD_INPUT, METHOD_NAMES,
                     MODEL_NAMES)
+from .beads_spec import SPREAD_KINDS, BeadsSpec
 from .sections import Section as _Section
 
 
@@ -40,6 +41,33 @@ class ChainSpec(_Section):
     youngs_modulus_Pa: float = Field(193e9, gt=0, description="elastic modulus E [Pa]")
     poisson_ratio: float = Field(0.3, ge=0.0, lt=0.5, description="Poisson ratio nu")
     density_kg_m3: float = Field(8000.0, gt=0, description="bead density rho [kg/m^3]")
+    beads: Optional[BeadsSpec] = Field(None, description="the kind of chain (absent: radii "
+                                                         "uniform in [R, alpha R])")
+
+    @model_validator(mode="after")
+    def _todays_chain(self) -> "ChainSpec":
+        """The paper's kind with nothing else (BeadsSpec.is_todays) is today's chain: no beads
+        section, the same text, hash and run file."""
+        if self.beads is not None and self.beads.is_todays(self.alpha):
+            self.beads = None
+        return self
+
+    @property
+    def spread(self) -> float:
+        """The spread alpha of a chain drawn as today's radii (chain.beads.alpha, else
+        chain.alpha)."""
+        b = self.beads
+        return b.alpha if b is not None and b.alpha is not None else self.alpha
+
+    @property
+    def reference_radius(self) -> float:
+        """R~ in units of chain.radius_m, the radius of the bead the normalized units refer
+        to (docs/MODEL.md §2, §8): the mean radius (spread + 1) / 2 of a chain drawn as
+        today's radii, else radius_m itself (a bead of the chain's own material and radius)."""
+        b = self.beads
+        if b is None or b.kind in SPREAD_KINDS:
+            return 0.5 * (self.spread + 1.0)
+        return 1.0
 
 
 class OverlapSpec(_Section):
@@ -240,6 +268,11 @@ class RunSpec(_Section):
             raise ValueError(f"excitation.overlap.within must leave the beads N//2 +- within "
                              f"inside 1..N: at most {max(0, min(N // 2 - 1, N - N // 2))} for "
                              f"N = {N} (got {ov.within})")
+        beads = self.chain.beads
+        if beads is not None:
+            beads.check_chain(N)
+            if ov is not None:
+                beads.check_overlap()
         self.law.form_for(self.chain.precompression)  # a law that needs F > 0 says why
         if not self.law.conservative:  # the energy checks compare H with H(0)
             raise ValueError(f"model: '{self.model}' does not conserve the energy, and the "
@@ -277,6 +310,8 @@ class RunSpec(_Section):
         d = self.model_dump(mode="json")
         if d["ensemble"].get("subset", 0) is None:  # added after 0.4.0: only where given
             del d["ensemble"]["subset"]
+        if d["chain"].get("beads", 0) is None:  # added after 0.5.0: only where given
+            del d["chain"]["beads"]
         for name, (_, row) in observe.sections().items():
             if not row.dump_when_absent and d["observe"].get(name, 0) is None:
                 del d["observe"][name]

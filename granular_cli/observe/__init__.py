@@ -19,7 +19,7 @@ from .gaps import Gaps
 from .lyapunov import Lyapunov
 from .modes import ModeEnergy, ModeEntropy
 from .profiles import Profiles
-from .radii import Radii
+from .radii import ChainBeads, Radii
 from .series import ENERGY_ERROR, Series
 from .spacetime import Spacetime
 from .status import STATUS_VARIABLES
@@ -27,7 +27,7 @@ from .velocities import Velocities
 from .walls import Walls, reached as reached_wall
 
 #: the observables, in the order their variables appear in the run file
-ROWS = (Series(), Radii(), Walls(), Profiles(), Gaps(), Spacetime(), Velocities(), Lyapunov(),
+ROWS = (Series(), Radii(), ChainBeads(), Walls(), Profiles(), Gaps(), Spacetime(), Velocities(), Lyapunov(),
         DeviationDistribution(), ExcitedMode(), ExcitedSite(), ExcitationAmplitude(), ModeEnergy(),
         ModeEntropy())
 

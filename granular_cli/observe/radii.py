@@ -35,3 +35,37 @@ class Radii(Observable):
 
     def allocate(self, spec, sched, chain):
         return {"radii": chain.radii, CHAIN_HASH: np.array(chain.hash, dtype=np.int64)}
+
+
+class ChainBeads(Observable):
+    """With chain.beads (docs/MODEL.md §8): each bead's normalized mass and each contact's
+    constant A', so that the chain can be rebuilt from the file alone (the radii alone do not
+    give them: masses and materials are the kind's).  Today's chain, rebuilt from its radii,
+    records neither."""
+
+    name = "chain_beads"
+    in_state = False
+
+    def active(self, spec) -> bool:
+        return spec.chain.beads is not None
+
+    def variables(self, spec):
+        return (Variable("mass", ("realization", "bead"), "1",
+                         "bead mass m_n / m~ (m~: a bead of the chain's own material and "
+                         "radius R~; inf at a fixed wall)"),
+                Variable("contact_A", ("realization", "chain_contact"), "1",
+                         "Hertz constant A'_n = A_n / (6 A~) of contact n, between beads n-1 "
+                         "and n (its overlap delta'_n = (6 A'_n)^(-2/3), its stiffness "
+                         "K'_n = (6 A'_n)^(2/3) / 4)"))
+
+    def shapes(self, spec, sched):
+        return {"mass": (spec.chain.N + 2,), "contact_A": (spec.chain.N + 1,)}
+
+    def allocate(self, spec, sched, chain):
+        with np.errstate(divide="ignore"):
+            mass = 1.0 / chain.invm
+        return {"mass": mass, "contact_A": chain.A[1:].copy()}
+
+    def coords(self, spec, sched, present):
+        return {"chain_contact": ("chain_contact", np.arange(1, spec.chain.N + 2),
+                                  "contact n, between beads n-1 and n", "1")}

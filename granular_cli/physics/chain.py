@@ -63,7 +63,7 @@ class Units:
 def units(chain) -> Units:
     """Normalization of docs/MODEL.md §2 for ``chain`` (a spec.ChainSpec).  F = 0 runs keep the units computed with force_N."""
     E, nu, rho, F = chain.youngs_modulus_Pa, chain.poisson_ratio, chain.density_kg_m3, chain.force_N
-    Rt = 0.5 * (chain.alpha + 1.0) * chain.radius_m
+    Rt = chain.reference_radius * chain.radius_m  # R~ (the mean radius of today's chain)
     A_t = (2.0 / 3.0) * E * math.sqrt(Rt / 2.0) / (1.0 - nu**2)
     d_t = (F / A_t) ** (2.0 / 3.0)
     m_t = (4.0 / 3.0) * math.pi * rho * Rt**3

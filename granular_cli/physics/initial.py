@@ -12,22 +12,23 @@ import numpy as np
 
 from . import excite
 from .assemble import assemble
-from .beads import KINDS
+from .beads import KINDS, draw as draw_beads
 from .boundaries import FIXED
 from .build import Chain, build_chain, draw_radii
 from ..interface.spec import RunSpec, SpecError
 
 
 def make_chain(spec: RunSpec, realization: int) -> Chain:
-    """Realization ``realization`` of the spec's chain: radii from SeedSequence([seed, i]).
-    With excitation.overlap, those radii turned (turned_site) so that the bead it chooses is
+    """Realization ``realization`` of the spec's chain: its beads from SeedSequence([seed, i])
+    (physics/beads/: chain.beads, absent today's radii).  With excitation.overlap, the radii
+    turned (turned_site) so that the bead it chooses is
     n0 = N//2."""
     c = spec.chain
     form = spec.law.form_for(c.precompression)
-    kind = KINDS["radii"]  # today's kind of chain (physics/beads/)
     ov = spec.excitation.overlap
-    if ov is None:
-        return assemble(kind.draw(c.N, c.alpha, spec.ensemble.seed, realization), form, FIXED)
+    if ov is None:  # the spec's kind of chain (physics/beads/; absent: today's radii)
+        return assemble(draw_beads(c, spec.ensemble.seed, realization), form, FIXED)
+    kind = KINDS["radii"]  # the spec allows the overlap turn for this kind alone
     turned = turned_site(spec, realization)
     radii = kind.draw_radii(c.N, c.alpha, spec.ensemble.seed, realization)
     radii[1:-1] = np.roll(radii[1:-1], spec.site - turned[0])
