@@ -37,7 +37,7 @@ DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.
                  "tests/test_forces.py", "tests/test_normalization.py",
                  "tests/test_gaps_fronts.py", "tests/test_tangent.py",
                  "tests/test_window.py", "tests/test_fput.py", "tests/test_modes.py",
-                 "tests/test_mode_sites.py")
+                 "tests/test_mode_sites.py", "tests/test_beads.py", "tests/test_drive.py")
 #: the tests of a mutation of the analysis package (its reducers and comparisons)
 ANALYSIS_TESTS = ("tests/test_gaps_fronts.py", "tests/test_tangent.py", "tests/test_analysis.py",
                   "tests/test_analysis_driver.py", "tests/test_modes.py")
@@ -429,6 +429,31 @@ MUTATIONS = [
      "modes: by frequency, a bin's mean over every realization, with a mode there or not"),
     (OX, "            a = u.max()", "            a = u.min()",
      "excitation_amplitude of a mode read from its smallest entry"),
+    # -- kinds of chain (physics/beads/), the driven wall and the dashpots -----------------
+    ("granular_cli/physics/beads/materials.py",
+     "e_star = 1.0 / (compliance[:-1] + compliance[1:])",
+     "e_star = 1.0 / (compliance[:-1] + compliance[:-1])",
+     "beads: two materials' E* from one bead only"),
+    ("granular_cli/physics/beads/materials.py", "a[1:] = (e_star / e_ref) * np.sqrt(2.0 * r_star)",
+     "a[1:] = (e_star / e_ref) * np.sqrt(r_star)", "beads: R* against R~ instead of R~/2"),
+    ("granular_cli/physics/beads/spread.py", "return Beads(np.full(N + 2, mean), b.invm,",
+     "return Beads(np.full(N + 2, mean), np.ones(N + 2),", "beads: masses kind with mean masses"),
+    ("granular_cli/physics/beads/layouts.py", "t = _of_kinds(pattern[np.arange(N) % pattern.size]",
+     "t = _of_kinds(pattern[(np.arange(N) + 1) % pattern.size]",
+     "beads: periodic pattern starting from its second kind"),
+    (I, "out[j] = out[j - 1] + (coefs[j - 1] if kinds[j - 1] == DRIFT else 0.0)",
+     "out[j] = out[j - 1] + (coefs[j - 1] if kinds[j - 1] == KICK else 0.0)",
+     "drive: stage times from the kicks' coefficients"),
+    (I, "work[0] += h * scratch.c[1] * wall_motion(drive, t)[1]",
+     "work[0] += h * scratch.c[1] * wall_motion(drive, t)[0]",
+     "drive: the wall's work from its position, not its velocity"),
+    (I, "        r = math.sin(x) ** 2", "        r = math.sin(x)", "drive: ramp sin instead of sin^2"),
+    (I, "    work[1] += h * g * lost", "    work[1] += 0.5 * h * g * lost",
+     "dashpots: half the energy they take"),
+    (I, "            rhs += 0.5 * h * prev_k * wall", "            rhs -= 0.5 * h * prev_k * wall",
+     "dashpots: the driven wall's velocity with the wrong sign"),
+    (R, "err = abs(H - self.E0 - W + D) / scale", "err = abs(H - self.E0 - W - D) / scale",
+     "balance: the dissipated energy added, not subtracted"),
     (OX, "            a = u[spec.site]", "            a = u[spec.site + 1]",
      "excitation_amplitude of a displacement read beside n0"),
 ]

@@ -61,7 +61,7 @@ def spec_identity(spec: "RunSpec", engine: Optional["Engine"] = None) -> dict:
     d.pop("checkpoint", None)  # when states are saved does not change the numbers
     beads = spec.chain.beads
     if beads is not None and beads.kind == "file":  # another file's rows: another chain
-        from ..interface.beads_spec import file_sha256
+        from ..interface.chain_spec import file_sha256
 
         d["chain"]["beads"]["path_sha256"] = file_sha256(beads.path)
     d.update(engine_identity(engine))

@@ -302,7 +302,8 @@ def _result_of(ds, ran: RunSpec, ckpt: Checkpoint, path: Path, wall_s: float, au
                      dt_auto=auto, exceeded=exceeded, tolerance=tol, resumed=resumed,
                      reused=reused,
                      blown_up=blown, reached_wall=walls, retried=retried,
-                     walls_expected=ran.output.walls == "expected", model=ran.model,
+                     walls_expected=(ran.output.walls == "expected"  # a drive: at a wall
+                                     or ran.excitation.kind == "drive"), model=ran.model,
                      variables=tuple(str(v) for v in ds.data_vars))
 
 

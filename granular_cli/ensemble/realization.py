@@ -115,8 +115,21 @@ class Attempt:
         self.strict, self.abandon, self.attempt, self.resumable = strict, abandon, attempt, resumable
         self.chain = chain = make_chain(spec, realization)
         self.u, self.p = initial_state(spec, chain)
+        damping = spec.dissipation
+        self.damped = damping is not None
         self.stepper = Stepper(chain, spec.integration.method, sched.dt,
-                               window=spec.integration.window, start=support(self.u, self.p))
+                               window=spec.integration.window and not self.damped,
+                               start=support(self.u, self.p))
+        if self.damped:  # dashpots across the closed contacts (the law says if they open)
+            self.stepper.damp(damping.gamma, spec.law.contacts_open)
+        ex = spec.excitation
+        self.driven = ex.kind == "drive"
+        self.drive_energy = 0.0
+        if self.driven:  # the left wall moves; its work W_in enters the energy balance
+            self.stepper.drive(ex.amplitude, ex.frequency, ex.ramp or 0.0)
+            # the balance error's floor of scale: contact 1 compressed by the wall's amplitude
+            # (the chain starts at rest: H(0) = 0 and H, W_in grow from 0)
+            self.drive_energy = 0.5 * float(chain.K[1]) * ex.amplitude ** 2
         self.E0 = total_energy(chain, self.u, self.p)
         self.tol = spec.integration.energy_tolerance
         self.rows = [r for r in observe.ROWS if r.wanted(spec, realization)]
@@ -146,6 +159,10 @@ class Attempt:
         w, win = state["_window"], self.stepper.window
         win[:] = (min(w[0], win[0]), max(w[1], win[1]))
         self.step, self.E0 = int(state["_step"]), float(state["_E0"])
+        if self.driven:
+            self.stepper.work[0] = float(state["_work"])
+        if self.damped:
+            self.stepper.work[1] = float(state["_dissipated"])
         if self.tangent is not None:
             self.tangent.du[:], self.tangent.dp[:] = state["_du"], state["_dp"]
             self.tangent.log_norm = float(state["_log_norm"])
@@ -161,6 +178,10 @@ class Attempt:
         saved.update(_u=self.u, _p=self.p, _window=self.stepper.window.copy(),
                      _step=np.array(self.step), _attempt=np.array(self.attempt),
                      _E0=np.array(self.E0))
+        if self.driven:
+            saved.update(_work=np.array(self.stepper.work[0]))
+        if self.damped:
+            saved.update(_dissipated=np.array(self.stepper.work[1]))
         if self.tangent is not None:
             saved.update(_du=self.tangent.du, _dp=self.tangent.dp,
                          _log_norm=np.array(self.tangent.log_norm))
@@ -176,7 +197,12 @@ class Attempt:
         error over the tolerance when the attempt may be abandoned."""
         with np.errstate(all="ignore"):
             H = total_energy(self.chain, self.u, self.p)
-        err = abs(H - self.E0) / self.E0
+            if self.driven or self.damped:  # the balance H - H(0) - W_in + W_diss
+                W, D = float(self.stepper.work[0]), float(self.stepper.work[1])
+                scale = max(abs(self.E0), abs(H), abs(W), abs(D), self.drive_energy)
+                err = abs(H - self.E0 - W + D) / scale if scale > 0 else 0.0
+            else:
+                err = abs(H - self.E0) / self.E0
         if not err <= BLOWUP_ENERGY_ERROR:  # also NaN / inf: stop this realization at once
             self.out["blow_up_time"] = np.array(self.step * self.sched.dt)
             self.out["blow_up_error"] = np.array(err)
@@ -194,7 +220,8 @@ class Attempt:
         t = self.step * self.sched.dt
         with np.errstate(all="ignore"):  # a state running away records NaN, silently
             obs = Observation(self.spec, self.chain, self.u, self.p, H, err, t, self.E,
-                              self.tangent)
+                              self.tangent, float(self.stepper.work[0]),
+                              float(self.stepper.work[1]))
             for r, j in self.due[self.step]:
                 r.record(obs, self.out, j)
 

@@ -95,6 +95,8 @@ def wall_forecast(spec: RunSpec) -> Optional[WallForecast]:
     without precompression).  There the spreading is nonlinear and its speed depends on the
     amplitude (no bound from the spec alone), so nothing is forecast; the run's wall_time
     says afterwards whether energy reached a wall."""
+    if spec.excitation.kind == "drive":  # the source is a wall: energy is meant to be there
+        return None
     c = sound_speed(spec)
     if c is None or c <= 0:
         return None

@@ -22,7 +22,7 @@ from .. import observe
 from .errors import GranchainError
 from .names import (BACKENDS, DEFAULT_POINTS_PER_DECADE, EXIT_BAD_INPUT, METHOD_NAMES,
                     MODEL_NAMES)
-from .beads_spec import SPREAD_KINDS, BeadsSpec
+from .chain_spec import ChainSpec, DissipationSpec  # noqa: F401 (names of the spec)
 from .sections import Section as _Section
 
 
@@ -30,44 +30,6 @@ class SpecError(GranchainError, ValueError):
     """An invalid spec or option.  ``str(err)`` is one line naming the key and what is allowed."""
 
     exit_code = EXIT_BAD_INPUT
-
-
-class ChainSpec(_Section):
-    N: int = Field(20000, ge=1, description="number of mobile beads; walls 0 and N+1 are added")
-    alpha: float = Field(2.0, ge=1.0, le=1e3, description="radii uniform in [R, alpha*R]")
-    precompression: bool = Field(True, description="false: F = 0 (sonic vacuum)")
-    radius_m: float = Field(0.01, gt=0, description="reference radius R [m]")
-    force_N: float = Field(1.0, gt=0, description="static precompression force F [N]")
-    youngs_modulus_Pa: float = Field(193e9, gt=0, description="elastic modulus E [Pa]")
-    poisson_ratio: float = Field(0.3, ge=0.0, lt=0.5, description="Poisson ratio nu")
-    density_kg_m3: float = Field(8000.0, gt=0, description="bead density rho [kg/m^3]")
-    beads: Optional[BeadsSpec] = Field(None, description="the kind of chain (absent: radii "
-                                                         "uniform in [R, alpha R])")
-
-    @model_validator(mode="after")
-    def _todays_chain(self) -> "ChainSpec":
-        """The paper's kind with nothing else (BeadsSpec.is_todays) is today's chain: no beads
-        section, the same text, hash and run file."""
-        if self.beads is not None and self.beads.is_todays(self.alpha):
-            self.beads = None
-        return self
-
-    @property
-    def spread(self) -> float:
-        """The spread alpha of a chain drawn as today's radii (chain.beads.alpha, else
-        chain.alpha)."""
-        b = self.beads
-        return b.alpha if b is not None and b.alpha is not None else self.alpha
-
-    @property
-    def reference_radius(self) -> float:
-        """R~ in units of chain.radius_m, the radius of the bead the normalized units refer
-        to (docs/MODEL.md §2, §8): the mean radius (spread + 1) / 2 of a chain drawn as
-        today's radii, else radius_m itself (a bead of the chain's own material and radius)."""
-        b = self.beads
-        if b is None or b.kind in SPREAD_KINDS:
-            return 0.5 * (self.spread + 1.0)
-        return 1.0
 
 
 class OverlapSpec(_Section):
@@ -83,7 +45,7 @@ class OverlapSpec(_Section):
 
 
 class ExcitationSpec(_Section):
-    kind: Literal["displacement", "momentum", "mode"] = "displacement"
+    kind: Literal["displacement", "momentum", "mode", "drive"] = "displacement"
     amplitude: float = Field(1.0, description="u (displacement) or du/dt (momentum), or the "
                                               "largest bead displacement of a mode, normalized")
     site: Optional[int] = Field(None, description="excited bead n0 (a mode: the origin of m2); "
@@ -95,6 +57,8 @@ class ExcitationSpec(_Section):
     energy: Optional[float] = Field(None, gt=0, description="the initial state's total energy "
                                     "H (normalized): each realization's amplitude solves "
                                     "H = energy (instead of excitation.amplitude)")
+    ramp: Optional[float] = Field(None, ge=0, description="kind drive: the time T over which "
+                                  "the wall's amplitude ramps up smoothly from 0 (0: none)")
     overlap: Optional[OverlapSpec] = Field(None, description="kind displacement or momentum: "
                                            "the excited bead chosen by its overlap with the "
                                            "highest-frequency modes, turned to n0 = N//2")
@@ -108,6 +72,18 @@ class ExcitationSpec(_Section):
 
     @model_validator(mode="after")
     def _one_mode(self) -> "ExcitationSpec":
+        if self.kind == "drive":  # the left wall moved: u_0 = a r(t) sin(w t)
+            if self.frequency is None or self.frequency < 0:
+                raise ValueError("kind drive needs excitation.frequency w > 0 (the wall moves "
+                                 "as amplitude * r(t) * sin(w t))")
+            for key in ("site", "mode", "energy", "overlap"):
+                if getattr(self, key) is not None:
+                    raise ValueError(f"kind drive moves the left wall, the chain starting at "
+                                     f"rest: excitation.{key} has no meaning there (allowed: "
+                                     f"amplitude, frequency, ramp)")
+            return self
+        if self.ramp is not None:
+            raise ValueError(f"excitation.ramp needs kind: drive (got kind {self.kind})")
         given = [k for k in ("mode", "frequency") if getattr(self, k) is not None]
         if self.kind == "mode" and len(given) != 1:
             raise ValueError("kind mode needs exactly one of excitation.mode (1..N) and "
@@ -255,6 +231,7 @@ class RunSpec(_Section):
     integration: IntegrationSpec = IntegrationSpec()
     output: OutputSpec = OutputSpec()
     observe: ObserveSpec = ObserveSpec()
+    dissipation: Optional[DissipationSpec] = None
     checkpoint: CheckpointSpec = CheckpointSpec()
 
     @model_validator(mode="after")
@@ -273,6 +250,14 @@ class RunSpec(_Section):
             beads.check_chain(N)
             if ov is not None:
                 beads.check_overlap()
+        if self.excitation.kind == "drive":
+            from ..numerics.methods import CORRECTOR, METHODS
+
+            if CORRECTOR in METHODS[self.integration.method].kinds:
+                raise ValueError(f"excitation.kind drive: integration.method "
+                                 f"{self.integration.method}'s corrector has no work term for "
+                                 f"a moving wall; allowed: "
+                                 f"{', '.join(n for n, m in METHODS.items() if CORRECTOR not in m.kinds)}")
         self.law.form_for(self.chain.precompression)  # a law that needs F > 0 says why
         if not self.law.conservative:  # the energy checks compare H with H(0)
             raise ValueError(f"model: '{self.model}' does not conserve the energy, and the "
@@ -312,6 +297,10 @@ class RunSpec(_Section):
             del d["ensemble"]["subset"]
         if d["chain"].get("beads", 0) is None:  # added after 0.5.0: only where given
             del d["chain"]["beads"]
+        if d["excitation"].get("ramp", 0) is None:  # added after 0.5.0: only where given
+            del d["excitation"]["ramp"]
+        if d.get("dissipation", 0) is None:  # added after 0.5.0: only where given
+            del d["dissipation"]
         for name, (_, row) in observe.sections().items():
             if not row.dump_when_absent and d["observe"].get(name, 0) is None:
                 del d["observe"][name]

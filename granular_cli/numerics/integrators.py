@@ -24,6 +24,8 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -49,6 +51,35 @@ class Watch(NamedTuple):
     lo: int
     first_open: np.ndarray
     step0: int
+
+
+class Scene(NamedTuple):
+    """What acts on the chain besides its contacts and fixed walls (docs/MODEL.md §9), each an
+    array of size 0 where nothing does: ``drive`` = [a, w, T], the left wall moved as
+    u_0(t) = a r(t) sin(w t), r the ramp from 0 to 1 over [0, T] (wall_motion); ``damping`` =
+    [g, opens]: a dashpot g (v_{n-1} - v_n) across every closed contact (opens: 1 where a
+    contact opens when delta_n + u_{n-1} - u_n <= 0, Hertz's; 0: always closed); ``work`` =
+    [W_in, W_diss], the wall's work on the chain and the energy the dashpots took since
+    t = 0, added to in place."""
+
+    drive: np.ndarray
+    damping: np.ndarray
+    work: np.ndarray
+
+
+@njit(cache=True)
+def wall_motion(drive, t):
+    """(u_0, du_0/dt) of the driven wall at time t: u_0 = a r(t) sin(w t), r = sin^2(pi t /
+    (2T)) on [0, T] (smooth: r' = 0 at both ends), 1 after it (T = 0: 1 from the start)."""
+    a, w, T = drive[0], drive[1], drive[2]
+    if T > 0.0 and t < T:
+        x = 0.5 * math.pi * t / T
+        r = math.sin(x) ** 2
+        dr = 0.5 * math.pi / T * math.sin(2.0 * x)
+    else:
+        r, dr = 1.0, 0.0
+    sw, cw = math.sin(w * t), math.cos(w * t)
+    return a * r * sw, a * (dr * sw + r * w * cw)
 
 
 @njit(cache=True)
@@ -128,7 +159,87 @@ def watch_gaps(u, delta, lo, first_open, step, a, b):
 
 
 @njit(cache=True)
-def integrate(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev):
+def _stage_times(kinds, coefs):
+    """The time of stage j of a step, in units of the step: the drift coefficients before it."""
+    out = np.zeros(kinds.size)
+    for j in range(1, kinds.size):
+        out[j] = out[j - 1] + (coefs[j - 1] if kinds[j - 1] == DRIFT else 0.0)
+    return out
+
+
+@njit(cache=True)
+def dashpots(h, g, opens, chain, u, p, scratch, drive, t, work):
+    """The dashpots' flow over h: M dv/dt = -g L v (+ the driven wall's velocity at contact 1),
+    L the Laplacian of the closed contacts (the two wall contacts included), positions fixed;
+    by Crank-Nicolson (implicit midpoint, second order, stable for any h), a tridiagonal solve
+    over beads 1..N.  Its discrete energy identity is exact: the kinetic energy changes by
+    h (v~_0 - v~_1) g v~_0 - h g sum_c (v~_{c-1} - v~_c)^2, v~ the midpoint velocities, so the
+    second sum goes to work[1] (W_diss) and the first to work[0] (W_in, the driven wall's;
+    v~_0 = du_0/dt(t), 0 at a fixed wall).  scratch.c, .k, .w hold the old velocities and
+    the solve."""
+    N = u.size - 2
+    invm, delta = chain.invm, chain.delta
+    v0, cp, dp = scratch.c, scratch.k, scratch.w
+    wall = wall_motion(drive, t)[1] if drive.size > 0 else 0.0
+    for n in range(N + 2):
+        v0[n] = p[n] * invm[n]
+    v0[0], v0[N + 1] = wall, 0.0
+    # kappa_c = g where contact c is closed (Thomas: cp the super-diagonal over the diagonal)
+    prev_k = g if (opens == 0.0 or delta[1] + u[0] - u[1] > 0.0) else 0.0
+    for n in range(1, N + 1):
+        k_right = g if (opens == 0.0 or delta[n + 1] + u[n] - u[n + 1] > 0.0) else 0.0
+        m = 1.0 / invm[n]
+        diag = m + 0.5 * h * (prev_k + k_right)
+        rhs = (m * v0[n] - 0.5 * h * ((prev_k + k_right) * v0[n] - prev_k * v0[n - 1]
+                                      - k_right * v0[n + 1]))
+        if n == 1:
+            rhs += 0.5 * h * prev_k * wall  # the wall's velocity at the new time, the same
+            denom = diag
+            dp[n] = rhs / denom
+        else:
+            denom = diag + 0.5 * h * prev_k * cp[n - 1]
+            dp[n] = (rhs + 0.5 * h * prev_k * dp[n - 1]) / denom
+        cp[n] = -0.5 * h * k_right / denom
+        prev_k = k_right
+    vn = dp[N]
+    p[N] = vn / invm[N]
+    for n in range(N - 1, 0, -1):
+        vn = dp[n] - cp[n] * vn
+        p[n] = vn / invm[n]
+    lost = 0.0  # the energy identity, at the midpoint velocities
+    vm_left = wall
+    for c in range(1, N + 2):
+        vm_right = 0.5 * (v0[c] + p[c] * invm[c]) if c <= N else 0.0
+        if opens == 0.0 or delta[c] + u[c - 1] - u[c] > 0.0:
+            dv = vm_left - vm_right
+            lost += dv * dv
+            if c == 1:
+                work[0] += h * g * dv * wall
+        vm_left = vm_right
+    work[1] += h * g * lost
+
+
+@njit(cache=True)
+def integrate(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev, scene):
+    """``_run`` over n_steps steps; with dashpots (scene.damping), Strang's splitting around
+    each step: the dashpots over tau/2 (dashpots), the method's step, the dashpots over tau/2
+    (second order overall, whatever the method's).  See _run for the rest."""
+    drive, damping, work = scene
+    if damping.size == 0:
+        _run(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev, drive, work)
+        return
+    watch_lo, first_open, step0 = watch
+    g, opens = damping[0], damping[1]
+    for k in range(n_steps):
+        t = (step0 + k) * tau
+        dashpots(0.5 * tau, g, opens, chain, u, p, scratch, drive, t, work)
+        _run(stages, 1, tau, chain, u, p, scratch, window, Watch(watch_lo, first_open, step0 + k),
+             dev, drive, work)
+        dashpots(0.5 * tau, g, opens, chain, u, p, scratch, drive, t + tau, work)
+
+
+@njit(cache=True)
+def _run(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev, drive, work):
     """Advance (u, p) by n_steps steps of size tau with the method ``stages`` (Stages).
 
     ``chain``: chain.ChainArrays; ``scratch``: forces.Scratch, arrays of length N+2.  Acts on
@@ -149,10 +260,21 @@ def integrate(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev):
     Tangent dynamics: with a deviation vector ``dev`` (forces.Deviation) of arrays of size N+2
     (size 0: none) it is advanced by the tangent map of every stage (see _stage), and the
     window covers its support too.  The orbit's numbers are the same with or without it.
+
+    A driven wall (``scene``, a Scene, with a drive): the stages run at their times in the
+    extended phase space of H(u, p, t) (time advances with the drifts), and before each kick
+    the wall is put where it is then, u_0 = u_0(t); the kick's change of the energy the wall
+    puts in, h c_1 du_0/dt (c_1 the force of contact 1 at that kick, h its step), is added
+    to scene.work, so that H - H(0) - W_in is the splitting's error alone, of the method's
+    order.  The state returned has u_0 at the call's end time.  Step k of the call is step
+    watch.step0 + k of the run: it sets the times.
     """
     kinds, coefs = stages
     win, check_every, reach = window
     watch_lo, first_open, step0 = watch
+    driven = drive.size > 0
+    times = _stage_times(kinds, coefs)
+    t = step0 * tau
     delta = chain.delta
     if n_steps <= 0:
         return
@@ -176,17 +298,25 @@ def integrate(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev):
             if kind2 == DRIFT:  # fuse the following drift into this kick / corrector
                 ad = a2
         h = a * tau * tau * tau if kind == CORRECTOR else a * tau
+        if driven and kind != DRIFT:  # the wall where it is at this stage's time
+            j = (i - 1) % per + 1 if i > 0 else 0
+            t = (step0 + (i - 1) // per + times[j]) * tau if i > 0 else step0 * tau
+            u[0] = wall_motion(drive, t)[0]
         _stage(kind, h, ad * tau, chain, u, p, scratch, dev, lo, hi)
+        if driven and kind == KICK:
+            work[0] += h * scratch.c[1] * wall_motion(drive, t)[1]
         i += 2 if ad != 0.0 else 1
+    if driven:
+        u[0] = wall_motion(drive, (step0 + n_steps) * tau)[0]
     win[0] = lo
     win[1] = hi
 
 
 @njit(cache=True)
-def integrate_plain(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev):
+def integrate_plain(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev, scene):
     """``integrate`` for calls from Python (Stepper.advance): the same arguments, with each
     named tuple passed as a plain tuple of its fields in their order (``tuple(chain.kernel)``
     ...), rebuilt here at no cost.  numba types a named tuple argument at every call ~10x
     slower than a plain tuple (~2 us each, six per call: docs/PERFORMANCE.md)."""
     integrate(Stages(*stages), n_steps, tau, ChainArrays(*chain), u, p, Scratch(*scratch),
-              Window(*window), Watch(*watch), Deviation(*dev))
+              Window(*window), Watch(*watch), Deviation(*dev), Scene(*scene))

@@ -67,6 +67,28 @@ class Stepper:
         self.first_open = np.zeros(0, np.int64)
         self.tangent: Optional[Tangent] = None
         self._none = tuple(Deviation(np.zeros(0), np.zeros(0)))
+        self._drive, self._damping = np.zeros(0), np.zeros(0)  # integrators.Scene: none
+        self.work = np.zeros(2)  # [W_in, W_diss]: the driven wall's work, the dashpots' loss
+        self._scene = (self._drive, self._damping, self.work)
+
+    def drive(self, a: float, w: float, ramp: float) -> None:
+        """Move the left wall as u_0(t) = a r(t) sin(w t) from now on (integrators.Scene,
+        wall_motion); ``work`` holds the wall's work W_in.  The window starts at bead 1, where
+        the wall pushes."""
+        self._drive = np.array([a, w, ramp], dtype=np.float64)
+        self._scene = (self._drive, self._damping, self.work)
+        if self.windowed:
+            self.window[0] = 1
+
+    def damp(self, g: float, opens: bool) -> None:
+        """Dashpots g (v_{n-1} - v_n) across every closed contact from now on
+        (integrators.dashpots; ``opens``: contacts open where delta_n + u_{n-1} - u_n <= 0);
+        ``work[1]`` holds the energy they take.  Their solve couples the whole chain: the
+        stepper must integrate beads 1..N (window=False)."""
+        if self.windowed:
+            raise ValueError("dashpots couple every bead: Stepper(window=False)")
+        self._damping = np.array([g, 1.0 if opens else 0.0], dtype=np.float64)
+        self._scene = (self._drive, self._damping, self.work)
 
     def watch(self, contacts: np.ndarray, first_open: Optional[np.ndarray] = None) -> None:
         """Check the consecutive ``contacts`` for an opening before every kick from now on:
@@ -99,7 +121,8 @@ class Stepper:
         self._advance(self._stages, int(n_steps), float(self.dt), self._chain, u, p,  # a Job
                       self._scratch, (self.window, self._check, self._reach),  # Window
                       (self.watch_lo, self.first_open, int(step0)),  # Watch
-                      self._none if w is None else (w.du, w.dp))  # Deviation
+                      self._none if w is None else (w.du, w.dp),  # Deviation
+                      self._scene)  # Scene
         if w is not None:
             w.keep_safe()
 

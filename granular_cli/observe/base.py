@@ -54,13 +54,15 @@ class Observation:
     share computed once: the bead energies E_n and their moments."""
 
     def __init__(self, spec, chain, u, p, H: float, error: float, t: float, E: np.ndarray,
-                 tangent=None):
+                 tangent=None, work: float = 0.0, dissipated: float = 0.0):
         from ..numerics.measures import energies
 
         self.spec, self.chain, self.u, self.p, self.n0 = spec, chain, u, p, spec.site
         self.H, self.error, self.t = H, error, t
         self.E = energies(chain, u, p, E)
         self.tangent = tangent  # the deviation vector the stepper follows (stepper.Tangent)
+        self.work = work  # a driven wall's work on the chain so far, W_in
+        self.dissipated = dissipated  # what the dashpots took so far, W_diss
         self._moments = None
 
     @property

@@ -63,6 +63,12 @@ class Lyapunov(Observable):
     NAMES = ("lyapunov", "dvd_m2", "dvd_participation", "dvd_centroid", "energy_centroid")
 
     def check(self, spec):
+        if spec.excitation.kind == "drive":
+            raise ValueError("observe.lyapunov: the tangent map of a driven wall is not here "
+                             "yet; drop observe.lyapunov or use another excitation")
+        if spec.dissipation is not None:
+            raise ValueError("observe.lyapunov: the tangent map of the dashpots is not here "
+                             "yet; drop observe.lyapunov or dissipation")
         if spec.integration.method not in TANGENT_METHODS:
             raise ValueError(f"observe.lyapunov: method {spec.integration.method} has no tangent "
                              f"map (its corrector's is singular where a contact closes); "

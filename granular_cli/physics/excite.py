@@ -18,15 +18,17 @@ MAX_AMPLITUDE = 1e6
 def state(kind: str, chain: Chain, n0: int, a: float,
           shape: Optional[np.ndarray] = None) -> tuple[np.ndarray, np.ndarray]:
     """(u, p) over beads 0..N+1.  Displacement: u_{n0} = a; momentum: du_{n0}/dt = a (p = m'
-    a); mode: u = a shape (the mode's displacement shape, largest entry +1), p = 0."""
+    a); mode: u = a shape (the mode's displacement shape, largest entry +1), p = 0; drive:
+    the chain at rest (the wall moves)."""
     u = np.zeros(chain.N + 2)
     p = np.zeros(chain.N + 2)
     if kind == "displacement":
         u[n0] = a
     elif kind == "momentum":
         p[n0] = a / chain.invm[n0]
-    else:
+    elif kind == "mode":
         u[:] = a * shape
+    # a drive: the chain at rest, the left wall moves (integrators.wall_motion)
     return u, p
 
 

@@ -17,8 +17,8 @@ import numpy as np
 class Job(NamedTuple):
     """One realization's advance by ``n_steps`` steps of ``dt`` (the stage loop's arguments,
     integrators.integrate): ``chain`` the kernel tuple (chain.ChainArrays as a plain tuple),
-    ``u``, ``p`` the state (changed in place), ``scratch``, ``window``, ``watch`` and ``dev``
-    the stage loop's tuples (integrators.Window, Watch, forces.Deviation)."""
+    ``u``, ``p`` the state (changed in place), ``scratch``, ``window``, ``watch``, ``dev`` and
+    ``scene`` the stage loop's tuples (integrators.Window, Watch, forces.Deviation, Scene)."""
 
     stages: tuple
     n_steps: int
@@ -30,6 +30,7 @@ class Job(NamedTuple):
     window: tuple
     watch: tuple
     dev: tuple
+    scene: tuple = ()
 
 
 class Engine:

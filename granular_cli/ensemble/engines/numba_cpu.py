@@ -6,8 +6,14 @@ from __future__ import annotations
 
 from typing import Sequence
 
+import numpy as np
+
 from ...numerics.integrators import integrate_plain
 from .base import Engine, Job
+
+
+#: a scene with nothing besides the contacts and fixed walls (integrators.Scene)
+NO_SCENE = (np.zeros(0), np.zeros(0), np.zeros(2))
 
 
 class NumbaCPU(Engine):
@@ -21,4 +27,4 @@ class NumbaCPU(Engine):
     def advance(self, jobs: Sequence[Job]) -> None:
         for j in jobs:
             integrate_plain(j.stages, j.n_steps, j.dt, j.chain, j.u, j.p, j.scratch, j.window,
-                            j.watch, j.dev)
+                            j.watch, j.dev, j.scene or NO_SCENE)

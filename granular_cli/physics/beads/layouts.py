@@ -41,7 +41,7 @@ def table(chain, seed: int, realization: int) -> Table:
         t = uniform(N, chain)
         t.radius[1:-1] = (1.0 - b.taper) ** np.arange(N)
     else:  # file
-        from ...interface.beads_spec import read_bead_file
+        from ...interface.chain_spec import read_bead_file
 
         t = uniform(N, chain)
         for n, row in enumerate(read_bead_file(b.path), start=1):

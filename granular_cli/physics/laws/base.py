@@ -59,6 +59,9 @@ class Law:
     linear: bool = False
     #: the energy H is conserved by the flow (the energy error is the integrator's alone)
     conservative: bool = True
+    #: a contact opens (no force) where the beads part, delta_n + u_{n-1} - u_n <= 0 (Hertz's);
+    #: False: it never does (an expansion, the harmonic chain), and a dashpot always acts there
+    contacts_open: bool = False
     #: the amplitude (u or du/dt) from which its realizations may run away past the potential's
     #: barrier (docs/STABILITY.md); None: no barrier
     runaway: Optional[float] = None

@@ -85,5 +85,6 @@ LAW = Law(
     form=Form(CODE, force, force_stiffness, energy),
     sonic=Form(CODE_SONIC, sonic_force, sonic_force_stiffness, sonic_energy, overlap=False,
                linear_spectrum=False),
+    contacts_open=True,
     advice=AdviceRow(rank=3, speedup=1.0),
 )

@@ -1,6 +1,7 @@
-"""The ``chain.beads`` section of the run spec: the kind of chain (docs/MODEL.md §8).
+"""The run spec's chain and what acts on it: ``chain`` (its size, material, precompression),
+``chain.beads`` (the kind of chain, docs/MODEL.md §8) and ``dissipation`` (dashpots, §9).
 
-Absent: today's chain (radii i.i.d. uniform in [R, alpha R], one material), with the same
+Absent ``chain.beads``: today's chain (radii i.i.d. uniform in [R, alpha R], one material), with the same
 numbers and the same hash as before the section existed.  Every check here is one line naming
 the key and what is allowed; the rows of a ``file`` are read and checked here too, so that a bad
 file stops the run before any work.
@@ -162,3 +163,49 @@ def file_sha256(path: str) -> str:
     """The sha256 of a bead file's bytes: part of the spec's identity (another file, another
     chain)."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+class ChainSpec(Section):
+    N: int = Field(20000, ge=1, description="number of mobile beads; walls 0 and N+1 are added")
+    alpha: float = Field(2.0, ge=1.0, le=1e3, description="radii uniform in [R, alpha*R]")
+    precompression: bool = Field(True, description="false: F = 0 (sonic vacuum)")
+    radius_m: float = Field(0.01, gt=0, description="reference radius R [m]")
+    force_N: float = Field(1.0, gt=0, description="static precompression force F [N]")
+    youngs_modulus_Pa: float = Field(193e9, gt=0, description="elastic modulus E [Pa]")
+    poisson_ratio: float = Field(0.3, ge=0.0, lt=0.5, description="Poisson ratio nu")
+    density_kg_m3: float = Field(8000.0, gt=0, description="bead density rho [kg/m^3]")
+    beads: Optional[BeadsSpec] = Field(None, description="the kind of chain (absent: radii "
+                                                         "uniform in [R, alpha R])")
+
+    @model_validator(mode="after")
+    def _todays_chain(self) -> "ChainSpec":
+        """The paper's kind with nothing else (BeadsSpec.is_todays) is today's chain: no beads
+        section, the same text, hash and run file."""
+        if self.beads is not None and self.beads.is_todays(self.alpha):
+            self.beads = None
+        return self
+
+    @property
+    def spread(self) -> float:
+        """The spread alpha of a chain drawn as today's radii (chain.beads.alpha, else
+        chain.alpha)."""
+        b = self.beads
+        return b.alpha if b is not None and b.alpha is not None else self.alpha
+
+    @property
+    def reference_radius(self) -> float:
+        """R~ in units of chain.radius_m, the radius of the bead the normalized units refer
+        to (docs/MODEL.md §2, §8): the mean radius (spread + 1) / 2 of a chain drawn as
+        today's radii, else radius_m itself (a bead of the chain's own material and radius)."""
+        b = self.beads
+        if b is None or b.kind in SPREAD_KINDS:
+            return 0.5 * (self.spread + 1.0)
+        return 1.0
+
+
+class DissipationSpec(Section):
+    """Dashpots across every closed contact, the two wall contacts included (docs/MODEL.md §9):
+    the force g (du_{n-1}/dt - du_n/dt) between its two beads."""
+
+    kind: Literal["dashpot"] = "dashpot"
+    gamma: float = Field(ge=0.0, description="g, normalized by m~ omega~_c")

@@ -1,0 +1,81 @@
+"""A driven wall (``excitation.kind: drive``) and dissipation (``dissipation``), docs/MODEL.md
+§9: at every sample the wall's work on the chain so far, W_in, where the wall is, and the force
+on each wall, what an experiment's force sensors measure (the right wall's, against the drive's
+frequency, is the chain's transmission); the energy the dashpots took, W_diss.  The energy
+balance H - H(0) = W_in - W_diss holds but for the splitting's error."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Observable, Variable
+
+#: the wall forces' unit: F, the static force (the normalized force unit m~ omega~_c^2 delta~
+#: is 6 F, docs/MODEL.md §2, so a force of c normalized is 6 c in units of F)
+FORCE = "1"
+
+
+def contact_force(chain, u: np.ndarray, n: int) -> float:
+    """The force of contact n (between beads n-1 and n) less its static part, in units of F
+    (the kernels' c times 6: they carry the static force as 1/6)."""
+    from ..numerics.forces import _contact_forces
+
+    c = np.zeros(2)
+    sl = slice(n - 1, n + 1)
+    _contact_forces(chain.model, u[sl], chain.A[sl], chain.invdelta[sl], chain.K[sl],
+                    chain.K3[sl], chain.K4[sl], c)
+    return 6.0 * float(c[1])
+
+
+class DrivenWall(Observable):
+    """W_in, u_0 and the two wall forces at the samples of a driven run."""
+
+    name = "drive"
+    schedule = "samples"
+
+    def active(self, spec) -> bool:
+        return spec.excitation.kind == "drive"
+
+    def variables(self, spec):
+        d = ("realization", "time")
+        return (Variable("work_in", d, "1", "the driven wall's work on the chain since t = 0, "
+                         "W_in (normalized energy): H - H(0) = W_in but for the splitting's "
+                         "error"),
+                Variable("wall_position", d, "1", "the driven (left) wall's displacement u_0, "
+                         "normalized (delta~)"),
+                Variable("wall_force_left", d, FORCE, "force of contact 1 on the driven wall, "
+                         "less the static F, in units of F (compression positive)"),
+                Variable("wall_force_right", d, FORCE, "force of contact N+1 on the fixed right "
+                         "wall, less the static F, in units of F (compression positive): what "
+                         "a force sensor there measures"))
+
+    def shapes(self, spec, sched):
+        return {v.name: (sched.samples.size,) for v in self.variables(spec)}
+
+    def record(self, obs, out, j):
+        out["work_in"][j] = obs.work
+        out["wall_position"][j] = obs.u[0]
+        out["wall_force_left"][j] = contact_force(obs.chain, obs.u, 1)
+        out["wall_force_right"][j] = contact_force(obs.chain, obs.u, obs.chain.N + 1)
+
+
+class Dissipated(Observable):
+    """With dissipation (dashpots across the closed contacts): the energy they took since
+    t = 0, W_diss, at every sample (the balance H - H(0) = W_in - W_diss)."""
+
+    name = "dissipated"
+    schedule = "samples"
+
+    def active(self, spec) -> bool:
+        return spec.dissipation is not None
+
+    def variables(self, spec):
+        return (Variable("dissipated", ("realization", "time"), "1",
+                         "energy the dashpots took since t = 0, W_diss (normalized energy): "
+                         "H - H(0) = W_in - W_diss but for the splitting's error"),)
+
+    def shapes(self, spec, sched):
+        return {"dissipated": (sched.samples.size,)}
+
+    def record(self, obs, out, j):
+        out["dissipated"][j] = obs.dissipated

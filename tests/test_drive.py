@@ -1,0 +1,218 @@
+"""A driven wall (excitation.kind: drive, docs/MODEL.md §9) against exact results: the wall's
+motion, the energy balance H - H(0) = W_in at each method's order in dt, the evanescent
+response above the band, u_n ∝ (-e^(-kappa))^n with cosh kappa = m w^2 / (2K) - 1, a resumed
+run bit for bit, the wall forces, and every bad input in one line."""
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from conftest import small_spec
+from granular_cli import SpecError, run, spec_from_dict
+from granular_cli.numerics.integrators import wall_motion
+from granular_cli.numerics.measures import total_energy
+from granular_cli.numerics.stepper import Stepper
+from granular_cli.physics.initial import initial_state, make_chain
+from granular_cli.realization import StopRequested, run_realization
+from test_checkpoints import _StopAt
+
+DRIVE = {"kind": "drive", "amplitude": 0.1, "frequency": 0.5, "ramp": 20.0}
+HOMOGENEOUS = {"kind": "periodic", "pattern": [0], "kinds": [{"radius": 1.0}]}  # K' = 1/4, m = 1
+
+
+def test_the_wall_moves_as_a_ramped_sine():
+    d = np.array([0.3, 2.0, 10.0])  # a, w, T
+    for t in (0.0, 2.5, 7.0, 10.0, 13.0):
+        r, dr = ((math.sin(math.pi * t / 20) ** 2, math.pi / 20 * math.sin(math.pi * t / 10))
+                 if t < 10 else (1.0, 0.0))
+        u0, v0 = wall_motion(d, t)
+        assert u0 == pytest.approx(0.3 * r * math.sin(2 * t), abs=1e-15)
+        assert v0 == pytest.approx(0.3 * (dr * math.sin(2 * t) + 2 * r * math.cos(2 * t)),
+                                   abs=1e-15)
+    assert wall_motion(np.array([0.3, 2.0, 0.0]), 1.0) == pytest.approx(
+        (0.3 * math.sin(2.0), 0.6 * math.cos(2.0)))  # T = 0: no ramp
+
+
+@pytest.mark.parametrize("method, order", [("ABA2", 2), ("SABA2", 2), ("ABA864", 4),
+                                           ("YOSHIDA4", 4)])
+def test_the_energy_balance_holds_to_the_method_s_order(method, order):
+    """H(t) - H(0) - W_in(t) falls as dt^order: the stages at their times in the extended
+    phase space, the wall's work taken at each kick."""
+    c = make_chain(spec_from_dict(small_spec(**{"chain.N": 100})), 0)
+    errors = []
+    for dt in (0.1, 0.05):
+        u, p = np.zeros(c.N + 2), np.zeros(c.N + 2)
+        st = Stepper(c, method, dt, window=True, start=1)
+        st.drive(0.5, 0.8, 20.0)
+        st.advance(u, p, int(round(40 / dt)), 0)
+        assert u[0] == pytest.approx(wall_motion(np.array([0.5, 0.8, 20.0]), 40.0)[0])
+        errors.append(abs(total_energy(c, u, p) - st.work[0]))
+    assert st.work[0] > 0.01  # the wall did put energy in
+    assert 2 ** order * 0.85 < errors[0] / errors[1] < 2 ** order * 1.15, errors
+
+
+def test_above_the_band_the_response_decays_alternating():
+    """Homogeneous harmonic chain (K = 1/4, m = 1: band top 1), driven at w = 1.3 after a slow
+    ramp: u_n = a (-e^(-kappa))^n sin(w t), cosh kappa = m w^2 / (2K) - 1 = 2.38."""
+    s = spec_from_dict(small_spec(**{"model": "harmonic", "chain.N": 80,
+                                     "chain.beads": HOMOGENEOUS}))
+    c = make_chain(s, 0)
+    w, a = 1.3, 0.01
+    kappa = math.acosh(w * w / (2 * 0.25) - 1)
+    u, p = np.zeros(c.N + 2), np.zeros(c.N + 2)
+    st = Stepper(c, "ABA864", 0.02, window=False)
+    st.drive(a, w, 300.0)
+    steps = int(round(400.0 / 0.02))
+    st.advance(u, p, steps, 0)
+    t = steps * 0.02
+    assert abs(math.sin(w * t)) > 0.3  # not near a node of the sine
+    # beads 1..3 (deeper ones hold e^(-4 kappa) ~ 2e-3 of a: the ramp's leftover waves show)
+    np.testing.assert_allclose(u[1:4] / u[0:3], -math.exp(-kappa), rtol=5e-4)
+    assert u[0] == pytest.approx(a * math.sin(w * t), rel=1e-12)
+
+
+def test_a_driven_run_records_the_work_and_the_wall_forces_and_resumes_bit_for_bit(tmp_path):
+    base = {"model": "harmonic", "chain.N": 100, "ensemble.realizations": 1,
+            "excitation": DRIVE, "integration.method": "SABA2", "integration.t_max": 300.0}
+    s = spec_from_dict(small_spec(**base))
+    ref = run_realization(s, 0)
+    H, W = ref["energy"], ref["work_in"]
+    assert W[-1] > 1e-4 and np.all(np.abs(H - W) <= 1e-3 * np.maximum(np.abs(H), 1e-6))
+    assert np.nanmax(ref["energy_error"]) < 1e-3
+    # the right wall feels the chain once the front has crossed it (c = 0.5 sites / time)
+    assert np.abs(ref["wall_force_right"][-1]) > 0
+    from granular_cli.observe import make_schedule
+    sched = make_schedule(s)
+    times = sched.samples * sched.dt
+    np.testing.assert_allclose(ref["wall_position"],
+                               [wall_motion(np.array([0.1, 0.5, 20.0]), t)[0] for t in times],
+                               rtol=1e-12, atol=1e-16)
+    stop = _StopAt(k=40)
+    with pytest.raises(StopRequested):
+        run_realization(s, 0, resumable=stop)
+    assert float(stop.state["_work"]) > 0  # W_in goes into the saved state
+    again = run_realization(s, 0, resumable=_StopAt(state=stop.state))
+    for k in ("energy", "work_in", "wall_force_left", "wall_force_right", "m2"):
+        np.testing.assert_array_equal(again[k], ref[k], err_msg=k)
+    out = run(s, output=tmp_path / "d.nc", n_jobs=1, progress=False)
+    assert not out.warning_lines()  # the drive's wall is meant to have energy
+    with xr.open_dataset(out.path) as ds:
+        assert ds["wall_force_left"].attrs["units"] == "1" and "in units of F" in \
+            ds["wall_force_left"].attrs["long_name"]
+
+
+def test_the_wall_force_is_six_times_the_contact_s_normalized_force():
+    from granular_cli.observe.drive import contact_force
+
+    c = make_chain(spec_from_dict(small_spec(**{"model": "harmonic", "chain.N": 4})), 0)
+    u = np.array([0.2, -0.1, 0.0, 0.05, 0.3, 0.0])
+    assert contact_force(c, u, 1) == pytest.approx(6 * c.K[1] * 0.3, rel=1e-14)
+    assert contact_force(c, u, 5) == pytest.approx(6 * c.K[5] * 0.3, rel=1e-14)
+
+
+@pytest.mark.parametrize("over, message", [
+    ({"excitation": {"kind": "drive", "amplitude": 0.1}},
+     "kind drive needs excitation.frequency w > 0"),
+    ({"excitation": {**DRIVE, "site": 3}}, "excitation.site has no meaning there"),
+    ({"excitation": {**DRIVE, "energy": 1.0}}, "excitation.energy has no meaning there"),
+    ({"excitation": {**DRIVE, "ramp": -1.0}}, "excitation.ramp"),
+    ({"excitation": {"kind": "displacement", "ramp": 5.0}},
+     "excitation.ramp needs kind: drive (got kind displacement)"),
+    ({"excitation": DRIVE, "integration.method": "SABA2C"},
+     "SABA2C's corrector has no work term for a moving wall; allowed: SABA2, ABA2"),
+    ({"excitation": DRIVE, "integration.method": "SABA2", "observe": {"lyapunov": {}}},
+     "observe.lyapunov: the tangent map of a driven wall is not here yet"),
+])
+def test_bad_drives_are_one_line(over, message):
+    with pytest.raises(SpecError) as e:
+        spec_from_dict(small_spec(**{"integration.method": "SABA2", **over}))
+    assert message in str(e.value) and "\n" not in str(e.value), str(e.value)
+
+
+def test_a_spec_without_a_drive_keeps_its_text_and_hash():
+    s = spec_from_dict(small_spec())
+    assert "ramp" not in s.to_yaml() and "beads" not in s.to_yaml()
+
+
+# -- dissipation: dashpots across the closed contacts ------------------------------------------
+
+def _mode_chain(N=30, k=5):
+    s = spec_from_dict(small_spec(**{
+        "model": "harmonic", "chain.N": N, "chain.beads": HOMOGENEOUS,
+        "excitation": {"kind": "mode", "mode": k, "amplitude": 0.01}}))
+    return s, make_chain(s, 0)
+
+
+def test_a_dashpot_damps_a_mode_at_g_times_its_laplacian_eigenvalue():
+    """Homogeneous harmonic chain, mode k: stiffness and dashpots share the Laplacian L of the
+    contacts (fixed walls), so the mode stays one and E ∝ e^(-g lambda_k t), lambda_k =
+    2 - 2 cos(k pi / (N + 1)) its eigenvalue of L (unit weights)."""
+    s, c = _mode_chain()
+    u, p = initial_state(s, c)
+    E0, g = total_energy(c, u, p), 0.02
+    lam = 2 - 2 * math.cos(5 * math.pi / 31)
+    st = Stepper(c, "ABA864", 0.05, window=False)
+    st.damp(g, False)
+    t, E = [], []
+    for j in range(200):
+        st.advance(u, p, 20, 20 * j)
+        t.append(j + 1.0)
+        E.append(total_energy(c, u, p))
+    slope = np.polyfit(t, np.log(np.array(E) / E0), 1)[0]
+    assert slope == pytest.approx(-g * lam, rel=5e-3)
+    assert abs(E[-1] - E0 + st.work[1]) < 1e-10 * E0  # what they took is what H lost
+    with pytest.raises(ValueError, match="window=False"):
+        Stepper(c, "ABA2", 0.1, window=True, start=1).damp(g, False)
+
+
+def test_with_dashpots_the_trajectory_is_second_order_and_the_balance_the_method_s():
+    """Strang's splitting around each step: the state converges as dt^2 whatever the method;
+    the dashpots' substep keeps its energy identity exactly, so the balance
+    H - H(0) - W_in + W_diss is the method's own (ABA2: dt^2), the drive's work included."""
+    s, c = _mode_chain()
+
+    def final(dt, method, drive=False):
+        u, p = initial_state(s, c)
+        st = Stepper(c, method, dt, window=False)
+        st.damp(0.3, False)
+        if drive:
+            st.drive(0.01, 0.7, 5.0)
+        st.advance(u, p, int(round(20 / dt)), 0)
+        E0 = total_energy(c, *initial_state(s, c))
+        return u.copy(), abs(total_energy(c, u, p) - E0 - st.work[0] + st.work[1]), st.work
+
+    ref = final(0.0125, "ABA864")[0]
+    e = [np.abs(final(dt, "ABA864")[0] - ref).max() for dt in (0.1, 0.05)]
+    assert 3.4 < e[0] / e[1] < 4.6, e
+    b = [final(dt, "ABA2", drive=True)[1] for dt in (0.1, 0.05)]
+    assert 3.6 < b[0] / b[1] < 4.4, b
+    work = final(0.05, "ABA2", drive=True)[2]
+    assert work[0] > 0 and work[1] > 0
+
+
+def test_a_damped_run_records_what_the_dashpots_took(tmp_path):
+    s = spec_from_dict(small_spec(**{"model": "harmonic", "chain.N": 100,
+                                     "ensemble.realizations": 1, "integration.t_max": 100.0,
+                                     "integration.method": "SABA2",
+                                     "dissipation": {"kind": "dashpot", "gamma": 0.1}}))
+    out = run_realization(s, 0)
+    H, D = out["energy"], out["dissipated"]
+    c = make_chain(s, 0)
+    E0 = total_energy(c, *initial_state(s, c))
+    np.testing.assert_allclose(H + D, E0, rtol=1e-3)
+    assert D[-1] > 0.1 * E0 and np.all(np.diff(D) >= 0)
+    assert "work_in" not in out  # no drive
+
+
+@pytest.mark.parametrize("over, message", [
+    ({"dissipation": {"kind": "dashpot", "gamma": -1.0}}, "dissipation.gamma"),
+    ({"dissipation": {"kind": "viscous", "gamma": 1.0}}, "dissipation.kind"),
+    ({"dissipation": {"kind": "dashpot", "gamma": 0.1}, "observe": {"lyapunov": {}}},
+     "observe.lyapunov: the tangent map of the dashpots is not here yet"),
+])
+def test_bad_dissipation_is_one_line(over, message):
+    with pytest.raises(SpecError) as e:
+        spec_from_dict(small_spec(**{"integration.method": "SABA2", **over}))
+    assert message in str(e.value) and "\n" not in str(e.value), str(e.value)
