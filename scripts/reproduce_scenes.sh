@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The scenes beyond the paper (docs/SCENES.md), from configs/scenes/: runs, analysis, figures,
-# the tables.  (a) The paper's disorder split in two: radii (both parts), masses, contacts.
+# the tables.  (a) The paper's disorder split in two: radii (both parts), masses, contacts;
+# (b) a steel/aluminium dimer driven at its left wall, at a small and a large amplitude,
+# across the frequencies, beside its bands (granchain modes); (c) dashpots against spreading.
 #
-#   scripts/reproduce_scenes.sh           # the stated scale (about 30 minutes of one core):
+#   scripts/reproduce_scenes.sh           # the stated scale (about 40 minutes of one core):
 #                                         # runs in results/scenes/; analysis files, figures
 #                                         # and tables in docs/scenes/
 #   scripts/reproduce_scenes.sh --quick   # the pipeline in a few minutes: N = 2000, 8
@@ -17,7 +19,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 source scripts/lib_reproduce.sh
-only="split_radii,split_masses,split_contacts"
+only="split_radii,split_masses,split_contacts,dimer_drive_small,dimer_drive_large,dashpot,dashpot_none"
 parse_study_options "$@"
 set -- "${REST[@]}"
 if (( quick )); then
@@ -36,6 +38,11 @@ fi
 
 echo "== analyze"
 analyze_selected configs/scenes
+# the dimer's bands: granchain modes writes the modes file and its analysis (no run)
+if [[ ! -e "$A/dimer_modes_analysis.nc" ]] && (( runs )); then
+  granchain modes configs/scenes/dimer_modes.yaml -o "$RES/dimer_modes.nc" -q
+  cp "$RES/dimer_modes_analysis.nc" "$A/dimer_modes_analysis.nc"
+fi
 
 echo "== figures"
 for kind in displacement momentum; do
@@ -47,6 +54,14 @@ for kind in displacement momentum; do
   plot_existing beta "split_${kind}_beta.png" "${files[@]}"
   plot_existing amplitude "split_${kind}_amplitude.png" "${files[@]}"
 done
+
+mapfile -t SMALL < <(numeric_order "$A"/dimer_drive_small/*_analysis.nc)
+mapfile -t LARGE < <(numeric_order "$A"/dimer_drive_large/*_analysis.nc)
+plot_existing transmission dimer_transmission.png "${SMALL[@]}" "${LARGE[@]}" \
+  "$A/dimer_modes_analysis.nc"
+mapfile -t DAMPED < <(numeric_order "$A"/dashpot/*_analysis.nc)
+plot_existing beta dashpot_beta.png "$A/dashpot_none_analysis.nc" "${DAMPED[@]}"
+plot_existing participation dashpot_participation.png "$A/dashpot_none_analysis.nc" "${DAMPED[@]}"
 
 echo "== tables"
 cat "$A"/*.summary.txt > "$DOC/summary.txt" 2>/dev/null || true

@@ -223,7 +223,8 @@ def test_analyze_then_plot_every_kind(tmp_path):
         # t/4 = 12.5, 25 < 100: no tail beyond the core yet, eta is NaN; eta_inner from 10
         assert np.all(np.isnan(a["eta"])) and np.all(np.isfinite(a["eta_inner"]))
         assert a["gap_probability"].max() > 0
-    for kind in (k for k in KINDS if k != "spectrum"):  # spectrum: of a modes file (test_modes)
+    # spectrum: of a modes file (test_modes); transmission: of driven runs (test_drive)
+    for kind in (k for k in KINDS if k not in ("spectrum", "transmission")):
         out = tmp_path / f"{kind}.png"
         res = r.invoke(main, ["plot", str(an), "-k", kind, "-o", str(out)])
         assert res.exit_code == 0, (kind, res.output)

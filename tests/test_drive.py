@@ -216,3 +216,57 @@ def test_bad_dissipation_is_one_line(over, message):
     with pytest.raises(SpecError) as e:
         spec_from_dict(small_spec(**{"integration.method": "SABA2", **over}))
     assert message in str(e.value) and "\n" not in str(e.value), str(e.value)
+
+
+# -- what experiments measure: the transmission -------------------------------------------
+
+def test_the_transmission_is_the_rms_of_each_wall_s_late_force():
+    from granular_cli.analysis.context import AnalysisParams, Reduction
+    from granular_cli.analysis.scene import reduce_transmission
+
+    t = np.linspace(500, 1000, 801)
+    right = np.stack([0.3 * np.sin(0.8 * t), 0.5 * np.sin(0.8 * t)])  # RMS 0.3/√2, 0.5/√2
+    left = np.stack([2.0 * np.sin(0.8 * t + 1), 2.0 * np.sin(0.8 * t + 1)])
+    ds = xr.Dataset({"late_force_right": (("realization", "force_time"), right),
+                     "late_force_left": (("realization", "force_time"), left)})
+    out, _, attrs = reduce_transmission(Reduction(ds, AnalysisParams(), "x", 10, 2,
+                                                  np.array([1.0]), 2))
+    np.testing.assert_allclose(out["force_rms_right"][1], np.array([0.3, 0.5]) / math.sqrt(2),
+                               rtol=2e-3)
+    assert attrs["force_rms_right_mean"] == pytest.approx(0.4 / math.sqrt(2), rel=2e-3)
+    assert attrs["force_rms_right_se"] == pytest.approx(0.1 / math.sqrt(2), rel=2e-2)
+    assert attrs["transmission"] == pytest.approx(0.2, rel=2e-3)  # 0.4 / 2
+
+
+def test_the_transmission_plot_draws_each_frequency_and_the_gaps():
+    from granular_cli.plots import KINDS
+
+    runs = [xr.Dataset(attrs={"excitation_frequency": w, "force_rms_right_mean": f,
+                              "force_rms_right_se": 0.0, "label": "x",
+                              "spec": "excitation: {amplitude: 0.01}"})
+            for w, f in ((0.3, 1e-2), (0.7, 1e-5), (1.1, 3e-3))]
+    modes = xr.Dataset({"gap_low_mean": ("band_gap", [0.576]),
+                        "gap_high_mean": ("band_gap", [0.992])})
+    fig = KINDS["transmission"](runs + [modes])
+    ax = fig.axes[0]
+    line = ax.containers[0].lines[0]
+    np.testing.assert_allclose(line.get_xdata(), [0.3, 0.7, 1.1])
+    np.testing.assert_allclose(line.get_ydata(), [1e-2, 1e-5, 3e-3])
+    spans = [p for p in ax.patches if p.get_label().startswith("gap of the linear chain")]
+    assert len(spans) == 1
+    x0, x1 = spans[0].get_x(), spans[0].get_x() + spans[0].get_width()
+    assert (x0, x1) == pytest.approx((0.576, 0.992))
+
+
+def test_status_times_a_drive_and_dashpots(tmp_path):
+    import yaml
+    from click.testing import CliRunner
+
+    from granular_cli.cli import main
+
+    for over in ({"excitation": DRIVE, "integration.method": "SABA2"},
+                 {"dissipation": {"kind": "dashpot", "gamma": 0.1}}):
+        f = tmp_path / "s.yaml"
+        f.write_text(yaml.safe_dump(small_spec(**over)))
+        res = CliRunner().invoke(main, ["status", str(f), "-j", "1"])
+        assert res.exit_code == 0 and "compute: about" in res.output, res.output

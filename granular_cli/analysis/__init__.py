@@ -11,6 +11,7 @@ gaps       the gap probabilities
 chaos      Lambda, its slope, the chaos criterion and onset; the DVD
 modes      mode space: <xi> and the equipartition time, the modal energy shares; the
            analysis of a modes file (density of states, <P_k>, <l_k> against frequency)
+scene      a driven wall's transmission (the walls' RMS forces), the energy dashpots leave
 paired     beta_a - beta_b of two runs of the same chains (compare_paired)
 summary    the summary table and the run label
 context    the parameters and the reducers' context (Reduction)
@@ -31,6 +32,7 @@ from .fronts import (FRONT_PULSE_FRACTION, FRONT_THRESHOLD, FRONT_WIDTH, fronts,
                      is_pulse_front, leading_pulse, pulse_width, reduce_velocities,
                      velocity_front)
 from .gaps import GAP_NEAR, reduce_gaps  # noqa: F401
+from .scene import reduce_dissipated, reduce_transmission  # noqa: F401
 from .chaos import (CHAOS_MIN_SAMPLES, CHAOS_SLOPE, DVD_MAP_MARGIN, chaos_onset,  # noqa: F401
                     decade_judged, decade_slopes, reduce_dvd, reduce_lyapunov)
 from .modes import (EQUIPARTITION_TOLERANCE, XI_EQUIPARTITION, analyze_modes,  # noqa: F401

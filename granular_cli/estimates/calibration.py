@@ -246,6 +246,12 @@ def measure(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
     chain = make_chain(cal, 0)
     u, p = initial_state(cal, chain)
     st = Stepper(chain, spec.integration.method, spec.integration.dt, window=False)
+    ex = cal.excitation
+    if ex.kind == "drive":  # the wall moves, and the observers time a chain that moves
+        st.drive(ex.amplitude, ex.frequency, ex.ramp or 0.0)
+        u[1] = ex.amplitude
+    if cal.dissipation is not None:  # the dashpots' substeps are part of every step
+        st.damp(cal.dissipation.gamma, cal.law.contacts_open)
     tangent = observe.initial_tangent(observe.active(cal), cal, chain, 0)
     if tangent is not None:  # tangent dynamics: time the steps with it
         st.follow(tangent)

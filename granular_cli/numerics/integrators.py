@@ -273,7 +273,7 @@ def _run(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev, drive, 
     win, check_every, reach = window
     watch_lo, first_open, step0 = watch
     driven = drive.size > 0
-    times = _stage_times(kinds, coefs)
+    times = _stage_times(kinds, coefs) if driven else coefs  # (unused without a drive)
     t = step0 * tau
     delta = chain.delta
     if n_steps <= 0:

@@ -13,7 +13,7 @@ from typing import Optional
 
 from ..ensemble.schedule import Schedule, log_sample_steps
 from .base import Observable, Observation, Variable  # noqa: F401 (the interface)
-from .drive import Dissipated, DrivenWall
+from .drive import Dissipated, DrivenWall, WallForces
 from .dvd import DeviationDistribution
 from .excitation import ExcitationAmplitude, ExcitedMode, ExcitedSite
 from .gaps import Gaps
@@ -30,7 +30,7 @@ from .walls import Walls, reached as reached_wall
 #: the observables, in the order their variables appear in the run file
 ROWS = (Series(), Radii(), ChainBeads(), Walls(), Profiles(), Gaps(), Spacetime(), Velocities(), Lyapunov(),
         DeviationDistribution(), ExcitedMode(), ExcitedSite(), ExcitationAmplitude(), ModeEnergy(),
-        ModeEntropy(), DrivenWall(), Dissipated())
+        ModeEntropy(), DrivenWall(), WallForces(), Dissipated())
 
 
 def sections() -> dict:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Observable, Variable
+from .base import IN_TIME, NORMALIZED_TIME, Observable, Variable
 
 #: the wall forces' unit: F, the static force (the normalized force unit m~ omega~_c^2 delta~
 #: is 6 F, docs/MODEL.md §2, so a force of c normalized is 6 c in units of F)
@@ -79,3 +79,56 @@ class Dissipated(Observable):
 
     def record(self, obs, out, j):
         out["dissipated"][j] = obs.dissipated
+
+    @property
+    def reducers(self):
+        from ..analysis.scene import reduce_dissipated
+        return (reduce_dissipated,)
+
+
+#: the late wall forces are sampled this many times per drive period ...
+SAMPLES_PER_PERIOD = 16
+#: ... at most this many times (the stride grows for long runs)
+MAX_FORCE_SAMPLES = 4096
+
+
+class WallForces(Observable):
+    """With a drive: both wall forces over the run's second half at SAMPLES_PER_PERIOD steps
+    per drive period (at most MAX_FORCE_SAMPLES), for the transmission (the right wall's RMS
+    force against the drive's frequency); the ramp should end before t_max / 2."""
+
+    name = "wall_forces"
+    schedule = "wall_forces"
+
+    def active(self, spec) -> bool:
+        return spec.excitation.kind == "drive"
+
+    def schedule_steps(self, spec, dt, n_steps):
+        period = 2.0 * np.pi / spec.excitation.frequency
+        stride = max(1, int(round(period / (SAMPLES_PER_PERIOD * dt))))
+        start = n_steps // 2
+        stride = max(stride, -(-(n_steps - start) // MAX_FORCE_SAMPLES))
+        return np.arange(n_steps, start - 1, -stride)[::-1]
+
+    def variables(self, spec):
+        d = ("realization", "force_time")
+        return (Variable("late_force_left", d, FORCE, "force of contact 1 on the driven wall, "
+                         "less F, in units of F, over the run's second half"),
+                Variable("late_force_right", d, FORCE, "force of contact N+1 on the fixed right "
+                         "wall, less F, in units of F, over the run's second half"))
+
+    def shapes(self, spec, sched):
+        return {v.name: (sched.wall_forces.size,) for v in self.variables(spec)}
+
+    def record(self, obs, out, j):
+        out["late_force_left"][j] = contact_force(obs.chain, obs.u, 1)
+        out["late_force_right"][j] = contact_force(obs.chain, obs.u, obs.chain.N + 1)
+
+    def coords(self, spec, sched, present):
+        return {"force_time": ("force_time", sched.wall_forces * sched.dt,
+                               "time of the late wall forces" + IN_TIME, NORMALIZED_TIME)}
+
+    @property
+    def reducers(self):
+        from ..analysis.scene import reduce_transmission
+        return (reduce_transmission,)

@@ -26,7 +26,7 @@ from .chaos import plot_dvd, plot_lyapunov
 from .maps import plot_gaps, plot_profile, plot_spacetime, plot_velocity
 from .modes import plot_equipartition, plot_mode_energy, plot_spectrum
 from .spreading import (plot_amplitude, plot_beta, plot_center, plot_m2,  # noqa: F401
-                        plot_participation, plot_pstar, pstar_groups)
+                        plot_participation, plot_pstar, plot_transmission, pstar_groups)
 
 
 _KINDS: dict[str, Callable] = {
@@ -45,6 +45,7 @@ _KINDS: dict[str, Callable] = {
     "spectrum": plot_spectrum,
     "equipartition": plot_equipartition,
     "mode_energy": plot_mode_energy,
+    "transmission": plot_transmission,
 }
 
 

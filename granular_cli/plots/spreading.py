@@ -219,3 +219,37 @@ def plot_pstar(analyses):
     if len(groups) > 1:
         fig.legend(loc="outside lower center", title="lines set apart sideways to stay visible")
     return fig
+
+
+def plot_transmission(analyses):
+    """The right wall's RMS force against the drive's frequency (a sweep of driven runs), one
+    line per combination of the other parameters (e.g. the drive's amplitude), with its
+    standard error over realizations; where a modes analysis of the same chain is among the
+    files (granchain modes of a periodic chain), its gaps shaded: the linear chain's bands."""
+    plt = _plt()
+    runs = [a for a in analyses if "force_rms_right_mean" in a.attrs]
+    if not runs:
+        from .base import PlotError
+
+        raise PlotError("plot kind 'transmission' needs the analysis of driven runs "
+                        "(excitation.kind: drive), one per frequency")
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
+    for i, (label, group) in enumerate(pstar_groups(runs, "excitation.frequency",
+                                                    ignore=("integration.", "ensemble."))):
+        w = np.array([float(a.attrs["excitation_frequency"]) for a in group])
+        f = np.array([float(a.attrs["force_rms_right_mean"]) for a in group])
+        se = np.array([float(a.attrs.get("force_rms_right_se", np.nan)) for a in group])
+        o = np.argsort(w)
+        ax.errorbar(w[o], f[o], yerr=np.nan_to_num(se[o]), marker=_MARKERS[i % len(_MARKERS)],
+                    ms=4, capsize=3, label=label or "right wall")
+    gaps = [a for a in analyses if "gap_low_mean" in a]
+    for j, a in enumerate(gaps[:1]):  # one chain's bands
+        for lo, hi in zip(a["gap_low_mean"].values, a["gap_high_mean"].values):
+            ax.axvspan(lo, hi, color="0.85", zorder=0,
+                       label="gap of the linear chain (granchain modes)" if j == 0 else None)
+            j += 1
+    ax.set_yscale("log")
+    ax.set_xlabel(r"drive frequency $w / \omega_c$")
+    ax.set_ylabel(r"right wall's RMS force $/ F$")
+    run_legend(ax, ax.get_legend_handles_labels()[0])
+    return fig
