@@ -206,14 +206,17 @@ def test_a_run_of_a_dimer_records_its_masses_and_contacts(tmp_path):
         assert ds["chain_contact"].values.tolist() == list(range(1, 62))
 
 
-def test_modes_of_a_dimer_give_its_gap_and_record_its_beads(tmp_path):
+@pytest.mark.parametrize("N", [60, 200])
+def test_modes_of_a_dimer_give_its_gap_and_record_its_beads(tmp_path, N):
     """granchain modes on a periodic chain: the file records masses and contacts, and its
     analysis the gap between the acoustic top sqrt(2K/m_h) and the optical bottom
     sqrt(2K/m_l), with the one surface mode in it."""
     from granular_cli.analysis.modes import GAP_SPACING_FACTOR, MIN_BAND_MODES, band_gaps
 
-    assert (GAP_SPACING_FACTOR, MIN_BAND_MODES) == (8.0, 3)
-    d = small_spec(**{"model": "harmonic", "chain.N": 200, "ensemble.realizations": 2,
+    from granular_cli.analysis.modes import LOCALIZED_FRACTION
+
+    assert (GAP_SPACING_FACTOR, MIN_BAND_MODES, LOCALIZED_FRACTION) == (8.0, 3, 0.1)
+    d = small_spec(**{"model": "harmonic", "chain.N": N, "ensemble.realizations": 2,
                       "chain.beads": {"kind": "periodic", "pattern": [0, 1],
                                       "kinds": [STEEL, ALUMINIUM]}})
     (tmp_path / "m.yaml").write_text(yaml.safe_dump(d))
@@ -228,10 +231,16 @@ def test_modes_of_a_dimer_give_its_gap_and_record_its_beads(tmp_path):
         assert ds.attrs["beads"] == "periodic"
     with xr.open_dataset(tmp_path / "m_analysis.nc") as a:
         assert a["gap_low_mean"].size == 1  # one gap: the surface mode is no band
-        assert float(a["gap_low_mean"][0]) == pytest.approx(math.sqrt(2 * K), rel=1e-3)
-        assert float(a["gap_high_mean"][0]) == pytest.approx(math.sqrt(2 * K / ml), rel=1e-3)
+        rel = 3e-3 if N == 60 else 1e-3  # a band's edge approached as (pi / N)^2
+        assert float(a["gap_low_mean"][0]) == pytest.approx(math.sqrt(2 * K), rel=rel)
+        assert float(a["gap_high_mean"][0]) == pytest.approx(math.sqrt(2 * K / ml), rel=rel)
         assert a["gap_modes"].values.tolist() == [1, 1]
     # band_gaps by hand: bands [1, 1.1, 1.2], [3.3, 3.4, 3.5] (spacings 0.1, the median), a
     # lone 2.2 between them (1.0 and 1.1 from its neighbours: over 8 medians)
     assert band_gaps(np.array([1.0, 1.1, 1.2, 2.2, 3.3, 3.4, 3.5])) == ([(1.2, 3.3)], 1)
     assert band_gaps(np.array([1.0, 1.1, 1.2, 1.3, 1.4])) == ([], 0)  # one band, no gap
+    # a localized mode (P < 0.1 N) beside a band's edge is set aside: 1.3 next to 1.2 (a
+    # spacing no larger than the band's) is a gap mode, not the band's top
+    w = np.array([1.0, 1.1, 1.2, 1.3, 3.3, 3.4, 3.5, 3.6, 3.7, 3.8])
+    P = np.array([7.0, 7.0, 7.0, 0.5, 7.0, 7.0, 7.0, 7.0, 7.0, 7.0])
+    assert band_gaps(w) == ([(1.3, 3.3)], 0) and band_gaps(w, P) == ([(1.2, 3.3)], 1)

@@ -270,3 +270,16 @@ def test_status_times_a_drive_and_dashpots(tmp_path):
         f.write_text(yaml.safe_dump(small_spec(**over)))
         res = CliRunner().invoke(main, ["status", str(f), "-j", "1"])
         assert res.exit_code == 0 and "compute: about" in res.output, res.output
+
+
+def test_the_run_label_names_the_drive_and_the_dashpots():
+    from granular_cli.analysis.summary import run_label
+
+    drive = spec_from_dict(small_spec(**{"excitation": DRIVE, "integration.method": "SABA2"}))
+    damped = spec_from_dict(small_spec(**{"dissipation": {"kind": "dashpot", "gamma": 0.01}}))
+    base = {"model": "hertz", "alpha": 2.0, "precompression": 1}
+    assert run_label({**base, "excitation": "drive", "amplitude": 0.1,
+                      "excitation_frequency": 0.5, "spec": drive.to_yaml()}) == \
+        "Hertz α=2 drive w=0.5 a=0.1"
+    assert run_label({**base, "excitation": "displacement", "amplitude": 1.0,
+                      "spec": damped.to_yaml()}) == "Hertz α=2 u=1 g=0.01"

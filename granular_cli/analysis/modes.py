@@ -145,22 +145,33 @@ GAP_SPACING_FACTOR = 8.0
 MIN_BAND_MODES = 3
 
 
-def band_gaps(w: np.ndarray) -> tuple[list, int]:
+#: a mode whose participation number is below this fraction of N is localized (a surface or
+#: defect mode): in a periodic chain it belongs to no band (the bands' modes are extended,
+#: P ~ 2N/3)
+LOCALIZED_FRACTION = 0.1
+
+
+def band_gaps(w: np.ndarray, P: Optional[np.ndarray] = None) -> tuple[list, int]:
     """([(top of a band, bottom of the next), ...], how many modes lie in those gaps) of one
     realization's frequencies: the bands are the runs of at least MIN_BAND_MODES frequencies
-    whose consecutive spacings stay within GAP_SPACING_FACTOR median spacings."""
-    w = np.sort(np.asarray(w, dtype=np.float64))
-    d = np.diff(w)
+    whose consecutive spacings stay within GAP_SPACING_FACTOR median spacings.  With the
+    modes' participation numbers ``P``, the localized ones (P < LOCALIZED_FRACTION N) are set
+    aside first: a surface mode next to a band's edge is no part of it."""
+    w = np.asarray(w, dtype=np.float64)
+    lone = np.zeros(w.size, bool) if P is None else np.asarray(P) < LOCALIZED_FRACTION * w.size
+    band_w = np.sort(w[~lone])
+    d = np.diff(band_w)
     cut = np.flatnonzero(d > GAP_SPACING_FACTOR * np.median(d))
-    runs = np.split(w, cut + 1)
+    runs = np.split(band_w, cut + 1)
     bands = [r for r in runs if r.size >= MIN_BAND_MODES]
     gaps = [(float(a[-1]), float(b[0])) for a, b in zip(bands[:-1], bands[1:])]
-    return gaps, int(sum(r.size for r in runs if r.size < MIN_BAND_MODES))
+    inside = [x for r in runs if r.size < MIN_BAND_MODES for x in r] + list(w[lone])
+    return gaps, int(sum(any(lo < x < hi for lo, hi in gaps) for x in inside))
 
 
-def _gap_variables(w: np.ndarray) -> dict:
+def _gap_variables(w: np.ndarray, P: np.ndarray) -> dict:
     """A periodic chain's gaps (band_gaps) in each realization, NaN-padded, and their means."""
-    found = [band_gaps(row) for row in w]
+    found = [band_gaps(row, p) for row, p in zip(w, P)]
     G = max(len(g) for g, _ in found)
     low, high = np.full((len(found), G), np.nan), np.full((len(found), G), np.nan)
     for r, (gaps, _) in enumerate(found):
@@ -215,7 +226,7 @@ def analyze_modes(ds: xr.Dataset, params: Optional[AnalysisParams] = None,
                          ("localization_length", ell, "<l_k>, in sites")):
         out[f"{key}_mean"] = (("mode",), v.mean(axis=0), var_attrs(f"{what} over realizations"))
     if ds.attrs.get("beads") == "periodic":  # bands and gaps (docs/MODES.md)
-        out.update(_gap_variables(w))
+        out.update(_gap_variables(w, P))
     coords = {"frequency_bin": ("frequency_bin", 0.5 * (edges[1:] + edges[:-1]), var_attrs(
                   "centre of the frequency bin, normalized frequency omega / omega_c")),
               "mode": ("mode", np.arange(1, N + 1), var_attrs("normal mode index k"))}

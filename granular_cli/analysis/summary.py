@@ -35,6 +35,9 @@ def run_label(attrs: dict) -> str:
         kind = attrs.get("excitation")
         parts.append(f"{'mode' + which if kind == 'mode' else kind} "
                      f"E={float(attrs['energy']):g}")
+    elif attrs.get("excitation") == "drive":  # the left wall: u_0 = a r(t) sin(w t)
+        parts.append(f"drive w={float(attrs.get('excitation_frequency', float('nan'))):g} "
+                     f"a={amp:g}")
     elif attrs.get("excitation") == "mode":  # one normal mode, largest displacement a
         parts.append(f"mode{which}" if linear else f"mode{which} a={amp:g}")
     elif not linear:
@@ -45,7 +48,23 @@ def run_label(attrs: dict) -> str:
         parts.append(f"{attrs['overlap']} band share")
     if not int(attrs.get("precompression", 1)):
         parts.append("F=0")
+    scene = _scene(attrs)
+    if scene:
+        parts.append(scene)
     return " ".join(parts)
+
+
+def _scene(attrs: dict) -> str:
+    """What acts on the chain besides its contacts, from the run's spec: dashpots "g=0.01"
+    (dissipation.gamma); "" where nothing does (or the spec is not there to tell)."""
+    import yaml
+
+    try:
+        spec = yaml.safe_load(attrs.get("spec", "")) or {}
+    except yaml.YAMLError:
+        return ""
+    g = (spec.get("dissipation") or {}).get("gamma") if isinstance(spec, dict) else None
+    return f"g={g:g}" if g is not None else ""
 
 
 def _narrow_eta_times(a: xr.Dataset) -> dict:
