@@ -248,3 +248,13 @@ def test_the_thresholds_the_docs_state_are_the_code_s():
     for code, name in ((0, "EXIT_OK"), (2, "EXIT_BAD_INPUT"), (3, "EXIT_RUN_FAILED"),
                        (4, "EXIT_BUSY"), (5, "EXIT_INTERRUPTED"), (6, "EXIT_STORAGE")):
         assert getattr(names, name) == code and f"| {code} |" in guide, name
+
+
+def test_the_scene_constants_the_guide_states_are_the_code_s():
+    from granular_cli.interface.chain_spec import BEAD_KINDS
+    from granular_cli.observe.drive import MAX_FORCE_SAMPLES, SAMPLES_PER_PERIOD
+
+    guide = " ".join(GUIDE.read_text().split())
+    assert "16 samples per drive period (at most 4096)" in guide
+    assert (SAMPLES_PER_PERIOD, MAX_FORCE_SAMPLES) == (16, 4096)
+    assert "| `chain.beads.kind` | (absent: radii) | " + ", ".join(BEAD_KINDS) + " |" in guide

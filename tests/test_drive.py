@@ -283,3 +283,17 @@ def test_the_run_label_names_the_drive_and_the_dashpots():
         "Hertz α=2 drive w=0.5 a=0.1"
     assert run_label({**base, "excitation": "displacement", "amplitude": 1.0,
                       "spec": damped.to_yaml()}) == "Hertz α=2 u=1 g=0.01"
+
+
+def test_the_late_forces_are_sampled_sixteen_times_a_period_over_the_second_half():
+    from granular_cli.observe import make_schedule
+
+    s = spec_from_dict(small_spec(**{"excitation": DRIVE, "integration.method": "SABA2",
+                                     "integration.dt": 0.05, "integration.t_max": 400.0}))
+    steps = make_schedule(s).wall_forces
+    period_steps = 2 * math.pi / 0.5 / 0.05  # 251.3 steps a period: 16 samples, 16 apart
+    assert np.all(np.diff(steps) == round(period_steps / 16)) and steps[-1] == 8000
+    assert steps[0] >= 4000 and steps[0] - 16 < 4000  # from t_max / 2 on
+    long = spec_from_dict(small_spec(**{"excitation": DRIVE, "integration.method": "SABA2",
+                                        "integration.dt": 0.05, "integration.t_max": 1e5}))
+    assert make_schedule(long).wall_forces.size <= 4097  # at most 4096 intervals
