@@ -454,6 +454,8 @@ MUTATIONS = [
      "dashpots: the driven wall's velocity with the wrong sign"),
     (R, "err = abs(H - self.E0 - W + D) / scale", "err = abs(H - self.E0 - W - D) / scale",
      "balance: the dissipated energy added, not subtracted"),
+    (ST, "self.window[1] = max(int(self.window[1]), min(self.chain.N, 1 + margin))",
+     "self.window[1] = self.window[1]", "drive: the window left at bead 1 before its first check"),
     (OX, "            a = u[spec.site]", "            a = u[spec.site + 1]",
      "excitation_amplitude of a displacement read beside n0"),
 ]

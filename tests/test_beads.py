@@ -176,6 +176,16 @@ def test_bad_beads_are_one_line_naming_the_key(beads, over, message):
     assert message in line and "\n" not in line, line
 
 
+def test_an_empty_field_of_a_bead_file_is_the_chain_s_own_and_any_header_is_skipped(tmp_path):
+    from granular_cli.interface.chain_spec import read_bead_file
+
+    f = tmp_path / "b.csv"
+    f.write_text("radius, rho, E, nu\n0.01,,70e9,0.33\n0.02 2000\n")
+    assert read_bead_file(str(f)) == [(0.01, None, 70e9, 0.33), (0.02, 2000.0, None, None)]
+    c = make_chain(spec({"kind": "file", "path": str(f)}, **{"chain.N": 2}), 0)
+    np.testing.assert_allclose(1 / c.invm[1:-1], [1.0, 8 * 2000 / 8000], rtol=1e-14)
+
+
 def test_a_file_with_a_bad_row_or_count_is_one_line(tmp_path):
     f = tmp_path / "b.csv"
     f.write_text("0.01\n0.01\nabc\n")

@@ -297,3 +297,21 @@ def test_the_late_forces_are_sampled_sixteen_times_a_period_over_the_second_half
     long = spec_from_dict(small_spec(**{"excitation": DRIVE, "integration.method": "SABA2",
                                         "integration.dt": 0.05, "integration.t_max": 1e5}))
     assert make_schedule(long).wall_forces.size <= 4097  # at most 4096 intervals
+
+
+@pytest.mark.parametrize("method", ["ABA2", "ABA864"])
+def test_a_driven_chain_with_the_window_is_the_whole_chain_bit_for_bit(method):
+    """The chain starts at rest and the wall pushes bead 1: the window must hold what the push
+    reaches before its first check."""
+    c = make_chain(spec_from_dict(small_spec(**{"chain.N": 100})), 0)
+    out = []
+    for window in (True, False):
+        u, p = np.zeros(c.N + 2), np.zeros(c.N + 2)
+        st = Stepper(c, method, 0.1, window=window, start=1 if window else None)
+        st.drive(0.5, 0.8, 0.0)
+        for k in range(5):
+            st.advance(u, p, 8, 8 * k)
+        out.append((u.copy(), p.copy(), st.work.copy()))
+    for a, b in zip(*out):
+        np.testing.assert_array_equal(a, b)
+    assert np.count_nonzero(out[0][0][1:-1]) > 30  # the push got well into the chain

@@ -124,8 +124,9 @@ class BeadsSpec(Section):
 
 def read_bead_file(path: str) -> list[tuple]:
     """The rows of a bead file: one bead a line, comma- or space-separated, columns
-    FILE_COLUMNS (radius_m required; a missing or empty column: the chain's own); blank lines
-    and lines starting with '#' skipped, and a first line of column names.  ValueError (one
+    FILE_COLUMNS (radius_m required; a missing column, or an empty field between commas: the
+    chain's own); blank lines and lines starting with '#' skipped, and a first line of column
+    names (whatever they are called).  ValueError (one
     line, naming the row) where a row does not parse."""
     p = Path(path)
     try:
@@ -133,30 +134,42 @@ def read_bead_file(path: str) -> list[tuple]:
     except OSError as exc:
         raise ValueError(f"chain.beads.path '{path}' cannot be read "
                          f"({exc.strerror or exc})") from None
-    rows = []
+    rows, header_seen = [], False
     for number, line in enumerate(text.splitlines(), start=1):
         s = line.strip()
         if not s or s.startswith("#"):
             continue
-        fields = [f.strip() for f in s.replace(",", " ").split()]
-        if not rows and fields[0] == FILE_COLUMNS[0]:
-            continue  # the header
+        # comma-separated: an empty field is a missing column; else whitespace-separated
+        fields = [f.strip() for f in s.split(",")] if "," in s else s.split()
         try:
-            values = [float(f) for f in fields]
+            values = [None if f == "" else float(f) for f in fields]
         except ValueError:
+            if not rows and not header_seen and not any(_number(f) for f in fields):
+                header_seen = True  # a first line of column names
+                continue
             raise ValueError(f"chain.beads.path '{path}' row {number}: not numbers "
                              f"({s!r}); columns: {', '.join(FILE_COLUMNS)}") from None
-        if not 1 <= len(values) <= len(FILE_COLUMNS):
+        if not 1 <= len(values) <= len(FILE_COLUMNS) or values[0] is None:
             raise ValueError(f"chain.beads.path '{path}' row {number}: {len(values)} columns; "
-                             f"give 1 to {len(FILE_COLUMNS)}: {', '.join(FILE_COLUMNS)}")
-        ok = (values[0] > 0 and all(v > 0 for v in values[1:3])
-              and (len(values) < 4 or 0 <= values[3] < 0.5))
-        if not ok or not all(math.isfinite(v) for v in values):
+                             f"give 1 to {len(FILE_COLUMNS)} (radius_m first): "
+                             f"{', '.join(FILE_COLUMNS)}")
+        given = [v for v in values if v is not None]
+        ok = (values[0] > 0 and all(v > 0 for v in values[1:3] if v is not None)
+              and (len(values) < 4 or values[3] is None or 0 <= values[3] < 0.5))
+        if not ok or not all(math.isfinite(v) for v in given):
             raise ValueError(f"chain.beads.path '{path}' row {number}: radius, density and "
                              f"modulus must be > 0 and the Poisson ratio in [0, 0.5) "
                              f"(got {s!r})")
         rows.append(tuple(values) + (None,) * (len(FILE_COLUMNS) - len(values)))
     return rows
+
+
+def _number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def file_sha256(path: str) -> str:

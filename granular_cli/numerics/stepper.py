@@ -77,8 +77,11 @@ class Stepper:
         the wall pushes."""
         self._drive = np.array([a, w, ramp], dtype=np.float64)
         self._scene = (self._drive, self._damping, self.work)
-        if self.windowed:
+        if self.windowed:  # the wall pushes bead 1: before the first window check (at rest,
+            # nothing moves yet) the window must already hold what the push reaches
+            margin = self._reach * (self._check + 1) + 2
             self.window[0] = 1
+            self.window[1] = max(int(self.window[1]), min(self.chain.N, 1 + margin))
 
     def damp(self, g: float, opens: bool) -> None:
         """Dashpots g (v_{n-1} - v_n) across every closed contact from now on
@@ -114,7 +117,8 @@ class Stepper:
             self.window[1] = max(self.window[1], moving[-1])
 
     def advance(self, u: np.ndarray, p: np.ndarray, n_steps: int, step0: int = 0) -> None:
-        """n_steps steps; step0 = the steps done before (it only numbers the gap watch's).
+        """n_steps steps; step0 = the steps done before (it numbers the gap watch's and, with a
+        drive, sets the stages' times: a caller that leaves it 0 restarts the wall at t = 0).
         A followed deviation vector is renormalized afterwards if its norm left the safe
         range (Tangent.keep_safe)."""
         w = self.tangent

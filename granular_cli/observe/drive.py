@@ -43,8 +43,9 @@ class DrivenWall(Observable):
                          "error"),
                 Variable("wall_position", d, "1", "the driven (left) wall's displacement u_0, "
                          "normalized (delta~)"),
-                Variable("wall_force_left", d, FORCE, "force of contact 1 on the driven wall, "
-                         "less the static F, in units of F (compression positive)"),
+                Variable("wall_force_left", d, FORCE, "elastic force of contact 1 on the driven "
+                         "wall, less the static F, in units of F (compression positive; with "
+                         "dashpots their force comes on top)"),
                 Variable("wall_force_right", d, FORCE, "force of contact N+1 on the fixed right "
                          "wall, less the static F, in units of F (compression positive): what "
                          "a force sensor there measures"))
