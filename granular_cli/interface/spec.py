@@ -251,13 +251,12 @@ class RunSpec(_Section):
             if ov is not None:
                 beads.check_overlap()
         if self.excitation.kind == "drive":
-            from ..numerics.methods import CORRECTOR, METHODS
+            from ..numerics.methods import TANGENT_METHODS  # those without a corrector
 
-            if CORRECTOR in METHODS[self.integration.method].kinds:
+            if self.integration.method not in TANGENT_METHODS:
                 raise ValueError(f"excitation.kind drive: integration.method "
                                  f"{self.integration.method}'s corrector has no work term for "
-                                 f"a moving wall; allowed: "
-                                 f"{', '.join(n for n, m in METHODS.items() if CORRECTOR not in m.kinds)}")
+                                 f"a moving wall; allowed: {', '.join(TANGENT_METHODS)}")
         self.law.form_for(self.chain.precompression)  # a law that needs F > 0 says why
         if not self.law.conservative:  # the energy checks compare H with H(0)
             raise ValueError(f"model: '{self.model}' does not conserve the energy, and the "

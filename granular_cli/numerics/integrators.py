@@ -167,6 +167,13 @@ def _stage_times(kinds, coefs):
     return out
 
 
+@njit(inline="always")
+def _closed(opens, delta, u, c):
+    """Is contact c (beads c-1, c) closed: always for a law whose contacts never open
+    (opens = 0), else where delta_c + u_{c-1} - u_c > 0."""
+    return opens == 0.0 or delta[c] + u[c - 1] - u[c] > 0.0
+
+
 @njit(cache=True)
 def dashpots(h, g, opens, chain, u, p, scratch, drive, t, work):
     """The dashpots' flow over h: M dv/dt = -g L v (+ the driven wall's velocity at contact 1),
@@ -185,9 +192,9 @@ def dashpots(h, g, opens, chain, u, p, scratch, drive, t, work):
         v0[n] = p[n] * invm[n]
     v0[0], v0[N + 1] = wall, 0.0
     # kappa_c = g where contact c is closed (Thomas: cp the super-diagonal over the diagonal)
-    prev_k = g if (opens == 0.0 or delta[1] + u[0] - u[1] > 0.0) else 0.0
+    prev_k = g if _closed(opens, delta, u, 1) else 0.0
     for n in range(1, N + 1):
-        k_right = g if (opens == 0.0 or delta[n + 1] + u[n] - u[n + 1] > 0.0) else 0.0
+        k_right = g if _closed(opens, delta, u, n + 1) else 0.0
         m = 1.0 / invm[n]
         diag = m + 0.5 * h * (prev_k + k_right)
         rhs = (m * v0[n] - 0.5 * h * ((prev_k + k_right) * v0[n] - prev_k * v0[n - 1]
@@ -210,7 +217,7 @@ def dashpots(h, g, opens, chain, u, p, scratch, drive, t, work):
     vm_left = wall
     for c in range(1, N + 2):
         vm_right = 0.5 * (v0[c] + p[c] * invm[c]) if c <= N else 0.0
-        if opens == 0.0 or delta[c] + u[c - 1] - u[c] > 0.0:
+        if _closed(opens, delta, u, c):
             dv = vm_left - vm_right
             lost += dv * dv
             if c == 1:

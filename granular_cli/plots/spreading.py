@@ -243,11 +243,11 @@ def plot_transmission(analyses):
         ax.errorbar(w[o], f[o], yerr=np.nan_to_num(se[o]), marker=_MARKERS[i % len(_MARKERS)],
                     ms=4, capsize=3, label=label or "right wall")
     gaps = [a for a in analyses if "gap_low_mean" in a]
-    for j, a in enumerate(gaps[:1]):  # one chain's bands
-        for lo, hi in zip(a["gap_low_mean"].values, a["gap_high_mean"].values):
+    if gaps:  # one chain's bands
+        edges = zip(gaps[0]["gap_low_mean"].values, gaps[0]["gap_high_mean"].values)
+        for j, (lo, hi) in enumerate(edges):
             ax.axvspan(lo, hi, color="0.85", zorder=0,
                        label="gap of the linear chain (granchain modes)" if j == 0 else None)
-            j += 1
     ax.set_yscale("log")
     ax.set_xlabel(r"drive frequency $w / \omega_c$")
     ax.set_ylabel(r"right wall's RMS force $/ F$")
