@@ -133,9 +133,10 @@ class Attempt:
         self.E0 = total_energy(chain, self.u, self.p)
         self.tol = spec.integration.energy_tolerance
         self.rows = [r for r in observe.ROWS if r.wanted(spec, realization)]
-        self.tangent = observe.initial_tangent(self.rows, spec, chain, realization)
-        if self.tangent is not None:
-            self.stepper.follow(self.tangent)
+        # the deviation vectors the rows ask for (observable name -> Tangent / TangentSet)
+        self.tangents = observe.initial_tangents(self.rows, spec, chain, realization)
+        if self.tangents:
+            self.stepper.follow(*self.tangents.values())
         self.out = {"blow_up_time": np.array(np.nan), "blow_up_error": np.array(np.nan),
                     "dt_to_try": np.array(np.nan)}
         self.due = {}  # step -> [(row, index in its schedule)]
@@ -163,9 +164,8 @@ class Attempt:
             self.stepper.work[0] = float(state["_work"])
         if self.damped:
             self.stepper.work[1] = float(state["_dissipated"])
-        if self.tangent is not None:
-            self.tangent.du[:], self.tangent.dp[:] = state["_du"], state["_dp"]
-            self.tangent.log_norm = float(state["_log_norm"])
+        for w in self.tangents.values():
+            w.restore(state)
         self.out.update({k: np.array(v) for k, v in state.items() if not k.startswith("_")})
         self.resumed = True
 
@@ -182,9 +182,8 @@ class Attempt:
             saved.update(_work=np.array(self.stepper.work[0]))
         if self.damped:
             saved.update(_dissipated=np.array(self.stepper.work[1]))
-        if self.tangent is not None:
-            saved.update(_du=self.tangent.du, _dp=self.tangent.dp,
-                         _log_norm=np.array(self.tangent.log_norm))
+        for w in self.tangents.values():
+            saved.update(w.saved())
         self.resumable.save(saved)
 
     def advance(self, target: int) -> None:
@@ -220,8 +219,8 @@ class Attempt:
         t = self.step * self.sched.dt
         with np.errstate(all="ignore"):  # a state running away records NaN, silently
             obs = Observation(self.spec, self.chain, self.u, self.p, H, err, t, self.E,
-                              self.tangent, float(self.stepper.work[0]),
-                              float(self.stepper.work[1]))
+                              self.tangents.get("lyapunov"), float(self.stepper.work[0]),
+                              float(self.stepper.work[1]), tangents=self.tangents)
             for r, j in self.due[self.step]:
                 r.record(obs, self.out, j)
 

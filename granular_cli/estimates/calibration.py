@@ -91,7 +91,8 @@ def _timed_import(*modules) -> float:
     return time.perf_counter() - t0
 
 
-def _observer_seconds(cal: RunSpec, spec: RunSpec, chain, u, p, tangent) -> tuple[float, float]:
+def _observer_seconds(cal: RunSpec, spec: RunSpec, chain, u, p,
+                      tangents: dict) -> tuple[float, float]:
     """(first-call seconds, seconds per realization of ``spec``) of the energy checks and the
     observables of realization 0, timed once each on the calibration chain and scaled to N."""
     from .. import observe
@@ -115,7 +116,8 @@ def _observer_seconds(cal: RunSpec, spec: RunSpec, chain, u, p, tangent) -> tupl
         out = r.allocate(cal, sched, chain)
         best = np.inf
         for k in range(3):  # the first call loads the row's kernels
-            obs = observe.Observation(cal, chain, u, p, E0, 0.0, 1.0, E, tangent)
+            obs = observe.Observation(cal, chain, u, p, E0, 0.0, 1.0, E,
+                                      tangents.get("lyapunov"), tangents=tangents)
             t0 = time.perf_counter()
             r.record(obs, out, 0)  # every row records from the calibration chain's state
             dt = time.perf_counter() - t0
@@ -252,9 +254,9 @@ def measure(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
         u[1] = ex.amplitude
     if cal.dissipation is not None:  # the dashpots' substeps are part of every step
         st.damp(cal.dissipation.gamma, cal.law.contacts_open)
-    tangent = observe.initial_tangent(observe.active(cal), cal, chain, 0)
-    if tangent is not None:  # tangent dynamics: time the steps with it
-        st.follow(tangent)
+    tangents = observe.initial_tangents(observe.active(cal), cal, chain, 0)
+    if tangents:  # tangent dynamics: time the steps with it
+        st.follow(*tangents.values())
     t0 = time.perf_counter()
     st.advance(u, p, 2)  # loads the kernels (compiles them if the cache is cold)
     t_kernels = time.perf_counter() - t0
@@ -266,7 +268,7 @@ def measure(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
         elapsed += time.perf_counter() - t0
         steps += n
         n *= 2
-    first_obs, obs_per_real = _observer_seconds(cal, spec, chain, u, p, tangent)
+    first_obs, obs_per_real = _observer_seconds(cal, spec, chain, u, p, tangents)
     jobs = max(1, min(n_jobs, spec.ensemble.realizations))
     t = Timings(age_s=age, import_s=t_import, xarray_s=_timed_import("xarray", "netCDF4"),
                 joblib_s=_timed_import("joblib") if jobs > 1 else 0.0,

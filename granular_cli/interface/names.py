@@ -17,7 +17,7 @@ BACKENDS = ("loky", "dask")
 #: figure kinds of granchain plot (plots/)
 PLOT_KINDS = ("m2", "beta", "participation", "pstar", "amplitude", "center", "profile", "gaps",
               "spacetime", "velocity", "lyapunov", "dvd", "spectrum", "equipartition",
-              "mode_energy", "transmission")
+              "mode_energy", "transmission", "gali")
 
 #: log-spaced samples per decade of t (output.points_per_decade) unless the spec says
 DEFAULT_POINTS_PER_DECADE = 50

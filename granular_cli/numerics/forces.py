@@ -53,8 +53,8 @@ class Scratch(NamedTuple):
 
 
 class Deviation(NamedTuple):
-    """A deviation vector (du, dp) of beads 0..N+1 (tangent dynamics, docs/CHAOS.md); arrays
-    of size 0: none."""
+    """Deviation vectors (du, dp) of beads 0..N+1 (tangent dynamics, docs/CHAOS.md): k of
+    them one after the other, du.size = dp.size = k (N+2); arrays of size 0: none."""
 
     du: np.ndarray
     dp: np.ndarray
@@ -181,35 +181,44 @@ def kick(chain, h, u, p, scratch, lo, hi, hd=0.0):
 @njit(**_JIT)
 def kick_tangent(chain, h, u, p, dev, scratch, lo, hi, hd=0.0):
     """The kick and its tangent map at the same u (docs/CHAOS.md), one sqrt per contact:
-    p_n += h f_n(u) as ``kick``, and dp_n += h (dc_n - dc_{n+1}) = -h (H(u) du)_n with
-    dc_i = k_i (du_{i-1} - du_i) the change of contact force i (k_i = 0 across an open gap,
-    and for F = 0 wherever a contact does not touch); then, if hd != 0, the drift that
-    follows, for (u, p) and for (du, dp), fused into the same pass.  ``chain``: ChainArrays;
-    ``dev``: the Deviation (du, dp); ``scratch``: Scratch (c, k, w)."""
+    p_n += h f_n(u) as ``kick``, and for each deviation vector dp_n += h (dc_n - dc_{n+1})
+    = -h (H(u) du)_n with dc_i = k_i (du_{i-1} - du_i) the change of contact force i (k_i = 0
+    across an open gap, and for F = 0 wherever a contact does not touch); then, if hd != 0,
+    the drift that follows, for (u, p) and for every (du, dp), fused into the same pass.
+    ``chain``: ChainArrays; ``dev``: the Deviation, k vectors of beads 0..N+1 one after the
+    other (du.size = k (N+2)), all moved by the one stiffness computation; ``scratch``:
+    Scratch (c, k, w)."""
     model, invm, A, invdelta, K = chain.model, chain.invm, chain.A, chain.invdelta, chain.K
     K3, K4 = chain.K3, chain.K4
     du, dp = dev.du, dev.dp
     c, k, w = scratch.c, scratch.k, scratch.w
     a, b = lo - 1, hi + 2
     uu, pp, cc, mm = u[a:b], p[a:b], c[a:b], invm[a:b]
-    duu, dpp, kk, ww = du[a:b], dp[a:b], k[a:b], w[a:b]
+    kk, ww = k[a:b], w[a:b]
     _contact_forces_stiffness(model, uu, A[a:b], invdelta[a:b], K[a:b], K3[a:b], K4[a:b], cc,
                               kk)
     m = uu.size
-    for i in range(1, m):
-        ww[i] = kk[i] * (duu[i - 1] - duu[i])
     if hd != 0.0:
         for i in range(1, m - 1):
             q = pp[i] + h * (cc[i] - cc[i + 1])  # the orbit's kick, as in kick
             pp[i] = q
             uu[i] += hd * q * mm[i]
-            qi = dpp[i] + h * (ww[i] - ww[i + 1])
-            dpp[i] = qi
-            duu[i] += hd * qi * mm[i]
     else:
         for i in range(1, m - 1):
             pp[i] = pp[i] + h * (cc[i] - cc[i + 1])  # the orbit's kick, as in kick
-            dpp[i] += h * (ww[i] - ww[i + 1])
+    size = u.size
+    for j in range(du.size // size):
+        duu, dpp = du[j * size + a:j * size + b], dp[j * size + a:j * size + b]
+        for i in range(1, m):
+            ww[i] = kk[i] * (duu[i - 1] - duu[i])
+        if hd != 0.0:
+            for i in range(1, m - 1):
+                qi = dpp[i] + h * (ww[i] - ww[i + 1])
+                dpp[i] = qi
+                duu[i] += hd * qi * mm[i]
+        else:
+            for i in range(1, m - 1):
+                dpp[i] += h * (ww[i] - ww[i + 1])
 
 
 @njit(**_JIT)

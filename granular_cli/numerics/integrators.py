@@ -86,15 +86,17 @@ def wall_motion(drive, t):
 def _stage(kind, h, hd, chain, u, p, scratch, dev, lo, hi):
     """Apply one stage of step h (a tau for a drift or kick, a tau^3 for a corrector, a its
     coefficient); a kick or corrector also applies the drift of step hd that follows it, fused
-    into its last pass (hd = 0: none).  With a deviation vector ``dev`` (arrays of size > 0)
-    the stage's tangent map is applied to it too: a drift moves du by h M^-1 dp, a kick moves
+    into its last pass (hd = 0: none).  With deviation vectors ``dev`` (arrays of size > 0:
+    k vectors of N+2 one after the other) the stage's tangent map is applied to each too: a drift moves du by h M^-1 dp, a kick moves
     dp by -h H(u) du at the u of that kick (forces.kick_tangent).  The corrector has no tangent
     here (Stepper refuses SABA2C with one)."""
     tangent = dev.du.size > 0
     if kind == DRIFT:
         drift(h, u, p, chain.invm, lo, hi)
-        if tangent:
-            drift(h, dev.du, dev.dp, chain.invm, lo, hi)
+        size = u.size
+        for j in range(dev.du.size // size):  # each deviation vector (beads 0..N+1 each)
+            drift(h, dev.du[j * size:(j + 1) * size], dev.dp[j * size:(j + 1) * size],
+                  chain.invm, lo, hi)
     elif kind == KICK:
         if tangent:
             kick_tangent(chain, h, u, p, dev, scratch, lo, hi, hd)
@@ -124,10 +126,13 @@ def _stream(kinds, coefs, i, total):
 
 @njit(cache=True)
 def _moves(u, p, dev, n):
-    """Is bead n away from rest: u, p (or the deviation vector dev, if any) non-zero?"""
+    """Is bead n away from rest: u, p (or one of the deviation vectors dev, if any) non-zero?"""
     if u[n] != 0.0 or p[n] != 0.0:
         return True
-    return dev.du.size > 0 and (dev.du[n] != 0.0 or dev.dp[n] != 0.0)
+    for i in range(n, dev.du.size, u.size):  # bead n of each deviation vector
+        if dev.du[i] != 0.0 or dev.dp[i] != 0.0:
+            return True
+    return False
 
 
 @njit(cache=True)

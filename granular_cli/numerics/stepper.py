@@ -1,8 +1,9 @@
 """A method bound to one chain: the Python face of the stage loop (integrators.integrate).
 
 ``Stepper`` holds the chain's arrays, the scratch arrays, the active window and the gap watch,
-and advances a state by a number of steps; ``Tangent`` is a deviation vector it can carry
-along (tangent dynamics, docs/CHAOS.md).  No I/O, no observables.
+and advances a state by a number of steps, carrying along the deviation vectors it follows
+(tangents.py: a ``Tangent``, a ``TangentSet``; tangent dynamics, docs/CHAOS.md).  No I/O, no
+observables.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from ..physics.chain import Chain
 from ..ensemble.engines import DEFAULT, Engine
 from .forces import Deviation, Scratch
 from .methods import CORRECTOR, TANGENT_METHODS, Method, get_method
+from .tangents import Tangent, TangentSet  # noqa: F401 (the deviation vectors it follows)
 
 
 class Stepper:
@@ -65,8 +67,9 @@ class Stepper:
         self._reach = m.reach_per_step()
         self.watch_lo = 1
         self.first_open = np.zeros(0, np.int64)
-        self.tangent: Optional[Tangent] = None
         self._none = tuple(Deviation(np.zeros(0), np.zeros(0)))
+        self.tangents: tuple = ()  # what follow was given
+        self._dev = self._none  # their arrays as the kernels take them (one flat pair)
         self._drive, self._damping = np.zeros(0), np.zeros(0)  # integrators.Scene: none
         self.work = np.zeros(2)  # [W_in, W_diss]: the driven wall's work, the dashpots' loss
         self._scene = (self._drive, self._damping, self.work)
@@ -102,66 +105,69 @@ class Stepper:
         self.first_open = (np.full(contacts.size, -1, np.int64) if first_open is None
                            else first_open)
 
-    def follow(self, tangent: "Tangent") -> None:
-        """Advance the deviation vector ``tangent`` with the orbit from now on, by the tangent
-        map of every stage (integrators._stage); the window grows to cover its support.
-        Methods with a corrector have none."""
+    def follow(self, *tangents) -> None:
+        """Advance the deviation vectors ``tangents`` (each a tangents.Tangent or TangentSet)
+        with the orbit from now on, by the tangent map of every stage (integrators._stage); the
+        window grows to cover their support.  Methods with a corrector have none.  With more
+        than one, their arrays become rows of one pair of arrays the kernels move together
+        (each object's du, dp then views of it, the values kept)."""
         if any(k == CORRECTOR for k in self.method.kinds):
             raise ValueError(f"method {self.method.name} has no tangent map here (its "
                              f"corrector's is singular where a contact closes); tangent "
                              f"dynamics needs one of {', '.join(TANGENT_METHODS)}")
-        self.tangent = tangent
-        moving = np.flatnonzero((tangent.du[1:-1] != 0.0) | (tangent.dp[1:-1] != 0.0)) + 1
-        if self.windowed and moving.size:  # the window looks for support only inside itself
-            self.window[0] = min(self.window[0], moving[0])
-            self.window[1] = max(self.window[1], moving[-1])
+        self.tangent = tangents[0] if len(tangents) == 1 else None
+        if len(tangents) > 1:
+            n = self.chain.N + 2
+            rows = [w.du.reshape(-1, n).shape[0] for w in tangents]
+            du, dp = np.zeros((sum(rows), n)), np.zeros((sum(rows), n))
+            at = 0
+            for w, k in zip(tangents, rows):
+                shape = w.du.shape
+                du[at:at + k], dp[at:at + k] = w.du.reshape(-1, n), w.dp.reshape(-1, n)
+                w.du, w.dp = du[at:at + k].reshape(shape), dp[at:at + k].reshape(shape)
+                at += k
+            self.tangents, self._dev = tuple(tangents), (du.reshape(-1), dp.reshape(-1))
+        for w in tangents:
+            moving = np.flatnonzero(np.any((w.du.reshape(-1, self.chain.N + 2) != 0.0)
+                                           | (w.dp.reshape(-1, self.chain.N + 2) != 0.0),
+                                           axis=0)[1:-1]) + 1
+            if self.windowed and moving.size:  # the window looks for support only inside itself
+                self.window[0] = min(self.window[0], moving[0])
+                self.window[1] = max(self.window[1], moving[-1])
+
+    @property
+    def tangent(self):
+        """The deviation vector followed, where it is one (None: none, or several)."""
+        return self.tangents[0] if len(self.tangents) == 1 else None
+
+    @tangent.setter
+    def tangent(self, w) -> None:
+        self.tangents = () if w is None else (w,)
+        self._dev = self._none if w is None else (w.du.reshape(-1), w.dp.reshape(-1))
 
     def advance(self, u: np.ndarray, p: np.ndarray, n_steps: int, step0: int = 0) -> None:
         """n_steps steps; step0 = the steps done before (it numbers the gap watch's and, with a
         drive, sets the stages' times: a caller that leaves it 0 restarts the wall at t = 0).
-        A followed deviation vector is renormalized afterwards if its norm left the safe
-        range (Tangent.keep_safe)."""
-        w = self.tangent
-        self._advance(self._stages, int(n_steps), float(self.dt), self._chain, u, p,  # a Job
+        Followed deviation vectors are kept in range afterwards (their ``keep_safe``: a
+        Tangent renormalized if its norm left the safe range, a TangentSet orthonormalized);
+        a TangentSet also at every multiple of its ``check_time`` (in steps from the start of
+        the run, so that the calls are the same whoever makes them)."""
+        times = [w.check_time for w in self.tangents if w.check_time is not None]
+        if not times:
+            self._call(u, p, int(n_steps), int(step0))
+            return
+        every = max(1, int(min(times) / self.dt))
+        step, end = int(step0), int(step0) + int(n_steps)
+        while step < end:
+            nxt = min(end, (step // every + 1) * every)
+            self._call(u, p, nxt - step, step)
+            step = nxt
+
+    def _call(self, u, p, n_steps: int, step0: int) -> None:
+        self._advance(self._stages, n_steps, float(self.dt), self._chain, u, p,  # a Job
                       self._scratch, (self.window, self._check, self._reach),  # Window
-                      (self.watch_lo, self.first_open, int(step0)),  # Watch
-                      self._none if w is None else (w.du, w.dp),  # Deviation
+                      (self.watch_lo, self.first_open, step0),  # Watch
+                      self._dev,  # Deviation
                       self._scene)  # Scene
-        if w is not None:
+        for w in self.tangents:
             w.keep_safe()
-
-
-class Tangent:
-    """A deviation vector w = (du, dp) of the orbit (p = m du/dt, normalized units) and the
-    logarithm of the norms divided out of it so far: ln ||w(t)|| / ||w(0)|| = log_norm +
-    ln ||w||, with ||w||^2 = sum_n (du_n^2 + dp_n^2) over beads 1..N (walls are 0).
-
-    w is linear in w(0), so dividing it by its norm changes nothing but the bookkeeping: it is
-    renormalized whenever its norm leaves SAFE (checked after every advance, i.e. at least
-    every BLOWUP_CHECK_STEPS steps) and at every sample (``renormalize``)."""
-
-    SAFE = (1e-100, 1e100)
-
-    def __init__(self, du: np.ndarray, dp: np.ndarray, log_norm: float = 0.0):
-        self.du, self.dp, self.log_norm = du, dp, float(log_norm)
-
-    def norm(self) -> float:
-        # numpy's pairwise sums, not np.dot: BLAS picks its kernel (and its order of
-        # summation) by the CPU; the pairwise order is fixed (docs/USER_GUIDE.md, "Long runs")
-        return math.sqrt(float(np.sum(self.du * self.du)) + float(np.sum(self.dp * self.dp)))
-
-    def renormalize(self) -> float:
-        """Divide w by its norm and add ln ||w|| to log_norm; return ln ||w(t)|| / ||w(0)||."""
-        n = self.norm()
-        if n > 0 and np.isfinite(n):
-            self.du /= n
-            self.dp /= n
-            self.log_norm += math.log(n)  # the C library's, not numpy's CPU-dispatched log
-        else:
-            self.log_norm = np.nan
-        return self.log_norm
-
-    def keep_safe(self) -> None:
-        n = self.norm()
-        if not self.SAFE[0] < n < self.SAFE[1]:
-            self.renormalize()

@@ -16,6 +16,7 @@ from .base import Observable, Observation, Variable  # noqa: F401 (the interface
 from .drive import Dissipated, DrivenWall, WallForces
 from .dvd import DeviationDistribution
 from .excitation import ExcitationAmplitude, ExcitedMode, ExcitedSite
+from .gali import Gali
 from .gaps import Gaps
 from .lyapunov import Lyapunov
 from .modes import ModeEnergy, ModeEntropy
@@ -29,7 +30,7 @@ from .walls import Walls, reached as reached_wall
 
 #: the observables, in the order their variables appear in the run file
 ROWS = (Series(), Radii(), ChainBeads(), Walls(), Profiles(), Gaps(), Spacetime(), Velocities(), Lyapunov(),
-        DeviationDistribution(), ExcitedMode(), ExcitedSite(), ExcitationAmplitude(), ModeEnergy(),
+        DeviationDistribution(), Gali(), ExcitedMode(), ExcitedSite(), ExcitationAmplitude(), ModeEnergy(),
         ModeEntropy(), DrivenWall(), WallForces(), Dissipated())
 
 
@@ -58,14 +59,20 @@ def make_schedule(spec, dt: Optional[float] = None) -> Schedule:
                     kinds=kinds)
 
 
-def initial_tangent(rows, spec, chain, realization: int):
-    """The deviation vector one of ``rows`` asks the stepper to carry (tangent dynamics), or
-    None."""
+def initial_tangents(rows, spec, chain, realization: int) -> dict:
+    """The deviation vectors ``rows`` ask the stepper to carry (tangent dynamics), by the name
+    of the observable that asks: {} if none does."""
+    out = {}
     for r in rows:
         w = r.initial_tangent(spec, chain, realization)
         if w is not None:
-            return w
-    return None
+            out[r.name] = w
+    return out
+
+
+def initial_tangent(rows, spec, chain, realization: int):
+    """The first deviation vector of initial_tangents, or None."""
+    return next(iter(initial_tangents(rows, spec, chain, realization).values()), None)
 
 
 def all_variables(spec=None) -> dict:
@@ -89,5 +96,5 @@ def realization_dims() -> set:
 
 
 __all__ = ["ENERGY_ERROR", "ROWS", "STATUS_VARIABLES", "Observable", "Observation", "Variable",
-           "active", "all_variables", "initial_tangent", "make_schedule", "not_in_state",
+           "active", "all_variables", "initial_tangent", "initial_tangents", "make_schedule", "not_in_state",
            "reached_wall", "realization_dims", "sections"]

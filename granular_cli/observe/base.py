@@ -54,13 +54,17 @@ class Observation:
     share computed once: the bead energies E_n and their moments."""
 
     def __init__(self, spec, chain, u, p, H: float, error: float, t: float, E: np.ndarray,
-                 tangent=None, work: float = 0.0, dissipated: float = 0.0):
+                 tangent=None, work: float = 0.0, dissipated: float = 0.0,
+                 tangents: Optional[dict] = None):
         from ..numerics.measures import energies
 
         self.spec, self.chain, self.u, self.p, self.n0 = spec, chain, u, p, spec.site
         self.H, self.error, self.t = H, error, t
         self.E = energies(chain, u, p, E)
-        self.tangent = tangent  # the deviation vector the stepper follows (stepper.Tangent)
+        self.tangent = tangent  # observe.lyapunov's deviation vector (tangents.Tangent)
+        # every observable's deviation vectors by its name (a Tangent, a TangentSet)
+        self.tangents = tangents if tangents is not None else (
+            {} if tangent is None else {"lyapunov": tangent})
         self.work = work  # a driven wall's work on the chain so far, W_in
         self.dissipated = dissipated  # what the dashpots took so far, W_diss
         self._moments = None
@@ -147,8 +151,10 @@ class Observable:
         return np.zeros(0, np.int64)
 
     def initial_tangent(self, spec, chain, realization: int):
-        """A deviation vector (stepper.Tangent) the stepper should carry along with the orbit
-        by the tangent map, or None: tangent dynamics only where an observable asks for it."""
+        """The deviation vectors (a tangents.Tangent or TangentSet) the stepper should carry
+        along with the orbit by the tangent map, or None: tangent dynamics only where an
+        observable asks for it.  The observation hands them back by this observable's name
+        (Observation.tangents)."""
         return None
 
     # -- the run file -----------------------------------------------------------------------

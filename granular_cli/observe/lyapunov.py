@@ -30,6 +30,21 @@ class LyapunovSpec(Section):
     half_width: int = Field(10, ge=0, description="random: beads n0-half_width .. n0+half_width")
 
 
+def check_tangent_dynamics(spec, key: str) -> None:
+    """What tangent dynamics needs of a spec (ValueError, one line naming ``key``): a method
+    with a tangent map, a chain that neither a driven wall nor dashpots act on."""
+    if spec.excitation.kind == "drive":
+        raise ValueError(f"{key}: the tangent map of a driven wall is not here yet; drop {key} "
+                         f"or use another excitation")
+    if spec.dissipation is not None:
+        raise ValueError(f"{key}: the tangent map of the dashpots is not here yet; drop {key} "
+                         f"or dissipation")
+    if spec.integration.method not in TANGENT_METHODS:
+        raise ValueError(f"{key}: method {spec.integration.method} has no tangent map (its "
+                         f"corrector's is singular where a contact closes); allowed: "
+                         f"{', '.join(TANGENT_METHODS)}")
+
+
 def initial_tangent(spec, chain, realization: int):
     """w(0) of observe.lyapunov, a unit vector (stepper.Tangent): ``site``, du_{n0} = 1 and
     everything else 0; ``random``, du_n and dp_n standard normal deviates for the beads within
@@ -63,16 +78,7 @@ class Lyapunov(Observable):
     NAMES = ("lyapunov", "dvd_m2", "dvd_participation", "dvd_centroid", "energy_centroid")
 
     def check(self, spec):
-        if spec.excitation.kind == "drive":
-            raise ValueError("observe.lyapunov: the tangent map of a driven wall is not here "
-                             "yet; drop observe.lyapunov or use another excitation")
-        if spec.dissipation is not None:
-            raise ValueError("observe.lyapunov: the tangent map of the dashpots is not here "
-                             "yet; drop observe.lyapunov or dissipation")
-        if spec.integration.method not in TANGENT_METHODS:
-            raise ValueError(f"observe.lyapunov: method {spec.integration.method} has no tangent "
-                             f"map (its corrector's is singular where a contact closes); "
-                             f"allowed: {', '.join(TANGENT_METHODS)}")
+        check_tangent_dynamics(spec, "observe.lyapunov")
 
     def variables(self, spec):
         d = ("realization", "time")

@@ -22,7 +22,7 @@ from ..interface.names import PLOT_KINDS
 from .base import (DEFAULT_DPI, DPI_RANGE, MAX_PIXELS, MIN_FONT_PT, SIZE_RANGE,  # noqa: F401
                    PlotError, _plt, _STYLE, check_dpi, parse_size,
                    plain_log_ticks)
-from .chaos import plot_dvd, plot_lyapunov
+from .chaos import plot_dvd, plot_gali, plot_lyapunov
 from .maps import plot_gaps, plot_profile, plot_spacetime, plot_velocity
 from .modes import plot_equipartition, plot_mode_energy, plot_spectrum
 from .spreading import (plot_amplitude, plot_beta, plot_center, plot_m2,  # noqa: F401
@@ -46,6 +46,7 @@ _KINDS: dict[str, Callable] = {
     "equipartition": plot_equipartition,
     "mode_energy": plot_mode_energy,
     "transmission": plot_transmission,
+    "gali": plot_gali,
 }
 
 

@@ -1,11 +1,11 @@
-"""The chaos figures: Lambda(t) and the deviation vector distribution."""
+"""The chaos figures: Lambda(t), the deviation vector distribution and the alignment indices."""
 
 from __future__ import annotations
 
 
 import numpy as np
 
-from .base import (_label, _need, _panels, _plt)
+from .base import _label, _need, _panels, _plt, run_legend
 
 
 def plot_lyapunov(analyses):
@@ -71,4 +71,51 @@ def plot_dvd(analyses):
         ax.set_ylabel(r"$\log_{10} t$")
         ax.legend(loc="upper left")
     panels[-1][0].set_xlabel(r"$n - n_0$")
+    return fig
+
+
+def plot_gali(analyses):
+    """<log10 GALI_m> against log10 t with its bootstrap band, one colour per run and one line
+    style per order, and the threshold of the GALI criterion; below, the chaotic fraction by
+    GALI (the smallest order) and, where the run has tangent dynamics for Lambda too, the one
+    by Lambda's decade slope (dashed)."""
+    from matplotlib.lines import Line2D
+
+    from ..analysis.gali import GALI_THRESHOLD
+
+    plt = _plt()
+    have = _need(analyses, "log10_gali_mean", "gali", "run with observe.gali")
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(6, 6.4), layout="constrained", sharex=True,
+                                 height_ratios=(2, 1))
+    styles = ("-", "--", ":", "-.")
+    runs, orders = [], {}
+    for a in have:
+        lx = np.log10(a["time"].values)
+        color = None
+        for i, m in enumerate(a["gali_order"].values):
+            ls = styles[i % len(styles)]
+            orders.setdefault(int(m), ls)
+            (line,) = ax.plot(lx, a["log10_gali_mean"].values[:, i], ls=ls, color=color)
+            color = line.get_color()
+            if "log10_gali_ci_low" in a:
+                ax.fill_between(lx, a["log10_gali_ci_low"].values[:, i],
+                                a["log10_gali_ci_high"].values[:, i], color=color, alpha=0.2,
+                                lw=0)
+        runs.append(Line2D([], [], color=color, label=_label(a)))
+        low = int(np.argmin(a["gali_order"].values))
+        bx.plot(lx, a["gali_chaotic_fraction"].values[:, low], color=color)
+        if "chaotic_fraction" in a:
+            bx.plot(lx, a["chaotic_fraction"].values, color=color, ls="--")
+    ax.axhline(np.log10(GALI_THRESHOLD), color="0.4", lw=0.8, ls="--")
+    ax.set_ylabel(r"$\langle \log_{10} \mathrm{GALI}_m \rangle$")
+    keys = [Line2D([], [], color="0.3", ls=ls, label=f"m = {m}") for m, ls in orders.items()]
+    keys.append(Line2D([], [], color="0.4", lw=0.8, ls="--",
+                       label=f"threshold {GALI_THRESHOLD:g}"))
+    run_legend(ax, runs + keys)
+    bx.set_ylim(-0.05, 1.05)
+    bx.set_ylabel("chaotic fraction")
+    bx.legend(handles=[Line2D([], [], color="0.3", label="by GALI (smallest m)"),
+                       Line2D([], [], color="0.3", ls="--", label=r"by $\Lambda$'s slope")],
+              loc="upper left")
+    bx.set_xlabel(r"$\log_{10} t$")
     return fig
