@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The chaos study (docs/CHAOS.md), from configs/chaos/: runs, analysis, figures, the table.
 #
-#   scripts/reproduce_chaos.sh           # the stated scale (about 40 minutes of 2 cores): runs
+#   scripts/reproduce_chaos.sh           # the stated scale (about 100 minutes of 2 cores): runs
 #                                        # in results/chaos/; analysis files, figures and the
 #                                        # table in docs/chaos/
 #   scripts/reproduce_chaos.sh --quick   # the pipeline in a few minutes: N = 2000, 8
@@ -26,7 +26,8 @@ else
 fi
 mkdir -p "$RES" "$DOC" "$A"
 start=$(date +%s)
-CONFIGS=(chaos_displacement chaos_momentum chaos_sonic_vacuum)
+CONFIGS=(chaos_displacement chaos_momentum chaos_sonic_vacuum gali_displacement gali_momentum
+         gali_sonic_vacuum)
 
 select_pending "${CONFIGS[@]}"
 if (( runs )); then
@@ -46,6 +47,12 @@ plot_existing lyapunov lyapunov_momentum.png "${MS[@]}"
 plot_existing dvd dvd_displacement.png "$D"/amplitude=0.01_*_analysis.nc "$D"/amplitude=0.6_*_analysis.nc \
   "$D"/amplitude=10_*_analysis.nc "$S"
 plot_existing dvd dvd_momentum.png "${MS[@]}"
+# the alignment indices beside Lambda of the same orbits
+G="$A/gali_displacement" GM="$A/gali_momentum" GS="$A/gali_sonic_vacuum_analysis.nc"
+mapfile -t GD < <(numeric_order "$G"/*_analysis.nc)
+mapfile -t GMS < <(numeric_order "$GM"/*_analysis.nc)
+plot_existing gali gali_displacement.png "${GD[@]}" "$GS"
+plot_existing gali gali_momentum.png "${GMS[@]}"
 
 echo "== table"
 cat "$A"/*.summary.txt > "$DOC/summary.txt" 2>/dev/null || true
