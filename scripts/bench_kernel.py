@@ -14,7 +14,9 @@ tangent map, its time with a deviation vector over its time without (goal <= 2),
 Then the contact laws (spec key ``model``: Hertz, harmonic, fput3, fput4; docs/MODEL.md §7) with
 one method and dt = 0.1 on the same state, interleaved over ``--rounds`` rounds (the machine
 drifts): each law's bead-steps/s (best of all its timings) and its ratio to Hertz's.
-``--laws-only`` runs only that last part.
+``--laws-only`` runs only that last part.  ``--vectors 1,2,4,8`` (with ``--vectors-only``: only
+it) times ABA864 carrying k deviation vectors as observe.gali does (a tangents.TangentSet,
+orthonormalized every check_time inside each advance), over the time without, interleaved.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from numba import njit
 
 from granular_cli import METHODS, Stepper, make_chain, spec_from_dict
 from granular_cli.initial import initial_state
-from granular_cli.stepper import Tangent
+from granular_cli.stepper import Tangent, TangentSet
 from granular_cli.names import MODEL_NAMES
 from granular_cli.numerics.methods import TANGENT_METHODS
 
@@ -76,13 +78,20 @@ def main():
                     help="the method the contact laws are timed with")
     ap.add_argument("--rounds", type=int, default=3, help="interleaved rounds of the laws")
     ap.add_argument("--laws-only", action="store_true", help="time only the contact laws")
+    ap.add_argument("--vectors", default="", help="k deviation vectors to time, e.g. 1,2,4,8")
+    ap.add_argument("--vectors-only", action="store_true", help="time only the k vectors")
     a = ap.parse_args()
 
     print(f"machine: {machine()}")
     print(f"N = {a.N}, {a.steps} steps, best of {a.repeat}, one core")
+    if a.vectors_only:
+        vectors(a)
+        return
     if not a.laws_only:
         methods_watch_tangent(a)
     laws(a)
+    if a.vectors:
+        vectors(a)
 
 
 def _active_state(spec, chain):
@@ -190,6 +199,44 @@ def methods_watch_tangent(a):
             go()  # compile
             times[tangent] = min(times.get(tangent, float("inf")), best_of(go, a.repeat))
         print(f"{name:8s} {times[True] / times[False]:6.3f}")
+
+
+def vectors(a):
+    """ABA864 with k deviation vectors (a TangentSet, as observe.gali), time over time without,
+    interleaved rounds; and the extra time per vector."""
+    spec = spec_from_dict({"model": "hertz", "chain": {"N": a.N, "alpha": 2.0,
+                                                        "precompression": True},
+                           "excitation": {"kind": "displacement", "amplitude": a.amplitude},
+                           "ensemble": {"realizations": 1, "seed": 1},
+                           "integration": {"method": "ABA864", "dt": 0.1, "t_max": 1.0},
+                           "output": {"path": "bench.nc"}})
+    chain = make_chain(spec, 0)
+    ks = [0] + [int(k) for k in a.vectors.split(",") if k]
+    u0, p0 = initial_state(spec, chain)
+    u0[:] = 1e-3 * np.random.default_rng(1).standard_normal(u0.size)
+    u0[[0, -1]] = 0.0
+    w0 = np.random.default_rng(2).standard_normal((2, max(ks), u0.size))
+    w0[:, :, [0, -1]] = 0.0
+    times = {}
+    for _ in range(a.rounds):
+        for k in ks:
+            st = Stepper(chain, "ABA864", 0.1)
+
+            def go():
+                u, p = u0.copy(), p0.copy()
+                if k:
+                    st.follow(TangentSet(w0[0, :k].copy(), w0[1, :k].copy()))
+                st.advance(u, p, a.steps)
+
+            go()  # compile
+            times[k] = min(times.get(k, float("inf")), best_of(go, a.repeat))
+    print(f"ABA864 with k deviation vectors (TangentSet, orthonormalized every "
+          f"{TangentSet.check_time:g} time units), N = {a.N}, {a.steps} steps of 0.1:")
+    print(f"{'k':>3s} {'time/s':>8s} {'/ without':>10s} {'per vector':>11s}")
+    for k in ks:
+        r = times[k] / times[0]
+        per = (r - 1) / k if k else float("nan")
+        print(f"{k:3d} {times[k]:8.3f} {r:10.2f} {per:11.2f}")
 
 
 if __name__ == "__main__":

@@ -14,6 +14,15 @@ One row per analysis file (a run, or a point of a sweep folder):
   P_dvd / P      the participation numbers of the DVD and of the energy at t_max
   distance       <|DVD centroid - energy centroid|> at t_max, in sites and in units of sqrt(m2)
   max err        the largest |dE/E|
+
+Then, for the runs with observe.gali, a second table (docs/CHAOS.md, "GALI and SALI"):
+  sigma          <sigma_i(t_max)> of the spectrum's top: i = 1, 2 and the last (k)
+  log10 GALI_m   <log10 GALI_m(t_max)> for each order, with the 95% band of the first
+  below 1e-8     fraction of realizations whose GALI_m fell below 1e-8 by t_max, each order
+  t(GALI_m)      median first time GALI_m < 1e-8 for each order (a realization that never
+                 fell counts as the latest; – where that is the median)
+  Lambda         the chaotic fraction at t_max by Lambda's decade slope, and the median onset,
+                 of the same orbits (observe.lyapunov of the same run)
 """
 
 from __future__ import annotations
@@ -39,7 +48,7 @@ def fmt(x: float, spec: str = ".2f") -> str:
 def row(path: Path) -> str:
     with xr.open_dataset(path) as a:
         at_ = a.attrs
-        if "log10_lyapunov_mean" not in a:
+        if "log10_lyapunov_mean" not in a or "log10_gali_mean" in a:
             return ""
         tmax = float(a["time"].values[-1])
         lam = [10 ** at(a, "log10_lyapunov_mean", t) for t in (1e2, 1e3, tmax)]
@@ -62,6 +71,31 @@ def row(path: Path) -> str:
                 + f"{at_.get('energy_error_max', np.nan):.1e} |")
 
 
+def gali_row(path: Path) -> str:
+    with xr.open_dataset(path) as a:
+        at_ = a.attrs
+        if "log10_gali_mean" not in a:
+            return ""
+        orders = [int(m) for m in a["gali_order"].values]
+        sig = a["lyapunov_spectrum_mean"].values[-1]
+        lg = a["log10_gali_mean"].values[-1]
+        band = ""
+        if "log10_gali_ci_low" in a:
+            band = (f" [{fmt(a['log10_gali_ci_low'].values[-1, 0], '.1f')}, "
+                    f"{fmt(a['log10_gali_ci_high'].values[-1, 0], '.1f')}]")
+        frac = a["gali_chaotic_fraction"].values[-1]
+        times = a["gali_chaos_time"].values  # (realization, gali_order)
+        med = [np.median(np.where(np.isnan(times[:, i]), np.inf, times[:, i]))
+               for i in range(len(orders))]
+        return (f"| {at_.get('label', path.stem)} | {int(at_.get('realizations_used', 0))} | "
+                + f"{fmt(sig[0], '.4f')} / {fmt(sig[1], '.4f')} / {fmt(sig[-1], '.4f')} | "
+                + f"{fmt(lg[0], '.1f')}{band} / " + " / ".join(fmt(x, '.1f') for x in lg[1:])
+                + " | " + " / ".join(fmt(x) for x in frac) + " | "
+                + " / ".join(fmt(x, '.3g') for x in med) + " | "
+                + f"{fmt(at_.get('chaotic_fraction_last', np.nan))} / "
+                  f"{fmt(at_.get('chaos_onset_median', np.nan), '.3g')} |")
+
+
 def main(argv: list[str]) -> None:
     root = Path(argv[1] if len(argv) > 1 else "docs/chaos/analysis")
     files = sorted(root.rglob("*_analysis.nc"),  # sweep points in numeric order, runs last
@@ -73,6 +107,15 @@ def main(argv: list[str]) -> None:
     for f in files:
         r = row(f)
         if r:
+            print(r)
+    rows = [r for r in (gali_row(f) for f in files) if r]
+    if rows:
+        print()
+        print("| run | R | σ₁ / σ₂ / σ_k at t_max | ⟨log10 GALI_m⟩ at t_max [95%, m = 2] | "
+              "GALI_m < 1e-8 by t_max (fraction) | t(GALI_m < 1e-8), median | Λ: chaotic at "
+              "t_max / onset (median) |")
+        print("|---|---|---|---|---|---|---|")
+        for r in rows:
             print(r)
 
 

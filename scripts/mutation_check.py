@@ -37,10 +37,11 @@ DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.
                  "tests/test_forces.py", "tests/test_normalization.py",
                  "tests/test_gaps_fronts.py", "tests/test_tangent.py",
                  "tests/test_window.py", "tests/test_fput.py", "tests/test_modes.py",
-                 "tests/test_mode_sites.py", "tests/test_beads.py", "tests/test_drive.py")
+                 "tests/test_mode_sites.py", "tests/test_beads.py", "tests/test_drive.py",
+                 "tests/test_gali.py")
 #: the tests of a mutation of the analysis package (its reducers and comparisons)
 ANALYSIS_TESTS = ("tests/test_gaps_fronts.py", "tests/test_tangent.py", "tests/test_analysis.py",
-                  "tests/test_analysis_driver.py", "tests/test_modes.py")
+                  "tests/test_analysis_driver.py", "tests/test_modes.py", "tests/test_gali.py")
 
 
 def tests_for(path: str, given=None) -> tuple:
@@ -54,6 +55,9 @@ F, O, C, E, S = ("granular_cli/numerics/forces.py", "granular_cli/numerics/measu
                  "granular_cli/physics/build.py", "granular_cli/physics/initial.py",
                  "granular_cli/interface/spec.py")
 ST = "granular_cli/numerics/stepper.py"
+#: the deviation vectors (one; a set kept orthonormal: GALI, SALI, the spectrum) and their row
+TG, OA, AA = ("granular_cli/numerics/tangents.py", "granular_cli/observe/gali.py",
+              "granular_cli/analysis/gali.py")
 #: the observables, one module each
 OB, OS, OP, OG, OL = (f"granular_cli/observe/{m}.py"
                       for m in ("base", "series", "profiles", "gaps", "lyapunov"))
@@ -232,13 +236,14 @@ MUTATIONS = [
     (F, "            pp[i] = pp[i] + h * (cc[i] - cc[i + 1])  # the orbit's kick, as in kick",
         "            pp[i] = pp[i] + h * (cc[i] - cc[i - 1])  # the orbit's kick, as in kick",
         "kick with tangent (unfused): the orbit's contacts shifted"),
-    (I, "            drift(h, dev.du, dev.dp, chain.invm, lo, hi)",
-        "            drift(0.5 * h, dev.du, dev.dp, chain.invm, lo, hi)", "tangent drift: half the step"),
-    (I, "    return dev.du.size > 0 and (dev.du[n] != 0.0 or dev.dp[n] != 0.0)",
-        "    return False", "window ignores the deviation vector"),
-    (ST, "            self.log_norm += math.log(n)", "            self.log_norm += math.log10(n)",
+    (I, "            drift(h, dev.du[j * size:(j + 1) * size], dev.dp[j * size:(j + 1) * size],",
+        "            drift(0.5 * h, dev.du[j * size:(j + 1) * size], dev.dp[j * size:(j + 1) * size],",
+        "tangent drift: half the step"),
+    (I, "        if dev.du[i] != 0.0 or dev.dp[i] != 0.0:\n            return True",
+        "        if False:\n            return True", "window ignores the deviation vector"),
+    (TG, "            self.log_norm += math.log(n)", "            self.log_norm += math.log10(n)",
         "renormalization: log10 instead of ln"),
-    (ST, "        if not self.SAFE[0] < n < self.SAFE[1]:", "        if False:",
+    (TG, "        if not self.SAFE[0] < n < self.SAFE[1]:", "        if False:",
         "no renormalization out of the safe range"),
     (OL, "        g /= np.sqrt(np.sum(g * g))", "        g /= np.sum(g * g)",
         "random w(0) not a unit vector"),
@@ -458,6 +463,47 @@ MUTATIONS = [
      "self.window[1] = self.window[1]", "drive: the window left at bead 1 before its first check"),
     (OX, "            a = u[spec.site]", "            a = u[spec.site + 1]",
      "excitation_amplitude of a displacement read beside n0"),
+    # -- several deviation vectors: GALI, SALI, the Lyapunov spectrum ----------------------
+    (F, "    for j in range(du.size // size):", "    for j in range(1):",
+     "tangent kick: only the first of several vectors"),
+    (F, "        duu, dpp = du[j * size + a:j * size + b], dp[j * size + a:j * size + b]",
+     "        duu, dpp = du[j * size + a:j * size + b], dp[a:b]",
+     "tangent kick: every vector's dp from the first's"),
+    (I, "    for i in range(n, dev.du.size, u.size):", "    for i in range(n, u.size, u.size):",
+     "window looks at the first deviation vector only"),
+    (ST, "            nxt = min(end, (step // every + 1) * every)", "            nxt = end",
+     "tangent set: no orthonormalization between the driver's stops"),
+    (TG, "                    du[j] -= r * du[i]\n", "                    du[j] += r * du[i]\n",
+     "Gram-Schmidt: projection added to du"),
+    (TG, "                C[i, j] = math.fsum(R[i, l] * self.C[l, j] for l in range(i, j + 1))",
+     "                C[i, j] = math.fsum(R[i, l] * self.C[l, j] for l in range(i, j))",
+     "accumulated R: the diagonal term left out"),
+    (TG, "        log_diag = self.log_diag + logs", "        log_diag = self.log_diag + 0.5 * logs",
+     "GALI: half of ln R_ii"),
+    (TG, "            log_diag[j] = dj - log_n", "            log_diag[j] = dj",
+     "GALI: columns not normalized"),
+    (TG, "        return float(np.sum(self.log_diag[:m]))", "        return float(np.sum(self.log_diag[:m - 1]))",
+     "GALI_m: the m-th diagonal left out"),
+    (TG, "        return math.exp(self.log_diag[1]) * math.sqrt(2.0 / (1.0 + c12))",
+     "        return math.exp(self.log_diag[1]) * math.sqrt(1.0 / (1.0 + c12))",
+     "SALI: sqrt(1 / (1 + |cos|))"),
+    (TG, "        self.log_r += logs", "        self.log_r += 2 * logs", "spectrum: twice ln R_ii"),
+    (TG, "        if not orthonormal:", "        if orthonormal:",
+     "initial vectors: the angles counted when orthonormalized, and not when given"),
+    (OA, "            du[j, n0 + j] = 1.0", "            du[j, n0 + j + 1] = 1.0",
+     "sites: w_j on bead n0 + j"),
+    (OA, "spawn(3)[2]", "spawn(2)[1]", "random W(0): observe.lyapunov's stream"),
+    (OA, "            out[\"gali\"][j, i] = math.exp(ts.log_gali(m))",
+     "            out[\"gali\"][j, i] = math.exp(ts.log_gali(m + 1))", "GALI_m recorded as GALI_m+1"),
+    (OA, "        if k > 2 * N:", "        if k > 2 * N + 1:", "orders past 2N allowed"),
+    (AA, "GALI_THRESHOLD = 1e-8", "GALI_THRESHOLD = 1e-6", "GALI criterion at 1e-6"),
+    (AA, "    out[hit] = t[np.argmax(below[hit], axis=1)]",
+     "    out[hit] = t[np.minimum(np.argmax(below[hit], axis=1) + 1, t.size - 1)]",
+     "GALI chaos time one sample late"),
+    (AA, "    m = float(np.median(np.where(np.isnan(times), np.inf, times)))",
+     "    m = float(np.nanmedian(times))", "median time over the realizations that fell only"),
+    (AA, "    return np.where(np.isnan(x), np.nan, np.maximum(y, LOG10_GALI_FLOOR))",
+     "    return np.where(np.isnan(x), np.nan, y)", "log10 GALI without its floor"),
 ]
 
 

@@ -355,3 +355,94 @@ def test_orbit_and_lyapunov_of_a_run_without_gali_are_unchanged_by_the_rows():
     b = run_realization(_run_spec(), 0)
     assert np.allclose(a["m2"], b["m2"], rtol=1e-9)
     assert np.allclose(a["lyapunov"][1:], b["lyapunov"][1:], rtol=1e-6)
+
+
+def test_stop_and_resume_bit_identical():
+    """A realization stopped mid-way and resumed from its saved state (which carries the
+    vectors, the accumulated ln R_ii, C and ln |C_ii|) gives the same numbers to the last bit."""
+    from granular_cli.realization import StopRequested
+
+    spec = _run_spec(**{"integration.t_max": 100.0})
+    whole = run_realization(spec, 1)
+
+    class StopOnce:
+        def __init__(self):
+            self.calls, self.state = 0, None
+
+        def restore(self):
+            return self.state
+
+        def stop_requested(self):
+            self.calls += 1
+            return self.state is None and self.calls == 12
+
+        def save_due(self):
+            return False
+
+        def save(self, state):
+            self.state = {k: np.array(v, copy=True) for k, v in state.items()}
+
+    r = StopOnce()
+    with pytest.raises(StopRequested):
+        run_realization(spec, 1, resumable=r)
+    assert int(r.state["_step"]) > 0 and "_gali_c" in r.state and "_du" in r.state
+    resumed = run_realization(spec, 1, resumable=r)
+    for key in ("gali", "sali", "lyapunov_spectrum", "lyapunov", "m2"):
+        assert np.array_equal(resumed[key], whole[key], equal_nan=True), key
+
+
+# -- the analysis, by hand ---------------------------------------------------------------------
+
+def test_reduce_gali_by_hand():
+    """Three realizations, t = 10^(j/10) = 1 .. 1e4: GALI_2 = 1 (regular), 10^(-t/100) (below
+    1e-8 from the first sample past t = 800, t = 1000) and 1 then 0 from t = 10^0.5 (below the
+    smallest double: at the floor, -300).  The mean of log10, the first times, the fraction by
+    t, and the median first time of (10^0.5, 1000, never) with never counted as the latest:
+    1000."""
+    import xarray as xr
+
+    from granular_cli.analysis import AnalysisParams, Reduction
+    from granular_cli.analysis.gali import (GALI_THRESHOLD, LOG10_GALI_FLOOR, reduce_gali)
+
+    assert GALI_THRESHOLD == 1e-8 and LOG10_GALI_FLOOR == -300.0
+    t = 10 ** (np.arange(41) / 10)
+    g2 = np.stack([np.ones(t.size), 10 ** (-t / 100), np.zeros(t.size)])
+    g2[2, :5] = 1.0  # the third aligns at t = 10^0.5
+    G = np.stack([g2, g2 ** 2], axis=2)  # orders 2 and 4 (here GALI_4 = GALI_2^2)
+    ds = xr.Dataset({"gali": (("realization", "time", "gali_order"), G),
+                     "sali": (("realization", "time"), g2),
+                     "lyapunov_spectrum": (("realization", "time", "index"),
+                                           np.full((3, t.size, 4), 0.5))},
+                    coords={"time": t, "realization": [0, 1, 2], "gali_order": [2, 4],
+                            "index": [1, 2, 3, 4]})
+    ctx = Reduction(ds, AnalysisParams(n_bootstrap=0), "hand", 10, 100, t, 3)
+    out, coords, attrs = reduce_gali(ctx)
+    want = (0.0 + (-t / 100) + np.where(np.arange(t.size) < 5, 0.0, -300.0)) / 3
+    assert out["log10_gali_mean"][1][:, 0] == pytest.approx(want, rel=1e-12)
+    first = t[np.flatnonzero(10 ** (-t / 100) < 1e-8)[0]]  # t = 1000 (10^(-10) < 1e-8)
+    times = out["gali_chaos_time"][1]
+    assert np.isnan(times[0, 0]) and times[1, 0] == first and times[2, 0] == t[5]
+    # GALI_4 = GALI_2^2 < 1e-8 once GALI_2 < 1e-4: at t > 400
+    assert times[1, 1] == t[np.flatnonzero(t > 400)[0]]
+    frac = out["gali_chaotic_fraction"][1][:, 0]
+    assert frac[4] == 0 and frac[5] == pytest.approx(1 / 3) and frac[-1] == pytest.approx(2 / 3)
+    assert attrs["gali_chaotic_fraction_last"] == pytest.approx(2 / 3)
+    assert attrs["gali_chaos_time_median"] == first  # of (t[5], 1000, never)
+    assert attrs["gali_criterion_order"] == 2
+    assert attrs["lyapunov_spectrum_last"] == pytest.approx([0.5] * 4)
+
+
+def test_one_long_call_resolves_gali_below_round_off():
+    """One advance over t = 4000 of the chaotic 4-bead chain: the set is orthonormalized every
+    check_time inside it, so GALI_2 comes out near exp(-(sigma_1 - sigma_2) t) ~ 1e-26 rather
+    than at the ~1e-16 where two vectors left to align become one in floating point."""
+    spec = _gali_spec(**{"chain.N": 4, "excitation.amplitude": 10.0, "integration.dt": 0.02,
+                         "observe.gali": {"orders": [2], "initial": "random", "half_width": 4}})
+    ch = make_chain(spec, 0)
+    u, p = initial_state(spec, ch)
+    ts = initial_vectors(spec, ch, 0)
+    st = Stepper(ch, "ABA864", 0.02)
+    st.follow(ts)
+    st.advance(u, p, 200000)
+    ts.orthonormalize()
+    assert ts.log_gali(2) < math.log(1e-20)

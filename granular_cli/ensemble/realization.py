@@ -219,8 +219,8 @@ class Attempt:
         t = self.step * self.sched.dt
         with np.errstate(all="ignore"):  # a state running away records NaN, silently
             obs = Observation(self.spec, self.chain, self.u, self.p, H, err, t, self.E,
-                              self.tangents.get("lyapunov"), float(self.stepper.work[0]),
-                              float(self.stepper.work[1]), tangents=self.tangents)
+                              None, float(self.stepper.work[0]), float(self.stepper.work[1]),
+                              tangents=self.tangents)
             for r, j in self.due[self.step]:
                 r.record(obs, self.out, j)
 

@@ -116,8 +116,7 @@ def _observer_seconds(cal: RunSpec, spec: RunSpec, chain, u, p,
         out = r.allocate(cal, sched, chain)
         best = np.inf
         for k in range(3):  # the first call loads the row's kernels
-            obs = observe.Observation(cal, chain, u, p, E0, 0.0, 1.0, E,
-                                      tangents.get("lyapunov"), tangents=tangents)
+            obs = observe.Observation(cal, chain, u, p, E0, 0.0, 1.0, E, tangents=tangents)
             t0 = time.perf_counter()
             r.record(obs, out, 0)  # every row records from the calibration chain's state
             dt = time.perf_counter() - t0

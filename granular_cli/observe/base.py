@@ -61,10 +61,11 @@ class Observation:
         self.spec, self.chain, self.u, self.p, self.n0 = spec, chain, u, p, spec.site
         self.H, self.error, self.t = H, error, t
         self.E = energies(chain, u, p, E)
-        self.tangent = tangent  # observe.lyapunov's deviation vector (tangents.Tangent)
-        # every observable's deviation vectors by its name (a Tangent, a TangentSet)
+        # every observable's deviation vectors by its name (a Tangent, a TangentSet), and
+        # observe.lyapunov's one vector (tangents.Tangent) as ``tangent``
         self.tangents = tangents if tangents is not None else (
             {} if tangent is None else {"lyapunov": tangent})
+        self.tangent = tangent if tangent is not None else self.tangents.get("lyapunov")
         self.work = work  # a driven wall's work on the chain so far, W_in
         self.dissipated = dissipated  # what the dashpots took so far, W_diss
         self._moments = None
