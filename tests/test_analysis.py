@@ -201,6 +201,7 @@ def test_analyze_then_plot_every_kind(tmp_path):
                                                  "realizations": [0]},
                                   "lyapunov": {"initial": "random"},
                                   "dvd": {"times": [10, 30, 100]},
+                                  "gali": {"orders": [2, 3]},
                                   "modes": {"times": [50, 100]}}})
     import yaml
     spec_file = tmp_path / "s.yaml"

@@ -265,12 +265,28 @@ def test_gali_and_sali_against_dop853_several_vectors(prec, amp):
 
 # -- the run rows ------------------------------------------------------------------------------
 
-def test_defaults_pinned():
-    """docs/CHAOS.md: orders [2, 3] and initial random unless the spec says."""
+def test_defaults_and_constants_are_the_docs():
+    """docs/CHAOS.md and docs/USER_GUIDE.md state the defaults (orders [2, 3], initial random,
+    half_width 10), the orthonormalization every 10 time units, the threshold 1e-8 and the
+    floor -300: each against its sentence."""
+    from pathlib import Path
+
+    from granular_cli.analysis.gali import GALI_THRESHOLD, LOG10_GALI_FLOOR
+
+    root = Path(__file__).resolve().parent.parent
+    chaos = " ".join((root / "docs" / "CHAOS.md").read_text().split())
+    guide = " ".join((root / "docs" / "USER_GUIDE.md").read_text().split())
     assert DEFAULT_ORDERS == (2, 3) and DEFAULT_INITIAL == "random"
     spec = spec_from_dict(small_spec(**{"integration.method": "ABA864", "observe.gali": {}}))
-    assert spec.observe.gali.orders == [2, 3] and spec.observe.gali.initial == "random"
-    assert TangentSet.check_time == 10.0
+    g = spec.observe.gali
+    assert (g.orders, g.initial, g.half_width) == ([2, 3], "random", 10)
+    assert "`orders` (default [2, 3])" in chaos and "`initial` (default `random`)" in chaos
+    assert "`half_width` (default 10)" in chaos
+    assert "| `observe.gali.orders` | [2, 3] |" in guide
+    assert "| `observe.gali.initial` | `random` |" in guide
+    assert TangentSet.check_time == 10.0 and "every `check_time` = 10 time units" in chaos
+    assert GALI_THRESHOLD == 1e-8 and "the first sample where GALI_m < 10⁻⁸" in chaos
+    assert LOG10_GALI_FLOOR == -300.0 and "log10 GALI there as −300" in chaos
 
 
 def test_sites_start_on_consecutive_beads():
@@ -446,3 +462,42 @@ def test_one_long_call_resolves_gali_below_round_off():
     st.advance(u, p, 200000)
     ts.orthonormalize()
     assert ts.log_gali(2) < math.log(1e-20)
+
+
+@pytest.mark.parametrize("model", ["hertz", "harmonic", "fput3", "fput4"])
+@pytest.mark.parametrize("method", ["ABA2", "SABA2", "ABA864", "YOSHIDA4"])
+def test_every_law_and_method_the_set_moves_each_vector_as_one(model, method):
+    """Every law and every method with a tangent map: the three vectors of a set, moved
+    together by one stiffness computation per kick, are the three vectors each moved alone by
+    observe.lyapunov's one-vector path (checked against DOP853 in tests/test_tangent.py): GALI_2,
+    GALI_3 and the growth of the first vector from the three lone vectors, by the singular values
+    of their unit matrix, agree to 1e-10."""
+    spec = _gali_spec(**{"model": model, "chain.N": 20, "excitation.amplitude": 0.5,
+                         "integration.method": method, "integration.dt": 0.02,
+                         "observe.gali": {"orders": [2, 3], "initial": "random",
+                                          "half_width": 3}})
+    ch = make_chain(spec, 0)
+    u0, p0 = initial_state(spec, ch)
+    ts = initial_vectors(spec, ch, 0)
+    lone = [Tangent(ts.du[j].copy(), ts.dp[j].copy()) for j in range(3)]
+    st = Stepper(ch, method, 0.02)
+    st.follow(ts)
+    u, p = u0.copy(), p0.copy()
+    st.advance(u, p, 2000)
+    ts.orthonormalize()
+    du = np.zeros((3, ch.N + 2))
+    dp = np.zeros((3, ch.N + 2))
+    for j, w in enumerate(lone):
+        sj = Stepper(ch, method, 0.02)
+        sj.follow(w)
+        uj, pj = u0.copy(), p0.copy()
+        sj.advance(uj, pj, 2000)
+        # the same orbit to round-off (the set's calls are split at every check_time)
+        assert np.allclose(uj, u, rtol=0, atol=1e-12) and np.allclose(pj, p, rtol=0, atol=1e-12)
+        du[j], dp[j] = w.du, w.dp
+        if j == 0:
+            growth = w.log_norm + math.log(w.norm())
+    for m in (2, 3):
+        assert math.exp(ts.log_gali(m)) == pytest.approx(_direct(du, dp, m), rel=1e-10)
+    assert ts.log_r[0] == pytest.approx(growth, rel=1e-10, abs=1e-12)
+    assert _direct(du, dp, 3) < 0.999  # the vectors did turn
