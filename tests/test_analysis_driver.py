@@ -25,7 +25,7 @@ def test_the_observables_reduce_with_the_package_functions_in_the_file_order():
     names = [fn.__name__ for fn in given]
     assert names == ["reduce_beta", "reduce_participation", "reduce_center_energy",
                      "reduce_energy_error", "reduce_profiles", "reduce_gaps", "reduce_spacetime",
-                     "reduce_velocities", "reduce_lyapunov", "reduce_dvd",
+                     "reduce_velocities", "reduce_lyapunov", "reduce_dvd", "reduce_gali",
                      "reduce_mode_energy", "reduce_mode_fraction", "reduce_transmission",
                      "reduce_dissipated"]
     assert all(getattr(analysis, n) is fn for n, fn in zip(names, given))

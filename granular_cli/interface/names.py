@@ -16,8 +16,8 @@ METHOD_NAMES = ("SABA2C", "SABA2", "ABA2", "ABA864", "YOSHIDA4")
 BACKENDS = ("loky", "dask")
 #: figure kinds of granchain plot (plots/)
 PLOT_KINDS = ("m2", "beta", "participation", "pstar", "amplitude", "center", "profile", "gaps",
-              "spacetime", "velocity", "lyapunov", "dvd", "spectrum", "equipartition",
-              "mode_energy", "transmission", "gali")
+              "spacetime", "velocity", "lyapunov", "dvd", "gali", "spectrum",
+              "equipartition", "mode_energy", "transmission")
 
 #: log-spaced samples per decade of t (output.points_per_decade) unless the spec says
 DEFAULT_POINTS_PER_DECADE = 50
