@@ -206,8 +206,64 @@ def test_a_damped_run_records_what_the_dashpots_took(tmp_path):
     assert "work_in" not in out  # no drive
 
 
+def _hertz_mode_chain(radius=1.5, N=30, k=5, amplitude=1e-3):
+    beads = {"kind": "periodic", "pattern": [0], "kinds": [{"radius": radius}]}
+    s = spec_from_dict(small_spec(**{
+        "chain.N": N, "chain.beads": beads,
+        "excitation": {"kind": "mode", "mode": k, "amplitude": amplitude}}))
+    return s, make_chain(s, 0)
+
+
+def test_kuwabara_kono_damps_a_small_mode_at_g_sqrt_overlap_lambda_over_m():
+    """A homogeneous precompressed Hertz chain of beads of radius 1.5 (mass m = 1.5^3, static
+    overlap delta' != 1 in the normalized unit), mode 5 at a small amplitude: each contact's
+    Kuwabara-Kono dashpot g [delta' + x]^(1/2) is g sqrt(delta') to O(x), so the mode decays
+    as E ~ e^(-g sqrt(delta') lambda_k t / m), lambda_k = 2 - 2 cos(k pi / (N + 1)); linear
+    dashpots of the same g decay at g lambda_k / m."""
+    s, c = _hertz_mode_chain()
+    m, d = 1.0 / c.invm[1], c.delta[1]
+    assert np.allclose(c.delta[1:-1], d) and abs(math.sqrt(d) - 1) > 0.1 and abs(m - 1) > 1
+    lam, g = 2 - 2 * math.cos(5 * math.pi / 31), 0.05
+    rates = {}
+    for root in (True, False):
+        u, p = initial_state(s, c)
+        E0 = total_energy(c, u, p)
+        st = Stepper(c, "ABA864", 0.05, window=False)
+        st.damp(g, True, root)
+        t, E = [], []
+        for j in range(200):
+            st.advance(u, p, 20, 20 * j)
+            t.append(j + 1.0)
+            E.append(total_energy(c, u, p))
+        rates[root] = -np.polyfit(t, np.log(np.array(E) / E0), 1)[0]
+        assert abs(E[-1] - E0 + st.work[1]) < 1e-8 * E0  # what they took is what H lost
+    assert rates[True] == pytest.approx(g * math.sqrt(d) * lam / m, rel=5e-3)
+    assert rates[False] == pytest.approx(g * lam / m, rel=5e-3)
+
+
+def test_kuwabara_kono_balance_is_the_method_s_order_and_open_contacts_take_nothing():
+    """Kuwabara-Kono dashpots after a displacement (F > 0): the balance H - H(0) + W_diss of
+    ABA2 falls as dt^2 while no gap opens (u = 0.1); where gaps open (u = 1) the balance still
+    holds to 1e-4 of the energy while the dashpots take more than 1 % of it."""
+    def run(amp, dt, kind="kuwabara_kono"):
+        s = spec_from_dict(small_spec(**{
+            "chain.N": 60, "ensemble.realizations": 1, "integration.t_max": 40.0,
+            "integration.method": "ABA2", "integration.dt": dt, "excitation.amplitude": amp,
+            "output.points_per_decade": 5, "dissipation": {"kind": kind, "gamma": 0.2}}))
+        out = run_realization(s, 0)
+        c = make_chain(s, 0)
+        E0 = total_energy(c, *initial_state(s, c))
+        return abs(out["energy"][-1] - E0 + out["dissipated"][-1]) / E0, out["dissipated"][-1] / E0
+    b = [run(0.1, dt)[0] for dt in (0.02, 0.01)]
+    assert 3.5 < b[0] / b[1] < 4.5, b
+    err, took = run(1.0, 0.01)
+    assert err < 1e-4 and took > 0.01
+
+
 @pytest.mark.parametrize("over, message", [
     ({"dissipation": {"kind": "dashpot", "gamma": -1.0}}, "dissipation.gamma"),
+    ({"model": "harmonic", "dissipation": {"kind": "kuwabara_kono", "gamma": 0.1}},
+     "dissipation.kind kuwabara_kono weights each dashpot by the square root"),
     ({"dissipation": {"kind": "viscous", "gamma": 1.0}}, "dissipation.kind"),
     ({"dissipation": {"kind": "dashpot", "gamma": 0.1}, "observe": {"lyapunov": {}}},
      "observe.lyapunov: the tangent map of the dashpots is not here yet"),
@@ -283,6 +339,9 @@ def test_the_run_label_names_the_drive_and_the_dashpots():
         "Hertz α=2 drive w=0.5 a=0.1"
     assert run_label({**base, "excitation": "displacement", "amplitude": 1.0,
                       "spec": damped.to_yaml()}) == "Hertz α=2 u=1 g=0.01"
+    kk = spec_from_dict(small_spec(**{"dissipation": {"kind": "kuwabara_kono", "gamma": 0.01}}))
+    assert run_label({**base, "excitation": "displacement", "amplitude": 1.0,
+                      "spec": kk.to_yaml()}) == "Hertz α=2 u=1 g_KK=0.01"
 
 
 def test_the_late_forces_are_sampled_sixteen_times_a_period_over_the_second_half():

@@ -57,15 +57,18 @@ def run_label(attrs: dict) -> str:
 
 def _scene(attrs: dict) -> str:
     """What acts on the chain besides its contacts, from the run's spec: dashpots "g=0.01"
-    (dissipation.gamma); "" where nothing does (or the spec is not there to tell)."""
+    (dissipation.gamma), Kuwabara-Kono's "g_KK=0.01"; "" where nothing does (or the spec is not
+    there to tell)."""
     import yaml
 
     try:
         spec = yaml.safe_load(attrs.get("spec", "")) or {}
     except yaml.YAMLError:
         return ""
-    g = (spec.get("dissipation") or {}).get("gamma") if isinstance(spec, dict) else None
-    return f"g={g:g}" if g is not None else ""
+    d = (spec.get("dissipation") or {}) if isinstance(spec, dict) else {}
+    g = d.get("gamma")
+    name = "g_KK" if d.get("kind") == "kuwabara_kono" else "g"
+    return f"{name}={g:g}" if g is not None else ""
 
 
 def _narrow_eta_times(a: xr.Dataset) -> dict:

@@ -121,7 +121,7 @@ class Attempt:
                                window=spec.integration.window and not self.damped,
                                start=support(self.u, self.p))
         if self.damped:  # dashpots across the closed contacts (the law says if they open)
-            self.stepper.damp(damping.gamma, spec.law.contacts_open)
+            self.stepper.damp(damping.gamma, spec.law.contacts_open, damping.root)
         ex = spec.excitation
         self.driven = ex.kind == "drive"
         self.drive_energy = 0.0

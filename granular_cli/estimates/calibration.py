@@ -252,7 +252,7 @@ def measure(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
         st.drive(ex.amplitude, ex.frequency, ex.ramp or 0.0)
         u[1] = ex.amplitude
     if cal.dissipation is not None:  # the dashpots' substeps are part of every step
-        st.damp(cal.dissipation.gamma, cal.law.contacts_open)
+        st.damp(cal.dissipation.gamma, cal.law.contacts_open, cal.dissipation.root)
     tangents = observe.initial_tangents(observe.active(cal), cal, chain, 0)
     if tangents:  # tangent dynamics: time the steps with it
         st.follow(*tangents.values())

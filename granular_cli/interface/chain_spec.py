@@ -216,9 +216,20 @@ class ChainSpec(Section):
         return 1.0
 
 
+#: dissipation.kind: linear dashpots, or Kuwabara-Kono's viscoelastic Hertz contact
+DISSIPATION_KINDS = ("dashpot", "kuwabara_kono")
+
+
 class DissipationSpec(Section):
     """Dashpots across every closed contact, the two wall contacts included (docs/MODEL.md §9):
-    the force g (du_{n-1}/dt - du_n/dt) between its two beads."""
+    the force g (du_{n-1}/dt - du_n/dt) between its two beads (``dashpot``), or
+    g [delta'_n + x_n]^(1/2) (du_{n-1}/dt - du_n/dt), the overlap's square root in the normalized
+    unit of length (``kuwabara_kono``, Hertz's law only)."""
 
-    kind: Literal["dashpot"] = "dashpot"
+    kind: Literal[DISSIPATION_KINDS] = "dashpot"
     gamma: float = Field(ge=0.0, description="g, normalized by m~ omega~_c")
+
+    @property
+    def root(self) -> bool:
+        """Is each dashpot weighted by the square root of its overlap (Kuwabara-Kono)?"""
+        return self.kind == "kuwabara_kono"

@@ -263,6 +263,13 @@ class RunSpec(_Section):
                              f"blow-up check, energy_tolerance and dt: auto compare H with "
                              f"H(0); allowed: a conservative law "
                              f"({', '.join(n for n, x in _laws().items() if x.conservative)})")
+        damping = self.dissipation
+        if damping is not None and damping.root and not self.law.contacts_open:
+            raise ValueError(f"dissipation.kind kuwabara_kono weights each dashpot by the square "
+                             f"root of its contact's overlap, which model '{self.model}' does "
+                             f"not have (its contacts never open); allowed: kind dashpot, or a "
+                             f"law of overlapping contacts "
+                             f"({', '.join(n for n, x in _laws().items() if x.contacts_open)})")
         for row in observe.active(self):  # each observable checks its own section
             row.check(self)
         return self

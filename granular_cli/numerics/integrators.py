@@ -57,8 +57,9 @@ class Scene(NamedTuple):
     """What acts on the chain besides its contacts and fixed walls (docs/MODEL.md §9), each an
     array of size 0 where nothing does: ``drive`` = [a, w, T], the left wall moved as
     u_0(t) = a r(t) sin(w t), r the ramp from 0 to 1 over [0, T] (wall_motion); ``damping`` =
-    [g, opens]: a dashpot g (v_{n-1} - v_n) across every closed contact (opens: 1 where a
-    contact opens when delta_n + u_{n-1} - u_n <= 0, Hertz's; 0: always closed); ``work`` =
+    [g, opens, root]: a dashpot g (v_{n-1} - v_n) across every closed contact (opens: 1 where a
+    contact opens when delta_n + u_{n-1} - u_n <= 0, Hertz's; 0: always closed), times the
+    square root of its overlap where root = 1 (Kuwabara-Kono); ``work`` =
     [W_in, W_diss], the wall's work on the chain and the energy the dashpots took since
     t = 0, added to in place."""
 
@@ -179,16 +180,29 @@ def _closed(opens, delta, u, c):
     return opens == 0.0 or delta[c] + u[c - 1] - u[c] > 0.0
 
 
+@njit(inline="always")
+def _weight(opens, root, delta, u, c):
+    """The dashpot of contact c in units of g: 0 where it is open; where it is closed 1
+    (root = 0: linear dashpots), or the square root of its overlap delta_c + u_{c-1} - u_c
+    (root = 1: Kuwabara-Kono's viscoelastic Hertz contact)."""
+    if not _closed(opens, delta, u, c):
+        return 0.0
+    if root == 0.0:
+        return 1.0
+    return math.sqrt(max(delta[c] + u[c - 1] - u[c], 0.0))
+
+
 @njit(cache=True)
-def dashpots(h, g, opens, chain, u, p, scratch, drive, t, work):
+def dashpots(h, g, opens, root, chain, u, p, scratch, drive, t, work):
     """The dashpots' flow over h: M dv/dt = -g L v (+ the driven wall's velocity at contact 1),
-    L the Laplacian of the closed contacts (the two wall contacts included), positions fixed;
-    by Crank-Nicolson (implicit midpoint, second order, stable for any h), a tridiagonal solve
-    over beads 1..N.  Its discrete energy identity is exact: the kinetic energy changes by
-    h (v~_0 - v~_1) g v~_0 - h g sum_c (v~_{c-1} - v~_c)^2, v~ the midpoint velocities, so the
-    second sum goes to work[1] (W_diss) and the first to work[0] (W_in, the driven wall's;
-    v~_0 = du_0/dt(t), 0 at a fixed wall).  scratch.c, .k, .w hold the old velocities and
-    the solve."""
+    L the Laplacian of the closed contacts (the two wall contacts included) weighted by
+    _weight (1, or with ``root`` = 1 the square root of each overlap: Kuwabara-Kono), positions
+    fixed, so the weights too; by Crank-Nicolson (implicit midpoint, second order, stable for
+    any h), a tridiagonal solve over beads 1..N.  Its discrete energy identity is exact: the
+    kinetic energy changes by h (v~_0 - v~_1) g w_1 v~_0 - h g sum_c w_c (v~_{c-1} - v~_c)^2,
+    v~ the midpoint velocities, so the second sum goes to work[1] (W_diss) and the first to
+    work[0] (W_in, the driven wall's; v~_0 = du_0/dt(t), 0 at a fixed wall).  scratch.c, .k,
+    .w hold the old velocities and the solve."""
     N = u.size - 2
     invm, delta = chain.invm, chain.delta
     v0, cp, dp = scratch.c, scratch.k, scratch.w
@@ -197,9 +211,9 @@ def dashpots(h, g, opens, chain, u, p, scratch, drive, t, work):
         v0[n] = p[n] * invm[n]
     v0[0], v0[N + 1] = wall, 0.0
     # kappa_c = g where contact c is closed (Thomas: cp the super-diagonal over the diagonal)
-    prev_k = g if _closed(opens, delta, u, 1) else 0.0
+    prev_k = g * _weight(opens, root, delta, u, 1)
     for n in range(1, N + 1):
-        k_right = g if _closed(opens, delta, u, n + 1) else 0.0
+        k_right = g * _weight(opens, root, delta, u, n + 1)
         m = 1.0 / invm[n]
         diag = m + 0.5 * h * (prev_k + k_right)
         rhs = (m * v0[n] - 0.5 * h * ((prev_k + k_right) * v0[n] - prev_k * v0[n - 1]
@@ -222,11 +236,12 @@ def dashpots(h, g, opens, chain, u, p, scratch, drive, t, work):
     vm_left = wall
     for c in range(1, N + 2):
         vm_right = 0.5 * (v0[c] + p[c] * invm[c]) if c <= N else 0.0
-        if _closed(opens, delta, u, c):
+        w = _weight(opens, root, delta, u, c)
+        if w > 0.0:
             dv = vm_left - vm_right
-            lost += dv * dv
+            lost += w * dv * dv
             if c == 1:
-                work[0] += h * g * dv * wall
+                work[0] += h * g * w * dv * wall
         vm_left = vm_right
     work[1] += h * g * lost
 
@@ -241,13 +256,13 @@ def integrate(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev, sc
         _run(stages, n_steps, tau, chain, u, p, scratch, window, watch, dev, drive, work)
         return
     watch_lo, first_open, step0 = watch
-    g, opens = damping[0], damping[1]
+    g, opens, root = damping[0], damping[1], damping[2]
     for k in range(n_steps):
         t = (step0 + k) * tau
-        dashpots(0.5 * tau, g, opens, chain, u, p, scratch, drive, t, work)
+        dashpots(0.5 * tau, g, opens, root, chain, u, p, scratch, drive, t, work)
         _run(stages, 1, tau, chain, u, p, scratch, window, Watch(watch_lo, first_open, step0 + k),
              dev, drive, work)
-        dashpots(0.5 * tau, g, opens, chain, u, p, scratch, drive, t + tau, work)
+        dashpots(0.5 * tau, g, opens, root, chain, u, p, scratch, drive, t + tau, work)
 
 
 @njit(cache=True)

@@ -86,14 +86,17 @@ class Stepper:
             self.window[0] = 1
             self.window[1] = max(int(self.window[1]), min(self.chain.N, 1 + margin))
 
-    def damp(self, g: float, opens: bool) -> None:
+    def damp(self, g: float, opens: bool, root: bool = False) -> None:
         """Dashpots g (v_{n-1} - v_n) across every closed contact from now on
-        (integrators.dashpots; ``opens``: contacts open where delta_n + u_{n-1} - u_n <= 0);
-        ``work[1]`` holds the energy they take.  Their solve couples the whole chain: the
-        stepper must integrate beads 1..N (window=False)."""
+        (integrators.dashpots; ``opens``: contacts open where delta_n + u_{n-1} - u_n <= 0;
+        ``root``: each times the square root of its overlap delta_n + u_{n-1} - u_n,
+        Kuwabara-Kono's viscoelastic Hertz contact); ``work[1]`` holds the energy they take.
+        Their solve couples the whole chain: the stepper must integrate beads 1..N
+        (window=False)."""
         if self.windowed:
             raise ValueError("dashpots couple every bead: Stepper(window=False)")
-        self._damping = np.array([g, 1.0 if opens else 0.0], dtype=np.float64)
+        self._damping = np.array([g, 1.0 if opens else 0.0, 1.0 if root else 0.0],
+                                 dtype=np.float64)
         self._scene = (self._drive, self._damping, self.work)
 
     def watch(self, contacts: np.ndarray, first_open: Optional[np.ndarray] = None) -> None:
