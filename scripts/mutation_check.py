@@ -480,7 +480,7 @@ MUTATIONS = [
      "accumulated R: the diagonal term left out"),
     (TG, "        log_diag = self.log_diag + logs", "        log_diag = self.log_diag + 0.5 * logs",
      "GALI: half of ln R_ii"),
-    (TG, "            log_diag[j] = dj - log_n", "            log_diag[j] = dj",
+    (TG, "            log_diag[j] -= log_n", "            log_diag[j] -= 0.0",
      "GALI: columns not normalized"),
     (TG, "        return float(np.sum(self.log_diag[:m]))", "        return float(np.sum(self.log_diag[:m - 1]))",
      "GALI_m: the m-th diagonal left out"),

@@ -214,17 +214,22 @@ def _hertz_mode_chain(radius=1.5, N=30, k=5, amplitude=1e-3):
     return s, make_chain(s, 0)
 
 
-def test_kuwabara_kono_damps_a_small_mode_at_g_sqrt_overlap_lambda_over_m():
-    """A homogeneous precompressed Hertz chain of beads of radius 1.5 (mass m = 1.5^3, static
-    overlap delta' != 1 in the normalized unit), mode 5 at a small amplitude: each contact's
-    Kuwabara-Kono dashpot g [delta' + x]^(1/2) is g sqrt(delta') to O(x), so the mode decays
-    as E ~ e^(-g sqrt(delta') lambda_k t / m), lambda_k = 2 - 2 cos(k pi / (N + 1)); linear
-    dashpots of the same g decay at g lambda_k / m."""
+def test_kuwabara_kono_damps_a_small_mode_at_the_overlaps_square_roots():
+    """A homogeneous precompressed Hertz chain of beads of radius 1.5 (mass m = 1.5^3; static
+    overlaps delta'_c != 1 in the normalized unit, another at the two walls), its mode 5 phi
+    at a small amplitude: each contact's Kuwabara-Kono dashpot g [delta'_c + x_c]^(1/2) is
+    g sqrt(delta'_c) to O(x), and a lightly damped mode loses energy at the rate
+    g sum_c w_c (phi_{c-1} - phi_c)^2 / (m sum_n phi_n^2), w_c = sqrt(delta'_c) (phi_0 =
+    phi_{N+1} = 0); linear dashpots (w_c = 1) at the same rate with unit weights."""
     s, c = _hertz_mode_chain()
-    m, d = 1.0 / c.invm[1], c.delta[1]
-    assert np.allclose(c.delta[1:-1], d) and abs(math.sqrt(d) - 1) > 0.1 and abs(m - 1) > 1
-    lam, g = 2 - 2 * math.cos(5 * math.pi / 31), 0.05
-    rates = {}
+    m = 1.0 / c.invm[1]
+    assert np.allclose(c.invm[1:-1], 1.0 / m) and abs(m - 1) > 1
+    u, p = initial_state(s, c)
+    phi = u.copy()  # the mode's shape (walls 0)
+    g = 0.05
+    d = phi[:-1] - phi[1:]  # phi_{c-1} - phi_c, c = 1 .. N+1
+    weights = {True: np.sqrt(c.delta[1:]), False: np.ones(c.N + 1)}
+    assert abs(weights[True][1] - 1) > 0.05 and weights[True][0] != weights[True][1]
     for root in (True, False):
         u, p = initial_state(s, c)
         E0 = total_energy(c, u, p)
@@ -235,10 +240,10 @@ def test_kuwabara_kono_damps_a_small_mode_at_g_sqrt_overlap_lambda_over_m():
             st.advance(u, p, 20, 20 * j)
             t.append(j + 1.0)
             E.append(total_energy(c, u, p))
-        rates[root] = -np.polyfit(t, np.log(np.array(E) / E0), 1)[0]
+        rate = -np.polyfit(t, np.log(np.array(E) / E0), 1)[0]
+        want = g * np.sum(weights[root] * d * d) / (m * np.sum(phi * phi))
+        assert rate == pytest.approx(want, rel=5e-3), root
         assert abs(E[-1] - E0 + st.work[1]) < 1e-8 * E0  # what they took is what H lost
-    assert rates[True] == pytest.approx(g * math.sqrt(d) * lam / m, rel=5e-3)
-    assert rates[False] == pytest.approx(g * lam / m, rel=5e-3)
 
 
 def test_kuwabara_kono_balance_is_the_method_s_order_and_open_contacts_take_nothing():

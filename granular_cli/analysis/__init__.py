@@ -33,6 +33,8 @@ from .fronts import (FRONT_PULSE_FRACTION, FRONT_THRESHOLD, FRONT_WIDTH, fronts,
                      velocity_front)
 from .gaps import GAP_NEAR, reduce_gaps  # noqa: F401
 from .scene import reduce_dissipated, reduce_transmission  # noqa: F401
+from .gali import (GALI_THRESHOLD, LOG10_GALI_FLOOR, first_below, median_time,  # noqa: F401
+                   reduce_gali)
 from .chaos import (CHAOS_MIN_SAMPLES, CHAOS_SLOPE, DVD_MAP_MARGIN, chaos_onset,  # noqa: F401
                     decade_judged, decade_slopes, reduce_dvd, reduce_lyapunov)
 from .modes import (EQUIPARTITION_TOLERANCE, XI_EQUIPARTITION, analyze_modes,  # noqa: F401

@@ -113,7 +113,8 @@ class Stepper:
         with the orbit from now on, by the tangent map of every stage (integrators._stage); the
         window grows to cover their support.  Methods with a corrector have none.  With more
         than one, their arrays become rows of one pair of arrays the kernels move together
-        (each object's du, dp then views of it, the values kept)."""
+        (each object's du, dp then views of it, the values kept: arrays taken from the
+        objects before this call are no longer theirs)."""
         if any(k == CORRECTOR for k in self.method.kinds):
             raise ValueError(f"method {self.method.name} has no tangent map here (its "
                              f"corrector's is singular where a contact closes); tangent "

@@ -91,8 +91,10 @@ class TangentSet:
       themselves become parallel in floating point.
 
     The vectors are orthonormalized at least every ``check_time`` (normalized time): between
-    two, no vector grows by more than exp(sigma_1 check_time), so the directions the QR keeps
-    apart never sink into round-off (for sigma_1 < 1, at most 4 decades)."""
+    two, the fastest vector outgrows the slowest by at most exp((sigma_1 - sigma_k)
+    check_time) (sigma_k >= 0 for k <= N; for k > N up to exp(2 sigma_1 check_time)), so the
+    directions the QR keeps apart never sink into round-off (for sigma_1 < 0.4, at most about
+    4 decades of the 16)."""
 
     check_time = 10.0
     STATE = ("_gali_du", "_gali_dp", "_gali_log_r", "_gali_c", "_gali_log_diag")
@@ -154,19 +156,22 @@ class TangentSet:
         self.log_r += logs
         log_diag = self.log_diag + logs
         for j in range(k):  # unit columns: the scale of w_j is no alignment
-            dj = log_diag[j]  # the diagonal from its logarithm (it may have underflowed)
-            diag = math.exp(dj) if dj > -700.0 else 0.0
-            scale = max(max((abs(C[i, j]) for i in range(j)), default=0.0), diag)
-            if scale > 0 and math.isfinite(scale):
-                n = scale * math.sqrt(sum((C[i, j] / scale) ** 2 for i in range(j))
-                                      + (diag / scale) ** 2)
-                log_n = math.log(n)
-            else:  # the column is its diagonal alone, below the smallest double (or NaN)
-                log_n = dj
-                n = 1.0
-            C[:j, j] /= n
-            log_diag[j] = dj - log_n
-            C[j, j] = math.exp(log_diag[j]) if math.isfinite(log_diag[j]) else np.nan
+            # ln of every entry of column j, the diagonal's from its own logarithm (it may have
+            # underflowed); the norm and the scaling in logarithms, so nothing under- or
+            # overflows whatever the entries' scales
+            logs_j = [math.log(abs(C[i, j])) if C[i, j] != 0.0 else -math.inf
+                      for i in range(j)] + [log_diag[j]]
+            if any(math.isnan(x) for x in logs_j) or any(math.isnan(C[i, j]) for i in range(j)):
+                C[:j + 1, j] = np.nan
+                log_diag[j] = np.nan
+                continue
+            top = max(logs_j)
+            log_n = top + 0.5 * math.log(math.fsum(math.exp(2.0 * (x - top)) for x in logs_j))
+            for i in range(j):
+                C[i, j] = math.copysign(math.exp(logs_j[i] - log_n), C[i, j]) \
+                    if C[i, j] != 0.0 else 0.0
+            log_diag[j] -= log_n
+            C[j, j] = math.exp(log_diag[j])
         self.C, self.log_diag = C, log_diag
 
     def orthonormalize(self) -> None:

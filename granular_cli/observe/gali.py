@@ -82,15 +82,18 @@ class Gali(Observable):
                              f"2N = {2 * N}; allowed: orders up to {2 * N}")
         n0 = spec.site
         if gali.initial == "sites" and n0 + k - 1 > N:
+            room = (f"orders up to {N - n0 + 1}, or " if N - n0 + 1 >= 2 else "")
             raise ValueError(f"observe.gali.initial: sites puts w_{k} on bead n0 + {k - 1} = "
-                             f"{n0 + k - 1}, past bead N = {N}; allowed: orders up to "
-                             f"{N - n0 + 1}, or initial: random")
+                             f"{n0 + k - 1}, past bead N = {N}; allowed: {room}initial: random")
         if gali.initial == "random":
-            beads = min(N, n0 + gali.half_width) - max(1, n0 - gali.half_width) + 1
-            if k > 2 * beads:
-                raise ValueError(f"observe.gali.half_width: {k} random vectors over {beads} "
-                                 f"beads span at most {2 * beads} directions; allowed: "
-                                 f"half_width >= {(k + 1) // 4} or orders up to {2 * beads}")
+            def beads(hw):
+                return min(N, n0 + hw) - max(1, n0 - hw) + 1
+            if k > 2 * beads(gali.half_width):
+                hw = next(h for h in range(gali.half_width, N + 1) if k <= 2 * beads(h))
+                raise ValueError(f"observe.gali.half_width: {k} random vectors over "
+                                 f"{beads(gali.half_width)} beads span at most "
+                                 f"{2 * beads(gali.half_width)} directions; allowed: half_width "
+                                 f">= {hw} or orders up to {2 * beads(gali.half_width)}")
 
     def variables(self, spec):
         return (

@@ -92,9 +92,8 @@ def plot_gali(analyses):
     for a in have:
         lx = np.log10(a["time"].values)
         color = None
-        for i, m in enumerate(a["gali_order"].values):
-            ls = styles[i % len(styles)]
-            orders.setdefault(int(m), ls)
+        for i, m in enumerate(a["gali_order"].values):  # one style per order, across runs
+            ls = orders.setdefault(int(m), styles[len(orders) % len(styles)])
             (line,) = ax.plot(lx, a["log10_gali_mean"].values[:, i], ls=ls, color=color)
             color = line.get_color()
             if "log10_gali_ci_low" in a:
