@@ -504,6 +504,14 @@ MUTATIONS = [
      "    m = float(np.nanmedian(times))", "median time over the realizations that fell only"),
     (AA, "    return np.where(np.isnan(x), np.nan, np.maximum(y, LOG10_GALI_FLOOR))",
      "    return np.where(np.isnan(x), np.nan, y)", "log10 GALI without its floor"),
+    # -- Kuwabara-Kono's viscoelastic contact -----------------------------------------------
+    (I, "    return math.sqrt(max(delta[c] + u[c - 1] - u[c], 0.0))",
+     "    return max(delta[c] + u[c - 1] - u[c], 0.0)", "Kuwabara-Kono: the overlap, not its root"),
+    (ST, "        self._damping = np.array([g, 1.0 if opens else 0.0, 1.0 if root else 0.0],",
+     "        self._damping = np.array([g, 1.0 if opens else 0.0, 0.0],",
+     "Kuwabara-Kono: linear dashpots instead"),
+    (I, "            lost += w * dv * dv", "            lost += dv * dv",
+     "Kuwabara-Kono: the dissipated energy without the weights"),
 ]
 
 
