@@ -77,8 +77,8 @@ def plot_dvd(analyses):
 def plot_gali(analyses):
     """<log10 GALI_m> against log10 t with its bootstrap band, one colour per run and one line
     style per order, and the threshold of the GALI criterion; below, the chaotic fraction by
-    GALI (the smallest order) and, where the run has tangent dynamics for Lambda too, the one
-    by Lambda's decade slope (dashed)."""
+    GALI_m (the same styles) and, where the run has tangent dynamics for Lambda too, the one
+    by Lambda's decade slope (a thick light line)."""
     from matplotlib.lines import Line2D
 
     from ..analysis.gali import GALI_THRESHOLD
@@ -100,11 +100,10 @@ def plot_gali(analyses):
                 ax.fill_between(lx, a["log10_gali_ci_low"].values[:, i],
                                 a["log10_gali_ci_high"].values[:, i], color=color, alpha=0.2,
                                 lw=0)
+            bx.plot(lx, a["gali_chaotic_fraction"].values[:, i], color=color, ls=ls)
         runs.append(Line2D([], [], color=color, label=_label(a)))
-        low = int(np.argmin(a["gali_order"].values))
-        bx.plot(lx, a["gali_chaotic_fraction"].values[:, low], color=color)
         if "chaotic_fraction" in a:
-            bx.plot(lx, a["chaotic_fraction"].values, color=color, ls="--")
+            bx.plot(lx, a["chaotic_fraction"].values, color=color, lw=3.5, alpha=0.35)
     ax.axhline(np.log10(GALI_THRESHOLD), color="0.4", lw=0.8, ls="--")
     ax.set_ylabel(r"$\langle \log_{10} \mathrm{GALI}_m \rangle$")
     keys = [Line2D([], [], color="0.3", ls=ls, label=f"m = {m}") for m, ls in orders.items()]
@@ -113,8 +112,8 @@ def plot_gali(analyses):
     run_legend(ax, runs + keys)
     bx.set_ylim(-0.05, 1.05)
     bx.set_ylabel("chaotic fraction")
-    bx.legend(handles=[Line2D([], [], color="0.3", label="by GALI (smallest m)"),
-                       Line2D([], [], color="0.3", ls="--", label=r"by $\Lambda$'s slope")],
-              loc="upper left")
+    bx.legend(handles=[Line2D([], [], color="0.3", label=r"by GALI$_m$ < threshold"),
+                       Line2D([], [], color="0.3", lw=3.5, alpha=0.35,
+                              label=r"by $\Lambda$'s slope")], loc="upper left")
     bx.set_xlabel(r"$\log_{10} t$")
     return fig
