@@ -24,6 +24,8 @@ Then, for the runs with observe.gali, a second table (docs/CHAOS.md, "GALI and S
   decay          d<log10 GALI_m>/d log10 t over the last decade [t_max/10, t_max] (least
                  squares), each order: a power law of t keeps it constant (regular motion,
                  GALI_m ~ t^-c), an exponential makes it steepen with t (chaos)
+  k's decay      the same slope of the largest order over the decades ending at 10^2, 300 and
+                 10^3: when the shape tells chaos from order
   Lambda         the chaotic fraction at t_max by Lambda's decade slope, and the median onset,
                  of the same orbits (observe.lyapunov of the same run)
 """
@@ -91,16 +93,21 @@ def gali_row(path: Path) -> str:
         med = [np.median(np.where(np.isnan(times[:, i]), np.inf, times[:, i]))
                for i in range(len(orders))]
         t = a["time"].values
-        last = t >= t[-1] / 10
-        x = np.log10(t[last])
-        decay = [np.polyfit(x, a["log10_gali_mean"].values[last, i], 1)[0]
-                 for i in range(len(orders))]
+        lg_mean = a["log10_gali_mean"].values
+
+        def slope(end, i):
+            sel = (t >= end / 10) & (t <= end)
+            return np.polyfit(np.log10(t[sel]), lg_mean[sel, i], 1)[0]
+
+        decay = [slope(t[-1], i) for i in range(len(orders))]
+        early = [slope(end, len(orders) - 1) for end in (1e2, 300.0, 1e3)]
         return (f"| {at_.get('label', path.stem)} | {int(at_.get('realizations_used', 0))} | "
                 + f"{fmt(sig[0], '.4f')} / {fmt(sig[1], '.4f')} / {fmt(sig[-1], '.4f')} | "
                 + f"{fmt(lg[0], '.1f')}{band} / " + " / ".join(fmt(x, '.1f') for x in lg[1:])
                 + " | " + " / ".join(fmt(x) for x in frac) + " | "
                 + " / ".join(fmt(x, '.3g') for x in med) + " | "
                 + " / ".join(fmt(x, '.1f') for x in decay) + " | "
+                + " / ".join(fmt(x, '.1f') for x in early) + " | "
                 + f"{fmt(at_.get('chaotic_fraction_last', np.nan))} / "
                   f"{fmt(at_.get('chaos_onset_median', np.nan), '.3g')} |")
 
@@ -122,8 +129,9 @@ def main(argv: list[str]) -> None:
         print()
         print("| run | R | σ₁ / σ₂ / σ_k at t_max | ⟨log10 GALI_m⟩ at t_max [95%, m = 2] | "
               "GALI_m < 1e-8 by t_max (fraction) | t(GALI_m < 1e-8), median | d log10 GALI_m / "
-              "d log10 t, last decade | Λ: chaotic at t_max / onset (median) |")
-        print("|---|---|---|---|---|---|---|---|")
+              "d log10 t, last decade | the same of m = k, decades to 10² / 300 / 10³ | "
+              "Λ: chaotic at t_max / onset (median) |")
+        print("|---|---|---|---|---|---|---|---|---|")
         for r in rows:
             print(r)
 

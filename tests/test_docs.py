@@ -258,3 +258,24 @@ def test_the_scene_constants_the_guide_states_are_the_code_s():
     assert "16 samples per drive period (at most 4096)" in guide
     assert (SAMPLES_PER_PERIOD, MAX_FORCE_SAMPLES) == (16, 4096)
     assert "| `chain.beads.kind` | (absent: radii) | " + ", ".join(BEAD_KINDS) + " |" in guide
+
+
+def test_the_gali_constants_the_docs_state_are_the_code_s():
+    """docs/CHAOS.md and docs/USER_GUIDE.md state observe.gali's defaults (orders [2, 3],
+    initial random, half_width 10), the orthonormalization every 10 time units, the
+    threshold 1e-8 and the floor -300: each against its sentence."""
+    from granular_cli.analysis.gali import GALI_THRESHOLD, LOG10_GALI_FLOOR
+    from granular_cli.numerics.tangents import TangentSet
+    from granular_cli.observe.gali import DEFAULT_INITIAL, DEFAULT_ORDERS, GaliSpec
+
+    chaos = " ".join((ROOT / "docs" / "CHAOS.md").read_text().split())
+    guide = " ".join(GUIDE.read_text().split())
+    assert DEFAULT_ORDERS == (2, 3) and "`orders` (default [2, 3])" in chaos
+    assert "| `observe.gali.orders` | [2, 3] |" in guide
+    assert DEFAULT_INITIAL == "random" and "`initial` (default `random`)" in chaos
+    assert "| `observe.gali.initial` | `random` |" in guide
+    assert GaliSpec().half_width == 10 and "`half_width` (default 10)" in chaos
+    assert TangentSet.check_time == 10.0 and "every `check_time` = 10 time units" in chaos
+    assert GALI_THRESHOLD == 1e-8 and "the first sample where GALI_m < 10⁻⁸" in chaos
+    assert LOG10_GALI_FLOOR == -300.0 and "log10 GALI there as −300" in chaos
+

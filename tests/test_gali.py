@@ -265,28 +265,14 @@ def test_gali_and_sali_against_dop853_several_vectors(prec, amp):
 
 # -- the run rows ------------------------------------------------------------------------------
 
-def test_defaults_and_constants_are_the_docs():
-    """docs/CHAOS.md and docs/USER_GUIDE.md state the defaults (orders [2, 3], initial random,
-    half_width 10), the orthonormalization every 10 time units, the threshold 1e-8 and the
-    floor -300: each against its sentence."""
-    from pathlib import Path
-
-    from granular_cli.analysis.gali import GALI_THRESHOLD, LOG10_GALI_FLOOR
-
-    root = Path(__file__).resolve().parent.parent
-    chaos = " ".join((root / "docs" / "CHAOS.md").read_text().split())
-    guide = " ".join((root / "docs" / "USER_GUIDE.md").read_text().split())
+def test_defaults_and_constants_pinned():
+    """The defaults docs/CHAOS.md states (orders [2, 3], initial random, half_width 10) and
+    the orthonormalization every 10 time units (their sentences: tests/test_docs.py)."""
     assert DEFAULT_ORDERS == (2, 3) and DEFAULT_INITIAL == "random"
     spec = spec_from_dict(small_spec(**{"integration.method": "ABA864", "observe.gali": {}}))
     g = spec.observe.gali
     assert (g.orders, g.initial, g.half_width) == ([2, 3], "random", 10)
-    assert "`orders` (default [2, 3])" in chaos and "`initial` (default `random`)" in chaos
-    assert "`half_width` (default 10)" in chaos
-    assert "| `observe.gali.orders` | [2, 3] |" in guide
-    assert "| `observe.gali.initial` | `random` |" in guide
-    assert TangentSet.check_time == 10.0 and "every `check_time` = 10 time units" in chaos
-    assert GALI_THRESHOLD == 1e-8 and "the first sample where GALI_m < 10⁻⁸" in chaos
-    assert LOG10_GALI_FLOOR == -300.0 and "log10 GALI there as −300" in chaos
+    assert TangentSet.check_time == 10.0
 
 
 def test_sites_start_on_consecutive_beads():
