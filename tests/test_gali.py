@@ -487,3 +487,26 @@ def test_every_law_and_method_the_set_moves_each_vector_as_one(model, method):
         assert math.exp(ts.log_gali(m)) == pytest.approx(_direct(du, dp, m), rel=1e-10)
     assert ts.log_r[0] == pytest.approx(growth, rel=1e-10, abs=1e-12)
     assert _direct(du, dp, 3) < 0.999  # the vectors did turn
+
+
+def test_the_window_covers_every_vector_of_the_set():
+    """Through the Python API a set may hold vectors far apart: w_1 at n0 and w_2 at n0 + 150
+    (past the window's first margin, 121 sites for ABA864) — the window must follow the
+    support of every vector, not only the first's: window on and off bit-identical."""
+    spec = _gali_spec(**{"chain.N": 400, "excitation.amplitude": 1.0})
+    ch = make_chain(spec, 0)
+    n0 = spec.site
+    res = {}
+    for window in (True, False):
+        u, p = initial_state(spec, ch)
+        du, dp = np.zeros((2, ch.N + 2)), np.zeros((2, ch.N + 2))
+        du[0, n0], du[1, n0 + 150] = 1.0, 1.0
+        ts = TangentSet(du, dp)
+        st = Stepper(ch, "ABA864", 0.05, window=window, start=n0)
+        st.follow(ts)
+        for j in range(40):
+            st.advance(u, p, 50, 50 * j)
+        ts.orthonormalize()
+        res[window] = (ts.du.copy(), ts.log_gali(2), ts.log_r.copy())
+    assert np.array_equal(res[True][0], res[False][0])
+    assert res[True][1] == res[False][1] and np.array_equal(res[True][2], res[False][2])
