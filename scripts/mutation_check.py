@@ -420,7 +420,8 @@ MUTATIONS = [
      "mode sites: a stretch reaching the wall accepted"),
     (M, "return lo + int(np.argmin(np.abs(w - omega)))",
      "return lo + int(np.argmax(np.abs(w - omega)))", "modes: the farther of the two modes"),
-    (R, "start=support(self.u, self.p))", "start=spec.site)",
+    (R, "start=support(self.u, self.p), engine=engine_of(spec))",
+     "start=spec.site, engine=engine_of(spec))",
      "modes: the window starts at n0, not on the initial state's support"),
     (AM, "level = XI_EQUIPARTITION * (1 - EQUIPARTITION_TOLERANCE)",
      "level = XI_EQUIPARTITION * (1 + EQUIPARTITION_TOLERANCE)",
@@ -512,6 +513,15 @@ MUTATIONS = [
      "Kuwabara-Kono: linear dashpots instead"),
     (I, "            lost += w * dv * dv", "            lost += dv * dv",
      "Kuwabara-Kono: the dissipated energy without the weights"),
+    # -- the driver's groups for an engine of batch > 1 -------------------------------------
+    (R, "                engine.advance([pending[i] for i in sorted(pending)])",
+     "                engine.advance([pending[min(pending)]])",
+     "side by side: only the first realization's advance handed to the engine"),
+    ("granular_cli/ensemble/backends.py", "    size = max(1, int(engine_of(spec).batch))",
+     "    size = 1", "groups of one whatever the engine's batch"),
+    ("granular_cli/numerics/stepper.py", "            yield Job(*self._job(u, p, n, s))",
+     "            yield Job(*self._job(u, p, n, step0))",
+     "jobs: every call of a tangent set's split numbered from the first"),
 ]
 
 

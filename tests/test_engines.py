@@ -85,3 +85,137 @@ def test_what_does_not_change_a_number_is_not_in_the_identity():
         assert spec_from_dict(small_spec(**{key: value})).physics_hash() == h, key
     for key, value in (("ensemble.seed", 8), ("model", "harmonic"), ("integration.dt", 0.05)):
         assert spec_from_dict(small_spec(**{key: value})).physics_hash() != h, key
+
+
+class _Batching(Engine):
+    """A batch engine for the driver's tests: it records the realizations of each advance (the
+    chain tuple's identity tells them apart) and runs them through the CPU engine."""
+
+    name = "batching"
+    bit_identical = True
+    batch = 3
+
+    def __init__(self):
+        self.batches = []
+
+    def advance(self, jobs):
+        self.batches.append(len(jobs))
+        DEFAULT.advance(jobs)
+
+
+def _same(a: dict, b: dict):
+    assert set(a) == set(b)
+    for k in a:
+        assert np.array_equal(np.asarray(a[k]), np.asarray(b[k]), equal_nan=True), k
+
+
+@pytest.mark.parametrize("over", [
+    {},  # SABA2C, the window, a blow-up check between samples
+    {"integration.energy_tolerance": 1e-12, "integration.retries": 2, "integration.dt": 0.4,
+     "model": "fput4"},  # attempts abandoned at different steps: the side-by-side breaks up
+    {"integration.method": "ABA2", "observe": {"gali": {"orders": [2, 3]}, "lyapunov": {}}},
+])
+def test_an_engine_of_batch_3_advances_the_realizations_side_by_side_bit_for_bit(monkeypatch,
+                                                                                over):
+    """integration.engine names an engine of batch 3: the driver groups the run's 5
+    realizations by 3 and 2 and hands each advance of every realization still going to one
+    engine call; every realization's numbers are run_realization's with the default engine."""
+    from granular_cli.ensemble.backends import run_realizations
+    from granular_cli.realization import run_realization
+
+    eng = _Batching()
+    monkeypatch.setitem(ENGINES, "batching", eng)
+    d = small_spec(**{"ensemble.realizations": 5, **over})
+    plain = spec_from_dict(d)
+    batched = spec_from_dict({**d, "integration": {**d["integration"], "engine": "batching"}})
+    assert batched.physics_hash() == plain.physics_hash()  # bit-identical: nothing added
+    got = run_realizations(batched, n_jobs=1, progress=False)
+    assert sorted(got) == [0, 1, 2, 3, 4]
+    for i in range(5):
+        _same(got[i], run_realization(plain, i))
+    assert max(eng.batches) == 3 and 2 in eng.batches
+    if "integration.retries" in over:  # each realization was computed again at dt / 2
+        assert all(float(got[i]["dt_used"]) < 0.4 for i in range(5))
+    assert all(1 <= b <= 3 for b in eng.batches)
+
+
+def test_realizations_side_by_side_stop_and_resume_bit_for_bit(monkeypatch):
+    """A stop request inside a group: each realization saves its own state and stops (None);
+    resumed side by side, each ends bit-identical to a run that went through."""
+    from granular_cli.realization import run_realization, run_together
+
+    class StopAt:
+        def __init__(self, k=None, state=None):
+            self.k, self.state, self.looks = k, state, 0
+
+        def restore(self):
+            return self.state
+
+        def stop_requested(self):
+            self.looks += 1
+            return self.k is not None and self.looks >= self.k
+
+        def save_due(self):
+            return False
+
+        def save(self, state):
+            self.state = {k: np.array(v, copy=True) for k, v in state.items()}
+
+    monkeypatch.setitem(ENGINES, "batching", _Batching())
+    spec = spec_from_dict(small_spec(**{"integration.engine": "batching"}))
+    stops = {0: StopAt(5), 1: StopAt(9), 2: StopAt()}
+    first = dict(run_together(spec, stops))
+    assert first[0] is None and first[1] is None and first[2] is not None
+    again = dict(run_together(spec, {i: StopAt(state=stops[i].state) for i in (0, 1)}))
+    for i in (0, 1):
+        _same(again[i], run_realization(spec, i))
+    _same(first[2], run_realization(spec, 2))
+
+
+def test_an_engine_that_is_not_bit_identical_named_by_the_spec_gets_hashes_of_its_own(
+        monkeypatch):
+    class Loose(Engine):
+        name = "loose"
+        bit_identical = False
+
+    monkeypatch.setitem(ENGINES, "loose", Loose())
+    d = small_spec()
+    loose = spec_from_dict({**d, "integration": {**d["integration"], "engine": "loose"}})
+    same = spec_from_dict({**d, "integration": {**d["integration"], "engine": "numba-cpu"}})
+    assert loose.physics_hash() == identity.physics_hash(spec_from_dict(d), Loose())
+    assert loose.physics_hash() != spec_from_dict(d).physics_hash() == same.physics_hash()
+    assert "engine" not in spec_from_dict(d).to_yaml()  # absent: the text of earlier specs
+
+
+def test_an_unknown_engine_in_the_spec_is_one_line_naming_those_allowed():
+    from granular_cli.spec import SpecError
+
+    d = small_spec(**{"integration.engine": "gpu"})
+    with pytest.raises(SpecError, match=r"integration.engine.*engine 'gpu' is unknown; "
+                                        r"allowed: numba-cpu"):
+        spec_from_dict(d)
+
+
+def test_the_designed_engine_named_by_a_spec_writes_the_default_engines_run_file(
+        monkeypatch, tmp_path):
+    """DESIGN.md's Collecting engine in ENGINES and named by integration.engine: the run file
+    (every variable) is the default engine's, and its advances came in batches (a batch of 64
+    takes all 4 realizations of the one worker: every call but the last few holds 4)."""
+    import xarray as xr
+
+    from granular_cli import run
+
+    Collecting = _design_engine()
+    eng = Collecting()
+    monkeypatch.setitem(ENGINES, eng.name, eng)
+    d = small_spec(**{"ensemble.realizations": 4, "observe": {"lyapunov": {}},
+                      "integration.method": "ABA864"})
+    run(spec_from_dict(d), tmp_path / "default.nc", n_jobs=1, progress=False)
+    d["integration"]["engine"] = "collecting"
+    run(spec_from_dict(d), tmp_path / "collecting.nc", n_jobs=1, progress=False)
+    a, b = xr.open_dataset(tmp_path / "default.nc"), xr.open_dataset(tmp_path / "collecting.nc")
+    assert set(a.data_vars) == set(b.data_vars)
+    for v in a.data_vars:
+        assert np.array_equal(a[v].values, b[v].values, equal_nan=True), v
+    assert a.attrs["spec_hash"] == b.attrs["spec_hash"]
+    assert max(eng.batches) == 4 and len(eng.batches) > 10

@@ -359,6 +359,23 @@ def test_orbit_and_lyapunov_of_a_run_without_gali_are_unchanged_by_the_rows():
     assert np.allclose(a["lyapunov"][1:], b["lyapunov"][1:], rtol=1e-6)
 
 
+def test_the_gap_watch_keeps_its_clock_through_the_sets_split_calls():
+    """The set's checks split each advance into calls at multiples of check_time (200 steps
+    here); the gap watch numbers every call's steps from the run's start, so the contacts'
+    first openings (an orbit's property, to round-off: within one step) are those of a run
+    without the set.  Hertz without precompression: gaps open as the pulse passes, the far
+    ones late, inside advances of several hundred steps (log-spaced samples)."""
+    over = {"chain.precompression": False, "excitation.amplitude": 1.0, "chain.N": 200,
+            "integration.t_max": 150.0, "observe.gaps": {"half_width": 100, "interval": 50.0}}
+    spec = _run_spec(**over)
+    spec.observe.gali = None
+    alone = run_realization(spec, 0)["gap_first_open_time"]
+    with_set = run_realization(_run_spec(**over), 0)["gap_first_open_time"]
+    assert np.isfinite(alone).sum() >= 50 and np.nanmax(alone) > 100  # many, late too
+    assert np.array_equal(np.isnan(alone), np.isnan(with_set))
+    assert np.nanmax(np.abs(alone - with_set)) <= 0.05 + 1e-12  # one step, dt = 0.05
+
+
 def test_stop_and_resume_bit_identical():
     """A realization stopped mid-way and resumed from its saved state (which carries the
     vectors, the accumulated ln R_ii, C and ln |C_ii|) gives the same numbers to the last bit."""
@@ -407,6 +424,10 @@ def test_reduce_gali_by_hand():
     from granular_cli.analysis.gali import (GALI_THRESHOLD, LOG10_GALI_FLOOR, reduce_gali)
 
     assert GALI_THRESHOLD == 1e-8 and LOG10_GALI_FLOOR == -300.0
+    from granular_cli.analysis.gali import log10_clamped
+
+    got = log10_clamped(np.array([1e-310, 0.0, 1e-300, 1e-5, 1.0, np.nan]))  # a subnormal too
+    assert np.array_equal(got, [-300.0, -300.0, -300.0, -5.0, 0.0, np.nan], equal_nan=True)
     t = 10 ** (np.arange(41) / 10)
     g2 = np.stack([np.ones(t.size), 10 ** (-t / 100), np.zeros(t.size)])
     g2[2, :5] = 1.0  # the third aligns at t = 10^0.5

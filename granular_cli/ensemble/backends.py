@@ -24,20 +24,37 @@ def resolve_n_jobs(n_jobs: Optional[int], n_tasks: int) -> int:
     return max(1, min(n_jobs, n_tasks))
 
 
-def _task(spec: RunSpec, i: int, schedule, strict: bool, states=None):
-    """One realization in a worker: (i, observables), or (i, None) if it was stopped (its
-    state saved).  ``states``: a checkpoint.StateStore (saves, stop requests, the parent)."""
-    from .realization import StopRequested, run_realization
+def _task(spec: RunSpec, group: list, schedule, strict: bool, states=None) -> list:
+    """The realizations ``group`` in a worker, side by side where there are several (an engine
+    of batch > 1: realization.run_together): [(i, observables), or (i, None) for one stopped
+    (its state saved)].  ``states``: a checkpoint.StateStore (saves, stop requests, the
+    parent)."""
+    from .realization import StopRequested, run_realization, run_together
 
     if states is None:
-        return i, run_realization(spec, i, schedule, strict)
+        if len(group) > 1:
+            return list(run_together(spec, dict.fromkeys(group), schedule, strict))
+        return [(i, run_realization(spec, i, schedule, strict)) for i in group]
     with states.worker() as w:
         if w.stop_requested():
-            return i, None
+            return [(i, None) for i in group]
+        if len(group) > 1:
+            return list(run_together(spec, {i: w.realization(i) for i in group}, schedule,
+                                     strict))
         try:
-            return i, run_realization(spec, i, schedule, strict, w.realization(i))
+            return [(i, run_realization(spec, i, schedule, strict, w.realization(i)))
+                    for i in group]
         except StopRequested:
-            return i, None
+            return [(i, None) for i in group]
+
+
+def _groups(spec: RunSpec, todo: list) -> list[list]:
+    """``todo`` in groups of the spec's engine's batch (one realization each for the numba CPU
+    engine): what one task of a worker computes."""
+    from .realization import engine_of
+
+    size = max(1, int(engine_of(spec).batch))
+    return [todo[k:k + size] for k in range(0, len(todo), size)]
 
 
 def iter_realizations(spec: RunSpec, todo: Iterable[int], n_jobs: Optional[int] = -1,
@@ -64,17 +81,19 @@ def iter_realizations(spec: RunSpec, todo: Iterable[int], n_jobs: Optional[int] 
         return
     if backend != "loky":
         raise ValueError(f"unknown backend '{backend}' (allowed: {', '.join(BACKENDS)})")
-    jobs = resolve_n_jobs(n_jobs, len(todo))
+    groups = _groups(spec, todo)
+    jobs = resolve_n_jobs(n_jobs, len(groups))
     if jobs == 1:
         local = states.in_process() if states is not None else None
-        for i in todo:
-            yield _task(spec, i, sched, strict, local)
+        for group in groups:
+            yield from _task(spec, group, sched, strict, local)
         return
     from joblib import Parallel, delayed
 
     remote = states.in_workers(parent_pid=os.getpid()) if states is not None else None
-    yield from Parallel(n_jobs=jobs, return_as="generator_unordered")(
-        delayed(_task)(spec, i, sched, strict, remote) for i in todo)
+    for done in Parallel(n_jobs=jobs, return_as="generator_unordered")(
+            delayed(_task)(spec, group, sched, strict, remote) for group in groups):
+        yield from done
 
 
 def _iter_dask(spec, todo, sched, strict, scheduler, states=None):
@@ -85,11 +104,12 @@ def _iter_dask(spec, todo, sched, strict, scheduler, states=None):
     own = not isinstance(scheduler, Client)
     client = Client(scheduler) if own else scheduler
     remote = states.in_workers(parent_pid=None) if states is not None else None
-    futures = client.map(_task, [spec] * len(todo), todo, [sched] * len(todo),
-                         [strict] * len(todo), [remote] * len(todo), pure=False)
+    groups = _groups(spec, todo)
+    futures = client.map(_task, [spec] * len(groups), groups, [sched] * len(groups),
+                         [strict] * len(groups), [remote] * len(groups), pure=False)
     try:
         for fut in as_completed(futures):
-            yield fut.result()
+            yield from fut.result()
     finally:
         client.cancel(futures)
         if own:

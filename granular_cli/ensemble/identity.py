@@ -49,7 +49,8 @@ def engine_identity(engine: Optional["Engine"]) -> dict:
 
 
 def spec_identity(spec: "RunSpec", engine: Optional["Engine"] = None) -> dict:
-    """The resolved spec as plain data, without what does not change a number."""
+    """The resolved spec as plain data, without what does not change a number; the engine's
+    share (engine_identity) of ``engine``, else of the spec's integration.engine."""
     d = spec._dump()
     d["output"].pop("path", None)
     d["output"].pop("walls", None)  # what the warnings expect: not the numbers
@@ -64,6 +65,11 @@ def spec_identity(spec: "RunSpec", engine: Optional["Engine"] = None) -> dict:
         from ..interface.chain_spec import file_sha256
 
         d["chain"]["beads"]["path_sha256"] = file_sha256(beads.path)
+    named = d["integration"].pop("engine", None)  # a bit-identical engine adds nothing
+    if engine is None and named is not None:
+        from .engines import get_engine
+
+        engine = get_engine(named)
     d.update(engine_identity(engine))
     return d
 

@@ -8,7 +8,7 @@ output is the same whatever the number of workers and whichever subset of realiz
 
 from __future__ import annotations
 
-from typing import Optional, Protocol
+from typing import Generator, Iterator, Optional, Protocol
 
 import numpy as np
 
@@ -22,6 +22,7 @@ from ..observe.status import BLOWUP_CHECK_STEPS, BLOWUP_ENERGY_ERROR, SUGGEST_DT
 from .schedule import Schedule
 from ..interface.spec import RunSpec
 from ..numerics.stepper import Stepper
+from .engines import DEFAULT, Engine, Job, get_engine
 
 
 class EnergyToleranceError(GranchainError, RuntimeError):
@@ -77,8 +78,62 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
     ``resumable``: the realization continues from its saved state (if any), saves its state
     when ``save_due()`` and, when ``stop_requested()``, saves it and raises StopRequested.
     States are saved between two advances of the integrator, so a resumed realization is
-    bit-identical to one that ran through.
+    bit-identical to one that ran through.  Its advances go to the spec's engine one at a time
+    (``run_together`` hands an engine of batch > 1 the advances of several realizations).
     """
+    jobs = realization_jobs(spec, realization, schedule, strict, resumable)
+    advance = engine_of(spec).advance_one
+    try:
+        job = next(jobs)
+        while True:
+            with np.errstate(all="ignore"):
+                advance(*job)
+            job = next(jobs)
+    except StopIteration as done:
+        return done.value
+
+
+def engine_of(spec: RunSpec) -> Engine:
+    """The engine that advances the spec's realizations (integration.engine; the numba CPU
+    engine where absent)."""
+    name = spec.integration.engine
+    return DEFAULT if name is None else get_engine(name)
+
+
+def run_together(spec: RunSpec, resumables: dict, schedule: Optional[Schedule] = None,
+                 strict: bool = False) -> Iterator[tuple[int, Optional[dict]]]:
+    """Integrate the realizations of ``resumables`` ({i: its Resumable or None}) side by side:
+    each advance of the spec's engine takes the next advance of every realization still going
+    (engines.Job, as many as there are: the engine's batch is the caller's choice of how many
+    to give).  Yields (i, observables) as each finishes, (i, None) for one stopped by a stop
+    request (its state saved).  The numbers are those of run_realization, bit for bit: each
+    realization's advances are the same, whoever advances them with what."""
+    engine = engine_of(spec)
+    going, pending = {}, {}
+    for i, res in resumables.items():
+        going[i] = realization_jobs(spec, i, schedule, strict, res)
+    while going:
+        for i in list(going):
+            try:
+                pending[i] = next(going[i])
+            except StopIteration as done:
+                del going[i]
+                yield i, done.value
+            except StopRequested:
+                del going[i]
+                yield i, None
+        if pending:
+            with np.errstate(all="ignore"):
+                engine.advance([pending[i] for i in sorted(pending)])
+            pending.clear()
+
+
+def realization_jobs(spec: RunSpec, realization: int, schedule: Optional[Schedule] = None,
+                     strict: bool = False,
+                     resumable: Optional[Resumable] = None) -> Generator[Job, None, dict]:
+    """run_realization as a generator: it yields each advance of the integrator as an
+    engines.Job for the caller to advance, goes on when resumed, and returns the
+    observables."""
     sched = schedule or observe.make_schedule(spec)
     it = spec.integration
     retries = it.retries if it.energy_tolerance is not None else 0
@@ -93,7 +148,7 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
         if state is not None:
             run.restore(state)
             state = None
-        out = run.run()
+        out = yield from run.jobs()
         if not run.abandoned:
             break
         sched = sched.halved()
@@ -119,7 +174,7 @@ class Attempt:
         self.damped = damping is not None
         self.stepper = Stepper(chain, spec.integration.method, sched.dt,
                                window=spec.integration.window and not self.damped,
-                               start=support(self.u, self.p))
+                               start=support(self.u, self.p), engine=engine_of(spec))
         if self.damped:  # dashpots across the closed contacts (the law says if they open)
             self.stepper.damp(damping.gamma, spec.law.contacts_open, damping.root)
         ex = spec.excitation
@@ -186,9 +241,9 @@ class Attempt:
             saved.update(w.saved())
         self.resumable.save(saved)
 
-    def advance(self, target: int) -> None:
-        with np.errstate(all="ignore"):
-            self.stepper.advance(self.u, self.p, int(target - self.step), self.step)
+    def advance(self, target: int) -> Iterator[Job]:
+        """The jobs that take the state to step ``target`` (Stepper.jobs)."""
+        yield from self.stepper.jobs(self.u, self.p, int(target - self.step), self.step)
         self.step = int(target)
 
     def check_energy(self) -> tuple[float, float, bool]:
@@ -245,8 +300,9 @@ class Attempt:
                 raise StopRequested(self.realization)
 
     # -- the loop ---------------------------------------------------------------------------
-    def run(self) -> dict:
-        """Integrate to n_steps; the observables (and the run's record) of this attempt."""
+    def jobs(self) -> Generator[Job, None, dict]:
+        """Integrate to n_steps, yielding each advance of the state (an engines.Job) for the
+        caller to advance; returns the observables (and the run's record) of this attempt."""
         sched = self.sched
         if self.watcher is not None:
             self.stepper.watch(self.watcher.watch(self.spec), self.watcher.unwatched(
@@ -260,7 +316,7 @@ class Attempt:
             if target <= self.step:
                 continue
             self.stop_or_save()
-            self.advance(target)
+            yield from self.advance(target)
             H, err, go_on = self.check_energy()
             if not go_on:
                 break

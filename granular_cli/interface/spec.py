@@ -150,6 +150,18 @@ class IntegrationSpec(_Section):
     retries: int = Field(
         0, ge=0, le=6, description="rerun a realization over energy_tolerance (or blown up) "
                                    "with dt halved, up to this many times")
+    engine: Optional[str] = Field(
+        None, description="what advances the realizations (ensemble/engines/); absent: "
+                          "numba-cpu")
+
+    @field_validator("engine")
+    @classmethod
+    def _engine(cls, v):
+        from ..ensemble.engines import ENGINES
+
+        if v is not None and v not in ENGINES:
+            raise ValueError(f"engine '{v}' is unknown; allowed: {', '.join(ENGINES)}")
+        return v
 
     @field_validator("t_max", "dt")
     @classmethod
@@ -299,6 +311,8 @@ class RunSpec(_Section):
         """The resolved spec as plain data; observe sections added after 0.3.0 (lyapunov,
         dvd) only where given, so that earlier specs keep their text and hash."""
         d = self.model_dump(mode="json")
+        if d["integration"].get("engine", 0) is None:  # added after 0.5.0: only where given
+            del d["integration"]["engine"]
         if d["ensemble"].get("subset", 0) is None:  # added after 0.4.0: only where given
             del d["ensemble"]["subset"]
         if d["chain"].get("beads", 0) is None:  # added after 0.5.0: only where given

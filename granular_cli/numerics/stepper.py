@@ -9,12 +9,12 @@ observables.
 from __future__ import annotations
 
 import math
-from typing import Optional, Union
+from typing import Iterator, Optional, Union
 
 import numpy as np
 
 from ..physics.chain import Chain
-from ..ensemble.engines import DEFAULT, Engine
+from ..ensemble.engines import DEFAULT, Engine, Job
 from .forces import Deviation, Scratch
 from .methods import CORRECTOR, TANGENT_METHODS, Method, get_method
 from .tangents import Tangent, TangentSet  # noqa: F401 (the deviation vectors it follows)
@@ -156,22 +156,40 @@ class Stepper:
         Tangent renormalized if its norm left the safe range, a TangentSet orthonormalized);
         a TangentSet also at every multiple of its ``check_time`` (in steps from the start of
         the run, so that the calls are the same whoever makes them)."""
+        for n, s in self._calls(int(n_steps), int(step0)):
+            self._advance(*self._job(u, p, n, s))
+            for w in self.tangents:
+                w.keep_safe()
+
+    def jobs(self, u: np.ndarray, p: np.ndarray, n_steps: int,
+             step0: int = 0) -> Iterator[Job]:
+        """``advance`` as the engine's jobs: each call of it as an engines.Job, for the caller
+        to advance (with jobs of other realizations: an engine of batch > 1) before it takes the
+        next; the deviation vectors are kept in range as ``advance`` keeps them."""
+        for n, s in self._calls(int(n_steps), int(step0)):
+            yield Job(*self._job(u, p, n, s))
+            with np.errstate(all="ignore"):
+                for w in self.tangents:
+                    w.keep_safe()
+
+    def _calls(self, n_steps: int, step0: int) -> list[tuple[int, int]]:
+        """(steps, step0) of each call of the stage loop: one, or one to each multiple of a
+        followed TangentSet's check_time."""
         times = [w.check_time for w in self.tangents if w.check_time is not None]
         if not times:
-            self._call(u, p, int(n_steps), int(step0))
-            return
+            return [(n_steps, step0)]
         every = max(1, int(min(times) / self.dt))
-        step, end = int(step0), int(step0) + int(n_steps)
+        calls, step, end = [], step0, step0 + n_steps
         while step < end:
             nxt = min(end, (step // every + 1) * every)
-            self._call(u, p, nxt - step, step)
+            calls.append((nxt - step, step))
             step = nxt
+        return calls
 
-    def _call(self, u, p, n_steps: int, step0: int) -> None:
-        self._advance(self._stages, n_steps, float(self.dt), self._chain, u, p,  # a Job
-                      self._scratch, (self.window, self._check, self._reach),  # Window
-                      (self.watch_lo, self.first_open, step0),  # Watch
-                      self._dev,  # Deviation
-                      self._scene)  # Scene
-        for w in self.tangents:
-            w.keep_safe()
+    def _job(self, u, p, n_steps: int, step0: int) -> tuple:
+        """The stage loop's arguments (engines.Job's fields) for n_steps steps from step0."""
+        return (self._stages, n_steps, float(self.dt), self._chain, u, p, self._scratch,
+                (self.window, self._check, self._reach),  # Window
+                (self.watch_lo, self.first_open, step0),  # Watch
+                self._dev,  # Deviation
+                self._scene)  # Scene
