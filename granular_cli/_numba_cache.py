@@ -19,9 +19,9 @@ from pathlib import Path
 #: kernel_cache(), and the cache folder is named by a hash of their sources)
 KERNEL_MODULES = ("numerics.forces", "numerics.integrators", "numerics.measures")
 #: hashed with them: physics/chain.py defines no kernel (it imports without numba) but the
-#: ChainArrays they take, and the contact laws (physics/laws/: every module there) are plain
+#: ChainArrays they take, physics/boundaries.py the driven wall's motion, and the contact laws (physics/laws/: every module there) are plain
 #: functions the kernels compile in, with their model codes
-_COMPILED_IN = ("physics.chain",)
+_COMPILED_IN = ("physics.chain", "physics.boundaries")
 _COMPILED_IN_FOLDERS = ("physics/laws",)
 
 

@@ -379,3 +379,28 @@ def test_a_driven_chain_with_the_window_is_the_whole_chain_bit_for_bit(method):
     for a, b in zip(*out):
         np.testing.assert_array_equal(a, b)
     assert np.count_nonzero(out[0][0][1:-1]) > 30  # the push got well into the chain
+
+
+def test_the_scene_chooses_its_boundary_and_the_driven_walls_numbers():
+    """boundaries.boundary_of: the fixed walls unless the excitation is a drive; the driven
+    wall's stage-loop array [a, w, T], its balance floor (1/2) K_1 a^2 by hand, and its motion
+    compiled in bit for bit as the plain formula gives it."""
+    from granular_cli.physics import boundaries
+
+    assert boundaries.boundary_of(spec_from_dict(small_spec())) is boundaries.FIXED
+    assert not boundaries.FIXED.moves and boundaries.FIXED.energy_scale(2.0) == 0.0
+    s = spec_from_dict(small_spec(**{"excitation": {"kind": "drive", "amplitude": 0.02,
+                                                    "frequency": 0.7, "ramp": 30.0},
+                                     "integration.method": "SABA2"}))
+    wall = boundaries.boundary_of(s)
+    assert wall == boundaries.DrivenWall(amplitude=0.02, frequency=0.7, ramp=30.0)
+    assert wall.moves and wall.name == "driven"
+    assert np.array_equal(wall.drive, [0.02, 0.7, 30.0])
+    assert wall.energy_scale(0.25) == pytest.approx(0.5 * 0.25 * 0.02 ** 2, rel=1e-15)
+    for t in (0.0, 7.5, 30.0, 41.3):
+        assert wall_motion(wall.drive, t) == boundaries.wall_motion(wall.drive, t)
+    # at t = T / 2 the ramp is sin^2(pi / 4) = 1/2 and its slope pi / (2T)
+    u0, v0 = boundaries.wall_motion(wall.drive, 15.0)
+    assert u0 == pytest.approx(0.02 * 0.5 * math.sin(0.7 * 15.0), rel=1e-14)
+    assert v0 == pytest.approx(0.02 * (math.pi / 60.0 * math.sin(10.5)
+                                       + 0.5 * 0.7 * math.cos(10.5)), rel=1e-14)

@@ -69,7 +69,7 @@ def test_sweep_product_expansion_naming_and_index(tmp_path, monkeypatch):
     def no_integration(*args, **kwargs):
         raise AssertionError("a complete point was integrated again")
 
-    monkeypatch.setattr("granular_cli.realization.Attempt.run", no_integration)
+    monkeypatch.setattr("granular_cli.realization.Attempt.jobs", no_integration)
     res = CliRunner().invoke(main, ["run", str(tmp_path / "spec.yaml"), "-o",
                                     str(tmp_path / "sw"), "-j", "1"])
     assert res.exit_code == 0 and res.output.count("already complete") == 6, res.output

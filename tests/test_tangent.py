@@ -246,12 +246,13 @@ def test_lyapunov_rows_by_hand(monkeypatch):
                          "output.points_per_decade": 1, "observe.dvd": {"times": [10.0]}})
     n0 = spec.site
 
-    def advance(self, u, p, n_steps, step0=0):
+    def jobs(self, u, p, n_steps, step0=0):  # the advances the driver makes: none for the engine
         w = self.tangent
         w.du[:], w.dp[:] = 0.0, 0.0
         w.du[n0 + 2], w.dp[n0 - 1] = 3.0 * math.exp(n_steps), 4.0 * math.exp(n_steps)
+        return iter(())
 
-    monkeypatch.setattr(ens.Stepper, "advance", advance)
+    monkeypatch.setattr(ens.Stepper, "jobs", jobs)
     r = run_realization(spec, 0)
     # samples at t = 1 and 10 (steps 1, 10): ln ||w|| accumulates (ln 5 + 1) + (ln 5 + 9)
     assert r["lyapunov"] == pytest.approx([1 + math.log(5), (10 + 2 * math.log(5)) / 10],

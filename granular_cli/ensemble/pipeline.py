@@ -11,6 +11,7 @@ from typing import Callable, Optional, Union
 
 import numpy as np
 
+from ..physics.boundaries import boundary_of
 from .. import observe
 from .backends import resolve_n_jobs
 from .checkpoint import (BadPart, Checkpoint, CheckpointMismatch, OutputLock, StateStore,
@@ -303,7 +304,7 @@ def _result_of(ds, ran: RunSpec, ckpt: Checkpoint, path: Path, wall_s: float, au
                      reused=reused,
                      blown_up=blown, reached_wall=walls, retried=retried,
                      walls_expected=(ran.output.walls == "expected"  # a drive: at a wall
-                                     or ran.excitation.kind == "drive"), model=ran.model,
+                                     or boundary_of(ran).moves), model=ran.model,
                      variables=tuple(str(v) for v in ds.data_vars))
 
 

@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import observe
 from ..interface.errors import GranchainError
+from ..physics.boundaries import boundary_of
 from ..physics.initial import initial_state, make_chain, support
 from ..numerics.measures import total_energy
 from ..interface.names import EXIT_RUN_FAILED
@@ -177,14 +178,10 @@ class Attempt:
                                start=support(self.u, self.p), engine=engine_of(spec))
         if self.damped:  # dashpots across the closed contacts (the law says if they open)
             self.stepper.damp(damping.gamma, spec.law.contacts_open, damping.root)
-        ex = spec.excitation
-        self.driven = ex.kind == "drive"
-        self.drive_energy = 0.0
-        if self.driven:  # the left wall moves; its work W_in enters the energy balance
-            self.stepper.drive(ex.amplitude, ex.frequency, ex.ramp or 0.0)
-            # the balance error's floor of scale: contact 1 compressed by the wall's amplitude
-            # (the chain starts at rest: H(0) = 0 and H, W_in grow from 0)
-            self.drive_energy = 0.5 * float(chain.K[1]) * ex.amplitude ** 2
+        boundary = boundary_of(spec)  # a driven wall: its work W_in enters the energy balance
+        boundary.apply(self.stepper)
+        self.driven = boundary.moves
+        self.drive_energy = boundary.energy_scale(float(chain.K[1]))  # the balance's floor
         self.E0 = total_energy(chain, self.u, self.p)
         self.tol = spec.integration.energy_tolerance
         self.rows = [r for r in observe.ROWS if r.wanted(spec, realization)]

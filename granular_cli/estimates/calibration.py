@@ -230,6 +230,7 @@ def measure(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
     t_import = _timed_import("granular_cli.ensemble.realization", "granular_cli.numerics.stepper")
     cold = cache_is_cold()
     from .. import observe
+    from ..physics.boundaries import boundary_of
     from ..physics.initial import initial_state, make_chain
     from ..numerics.stepper import Stepper
     from .timestep import resolve_dt
@@ -247,10 +248,10 @@ def measure(spec: RunSpec, n_jobs: int = 1, min_seconds: float = 0.3,
     chain = make_chain(cal, 0)
     u, p = initial_state(cal, chain)
     st = Stepper(chain, spec.integration.method, spec.integration.dt, window=False)
-    ex = cal.excitation
-    if ex.kind == "drive":  # the wall moves, and the observers time a chain that moves
-        st.drive(ex.amplitude, ex.frequency, ex.ramp or 0.0)
-        u[1] = ex.amplitude
+    boundary = boundary_of(cal)
+    boundary.apply(st)
+    if boundary.moves:  # the wall moves, and the observers time a chain that moves
+        u[1] = cal.excitation.amplitude
     if cal.dissipation is not None:  # the dashpots' substeps are part of every step
         st.damp(cal.dissipation.gamma, cal.law.contacts_open, cal.dissipation.root)
     tangents = observe.initial_tangents(observe.active(cal), cal, chain, 0)

@@ -10,6 +10,7 @@ from typing import Optional
 
 import numpy as np
 
+from ..physics.boundaries import boundary_of
 from ..interface.spec import RunSpec
 
 #: the window front moves at about 1.4 times the long-wave sound speed (measured at the paper's
@@ -95,7 +96,7 @@ def wall_forecast(spec: RunSpec) -> Optional[WallForecast]:
     without precompression).  There the spreading is nonlinear and its speed depends on the
     amplitude (no bound from the spec alone), so nothing is forecast; the run's wall_time
     says afterwards whether energy reached a wall."""
-    if spec.excitation.kind == "drive":  # the source is a wall: energy is meant to be there
+    if boundary_of(spec).moves:  # the source is a wall: energy is meant to be there
         return None
     c = sound_speed(spec)
     if c is None or c <= 0:

@@ -29,6 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..physics import boundaries
 from ..physics.chain import ChainArrays
 from .forces import Deviation, Scratch, corrector, drift, kick, kick_tangent
 from .methods import (CORRECTOR, DRIFT, KICK, METHODS, TANGENT_METHODS, Method,  # noqa: F401
@@ -56,7 +57,8 @@ class Watch(NamedTuple):
 class Scene(NamedTuple):
     """What acts on the chain besides its contacts and fixed walls (docs/MODEL.md §9), each an
     array of size 0 where nothing does: ``drive`` = [a, w, T], the left wall moved as
-    u_0(t) = a r(t) sin(w t), r the ramp from 0 to 1 over [0, T] (wall_motion); ``damping`` =
+    u_0(t) = a r(t) sin(w t), r the ramp from 0 to 1 over [0, T] (wall_motion,
+    boundaries.DrivenWall); ``damping`` =
     [g, opens, root]: a dashpot g (v_{n-1} - v_n) across every closed contact (opens: 1 where a
     contact opens when delta_n + u_{n-1} - u_n <= 0, Hertz's; 0: always closed), times the
     square root of its overlap where root = 1 (Kuwabara-Kono); ``work`` =
@@ -68,19 +70,8 @@ class Scene(NamedTuple):
     work: np.ndarray
 
 
-@njit(cache=True)
-def wall_motion(drive, t):
-    """(u_0, du_0/dt) of the driven wall at time t: u_0 = a r(t) sin(w t), r = sin^2(pi t /
-    (2T)) on [0, T] (smooth: r' = 0 at both ends), 1 after it (T = 0: 1 from the start)."""
-    a, w, T = drive[0], drive[1], drive[2]
-    if T > 0.0 and t < T:
-        x = 0.5 * math.pi * t / T
-        r = math.sin(x) ** 2
-        dr = 0.5 * math.pi / T * math.sin(2.0 * x)
-    else:
-        r, dr = 1.0, 0.0
-    sw, cw = math.sin(w * t), math.cos(w * t)
-    return a * r * sw, a * (dr * sw + r * w * cw)
+#: (u_0, du_0/dt) of the driven wall at time t (physics/boundaries.py: the formula)
+wall_motion = njit(cache=True)(boundaries.wall_motion)
 
 
 @njit(cache=True)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..physics.boundaries import boundary_of
 from .base import IN_TIME, NORMALIZED_TIME, Observable, Variable
 
 #: the wall forces' unit: F, the static force (the normalized force unit m~ omega~_c^2 delta~
@@ -34,7 +35,7 @@ class DrivenWall(Observable):
     schedule = "samples"
 
     def active(self, spec) -> bool:
-        return spec.excitation.kind == "drive"
+        return boundary_of(spec).moves
 
     def variables(self, spec):
         d = ("realization", "time")
@@ -102,7 +103,7 @@ class WallForces(Observable):
     schedule = "wall_forces"
 
     def active(self, spec) -> bool:
-        return spec.excitation.kind == "drive"
+        return boundary_of(spec).moves
 
     def schedule_steps(self, spec, dt, n_steps):
         period = 2.0 * np.pi / spec.excitation.frequency

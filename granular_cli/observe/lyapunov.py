@@ -10,6 +10,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
+from ..physics.boundaries import boundary_of
 from ..numerics.methods import TANGENT_METHODS
 from ..interface.sections import Section
 from .base import Observable, Variable
@@ -33,7 +34,7 @@ class LyapunovSpec(Section):
 def check_tangent_dynamics(spec, key: str) -> None:
     """What tangent dynamics needs of a spec (ValueError, one line naming ``key``): a method
     with a tangent map, a chain that neither a driven wall nor dashpots act on."""
-    if spec.excitation.kind == "drive":
+    if boundary_of(spec).moves:
         raise ValueError(f"{key}: the tangent map of a driven wall is not here yet; drop {key} "
                          f"or use another excitation")
     if spec.dissipation is not None:

@@ -28,7 +28,7 @@ def state(kind: str, chain: Chain, n0: int, a: float,
         p[n0] = a / chain.invm[n0]
     elif kind == "mode":
         u[:] = a * shape
-    # a drive: the chain at rest, the left wall moves (integrators.wall_motion)
+    # a drive: the chain at rest, the left wall moves (boundaries.DrivenWall)
     return u, p
 
 
