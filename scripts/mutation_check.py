@@ -38,7 +38,7 @@ DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.
                  "tests/test_gaps_fronts.py", "tests/test_tangent.py",
                  "tests/test_window.py", "tests/test_fput.py", "tests/test_modes.py",
                  "tests/test_mode_sites.py", "tests/test_beads.py", "tests/test_drive.py",
-                 "tests/test_gali.py",
+                 "tests/test_gali.py", "tests/test_reference_scenes.py",
                  # the driver's groups (test_engines.py's other tests read docs/DESIGN.md,
                  # which the copy does not carry)
                  "tests/test_engines.py::test_an_engine_of_batch_3_advances_the_realizations_"
