@@ -1,3 +1,4 @@
+import numpy as np
 import pytest
 
 from granular_cli import spec_from_dict
@@ -24,3 +25,35 @@ def make_spec():
     def _make(**over):
         return spec_from_dict(small_spec(**over))
     return _make
+
+
+class StopAt:
+    """An in-memory Resumable (realization.Resumable): stops at its k-th look at the stop
+    request (k None: never), saving the state; restores the state it holds (``state``, or the
+    one it saved: the same object resumes a run it stopped, and never stops it again)."""
+
+    def __init__(self, k=None, state=None):
+        self.k, self.state, self.looks = k, state, 0
+
+    def restore(self):
+        return self.state
+
+    def stop_requested(self):
+        self.looks += 1
+        return self.looks == self.k
+
+    def save_due(self):
+        return False
+
+    def save(self, state):
+        self.state = {k: np.array(v, copy=True) for k, v in state.items()}
+
+
+def paper_chain(radii, alpha, precompression=True):
+    """The independent references' chain, from its radii by the paper's formulas in
+    normalized units (docs/MODEL.md §2), not granchain's code: R~ = (alpha + 1) R / 2,
+    r = R / R~, a = sqrt(2 r r' / (r + r')) per contact 1..N+1, A' = a / 6,
+    delta' = a^(-2/3) (0 without precompression), m' = r^3 of beads 1..N.  (A', delta', m')."""
+    r = np.asarray(radii) / ((alpha + 1.0) / 2.0)
+    a = np.sqrt(2.0 * r[:-1] * r[1:] / (r[:-1] + r[1:]))
+    return a / 6.0, (a ** (-2.0 / 3.0) if precompression else np.zeros(a.size)), r[1:-1] ** 3

@@ -18,7 +18,7 @@ import yaml
 from click.testing import CliRunner
 
 from granular_cli.ensemble.store import PROVENANCE_ATTRS
-from conftest import small_spec
+from conftest import StopAt as _StopAt, small_spec
 from granular_cli import api, run, spec_from_dict
 from granular_cli.checkpoint import Checkpoint, parts_folder, save_verified
 from granular_cli.cli import main
@@ -604,26 +604,6 @@ def test_analyze_on_a_full_disk_is_one_line_exit_6_and_keeps_the_run(tmp_path, r
 
 
 # -- review fixes -------------------------------------------------------------------------------
-
-class _StopAt:
-    """An in-memory Resumable that stops at the k-th look (saving the state), or restores one."""
-
-    def __init__(self, k=None, state=None):
-        self.k, self.state, self.looks = k, state, 0
-
-    def restore(self):
-        return self.state
-
-    def stop_requested(self):
-        self.looks += 1
-        return self.k is not None and self.looks >= self.k
-
-    def save_due(self):
-        return False
-
-    def save(self, state):
-        self.state = {k: np.array(v, copy=True) for k, v in state.items()}
-
 
 def test_a_state_saved_with_the_window_resumes_without_it(tmp_path):
     from granular_cli.realization import StopRequested

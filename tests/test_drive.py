@@ -16,7 +16,7 @@ from granular_cli.numerics.measures import total_energy
 from granular_cli.numerics.stepper import Stepper
 from granular_cli.physics.initial import initial_state, make_chain
 from granular_cli.realization import StopRequested, run_realization
-from test_checkpoints import _StopAt
+from conftest import StopAt as _StopAt
 
 DRIVE = {"kind": "drive", "amplitude": 0.1, "frequency": 0.5, "ramp": 20.0}
 HOMOGENEOUS = {"kind": "periodic", "pattern": [0], "kinds": [{"radius": 1.0}]}  # K' = 1/4, m = 1

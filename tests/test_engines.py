@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import small_spec
+from conftest import StopAt, small_spec
 from granular_cli import identity, spec_from_dict
 from granular_cli.engines import DEFAULT, ENGINES, Engine, get_engine
 
@@ -143,23 +143,6 @@ def test_realizations_side_by_side_stop_and_resume_bit_for_bit(monkeypatch):
     """A stop request inside a group: each realization saves its own state and stops (None);
     resumed side by side, each ends bit-identical to a run that went through."""
     from granular_cli.realization import run_realization, run_together
-
-    class StopAt:
-        def __init__(self, k=None, state=None):
-            self.k, self.state, self.looks = k, state, 0
-
-        def restore(self):
-            return self.state
-
-        def stop_requested(self):
-            self.looks += 1
-            return self.k is not None and self.looks >= self.k
-
-        def save_due(self):
-            return False
-
-        def save(self, state):
-            self.state = {k: np.array(v, copy=True) for k, v in state.items()}
 
     monkeypatch.setitem(ENGINES, "batching", _Batching())
     spec = spec_from_dict(small_spec(**{"integration.engine": "batching"}))

@@ -26,7 +26,7 @@ from granular_cli.realization import run_realization
 from granular_cli.spec import SpecError
 from granular_cli.stepper import Stepper, Tangent, TangentSet
 
-from conftest import small_spec
+from conftest import StopAt, paper_chain, small_spec
 
 
 def _gali_spec(**over):
@@ -184,12 +184,7 @@ class Variations:
     dF_c = (3/2) A_c [d_c + x_c]_+^(1/2) (du_{c-1} - du_c); the vectors' dp = m dv."""
 
     def __init__(self, radii, alpha, precompression, k):
-        Rt = (alpha + 1.0) / 2.0
-        r = np.asarray(radii) / Rt
-        a = np.sqrt(2.0 * r[:-1] * r[1:] / (r[:-1] + r[1:]))
-        self.A = a / 6.0
-        self.d = a ** (-2.0 / 3.0) if precompression else np.zeros(a.size)
-        self.m = r[1:-1] ** 3
+        self.A, self.d, self.m = paper_chain(radii, alpha, precompression)
         self.n, self.k = self.m.size, k
 
     def rhs(self, t, y):
@@ -384,24 +379,7 @@ def test_stop_and_resume_bit_identical():
     spec = _run_spec(**{"integration.t_max": 100.0})
     whole = run_realization(spec, 1)
 
-    class StopOnce:
-        def __init__(self):
-            self.calls, self.state = 0, None
-
-        def restore(self):
-            return self.state
-
-        def stop_requested(self):
-            self.calls += 1
-            return self.state is None and self.calls == 12
-
-        def save_due(self):
-            return False
-
-        def save(self, state):
-            self.state = {k: np.array(v, copy=True) for k, v in state.items()}
-
-    r = StopOnce()
+    r = StopAt(12)  # stops at its 12th look, saving; then resumes from that state
     with pytest.raises(StopRequested):
         run_realization(spec, 1, resumable=r)
     assert int(r.state["_step"]) > 0 and "_gali_c" in r.state and "_du" in r.state

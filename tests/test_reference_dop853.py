@@ -22,7 +22,7 @@ from granular_cli.stepper import Stepper
 from granular_cli.observe import make_schedule
 from granular_cli.observe.gaps import gap_contacts
 
-from conftest import small_spec
+from conftest import paper_chain, small_spec
 
 N = 40
 T_MAX = 30.0
@@ -34,12 +34,7 @@ class Reference:
     F_n = A_n [delta_n + u_{n-1} - u_n]_+^(3/2) (static part included; walls u = 0)."""
 
     def __init__(self, radii, alpha, precompression):
-        Rt = (alpha + 1.0) / 2.0
-        r = np.asarray(radii) / Rt
-        a = np.sqrt(2.0 * r[:-1] * r[1:] / (r[:-1] + r[1:]))  # contacts 1..N+1
-        self.A = a / 6.0
-        self.d = a ** (-2.0 / 3.0) if precompression else np.zeros(a.size)
-        self.m = r[1:-1] ** 3
+        self.A, self.d, self.m = paper_chain(radii, alpha, precompression)
 
     def x(self, u):
         U = np.concatenate([[0.0], u, [0.0]])

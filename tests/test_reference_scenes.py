@@ -31,7 +31,7 @@ from granular_cli import spec_from_dict
 from granular_cli.initial import make_chain
 from granular_cli.stepper import Stepper
 
-from conftest import small_spec
+from conftest import paper_chain, small_spec
 
 N, T_END = 16, 40.0
 DRIVE = (0.3, 0.8, 10.0)  # a (delta~), w (omega_c), ramp T
@@ -50,9 +50,8 @@ def _wall(t):
 
 class Reference:
     def __init__(self, radii, alpha, root):
-        r = np.asarray(radii) / ((alpha + 1.0) / 2.0)
-        a = np.sqrt(2.0 * r[:-1] * r[1:] / (r[:-1] + r[1:]))  # contacts 1..N+1
-        self.A, self.d, self.m, self.root = a / 6.0, a ** (-2.0 / 3.0), r[1:-1] ** 3, root
+        self.A, self.d, self.m = paper_chain(radii, alpha, True)
+        self.root = root
 
     def rhs(self, t, y):
         u0, v0 = _wall(t)

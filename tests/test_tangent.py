@@ -28,7 +28,7 @@ from granular_cli.backends import run_realizations
 from granular_cli.forces import Deviation, Scratch, kick, kick_tangent
 from granular_cli.spec import SpecError
 
-from conftest import small_spec
+from conftest import StopAt, paper_chain, small_spec
 
 
 def _lyap_spec(**over):
@@ -159,12 +159,7 @@ class Variational:
     dF_c = (3/2) A_c [d_c + x_c]_+^(1/2) (du_{c-1} - du_c)."""
 
     def __init__(self, radii, alpha, precompression):
-        Rt = (alpha + 1.0) / 2.0
-        r = np.asarray(radii) / Rt
-        a = np.sqrt(2.0 * r[:-1] * r[1:] / (r[:-1] + r[1:]))
-        self.A = a / 6.0
-        self.d = a ** (-2.0 / 3.0) if precompression else np.zeros(a.size)
-        self.m = r[1:-1] ** 3
+        self.A, self.d, self.m = paper_chain(radii, alpha, precompression)
         self.n = self.m.size
 
     def rhs(self, t, y):
@@ -349,26 +344,9 @@ def test_lyapunov_invariant_under_jobs_window_and_resume():
             assert np.array_equal(one[i][key], two[i][key], equal_nan=True)
             assert np.array_equal(one[i][key], nowin[i][key], equal_nan=True)
 
-    class StopOnce:  # saves at the third chance, stops there, then resumes from that state
-        def __init__(self):
-            self.calls, self.state = 0, None
-
-        def restore(self):
-            return self.state
-
-        def stop_requested(self):
-            self.calls += 1
-            return self.state is None and self.calls == 30
-
-        def save_due(self):
-            return False
-
-        def save(self, state):
-            self.state = {k: np.array(v, copy=True) for k, v in state.items()}
-
     from granular_cli.realization import StopRequested
 
-    r = StopOnce()
+    r = StopAt(30)  # stops at its 30th look, saving; then resumes from that state
     with pytest.raises(StopRequested):
         run_realization(spec, 1, resumable=r)
     assert int(r.state["_step"]) > 0 and "_du" in r.state
