@@ -18,10 +18,12 @@ from pathlib import Path
 #: the modules that define numba kernels (the one list: the package loads each of them inside
 #: kernel_cache(), and the cache folder is named by a hash of their sources)
 KERNEL_MODULES = ("numerics.forces", "numerics.integrators", "numerics.measures")
-#: hashed with them: physics/chain.py defines no kernel (it imports without numba) but the
-#: ChainArrays they take, physics/boundaries.py the driven wall's motion, and the contact laws (physics/laws/: every module there) are plain
-#: functions the kernels compile in, with their model codes
-_COMPILED_IN = ("physics.chain", "physics.boundaries")
+#: hashed with them (tests/test_laws.py: every module a kernel module imports from): they
+#: define no kernel (they import without numba), but what numba compiles in: physics/chain.py
+#: the ChainArrays the kernels take, physics/boundaries.py the driven wall's motion,
+#: numerics/methods.py the stage codes (DRIFT, KICK, CORRECTOR) the stage loop branches on,
+#: and the contact laws (physics/laws/: every module there), plain functions with their codes
+_COMPILED_IN = ("physics.chain", "physics.boundaries", "numerics.methods")
 _COMPILED_IN_FOLDERS = ("physics/laws",)
 
 

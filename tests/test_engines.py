@@ -202,3 +202,156 @@ def test_the_designed_engine_named_by_a_spec_writes_the_default_engines_run_file
         assert np.array_equal(a[v].values, b[v].values, equal_nan=True), v
     assert a.attrs["spec_hash"] == b.attrs["spec_hash"]
     assert max(eng.batches) == 4 and len(eng.batches) > 10
+
+
+def _files_equal(a_path, b_path):
+    import xarray as xr
+
+    a, b = xr.open_dataset(a_path), xr.open_dataset(b_path)
+    assert set(a.data_vars) == set(b.data_vars)
+    for v in a.data_vars:
+        assert np.array_equal(a[v].values, b[v].values, equal_nan=True), v
+    assert a.attrs["spec_hash"] == b.attrs["spec_hash"]
+
+
+def test_a_grouped_run_stopped_by_sigterm_saves_each_state_and_resumes_bit_for_bit(
+        monkeypatch, tmp_path):
+    """Through the pipeline (the checkpoint's states, the stop file): a SIGTERM while a group
+    of 3 runs side by side; every realization of the group saves its own state, the run stops
+    (Interrupted), and the rerun resumes each from its state to the default engine's file."""
+    import os
+    import signal
+
+    from granular_cli import run
+    from granular_cli.ensemble.outcome import Interrupted
+    from granular_cli.ensemble.states import RealizationState
+
+    eng = _Batching()
+    monkeypatch.setitem(ENGINES, "batching", eng)
+    d = small_spec(**{"chain.N": 300, "integration.t_max": 1500.0})
+    run(spec_from_dict(d), tmp_path / "default.nc", n_jobs=1, progress=False)
+    d["integration"]["engine"] = "batching"
+    monkeypatch.setattr(RealizationState, "CHECK_STOP_EVERY", 0.0)  # every look sees the file
+    look = RealizationState.stop_requested
+    count = {"looks": 0}
+
+    def signalled_at_the_40th_look(self):
+        count["looks"] += 1
+        if count["looks"] == 40:
+            os.kill(os.getpid(), signal.SIGTERM)
+        return look(self)
+
+    monkeypatch.setattr(RealizationState, "stop_requested", signalled_at_the_40th_look)
+    out = tmp_path / "batched.nc"
+    with pytest.raises(Interrupted):
+        run(spec_from_dict(d), out, n_jobs=1, progress=False)
+    states = sorted(p.name for p in (tmp_path / ".batched.nc.parts").glob("s*.npz"))
+    assert states == ["s000000.npz", "s000001.npz", "s000002.npz"] and not out.exists()
+    monkeypatch.setattr(RealizationState, "stop_requested", look)
+    restore, restored = RealizationState.restore, []
+
+    def counted(self):
+        state = restore(self)
+        restored.append(state is not None and int(state["_step"]) > 0)
+        return state
+
+    monkeypatch.setattr(RealizationState, "restore", counted)
+    run(spec_from_dict(d), out, n_jobs=1, progress=False)
+    assert restored == [True, True, True]  # each went on from where it stopped
+    _files_equal(tmp_path / "default.nc", out)
+
+
+def test_a_failing_realization_of_a_group_is_raised_after_the_others_are_saved(monkeypatch,
+                                                                             tmp_path):
+    """--strict with energy_tolerance 5e-7: of realizations 0, 1, 2 (one group of 3) the third
+    passes it (its largest error is ~1e-6; 0 and 1 stay near 2e-7): the run fails in one line
+    (RunFailure, no run file), as with the default engine, and the two that finished are
+    saved as checkpoint parts, as the default engine saves them."""
+    from granular_cli import run
+    from granular_cli.ensemble.outcome import RunFailure
+
+    monkeypatch.setitem(ENGINES, "batching", _Batching())
+    d = small_spec(**{"integration.energy_tolerance": 5e-7})
+    parts = {}
+    for engine in (None, "batching"):
+        if engine:
+            d["integration"]["engine"] = engine
+        out = tmp_path / f"{engine}.nc"
+        with pytest.raises(RunFailure, match="realization 2: energy error"):
+            run(spec_from_dict(d), out, n_jobs=1, progress=False, strict=True)
+        assert not out.exists()
+        parts[engine] = sorted(p.name for p in (tmp_path / f".{engine}.nc.parts").glob("r*.npz"))
+    assert parts[None] == parts["batching"] == ["r000000.npz", "r000001.npz"]
+
+
+def test_a_spread_engines_groups_keep_every_worker_busy():
+    """An engine of batch 64 over 16 realizations and 4 workers: 4 groups of 4, not one of 16;
+    with one worker one group; the CPU engine: one realization a group."""
+    from granular_cli.ensemble.backends import _groups
+
+    class Wide(Engine):
+        name, batch = "wide", 64
+
+    spec = spec_from_dict(small_spec())
+    assert _groups(spec, list(range(5)), 2) == [[0], [1], [2], [3], [4]]
+    ENGINES["wide"] = Wide()
+    try:
+        d = small_spec()
+        wide = spec_from_dict({**d, "integration": {**d["integration"], "engine": "wide"}})
+        assert _groups(wide, list(range(16)), 4) == [list(range(k, k + 4)) for k in (0, 4, 8, 12)]
+        assert _groups(wide, list(range(16)), 1) == [list(range(16))]
+        assert _groups(wide, list(range(16))) == [list(range(16))]  # Dask: the batch
+        assert _groups(wide, list(range(10)), 4) == [[0, 1, 2], [3, 4, 5], [6, 7, 8], [9]]
+    finally:
+        del ENGINES["wide"]
+
+
+def test_jobs_advance_the_state_and_the_set_as_advance_does():
+    """Stepper.jobs, each job advanced by the engine, against Stepper.advance: the same orbit
+    and the same tangent set (its orthonormalizations at every check_time), bit for bit, over
+    calls that cross several check times."""
+    from granular_cli.initial import initial_state, make_chain
+    from granular_cli.observe.gali import initial_vectors
+    from granular_cli.stepper import Stepper
+
+    spec = spec_from_dict(small_spec(**{"chain.N": 80, "excitation.amplitude": 5.0,
+                                        "integration.method": "ABA2",
+                                        "observe": {"gali": {"orders": [2, 3]}}}))
+    chain = make_chain(spec, 0)
+    ends = []
+    for how in ("advance", "jobs"):
+        u, p = initial_state(spec, chain)
+        w = initial_vectors(spec, chain, 0)
+        st = Stepper(chain, "ABA2", 0.05, window=True, start=spec.site)
+        st.follow(w)
+        step = 0
+        for n in (150, 330, 410, 700):  # check_time 10 = 200 steps: every call crosses one
+            if how == "advance":
+                st.advance(u, p, n, step)
+            else:
+                for job in st.jobs(u, p, n, step):
+                    DEFAULT.advance([job])
+            step += n
+        ends.append((u.copy(), p.copy(), w.du.copy(), w.dp.copy(), w.log_r.copy()))
+    for a, b in zip(*ends):
+        assert np.array_equal(a, b)
+    assert np.all(ends[0][4] != 0)  # the set was orthonormalized (its ln R_ii accumulated)
+
+
+def test_the_resource_estimate_counts_a_workers_whole_group(monkeypatch):
+    """A worker of an engine of batch 4 holds 4 realizations at once: 4 times the default
+    worker's memory above the process itself, and no more workers than groups (8
+    realizations, -j 4: 2); the CPU engine's estimate is unchanged."""
+    from granular_cli.estimates.resources import BASE_PROCESS, estimate
+
+    class Four(Engine):
+        name, batch = "four", 4
+
+    monkeypatch.setitem(ENGINES, "four", Four())
+    d = small_spec(**{"ensemble.realizations": 8})
+    one = estimate(spec_from_dict(d), 4)
+    d["integration"]["engine"] = "four"
+    four = estimate(spec_from_dict(d), 4)
+    assert (one.n_jobs, one.batch, four.n_jobs, four.batch) == (4, 1, 2, 4)
+    assert four.worker_bytes - BASE_PROCESS == 4 * (one.worker_bytes - BASE_PROCESS)
+    assert four.state_bytes == one.state_bytes and four.main_bytes == one.main_bytes

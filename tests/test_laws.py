@@ -179,3 +179,29 @@ def test_the_sonic_vacuum_at_rest_has_no_dt_limit_but_a_compressed_one_has():
     assert dt_limit(sonic, u, "ABA864").dt_safe > 0
     pre = make_chain(spec_from_dict(small_spec()), 0)
     assert dt_limit(pre, np.zeros(pre.N + 2), "ABA864").dt_safe > 0
+
+
+def test_the_kernel_cache_follows_every_module_the_kernels_import():
+    """numba freezes what a kernel reads of another module (its functions, its constants) into
+    the compiled code: every granular_cli module a kernel module imports from must be among
+    the hashed sources, so that an edit of it (a boundary's motion, a method's stage codes)
+    compiles afresh rather than loading a stale kernel."""
+    import ast
+
+    from granular_cli._numba_cache import KERNEL_MODULES, kernel_sources
+
+    pkg = ROOT / "granular_cli"
+    sources = {p.resolve() for p in kernel_sources()}
+    for name in KERNEL_MODULES:
+        path = pkg.joinpath(*name.split(".")).with_suffix(".py")
+        for node in ast.walk(ast.parse(path.read_text())):
+            if not isinstance(node, ast.ImportFrom) or node.level == 0:
+                continue
+            base = path.parent
+            for _ in range(node.level - 1):
+                base = base.parent
+            target = base.joinpath(*(node.module or "").split("."))
+            files = [target.with_suffix(".py")] if target.with_suffix(".py").exists() else [
+                target.joinpath(f"{a.name}.py") for a in node.names]  # from ..physics.laws import x
+            for f in files:
+                assert f.resolve() in sources, f"{name} imports {f.relative_to(pkg)}"

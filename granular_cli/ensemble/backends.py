@@ -24,36 +24,65 @@ def resolve_n_jobs(n_jobs: Optional[int], n_tasks: int) -> int:
     return max(1, min(n_jobs, n_tasks))
 
 
-def _task(spec: RunSpec, group: list, schedule, strict: bool, states=None) -> list:
-    """The realizations ``group`` in a worker, side by side where there are several (an engine
-    of batch > 1: realization.run_together): [(i, observables), or (i, None) for one stopped
-    (its state saved)].  ``states``: a checkpoint.StateStore (saves, stop requests, the
-    parent)."""
+def _results(spec: RunSpec, group: list, schedule, strict: bool,
+             states=None) -> Iterator[tuple[int, Optional[dict]]]:
+    """The realizations ``group``, side by side where there are several (an engine of
+    batch > 1: realization.run_together): (i, observables) as each finishes, or (i, None) for
+    one stopped (its state saved).  ``states``: a checkpoint.StateStore (saves, stop requests,
+    the parent)."""
     from .realization import StopRequested, run_realization, run_together
 
     if states is None:
         if len(group) > 1:
-            return list(run_together(spec, dict.fromkeys(group), schedule, strict))
-        return [(i, run_realization(spec, i, schedule, strict)) for i in group]
+            yield from run_together(spec, dict.fromkeys(group), schedule, strict)
+            return
+        yield group[0], run_realization(spec, group[0], schedule, strict)
+        return
     with states.worker() as w:
         if w.stop_requested():
-            return [(i, None) for i in group]
+            yield from ((i, None) for i in group)
+            return
         if len(group) > 1:
-            return list(run_together(spec, {i: w.realization(i) for i in group}, schedule,
-                                     strict))
+            yield from run_together(spec, {i: w.realization(i) for i in group}, schedule,
+                                    strict)
+            return
         try:
-            return [(i, run_realization(spec, i, schedule, strict, w.realization(i)))
-                    for i in group]
+            res = run_realization(spec, group[0], schedule, strict, w.realization(group[0]))
         except StopRequested:
-            return [(i, None) for i in group]
+            res = None
+        yield group[0], res
 
 
-def _groups(spec: RunSpec, todo: list) -> list[list]:
-    """``todo`` in groups of the spec's engine's batch (one realization each for the numba CPU
-    engine): what one task of a worker computes."""
-    from .realization import engine_of
+def _task(spec: RunSpec, group: list, schedule, strict: bool, states=None) -> list:
+    """``_results`` in a worker, as a list.  A group's realization that fails (an energy
+    tolerance with --strict, an error) ends the list as (None, the exception), after the
+    results of those that finished before it: the caller saves them, then raises it."""
+    out = []
+    try:
+        out.extend(_results(spec, group, schedule, strict, states))
+    except Exception as exc:
+        if len(group) == 1:
+            raise
+        out.append((None, exc))
+    return out
+
+
+def _unpack(done: list) -> Iterator[tuple[int, Optional[dict]]]:
+    for i, res in done:
+        if i is None:  # a realization of the group failed: the others are saved first
+            raise res
+        yield i, res
+
+
+def _groups(spec: RunSpec, todo: list, n_jobs: Optional[int] = None) -> list[list]:
+    """``todo`` in groups, each what one task of a worker computes: one realization each for
+    an engine of batch 1 (the numba CPU engine); for a larger batch, groups of at most the
+    batch, and smaller where that keeps ``n_jobs`` workers busy (None: the batch)."""
+    from .engines import engine_of
 
     size = max(1, int(engine_of(spec).batch))
+    if size > 1 and n_jobs is not None and todo:
+        size = min(size, -(-len(todo) // resolve_n_jobs(n_jobs, len(todo))))
     return [todo[k:k + size] for k in range(0, len(todo), size)]
 
 
@@ -81,19 +110,19 @@ def iter_realizations(spec: RunSpec, todo: Iterable[int], n_jobs: Optional[int] 
         return
     if backend != "loky":
         raise ValueError(f"unknown backend '{backend}' (allowed: {', '.join(BACKENDS)})")
-    groups = _groups(spec, todo)
+    groups = _groups(spec, todo, n_jobs)
     jobs = resolve_n_jobs(n_jobs, len(groups))
-    if jobs == 1:
+    if jobs == 1:  # in this process: each result as it finishes
         local = states.in_process() if states is not None else None
         for group in groups:
-            yield from _task(spec, group, sched, strict, local)
+            yield from _results(spec, group, sched, strict, local)
         return
     from joblib import Parallel, delayed
 
     remote = states.in_workers(parent_pid=os.getpid()) if states is not None else None
     for done in Parallel(n_jobs=jobs, return_as="generator_unordered")(
             delayed(_task)(spec, group, sched, strict, remote) for group in groups):
-        yield from done
+        yield from _unpack(done)
 
 
 def _iter_dask(spec, todo, sched, strict, scheduler, states=None):
@@ -109,7 +138,7 @@ def _iter_dask(spec, todo, sched, strict, scheduler, states=None):
                          [strict] * len(groups), [remote] * len(groups), pure=False)
     try:
         for fut in as_completed(futures):
-            yield from fut.result()
+            yield from _unpack(fut.result())
     finally:
         client.cancel(futures)
         if own:

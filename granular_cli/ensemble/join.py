@@ -77,15 +77,18 @@ def run_joined(spec: RunSpec, path: Path, opts, setup: Callable, finish: Callabl
 
 def _work(ran: RunSpec, missing: list, ckpt: Checkpoint, claims: Claims, states: StateStore,
           opts, computed: list, stop_name: str) -> bool:
-    """Claim up to n_jobs of the realizations ``missing`` (those of no live claim) and compute
-    them, saving each part and releasing its claim as it arrives; False if none was free."""
+    """Claim up to n_jobs (times the engine's batch) of the realizations ``missing`` (those of
+    no live claim) and compute them, saving each part and releasing its claim as it arrives;
+    False if none was free."""
     from .backends import iter_realizations, resolve_n_jobs
+    from .engines import engine_of
     from .executor import execute
 
     jobs = resolve_n_jobs(opts.n_jobs, len(missing)) if opts.backend == "loky" else len(missing)
+    batch = max(1, int(engine_of(ran).batch))  # each worker takes a group of this many
     mine = []
     for i in missing:
-        if len(mine) == jobs:
+        if len(mine) == jobs * batch:
             break
         if claims.claim(i):
             if i in ckpt.present():  # finished while we looked

@@ -23,7 +23,7 @@ from ..observe.status import BLOWUP_CHECK_STEPS, BLOWUP_ENERGY_ERROR, SUGGEST_DT
 from .schedule import Schedule
 from ..interface.spec import RunSpec
 from ..numerics.stepper import Stepper
-from .engines import DEFAULT, Engine, Job, get_engine
+from .engines import Job, engine_of
 
 
 class EnergyToleranceError(GranchainError, RuntimeError):
@@ -94,13 +94,6 @@ def run_realization(spec: RunSpec, realization: int, schedule: Optional[Schedule
         return done.value
 
 
-def engine_of(spec: RunSpec) -> Engine:
-    """The engine that advances the spec's realizations (integration.engine; the numba CPU
-    engine where absent)."""
-    name = spec.integration.engine
-    return DEFAULT if name is None else get_engine(name)
-
-
 def run_together(spec: RunSpec, resumables: dict, schedule: Optional[Schedule] = None,
                  strict: bool = False) -> Iterator[tuple[int, Optional[dict]]]:
     """Integrate the realizations of ``resumables`` ({i: its Resumable or None}) side by side:
@@ -108,25 +101,36 @@ def run_together(spec: RunSpec, resumables: dict, schedule: Optional[Schedule] =
     (engines.Job, as many as there are: the engine's batch is the caller's choice of how many
     to give).  Yields (i, observables) as each finishes, (i, None) for one stopped by a stop
     request (its state saved).  The numbers are those of run_realization, bit for bit: each
-    realization's advances are the same, whoever advances them with what."""
+    realization's advances are the same, whoever advances them with what.  An exception of
+    one (EnergyToleranceError with ``strict``) is raised once the others have ended (finished,
+    and yielded, or stopped), as a realization alone raises it after those before it."""
     engine = engine_of(spec)
-    going, pending = {}, {}
+    going, pending, failed = {}, {}, None
     for i, res in resumables.items():
         going[i] = realization_jobs(spec, i, schedule, strict, res)
-    while going:
-        for i in list(going):
-            try:
-                pending[i] = next(going[i])
-            except StopIteration as done:
-                del going[i]
-                yield i, done.value
-            except StopRequested:
-                del going[i]
-                yield i, None
-        if pending:
-            with np.errstate(all="ignore"):
-                engine.advance([pending[i] for i in sorted(pending)])
-            pending.clear()
+    try:
+        while going:
+            for i in list(going):
+                try:
+                    pending[i] = next(going[i])
+                except StopIteration as done:
+                    del going[i]
+                    yield i, done.value
+                except StopRequested:
+                    del going[i]
+                    yield i, None
+                except Exception as exc:  # the others go on to their end (or their stop)
+                    del going[i]
+                    failed = failed or exc
+            if pending:
+                with np.errstate(all="ignore"):
+                    engine.advance([pending[i] for i in sorted(pending)])
+                pending.clear()
+    finally:  # the caller stopped asking: the others end here, unsaved
+        for g in going.values():
+            g.close()
+    if failed is not None:
+        raise failed
 
 
 def realization_jobs(spec: RunSpec, realization: int, schedule: Optional[Schedule] = None,
@@ -175,7 +179,7 @@ class Attempt:
         self.damped = damping is not None
         self.stepper = Stepper(chain, spec.integration.method, sched.dt,
                                window=spec.integration.window and not self.damped,
-                               start=support(self.u, self.p), engine=engine_of(spec))
+                               start=support(self.u, self.p))
         if self.damped:  # dashpots across the closed contacts (the law says if they open)
             self.stepper.damp(damping.gamma, spec.law.contacts_open, damping.root)
         boundary = boundary_of(spec)  # a driven wall: its work W_in enters the energy balance

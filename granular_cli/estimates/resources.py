@@ -58,8 +58,9 @@ class Estimate:
     analysis_bytes: int  # of granchain analyze on the run file
     parts_bytes: int  # the checkpoint folder of the whole ensemble
     output_bytes: int  # the run file, before compression (an upper bound)
-    n_jobs: int
+    n_jobs: int  # the workers (with an engine of batch > 1: at most one per group)
     size_key: Optional[str] = None  # the spec key of the observable that weighs most
+    batch: int = 1  # the realizations a worker holds at once (the engine's batch)
 
     def size_keys(self) -> str:
         """What to reduce: chain.N, and the key of the heaviest observable if it has one."""
@@ -82,10 +83,12 @@ class Estimate:
 
 
 def estimate(spec: RunSpec, n_jobs: int = 1) -> Estimate:
-    """The resource estimate of ``spec`` run by ``n_jobs`` workers, summed from what the
+    """The resource estimate of ``spec`` run by ``n_jobs`` workers (each holding the engine's
+    batch of realizations at once, and no more workers than groups), summed from what the
     observables declare (observe/: ``part_bytes``, ``work_bytes``, ``largest_variable_bytes``);
     a spec with dt: auto is estimated with the smallest candidate's grid: an upper bound."""
     from .. import observe
+    from ..ensemble.engines import engine_of
     from ..observe.status import RECORD
     from .timestep import DT_CANDIDATES
 
@@ -116,11 +119,15 @@ def estimate(spec: RunSpec, n_jobs: int = 1) -> Estimate:
     largest = per_real + listed  # the largest realization's arrays
     state = largest + work + STATE_ARRAYS * bead
     worker = BASE_PROCESS + CHAIN_ARRAYS * bead + work + WORKER_COPIES * largest
+    batch = max(1, min(int(engine_of(spec).batch), R))
+    if batch > 1:  # a worker holds its group's realizations side by side; fewer workers
+        worker = BASE_PROCESS + batch * (CHAIN_ARRAYS * bead + work + WORKER_COPIES * largest)
+        n_jobs = min(max(1, n_jobs), -(-R // batch))
     main = BASE_PROCESS + PARENT_COPIES * largest + 64 * R  # + a few numbers per realization
     assembly = BASE_PROCESS + 4 * big + 8 * 8 * R + 64 * MiB  # + netCDF chunk cache
     analysis = BASE_PROCESS + 3 * big + series * R + 64 * MiB
     return Estimate(per_real, state, worker, main, assembly, analysis, parts,
-                    parts + 64 * 1024, max(1, n_jobs), heaviest[1])
+                    parts + 64 * 1024, max(1, n_jobs), heaviest[1], batch)
 
 
 def _machine_memory() -> Optional[int]:
@@ -276,14 +283,14 @@ def check_resources(spec: RunSpec, output: Path, n_jobs: int,
                         f"{_human(max(e.main_bytes, e.assembly_bytes))} of memory but "
                         f"{_human(mem)} is available; reduce {e.size_keys()}")
     if mem is not None and local_workers and e.run_memory > mem:
-        hint = (f"reduce {e.size_keys()}" + (", or run with fewer -j workers" if n_jobs > 1
+        hint = (f"reduce {e.size_keys()}" + (", or run with fewer -j workers" if e.n_jobs > 1
                                              else ""))
         raise SpecError(f"resources: the run needs about {_human(e.run_memory)} of memory "
-                        f"({n_jobs} worker(s) x {_human(e.worker_bytes)} + the main process) but "
+                        f"({e.n_jobs} worker(s) x {_human(e.worker_bytes)} + the main process) but "
                         f"{_human(mem)} is available; {hint}")
     free = free_disk(Path(output).parent)
     remaining = max(0, spec.ensemble.realizations - _existing_parts(Path(output)))
-    need = remaining * e.realization_bytes + e.n_jobs * e.state_bytes
+    need = remaining * e.realization_bytes + e.n_jobs * e.batch * e.state_bytes
     if free is not None and need > free:
         raise SpecError(f"resources: the checkpoint parts need about {_human(need)} on the file "
                         f"system of '{Path(output).parent}' but {_human(free)} is free; reduce "

@@ -2,8 +2,8 @@
 engine, never a kernel).  Today one, the numba CPU engine (numba_cpu.py); an engine declares
 whether its numbers are bit-identical across machines (identity.py hashes an engine that is
 not by its name, so that its realizations are never mixed with another's) and how many
-realizations it advances at once.  Importing an engine loads its kernels (the stepper's
-import does)."""
+realizations it advances at once (its ``batch``: the driver groups them so, backends.py).
+Naming an engine loads no numba: its kernels load on its first advance."""
 
 from __future__ import annotations
 
@@ -15,6 +15,13 @@ ENGINES = {e.name: e for e in (NumbaCPU(),)}
 DEFAULT = ENGINES["numba-cpu"]
 
 
+def engine_of(spec) -> Engine:
+    """The engine that advances a spec's realizations (integration.engine; the numba CPU
+    engine where absent)."""
+    name = spec.integration.engine
+    return DEFAULT if name is None else get_engine(name)
+
+
 def get_engine(name: str) -> Engine:
     """The engine of this name; ValueError (one line) naming those allowed."""
     try:
@@ -23,4 +30,4 @@ def get_engine(name: str) -> Engine:
         raise ValueError(f"engine '{name}' is unknown; allowed: {', '.join(ENGINES)}") from None
 
 
-__all__ = ["DEFAULT", "ENGINES", "Engine", "Job", "NumbaCPU", "get_engine"]
+__all__ = ["DEFAULT", "ENGINES", "Engine", "Job", "NumbaCPU", "engine_of", "get_engine"]
