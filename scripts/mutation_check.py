@@ -44,7 +44,12 @@ DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.
                  "tests/test_engines.py::test_an_engine_of_batch_3_advances_the_realizations_"
                  "side_by_side_bit_for_bit",
                  "tests/test_engines.py::test_realizations_side_by_side_stop_and_resume_bit_"
-                 "for_bit")
+                 "for_bit",
+                 "tests/test_engines.py::test_a_grouped_run_stopped_by_sigterm_saves_each_state_"
+                 "and_resumes_bit_for_bit",
+                 "tests/test_engines.py::test_a_failing_realization_of_a_group_is_raised_after_"
+                 "the_others_are_saved",
+                 "tests/test_engines.py::test_jobs_advance_the_state_and_the_set_as_advance_does")
 #: the tests of a mutation of the analysis package (its reducers and comparisons)
 ANALYSIS_TESTS = ("tests/test_gaps_fronts.py", "tests/test_tangent.py", "tests/test_analysis.py",
                   "tests/test_analysis_driver.py", "tests/test_modes.py", "tests/test_gali.py")
@@ -528,6 +533,16 @@ MUTATIONS = [
     ("granular_cli/numerics/stepper.py", "            yield Job(*self._job(u, p, n, s))",
      "            yield Job(*self._job(u, p, n, step0))",
      "jobs: every call of a tangent set's split numbered from the first"),
+    ("granular_cli/numerics/stepper.py", "            yield Job(*self._job(u, p, n, s))\n"
+     "            with np.errstate(all=\"ignore\"):\n                for w in self.tangents:\n"
+     "                    w.keep_safe()", "            yield Job(*self._job(u, p, n, s))",
+     "jobs: the tangent set not kept safe after each call"),
+    ("granular_cli/ensemble/backends.py",
+     "run_together(spec, {i: w.realization(i) for i in group}, schedule,",
+     "run_together(spec, dict.fromkeys(group), schedule,",
+     "a group under a checkpoint without its realizations' states"),
+    (R, "                    failed = failed or exc", "                    raise",
+     "a group's failure raised before the others have ended"),
 ]
 
 
