@@ -162,6 +162,8 @@ def test_status_names_the_model_the_scene_requires(tmp_path):
 def test_status_says_when_the_spec_s_model_is_the_cheapest(tmp_path):
     res = _status(tmp_path, small_spec(**{"model": "harmonic", "excitation.amplitude": 0.01}))
     assert res.exit_code == 0, res.output
+    # what the law is, in its own words, before the advice
+    assert "law: harmonic: the linearized chain K (u_{n-1} - u_n) (Eq. 5)\nmodel: " in res.stdout
     assert "  harmonic, this spec's model, is the cheapest that agrees at both" in res.stdout
     assert "warning" not in res.stderr
 

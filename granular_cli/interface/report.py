@@ -42,12 +42,14 @@ def status_lines(plan, n_jobs: int = -1, calibrate: bool = True) -> Iterator[Lin
 
 
 def _model_advice(plan) -> list[Line]:
-    """The model the scene requires (advice.py, docs/MODELS.md): one or two lines for a spec;
+    """What each law of the plan is (its one-line summary), then the model the scene requires
+    (advice.py, docs/MODELS.md): one or two lines for a spec;
     for a sweep, those of each point, its name first (a line without advice once); a model
     cheaper than the advice is a warning."""
     from ..estimates.advice import advice_lines
 
-    out: list[Line] = []
+    out: list[Line] = [(f"law: {law.name}: {law.summary}", False)  # what each law is
+                       for law in dict.fromkeys(pt.spec.law for pt in plan.points)]
     said = set()
     for pt in plan.points:
         lines, warnings = advice_lines(pt.spec)
