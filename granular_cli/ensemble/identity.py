@@ -13,9 +13,10 @@ What a file's numbers depend on decides whether two files (or a file and a spec)
 - ``modes_hash(spec, shapes)``: what a modes file's numbers depend on (the chains, not the law);
 - the chain's hash (physics/chain.py: ``Chain.hash``, recorded per realization as
   ``chain_hash``): the beads, whatever the law, checked by pairing, merges and growth;
-- the engine's: an engine bit-identical across machines (engines/: the numba CPU engine) adds
-  nothing, so that every file made before engines had a name keeps its hash; one that is not
-  adds its name, so that its realizations are never mixed with another engine's under one hash.
+- the engine's (the spec's ``integration.engine``, or one given): an engine bit-identical
+  across machines (engines/: the numba CPU engine) adds nothing, so that every file made before
+  engines had a name keeps its hash; one that is not adds its name, so that its realizations
+  are never mixed with another engine's under one hash.
 
 Compatibility: the spec's text leaves out sections and keys added later where they are absent
 (spec.RunSpec._dump), and the identity drops ``retries`` where it is 0, so that the specs of
