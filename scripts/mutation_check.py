@@ -533,9 +533,8 @@ MUTATIONS = [
     ("granular_cli/numerics/stepper.py", "            yield Job(*self._job(u, p, n, s))",
      "            yield Job(*self._job(u, p, n, step0))",
      "jobs: every call of a tangent set's split numbered from the first"),
-    ("granular_cli/numerics/stepper.py", "            yield Job(*self._job(u, p, n, s))\n"
-     "            with np.errstate(all=\"ignore\"):\n                for w in self.tangents:\n"
-     "                    w.keep_safe()", "            yield Job(*self._job(u, p, n, s))",
+    ("granular_cli/numerics/stepper.py", "                    for w in self.tangents:\n"
+     "                        w.keep_safe()", "                    pass",
      "jobs: the tangent set not kept safe after each call"),
     ("granular_cli/ensemble/backends.py",
      "run_together(spec, {i: w.realization(i) for i in group}, schedule,",

@@ -168,9 +168,10 @@ class Stepper:
         next; the deviation vectors are kept in range as ``advance`` keeps them."""
         for n, s in self._calls(int(n_steps), int(step0)):
             yield Job(*self._job(u, p, n, s))
-            with np.errstate(all="ignore"):
-                for w in self.tangents:
-                    w.keep_safe()
+            if self.tangents:
+                with np.errstate(all="ignore"):
+                    for w in self.tangents:
+                        w.keep_safe()
 
     def _calls(self, n_steps: int, step0: int) -> list[tuple[int, int]]:
         """(steps, step0) of each call of the stage loop: one, or one to each multiple of a
