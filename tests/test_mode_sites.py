@@ -327,6 +327,28 @@ def test_a_modes_file_of_unturned_chains_is_not_taken_for_turned_ones(tmp_path):
         modes_hash(plain, False)  # the model still does not matter
 
 
+def test_a_modes_file_of_an_earlier_version_keeps_its_hash():
+    """The modes file's identity, written out: the chain section as earlier versions dumped it
+    (no chain.beads key where none is given), the seed, the count, the shapes and the format.
+    A modes file made before chain.beads existed is found again, not refused as other chains;
+    with beads given, they count."""
+    import hashlib
+    import json
+
+    from granular_cli.modes_pipeline import MODES_FORMAT, modes_hash
+
+    chain = {"N": 200, "alpha": 2.0, "precompression": True, "radius_m": 0.01, "force_N": 1.0,
+             "youngs_modulus_Pa": 193e9, "poisson_ratio": 0.3, "density_kg_m3": 8000.0}
+    key = {"chain": chain, "seed": 7, "realizations": 3, "shapes": False, "format": MODES_FORMAT}
+    by_hand = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()
+    assert MODES_FORMAT == 1
+    assert modes_hash(spec_from_dict(small_spec()), False) == by_hand
+    dimer = spec_from_dict(small_spec(**{"chain.beads": {"kind": "periodic", "pattern": [0, 1],
+                                                         "kinds": [{"radius": 1.0},
+                                                                   {"radius": 0.5}]}}))
+    assert modes_hash(dimer, False) != by_hand
+
+
 def test_status_of_a_capped_chain_keeps_the_stretch_inside_it():
     from granular_cli.calibration import calibrate
 

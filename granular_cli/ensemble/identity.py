@@ -135,8 +135,9 @@ def modes_hash(spec: "RunSpec", shapes: bool) -> str:
     """sha256 of what the numbers of a modes file depend on: the chain section, the seed, the
     number of realizations, whether it holds the shapes, and excitation.overlap with the kind
     where given (it turns the chains); the model does not matter: harmonic and Hertz with
-    F > 0 share the spectrum."""
-    d = spec.model_dump(mode="json")
+    F > 0 share the spectrum.  Keys added later (chain.beads) count only where given, as in
+    the spec's text: a modes file of an earlier version keeps its hash."""
+    d = spec._dump()
     key = {"chain": d["chain"], "seed": d["ensemble"]["seed"],
            "realizations": d["ensemble"]["realizations"], "shapes": bool(shapes),
            "format": MODES_FORMAT}
