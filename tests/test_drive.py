@@ -101,6 +101,29 @@ def test_a_driven_run_records_the_work_and_the_wall_forces_and_resumes_bit_for_b
     with xr.open_dataset(out.path) as ds:
         assert ds["wall_force_left"].attrs["units"] == "1" and "in units of F" in \
             ds["wall_force_left"].attrs["long_name"]
+        assert "|H(t) - H(0) - W_in + W_diss|" in ds["energy_error"].attrs["long_name"]
+        from granular_cli import AnalysisParams, analyze
+        a = analyze(ds, AnalysisParams(n_bootstrap=0))
+        assert "energy balance" in a["energy_error_max"].attrs["long_name"]
+
+
+def test_the_energy_error_names_the_balance_where_h_changes_by_design():
+    """Conserved H: |H(t) - H(0)| / H(0), as every earlier file says; a drive or dashpots:
+    the balance's error (docs/MODEL.md §9)."""
+    from granular_cli.observe.series import Series
+
+    def long_names(**over):
+        spec = spec_from_dict(small_spec(**over))
+        return {v.name: v.long_name for v in Series().variables(spec)}
+
+    plain = long_names()
+    assert plain["energy_error"] == "relative energy error |H(t) - H(0)| / H(0)"
+    assert plain["energy"].startswith("total energy H (the conserved Hamiltonian)")
+    for over in ({"model": "harmonic", "excitation": DRIVE, "integration.method": "SABA2"},
+                 {"dissipation": {"kind": "dashpot", "gamma": 0.1}}):
+        names = long_names(**over)
+        assert "balance |H(t) - H(0) - W_in + W_diss|" in names["energy_error"], over
+        assert "conserved" not in names["energy"], over
 
 
 def test_the_wall_force_is_six_times_the_contact_s_normalized_force():

@@ -118,11 +118,21 @@ def reduce_center_energy(ctx: Reduction) -> tuple[dict, dict, dict]:
     return out, {}, {}
 
 
+_LARGEST_BALANCE = ("largest relative error of the energy balance |H - H(0) - W_in + W_diss| "
+                    "of each realization")
+
+
+def _balanced(ds) -> bool:
+    """A run whose H changes by design (a drive's work_in, the dashpots' dissipated)."""
+    return "work_in" in ds or "dissipated" in ds
+
+
 def reduce_energy_error(ctx: Reduction) -> tuple[dict, dict, dict]:
     """The largest energy error of each realization and of the run."""
     ds, out, coords = ctx.ds, {}, {}
     out["energy_error_max"] = (("realization",), ds["energy_error"].values.max(axis=1),
-                               var_attrs("largest |H(t)-H(0)|/H(0) of each realization"))
+                               var_attrs(_LARGEST_BALANCE if _balanced(ds) else
+                                         "largest |H(t)-H(0)|/H(0) of each realization"))
     coords["realization"] = ("realization", ds["realization"].values,
                              {"standard_name": "realization",
                               **var_attrs("disorder realization index")})

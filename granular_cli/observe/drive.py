@@ -16,6 +16,12 @@ from .base import IN_TIME, NORMALIZED_TIME, Observable, Variable
 FORCE = "1"
 
 
+def has_balance(spec) -> bool:
+    """Whether H changes by design (a driven wall feeds it, dashpots drain it): the energy
+    error is then the balance's, |H - H(0) - W_in + W_diss| over its scale (docs/MODEL.md §9)."""
+    return boundary_of(spec).moves or spec.dissipation is not None
+
+
 def contact_force(chain, u: np.ndarray, n: int) -> float:
     """The force of contact n (between beads n-1 and n) less its static part, in units of F
     (the kernels' c times 6: they carry the static force as 1/6)."""

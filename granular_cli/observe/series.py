@@ -6,10 +6,12 @@ from __future__ import annotations
 import numpy as np
 
 from .base import IN_ENERGY, NORMALIZED_ENERGY, Observable, Variable
+from .drive import has_balance
 
 
 #: the relative energy error at the samples: the store's energy_error_max is its largest value
 ENERGY_ERROR = "energy_error"
+ENERGY_ERROR_LONG = "relative energy error |H(t) - H(0)| / H(0)"
 
 
 class Series(Observable):
@@ -21,6 +23,12 @@ class Series(Observable):
 
     def variables(self, spec):
         d = ("realization", "time")
+        if spec is not None and has_balance(spec):  # H fed by a drive, drained by dashpots
+            h = "total energy H of the chain (fed by the driven wall, drained by the dashpots)"
+            err = ("relative error of the energy balance |H(t) - H(0) - W_in + W_diss| over "
+                   "the largest of |H(0)|, |H|, W_in, W_diss and K'_1 a^2 / 2")
+        else:
+            h, err = "total energy H (the conserved Hamiltonian)", ENERGY_ERROR_LONG
         return (
             Variable("m2", d, "1", "second moment of the energy distribution, "
                                    "sum_n (n - n0)^2 h_n, in sites^2"),
@@ -28,9 +36,8 @@ class Series(Observable):
                      "participation number P = 1 / sum_n h_n^2, in sites"),
             Variable("center_energy", d, "1",
                      "energy fraction h_n0 = E_n0 / E at the excited bead"),
-            Variable("energy", d, NORMALIZED_ENERGY,
-                     "total energy H (the conserved Hamiltonian)" + IN_ENERGY),
-            Variable(ENERGY_ERROR, d, "1", "relative energy error |H(t) - H(0)| / H(0)"),
+            Variable("energy", d, NORMALIZED_ENERGY, h + IN_ENERGY),
+            Variable(ENERGY_ERROR, d, "1", err),
         )
 
     def shapes(self, spec, sched):
