@@ -449,3 +449,21 @@ def m2_of(label):
     y = np.linspace(0, 3, 31)
     return xr.Dataset({"log10_m2_mean": ("time", y), "log10_m2_std": ("time", 0.1 + 0 * y)},
                       coords={"time": t}, attrs={"label": label})
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_every_kind_draws_or_says_in_one_line_what_it_needs(tmp_path, kind):
+    """A modes analysis, a driven run's analysis, or both: each kind draws them or raises
+    PlotError (the CLI's one line), never another exception; the kinds that draw every file's
+    own series name the file that lacks it."""
+    scenes = ROOT / "docs" / "scenes" / "analysis"
+    modes = xr.open_dataset(scenes / "dimer_modes_analysis.nc")
+    driven = xr.open_dataset(sorted((scenes / "dimer_drive_small").glob("*_analysis.nc"))[0])
+    for analyses in ([modes], [driven], [driven, modes]):
+        try:
+            plot(analyses, kind, tmp_path / f"{kind}.png")
+        except PlotError as e:
+            assert "\n" not in str(e)
+            if kind in ("m2", "beta", "participation", "pstar", "center") and \
+                    len(analyses) == 2:
+                assert "dimer_modes_analysis.nc" in str(e) and "modes analysis" in str(e)

@@ -50,6 +50,24 @@ _KINDS: dict[str, Callable] = {
 }
 
 
+#: the variable every analysis drawn by these kinds must hold (each draws every file's own
+#: series); the other kinds say what they need themselves (base._need)
+NEEDS_EVERY = {"m2": "log10_m2_mean", "beta": "beta", "participation": "participation_mean",
+               "pstar": "participation_star", "center": "center_energy_mean"}
+
+
+def _check_every(analyses, kind: str) -> None:
+    """PlotError (one line) naming the first analysis that lacks what ``kind`` draws."""
+    var = NEEDS_EVERY.get(kind)
+    for a in analyses if var is not None else ():
+        if var not in a:
+            name = a.encoding.get("source") or a.attrs.get("label", "an analysis")
+            what = ("a modes analysis: plot kind spectrum draws it" if "density_of_states_mean"
+                    in a else "not the analysis of a run: granchain analyze RUN.nc makes one")
+            raise PlotError(f"plot kind '{kind}' needs '{var}' in every analysis file; "
+                            f"'{name}' has none ({what})")
+
+
 def _styled(kind: Callable) -> Callable:
     """A kind drawn with the print style (_STYLE: text of at least MIN_FONT_PT points) and
     plain tick labels on its log axes (base.plain_log_ticks)."""
@@ -78,6 +96,7 @@ def plot(analyses: Sequence[xr.Dataset], kind: str, output: Union[str, Path], *,
         raise PlotError(f"output '{out}' must end in .png or .pdf")
     dpi = check_dpi(dpi)
     inches = parse_size(size) if size is not None else None
+    _check_every(analyses, kind)
     plt = _plt()
     fig = KINDS[kind](list(analyses))
     try:
