@@ -279,3 +279,11 @@ def test_the_gali_constants_the_docs_state_are_the_code_s():
     assert GALI_THRESHOLD == 1e-8 and "the first sample where GALI_m < 10⁻⁸" in chaos
     assert LOG10_GALI_FLOOR == -300.0 and "log10 GALI there as −300" in chaos
 
+
+
+def test_the_bootstrap_minimum_the_guide_states_is_the_code_s():
+    from granular_cli.analysis.context import AnalysisParams
+
+    guide = " ".join(GUIDE.read_text().split())
+    assert "a band needs at least 4 realizations" in guide
+    assert AnalysisParams().min_realizations_bootstrap == 4

@@ -322,6 +322,25 @@ def test_the_transmission_is_the_rms_of_each_wall_s_late_force():
     assert attrs["transmission"] == pytest.approx(0.2, rel=2e-3)  # 0.4 / 2
 
 
+def test_the_energy_kept_is_h_over_h0_and_a_driven_chain_has_none():
+    """energy_left = H(t) / H(0), H(0) = H + W_diss at the first sample: by hand for two
+    realizations; a driven chain (work_in) starts at rest, H(0) = 0, and gets none."""
+    from granular_cli.analysis.context import AnalysisParams, Reduction
+    from granular_cli.analysis.scene import reduce_dissipated
+
+    H = np.array([[0.9, 0.5, 0.25], [1.8, 1.0, 1.0]])
+    D = np.array([[0.1, 0.5, 0.75], [0.2, 1.0, 1.0]])  # H(0) = 1 and 2
+    ds = xr.Dataset({"energy": (("realization", "time"), H),
+                     "dissipated": (("realization", "time"), D)})
+    ctx = Reduction(ds, AnalysisParams(), "x", 10, 2, np.array([1.0, 2.0, 3.0]), 2)
+    out, _, attrs = reduce_dissipated(ctx)
+    np.testing.assert_allclose(out["energy_left_mean"][1], [0.9, 0.5, 0.375])
+    assert attrs["energy_left_last"] == pytest.approx(0.375)
+    driven = ds.assign(work_in=(("realization", "time"), np.ones_like(H)))
+    ctx = Reduction(driven, AnalysisParams(), "x", 10, 2, np.array([1.0, 2.0, 3.0]), 2)
+    assert reduce_dissipated(ctx) == ({}, {}, {})
+
+
 def test_the_transmission_plot_draws_each_frequency_and_the_gaps():
     from granular_cli.plots import KINDS
 

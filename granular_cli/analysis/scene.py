@@ -32,9 +32,11 @@ def reduce_transmission(ctx: Reduction) -> tuple[dict, dict, dict]:
 
 
 def reduce_dissipated(ctx: Reduction) -> tuple[dict, dict, dict]:
-    """With dashpots: <H(t) / H(0)>, the share of the energy the chain keeps."""
+    """With dashpots and no drive: <H(t) / H(0)>, the share of the energy the chain keeps.  A
+    driven chain starts at rest (H(0) = 0: no share to keep); its balance is in work_in and
+    dissipated."""
     ds = ctx.ds
-    if "dissipated" not in ds or "energy" not in ds:
+    if "dissipated" not in ds or "energy" not in ds or "work_in" in ds:
         return {}, {}, {}
     H = np.asarray(ds["energy"].values, dtype=np.float64)
     D = np.asarray(ds["dissipated"].values, dtype=np.float64)
