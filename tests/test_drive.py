@@ -373,6 +373,12 @@ def test_status_times_a_drive_and_dashpots(tmp_path):
         f.write_text(yaml.safe_dump(small_spec(**over)))
         res = CliRunner().invoke(main, ["status", str(f), "-j", "1"])
         assert res.exit_code == 0 and "compute: about" in res.output, res.output
+        # a damped chain is integrated whole (no window); a drive's energy enters at a wall
+        if "dissipation" in over:
+            assert "the whole chain every step" in res.output, res.output
+        else:
+            assert "walls: not forecast (a driven wall: the energy enters at a wall)" in \
+                res.output and "F = 0" not in res.output, res.output
 
 
 def test_the_run_label_names_the_drive_and_the_dashpots():

@@ -178,7 +178,7 @@ class Attempt:
         damping = spec.dissipation
         self.damped = damping is not None
         self.stepper = Stepper(chain, spec.integration.method, sched.dt,
-                               window=spec.integration.window and not self.damped,
+                               window=spec.windowed,
                                start=support(self.u, self.p))
         if self.damped:  # dashpots across the closed contacts (the law says if they open)
             self.stepper.damp(damping.gamma, spec.law.contacts_open, damping.root)

@@ -182,7 +182,7 @@ def predict(spec: RunSpec, t: Timings, n_jobs: int = 1) -> Calibration:
     N = spec.chain.N
     dt = spec.integration.dt
     n_steps = spec.integration.n_steps
-    c = sound_speed(spec) if spec.integration.window else None
+    c = sound_speed(spec) if spec.windowed else None
     if c is not None:  # sum over the steps of min(N, a t + b): the window, then the chain
         a, b = 2 * WINDOW_SPEED_FACTOR * c, 200.0
         k_sat = min(n_steps, max(0, int((N - b) / (a * dt))))  # steps before it fills the chain

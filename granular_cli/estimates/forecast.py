@@ -115,6 +115,13 @@ def wall_forecast(spec: RunSpec) -> Optional[WallForecast]:
                         spec.output.walls == "expected")
 
 
+def no_forecast_reason(spec: RunSpec) -> str:
+    """Why wall_forecast(spec) is None, in words."""
+    if boundary_of(spec).moves:
+        return "a driven wall: the energy enters at a wall"
+    return "F = 0, no long-wave sound speed to bound the front"
+
+
 def wall_warnings(spec: RunSpec) -> list[str]:
     """[the forecast's line] if the energy front is forecast to reach a wall by t_max, unless
     the spec expects it (output.walls: expected)."""

@@ -103,7 +103,7 @@ def _timed(spec, jobs: int, timings: dict):
 def _estimate(pt, is_sweep: bool, n_jobs: int, calibrate: bool,
               timings: dict) -> Iterator[Line]:
     from ..ensemble.backends import resolve_n_jobs
-    from ..estimates.forecast import wall_forecast
+    from ..estimates.forecast import no_forecast_reason, wall_forecast
     from ..estimates.resources import estimate
 
     jobs = resolve_n_jobs(n_jobs, pt.spec.ensemble.realizations)
@@ -112,8 +112,8 @@ def _estimate(pt, is_sweep: bool, n_jobs: int, calibrate: bool,
     for line in estimate(pt.spec, jobs).lines():
         yield f"  {line}", False
     if wall_forecast(pt.spec) is None:
-        yield ("  walls: not forecast (F = 0, no long-wave sound speed to bound the front); "
-               "wall_time in the run file tells afterwards", False)
+        yield (f"  walls: not forecast ({no_forecast_reason(pt.spec)}); wall_time in the run "
+               f"file tells afterwards", False)
     if calibrate:
         try:
             yield f"  {_timed(pt.spec, jobs, timings).line(jobs)}", False

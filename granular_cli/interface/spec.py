@@ -301,6 +301,12 @@ class RunSpec(_Section):
         return self.law.has_linear_spectrum(self.chain.precompression)
 
     @property
+    def windowed(self) -> bool:
+        """Whether the active window runs: integration.window, and no dashpots (a damped run
+        integrates the whole chain, docs/MODEL.md §9)."""
+        return self.integration.window and self.dissipation is None
+
+    @property
     def site(self) -> int:
         """The excited bead n0 (1-based, walls are 0 and N+1)."""
         if self.excitation.site is not None:
