@@ -165,6 +165,9 @@ def test_a_file_of_beads_is_read_with_the_chain_s_own_material_by_default(tmp_pa
      "chain.beads.defects[0].kind = 0 has no bead kind (kinds: none given)"),
     ({"kind": "file", "path": "/nonexistent/beads.csv"}, {},
      "chain.beads.path '/nonexistent/beads.csv' cannot be read"),
+    ({"kind": "periodic", "kinds": [{"radus": 1.0}], "pattern": [0]}, {},
+     "unknown key 'chain.beads.kinds.0.radus' (allowed here: radius, density_kg_m3, "
+     "youngs_modulus_Pa, poisson_ratio)"),
     ({"kind": "periodic", "kinds": [STEEL], "pattern": [0]},
      {"excitation.overlap": {"within": 9}},
      "excitation.overlap turns a chain drawn as radii; chain.beads.kind periodic"),

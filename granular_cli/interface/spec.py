@@ -19,7 +19,7 @@ from pydantic import (BaseModel, Field, ValidationError, create_model, field_val
                       model_serializer, model_validator)
 
 from .. import observe
-from .errors import GranchainError
+from .errors import GranchainError, validation_message
 from .names import (BACKENDS, DEFAULT_POINTS_PER_DECADE, EXIT_BAD_INPUT, METHOD_NAMES,
                     MODEL_NAMES)
 from .chain_spec import ChainSpec, DissipationSpec  # noqa: F401 (names of the spec)
@@ -404,46 +404,9 @@ _Loader.add_implicit_resolver(
 )
 
 
-def _fields_of(model: type[BaseModel], loc: tuple) -> list[str]:
-    for part in loc[:-1]:
-        if not isinstance(part, str) or part not in model.model_fields:
-            return []
-        ann = model.model_fields[part].annotation
-        args = getattr(ann, "__args__", ())
-        cand = [a for a in (ann, *args) if isinstance(a, type) and issubclass(a, BaseModel)]
-        if not cand:
-            return []
-        model = cand[0]
-    return list(model.model_fields)
-
-
-def _clean_loc(loc) -> tuple:
-    """Drop pydantic's union-member tags (e.g. 'constrained-float') from an error location."""
-    return tuple(p for p in loc if not (isinstance(p, str) and re.search(r"[-\[(]", p)))
-
-
 def format_validation_error(err: ValidationError, model: type[BaseModel] = None) -> str:
     """One line: the first error's dotted key, what is wrong and what is allowed."""
-    model = model or RunSpec
-    errors = err.errors()
-    e = errors[0]
-    loc = _clean_loc(e["loc"])
-    key = ".".join(str(p) for p in loc)
-    if e["type"] == "extra_forbidden":
-        allowed = _fields_of(model, loc)
-        hint = f" (allowed here: {', '.join(allowed)})" if allowed else ""
-        return f"unknown key '{key}'{hint}"
-    msgs = []
-    for other in errors:  # a union reports one error per member: join them
-        if _clean_loc(other["loc"]) == loc:
-            m = other["msg"]
-            m = m[len("Value error, "):] if m.startswith("Value error, ") else m
-            if m not in msgs:
-                msgs.append(m)
-    msg = "; or ".join(msgs)
-    got = e.get("input")
-    got_s = "" if isinstance(got, dict) else f" (got {got!r})"
-    return f"{key}: {msg}{got_s}" if key else f"{msg}{got_s}"
+    return validation_message(err, model or RunSpec)
 
 
 EMPTY_SPEC = "the spec is empty; start from configs/quickstart.yaml"
