@@ -192,13 +192,16 @@ def test_an_empty_field_of_a_bead_file_is_the_chain_s_own_and_any_header_is_skip
 def test_a_file_with_a_bad_row_or_count_is_one_line(tmp_path):
     f = tmp_path / "b.csv"
     f.write_text("0.01\n0.01\nabc\n")
-    with pytest.raises(SpecError, match=r"row 3: not numbers"):
+    with pytest.raises(SpecError, match=r"line 3 \(bead 3\): not numbers"):
+        spec({"kind": "file", "path": str(f)}, **{"chain.N": 3})
+    f.write_text("radius_m\n# a comment\n0.01\n0.01\nabc\n")  # the header and comment count
+    with pytest.raises(SpecError, match=r"line 5 \(bead 3\): not numbers"):  # as lines only
         spec({"kind": "file", "path": str(f)}, **{"chain.N": 3})
     f.write_text("0.01\n0.01\n")
     with pytest.raises(SpecError, match=r"has 2 bead rows for chain.N = 3"):
         spec({"kind": "file", "path": str(f)}, **{"chain.N": 3})
     f.write_text("0.01\n-0.01\n0.01\n")
-    with pytest.raises(SpecError, match=r"row 2: radius, density and modulus must be > 0"):
+    with pytest.raises(SpecError, match=r"line 2 \(bead 2\): radius, density and modulus must be > 0"):
         spec({"kind": "file", "path": str(f)}, **{"chain.N": 3})
 
 
