@@ -114,3 +114,21 @@ def test_the_narrow_eta_warning_is_printed_with_q_too(tmp_path):
     assert res.exit_code == 0, res.output
     warned = [line for line in res.output.splitlines() if line.startswith("warning:")]
     assert len(warned) == 1 and "too narrow a range" in warned[0], res.output
+
+
+def test_an_analysis_or_modes_file_given_to_analyze_says_what_it_is():
+    import xarray as xr
+
+    from granular_cli.analysis.reduce import check_run
+    from granular_cli.interface.errors import AnalysisError
+
+    a = xr.Dataset({"log10_m2_mean": ("time", np.zeros(3))},
+                   attrs={"title": "granchain analysis", "source_run": "runs/x.nc"})
+    with pytest.raises(AnalysisError, match=r"^a.nc is an analysis file, not a run file: "
+                                            r"analyze the run file it was made from, runs/x.nc$"):
+        check_run(a, "a.nc")
+    m = xr.Dataset({"frequency": ("mode", np.zeros(3))}, attrs={"title": "granchain normal modes"})
+    with pytest.raises(AnalysisError, match=r"^m.nc is a normal modes file, not a run file$"):
+        check_run(m, "m.nc")
+    with pytest.raises(AnalysisError, match="is not a granchain run file"):
+        check_run(xr.Dataset(), "other.nc")

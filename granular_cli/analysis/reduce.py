@@ -23,6 +23,14 @@ def check_run(ds: xr.Dataset, name: str = "run") -> None:
     """AnalysisError (one line) unless ``ds`` is a granchain run with realizations and at least
     3 sample times."""
     missing = [v for v in REQUIRED_RUN_VARIABLES if v not in ds]
+    title = str(ds.attrs.get("title", ""))
+    if missing and title in ("granchain analysis", "granchain modes analysis",
+                             "granchain normal modes"):
+        made = (f": analyze the run file it was made from, {ds.attrs['source_run']}"
+                if "source_run" in ds.attrs else "")
+        kind = title[len("granchain "):]
+        raise AnalysisError(f"{name} is {'an' if kind[0] in 'aeiou' else 'a'} {kind} file, "
+                            f"not a run file{made}")
     if "spec" not in ds.attrs or missing:
         what = f"missing variables {', '.join(missing)}" if missing else "no 'spec' attribute"
         raise AnalysisError(f"{name} is not a granchain run file ({what})")

@@ -154,8 +154,8 @@ def _refuse_netcdf(path: str | Path) -> None:
     except OSError:
         return  # read_yaml says what is wrong with the path
     if head.startswith(_NETCDF_MAGIC):
-        raise SpecError(f"'{path}' is a netCDF file, not a YAML spec: run and status take the "
-                        f"spec (or sweep) the output is made from, e.g. "
+        raise SpecError(f"'{path}' is a netCDF file, not a YAML spec: run, status and modes "
+                        f"take the spec (or sweep) the output is made from, e.g. "
                         f"configs/quickstart.yaml (a run file keeps its spec in the attribute "
                         f"'spec')")
 
