@@ -361,6 +361,27 @@ def test_the_transmission_plot_draws_each_frequency_and_the_gaps():
     assert (x0, x1) == pytest.approx((0.576, 0.992))
 
 
+def test_the_transmission_plot_refuses_the_bands_of_another_chain():
+    import yaml
+
+    from granular_cli.plots import KINDS, PlotError
+
+    def spec(pattern, seed=1):
+        return yaml.safe_dump({"chain": {"N": 60, "beads": {"kind": "periodic",
+                                                            "pattern": pattern}},
+                               "ensemble": {"seed": seed}})
+    runs = [xr.Dataset(attrs={"excitation_frequency": w, "force_rms_right_mean": 1e-3,
+                              "label": "dimer", "spec": spec([0, 1])}) for w in (0.3, 0.7)]
+
+    def modes(pattern, seed=1):
+        return xr.Dataset({"gap_low_mean": ("band_gap", [0.5]),
+                           "gap_high_mean": ("band_gap", [0.9])},
+                          attrs={"spec": spec(pattern, seed), "label": "m"})
+    KINDS["transmission"](runs + [modes([0, 1], seed=2)])  # a periodic chain: no seed in it
+    with pytest.raises(PlotError, match="is of another chain than the run 'dimer'"):
+        KINDS["transmission"](runs + [modes([0, 1, 1])])  # a trimer's bands
+
+
 def test_status_times_a_drive_and_dashpots(tmp_path):
     import yaml
     from click.testing import CliRunner

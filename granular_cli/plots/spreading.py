@@ -8,7 +8,7 @@ import numpy as np
 import xarray as xr
 
 from ..ensemble.sweep import format_value
-from .base import (_band_patch, _need, _plt, _timeseries, run_legend)
+from .base import (_band_patch, _label, _need, _plt, _timeseries, run_legend)
 
 
 def plot_m2(analyses):
@@ -221,6 +221,21 @@ def plot_pstar(analyses):
     return fig
 
 
+#: kinds of chain whose beads do not depend on the seed
+_UNSEEDED_KINDS = ("periodic", "tapered", "file")
+
+
+def _chain_of(a) -> tuple:
+    """What decides a file's chain: its spec's chain section, and the seed where it draws."""
+    import yaml
+
+    spec = yaml.safe_load(a.attrs.get("spec", "{}")) or {}
+    chain = spec.get("chain", {})
+    beads = chain.get("beads") or {}
+    seeded = beads.get("kind", "radii") not in _UNSEEDED_KINDS
+    return (repr(chain), spec.get("ensemble", {}).get("seed") if seeded else None)
+
+
 def plot_transmission(analyses):
     """The right wall's RMS force against the drive's frequency (a sweep of driven runs), one
     line per combination of the other parameters (e.g. the drive's amplitude), with its
@@ -243,6 +258,15 @@ def plot_transmission(analyses):
         ax.errorbar(w[o], f[o], yerr=np.nan_to_num(se[o]), marker=_MARKERS[i % len(_MARKERS)],
                     ms=4, capsize=3, label=label or "right wall")
     gaps = [a for a in analyses if "gap_low_mean" in a]
+    for m in gaps[:1]:  # one chain's bands, of the runs' chain
+        other = [a for a in runs if _chain_of(a) != _chain_of(m)]
+        if other:
+            from .base import PlotError
+
+            raise PlotError(f"plot kind 'transmission': the modes analysis "
+                            f"'{m.encoding.get('source', m.attrs.get('label'))}' is of another "
+                            f"chain than the run '{_label(other[0])}' (their chain sections or "
+                            f"seeds differ): give the modes analysis of the runs' chain")
     if gaps:  # one chain's bands
         edges = zip(gaps[0]["gap_low_mean"].values, gaps[0]["gap_high_mean"].values)
         for j, (lo, hi) in enumerate(edges):
