@@ -473,3 +473,18 @@ def test_the_scene_chooses_its_boundary_and_the_driven_walls_numbers():
     assert u0 == pytest.approx(0.02 * 0.5 * math.sin(0.7 * 15.0), rel=1e-14)
     assert v0 == pytest.approx(0.02 * (math.pi / 60.0 * math.sin(10.5)
                                        + 0.5 * 0.7 * math.cos(10.5)), rel=1e-14)
+
+
+def test_the_summary_says_the_wall_forces_and_the_energy_kept():
+    from granular_cli.analysis import format_summary, summary_row
+
+    def analysis(**attrs):
+        return xr.Dataset({"participation_star": ((), 3.0)},
+                          attrs={"source_run": "r/run.nc", "label": "x", **attrs})
+    driven = analysis(excitation_frequency=0.7, force_rms_left_mean=0.02, force_rms_left_se=1e-3,
+                      force_rms_right_mean=1e-5, force_rms_right_se=2e-6, transmission=5e-4)
+    text = format_summary([summary_row(driven), summary_row(analysis(energy_left_last=0.0601))])
+    assert ("run.nc: drive w = 0.7: RMS wall force left 0.02 ± 0.001, right 1e-05 ± 2e-06 "
+            "(units of F, second half of the run); transmission right/left 0.0005") in text
+    assert "run.nc: dashpots: H(t_max) / H(0) = 0.0601 (the energy kept)" in text
+    assert "drive w" not in format_summary([summary_row(analysis())])

@@ -107,7 +107,36 @@ def summary_row(a: xr.Dataset) -> dict:
                     if "lyapunov_spectrum_last" in a.attrs else float("nan")),
         "eta_narrow": _narrow_eta_times(a),
         **_mode_space(a),
+        **_scene_numbers(a),
     }
+
+
+def _scene_numbers(a: xr.Dataset) -> dict:
+    """Of a driven run: the drive's frequency, each wall's RMS force with its standard error
+    and their ratio (analysis/scene.py); of a damped run without a drive: the share of the
+    energy kept at t_max; else nothing."""
+    out = {}
+    if "force_rms_right_mean" in a.attrs:
+        out["drive"] = {k: float(a.attrs.get(k, float("nan"))) for k in (
+            "excitation_frequency", "force_rms_left_mean", "force_rms_left_se",
+            "force_rms_right_mean", "force_rms_right_se", "transmission")}
+    if "energy_left_last" in a.attrs:
+        out["energy_left"] = float(a.attrs["energy_left_last"])
+    return out
+
+
+def _scene_line(r: dict) -> str:
+    """The summary's line of a driven or damped run ('' for others)."""
+    name = Path(str(r["run"])).name
+    if "drive" in r:
+        d = r["drive"]
+        return (f"{name}: drive w = {d['excitation_frequency']:g}: RMS wall force left "
+                f"{d['force_rms_left_mean']:.3g} ± {d['force_rms_left_se']:.2g}, right "
+                f"{d['force_rms_right_mean']:.3g} ± {d['force_rms_right_se']:.2g} (units of F, "
+                f"second half of the run); transmission right/left {d['transmission']:.3g}")
+    if "energy_left" in r:
+        return f"{name}: dashpots: H(t_max) / H(0) = {r['energy_left']:.3g} (the energy kept)"
+    return ""
 
 
 def _mode_space(a: xr.Dataset) -> dict:
@@ -163,6 +192,7 @@ def format_summary(rows: Sequence[dict]) -> str:
                          f"{int(r['gali_order']):3d} {r['log10_gali']:12.2f} "
                          f"{r['gali_fraction']:10.2f} {r['gali_time']:10.3g} {r['sigma_1']:9.2e}")
     lines += [_mode_space_line(r) for r in rows if "xi" in r]
+    lines += [line for line in map(_scene_line, rows) if line]
     lines.append("beta* at t_max comes from one-sided LOWESS and stencils and trails a beta that "
                  "still changes; beta_c is beta where the centred ones last apply (t_c)")
     if chaos:
