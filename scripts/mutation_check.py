@@ -52,7 +52,12 @@ DEFAULT_TESTS = ("tests/test_observables_hand.py", "tests/test_reference_dop853.
                  "tests/test_engines.py::test_jobs_advance_the_state_and_the_set_as_advance_does")
 #: the tests of a mutation of the analysis package (its reducers and comparisons)
 ANALYSIS_TESTS = ("tests/test_gaps_fronts.py", "tests/test_tangent.py", "tests/test_analysis.py",
-                  "tests/test_analysis_driver.py", "tests/test_modes.py", "tests/test_gali.py")
+                  "tests/test_analysis_driver.py", "tests/test_modes.py", "tests/test_gali.py",
+                  # the scenes' reducers (test_drive.py's others run whole chains)
+                  "tests/test_drive.py::test_the_transmission_is_the_rms_of_each_wall_s_late_"
+                  "force",
+                  "tests/test_drive.py::test_the_energy_kept_is_h_over_h0_and_a_driven_chain_"
+                  "has_none")
 
 
 def tests_for(path: str, given=None) -> tuple:
@@ -92,6 +97,8 @@ PC, PA, PB = ("granular_cli/physics/chain.py", "granular_cli/physics/assemble.py
 AF, AX, AG, AC, AP, APR, AS, AR = (
     f"granular_cli/analysis/{m}.py"
     for m in ("fronts", "context", "gaps", "chaos", "paired", "profiles", "summary", "reduce"))
+
+ASC = "granular_cli/analysis/scene.py"
 
 #: (file, old text, new text, description)
 MUTATIONS = [
@@ -542,6 +549,15 @@ MUTATIONS = [
      "a group under a checkpoint without its realizations' states"),
     (R, "                    failed = failed or exc", "                    raise",
      "a group's failure raised before the others have ended"),
+    # -- the scenes' analysis: the walls' RMS forces, the transmission, the energy kept -----
+    (ASC, "rms = np.sqrt(np.mean(F * F, axis=1))", "rms = np.sqrt(np.mean(F * F, axis=1) / 2)",
+     "transmission: a wall's RMS force over sqrt(2)"),
+    (ASC, 'attrs["force_rms_right_mean"] / attrs["force_rms_left_mean"]',
+     'attrs["force_rms_left_mean"] / attrs["force_rms_right_mean"]',
+     "transmission: left over right"),
+    (ASC, "H0 = H[:, :1] + D[:, :1]", "H0 = H[:, :1]",
+     "energy kept: H(0) without what the dashpots took by the first sample"),
+    (ASC, ' or "work_in" in ds:', ":", "energy kept: of a driven chain too (H(0) = 0)"),
 ]
 
 
