@@ -135,6 +135,8 @@ def read_bead_file(path: str) -> list[tuple]:
         raise ValueError(f"chain.beads.path '{path}' cannot be read "
                          f"({exc.strerror or exc})") from None
     rows, header_seen = [], False
+    where = (lambda number: f"chain.beads.path '{path}' line {number} "  # noqa: E731
+             f"(bead {len(rows) + 1})")  # a line of the file (header, comments counted)
     for number, line in enumerate(text.splitlines(), start=1):
         s = line.strip()
         if not s or s.startswith("#"):
@@ -147,17 +149,17 @@ def read_bead_file(path: str) -> list[tuple]:
             if not rows and not header_seen and not any(_number(f) for f in fields):
                 header_seen = True  # a first line of column names
                 continue
-            raise ValueError(f"chain.beads.path '{path}' line {number} (bead {len(rows) + 1}): not numbers "
-                             f"({s!r}); columns: {', '.join(FILE_COLUMNS)}") from None
+            raise ValueError(f"{where(number)}: not numbers ({s!r}); columns: "
+                             f"{', '.join(FILE_COLUMNS)}") from None
         if not 1 <= len(values) <= len(FILE_COLUMNS) or values[0] is None:
-            raise ValueError(f"chain.beads.path '{path}' line {number} (bead {len(rows) + 1}): {len(values)} columns; "
+            raise ValueError(f"{where(number)}: {len(values)} columns; "
                              f"give 1 to {len(FILE_COLUMNS)} (radius_m first): "
                              f"{', '.join(FILE_COLUMNS)}")
         given = [v for v in values if v is not None]
         ok = (values[0] > 0 and all(v > 0 for v in values[1:3] if v is not None)
               and (len(values) < 4 or values[3] is None or 0 <= values[3] < 0.5))
         if not ok or not all(math.isfinite(v) for v in given):
-            raise ValueError(f"chain.beads.path '{path}' line {number} (bead {len(rows) + 1}): radius, density and "
+            raise ValueError(f"{where(number)}: radius, density and "
                              f"modulus must be > 0 and the Poisson ratio in [0, 0.5) "
                              f"(got {s!r})")
         rows.append(tuple(values) + (None,) * (len(FILE_COLUMNS) - len(values)))
