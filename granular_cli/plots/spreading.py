@@ -241,13 +241,21 @@ def plot_transmission(analyses):
     line per combination of the other parameters (e.g. the drive's amplitude), with its
     standard error over realizations; where a modes analysis of the same chain is among the
     files (granchain modes of a periodic chain), its gaps shaded: the linear chain's bands."""
+    from .base import PlotError
+
     plt = _plt()
     runs = [a for a in analyses if "force_rms_right_mean" in a.attrs]
     if not runs:
-        from .base import PlotError
-
         raise PlotError("plot kind 'transmission' needs the analysis of driven runs "
                         "(excitation.kind: drive), one per frequency")
+    gaps = [a for a in analyses if "gap_low_mean" in a]
+    for m in gaps[:1]:  # one chain's bands, of the runs' chain
+        other = [a for a in runs if _chain_of(a) != _chain_of(m)]
+        if other:
+            raise PlotError(f"plot kind 'transmission': the modes analysis "
+                            f"'{m.encoding.get('source', m.attrs.get('label'))}' is of another "
+                            f"chain than the run '{_label(other[0])}' (their chain sections or "
+                            f"seeds differ): give the modes analysis of the runs' chain")
     fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
     for i, (label, group) in enumerate(pstar_groups(runs, "excitation.frequency",
                                                     ignore=("integration.", "ensemble."))):
@@ -257,16 +265,6 @@ def plot_transmission(analyses):
         o = np.argsort(w)
         ax.errorbar(w[o], f[o], yerr=np.nan_to_num(se[o]), marker=_MARKERS[i % len(_MARKERS)],
                     ms=4, capsize=3, label=label or "right wall")
-    gaps = [a for a in analyses if "gap_low_mean" in a]
-    for m in gaps[:1]:  # one chain's bands, of the runs' chain
-        other = [a for a in runs if _chain_of(a) != _chain_of(m)]
-        if other:
-            from .base import PlotError
-
-            raise PlotError(f"plot kind 'transmission': the modes analysis "
-                            f"'{m.encoding.get('source', m.attrs.get('label'))}' is of another "
-                            f"chain than the run '{_label(other[0])}' (their chain sections or "
-                            f"seeds differ): give the modes analysis of the runs' chain")
     if gaps:  # one chain's bands
         edges = zip(gaps[0]["gap_low_mean"].values, gaps[0]["gap_high_mean"].values)
         for j, (lo, hi) in enumerate(edges):
