@@ -587,11 +587,13 @@ def copy_tree(dst: Path) -> None:
     shutil.copy2(ROOT / "pyproject.toml", dst / "pyproject.toml")
 
 
-def run_tests(folder: Path, tests, timeout: float, cache: Path) -> tuple[int | None, str]:
+def run_tests(folder: Path, tests, timeout: float, cache: Path,
+              collect_only: bool = False) -> tuple[int | None, str]:
     env = dict(os.environ, GRANCHAIN_CACHE_DIR=str(cache), PYTHONDONTWRITEBYTECODE="1")
     env.pop("NUMBA_CACHE_DIR", None)
     env.pop("PYTHONPATH", None)
-    cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *tests]
+    cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
+           *(["--collect-only"] if collect_only else []), *tests]
     try:
         r = subprocess.run(cmd, cwd=folder, env=env, capture_output=True, text=True,
                            timeout=timeout)
@@ -638,7 +640,8 @@ def main(argv=None) -> int:
                     help="only mutations numbered from this one on (--list shows the numbers)")
     ap.add_argument("--list", action="store_true", help="list the mutations and exit")
     ap.add_argument("--no-baseline", action="store_true",
-                    help="skip the run of the unmutated copy (which must pass)")
+                    help="skip the run of the unmutated copy (which must pass); its tests "
+                         "are still collected")
     args = ap.parse_args(argv)
 
     bad = check_texts()
@@ -663,20 +666,24 @@ def main(argv=None) -> int:
           flush=True)
     with tempfile.TemporaryDirectory(prefix="granchain-mutants-") as tmp:
         base = Path(tmp)
-        if not args.no_baseline:
-            copy_tree(base / "baseline")
-            (base / "cache00").mkdir()
-            where = imported_from(base / "baseline", base / "cache00")
-            if not where.startswith(str(base / "baseline")):
-                print(f"the copy imports granular_cli from {where}, not from the copy")
-                return 2
-            every = sorted(set(tests_for("", args.tests)) | set(tests_for("granular_cli/analysis/",
-                                                                          args.tests)))
-            rc, last = run_tests(base / "baseline", every, args.timeout, base / "cache00")
-            print(f"baseline (no mutation): {'pass' if rc == 0 else 'FAIL'}: {last}", flush=True)
-            if rc != 0:
-                return 2
-            shutil.rmtree(base / "baseline")
+        copy_tree(base / "baseline")
+        (base / "cache00").mkdir()
+        where = imported_from(base / "baseline", base / "cache00")
+        if not where.startswith(str(base / "baseline")):
+            print(f"the copy imports granular_cli from {where}, not from the copy")
+            return 2
+        every = sorted(set(tests_for("", args.tests)) | set(tests_for("granular_cli/analysis/",
+                                                                      args.tests)))
+        # without the baseline's run its tests are still collected (seconds): a package the
+        # tests import that is not installed, or a test named here that does not exist, would
+        # otherwise fail every mutant's tests and be counted as a kill
+        rc, last = run_tests(base / "baseline", every, args.timeout, base / "cache00",
+                             collect_only=args.no_baseline)
+        what = "collected" if args.no_baseline else "pass"
+        print(f"baseline (no mutation): {what if rc == 0 else 'FAIL'}: {last}", flush=True)
+        if rc != 0:
+            return 2
+        shutil.rmtree(base / "baseline")
         rows = []
         print(f"{'#':>3}  {'result':8s} {'s':>5}  {'file':28s} mutation  (how)")
         with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
