@@ -70,6 +70,7 @@ def test_quiet_still_warns_of_tolerance_excess_and_walls(tmp_path):
     assert len(tol) == 1 and f"{n_over} of 3 realizations" in tol[0], w
     walls = [ln for ln in w if "energy reached a wall in 3 of 3 realizations" in ln]
     assert len(walls) == 1 and "[0, 1, 2]" in walls[0], w
+    assert "output.walls: expected" in walls[0]  # what to write where it is meant to
 
 
 def test_quiet_warns_of_retries_that_still_fail(tmp_path):

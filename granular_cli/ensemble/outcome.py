@@ -127,7 +127,9 @@ class RunResult:
         if self.reached_wall and not self.walls_expected:
             lines.append(f"{self.path}: energy reached a wall in {len(self.reached_wall)} of "
                          f"{plural(R, 'realization')}: {shown(self.reached_wall)} (wall_time in "
-                         f"the output); the chain is too short for t_max")
+                         f"the output); the chain is too short for t_max (a larger chain.N or "
+                         f"a smaller integration.t_max; output.walls: expected where the "
+                         f"energy is meant to reach them)")
         if self.blown_up:
             lines.append(f"{self.path}: {len(self.blown_up)} of {plural(R, 'realization')} blew "
                          f"up: {shown(b[0] for b in self.blown_up)} (blow_up_time in the "
