@@ -433,6 +433,31 @@ def test_reduce_gali_by_hand():
     assert attrs["lyapunov_spectrum_last"] == pytest.approx([0.5] * 4)
 
 
+def test_the_summary_has_a_line_for_each_order_asked():
+    """analyze's GALI block: one line per order at t_max, from the analysis' variables.  Two
+    realizations, orders 2 and 8: GALI_2 stays 1 in both (never below the threshold: fraction
+    0, median time never), GALI_8 is 1e-10 in one from t = 10 and 1 in the other (fraction 0.5,
+    <log10 GALI_8> = (-10 + 0) / 2 = -5, the median of (10, never) is never)."""
+    import xarray as xr
+
+    from granular_cli.analysis import format_summary, summary_row
+
+    t = np.array([1.0, 10.0, 100.0])
+    a = xr.Dataset({"participation_star": ((), 3.0),
+                    "gali_chaotic_fraction": (("time", "gali_order"), [[0, 0], [0, .5], [0, .5]]),
+                    "log10_gali_mean": (("time", "gali_order"), [[0, 0], [0, -5], [0, -5]]),
+                    "gali_chaos_time": (("realization", "gali_order"),
+                                        [[np.nan, 10.0], [np.nan, np.nan]])},
+                   coords={"time": t, "gali_order": [2, 8], "realization": [0, 1]},
+                   attrs={"source_run": "r/run.nc", "label": "x",
+                          "lyapunov_spectrum_last": [0.07, 0.06]})
+    text = format_summary([summary_row(a)]).splitlines()
+    head = next(i for i, ln in enumerate(text) if "GALI_m<thr" in ln)  # the GALI block's
+    lines = [ln.split() for ln in text[head + 2:head + 4]]  # below its header and rule
+    assert lines == [["run.nc", "x", "2", "0.00", "0.00", "nan", "7.00e-02"],
+                     ["run.nc", "x", "8", "-5.00", "0.50", "nan", "7.00e-02"]]
+
+
 def test_one_long_call_resolves_gali_below_round_off():
     """One advance over t = 4000 of the chaotic 4-bead chain: the set is orthonormalized every
     check_time inside it, so GALI_2 comes out near exp(-(sigma_1 - sigma_2) t) ~ 1e-26 rather

@@ -11,7 +11,7 @@ import xarray as xr
 
 from ..physics.laws import LAWS
 from .chaos import CHAOS_SLOPE
-from .gali import GALI_THRESHOLD
+from .gali import GALI_THRESHOLD, median_time
 from .profiles import ETA_NARROW_FACTOR
 
 
@@ -79,6 +79,18 @@ def _narrow_eta_times(a: xr.Dataset) -> dict:
             for name in ("eta", "eta_inner") if f"{name}_narrow" in a}
 
 
+def _gali_orders(a: xr.Dataset) -> list[tuple[int, float, float, float]]:
+    """(m, <log10 GALI_m>, the fraction below GALI_THRESHOLD, the median first time below it),
+    at t_max, for each order m the run asked (none without observe.gali)."""
+    if "gali_chaotic_fraction" not in a:
+        return []
+    frac = a["gali_chaotic_fraction"].values[-1]  # (time, gali_order): at t_max
+    log10 = a["log10_gali_mean"].values[-1]
+    times = a["gali_chaos_time"].values  # (realization, gali_order)
+    return [(int(m), float(log10[i]), float(frac[i]), median_time(times[:, i]))
+            for i, m in enumerate(a["gali_order"].values)]
+
+
 def summary_row(a: xr.Dataset) -> dict:
     """One row of the summary table of an analysis Dataset."""
     return {
@@ -99,10 +111,7 @@ def summary_row(a: xr.Dataset) -> dict:
         "chaotic": a.attrs.get("chaotic_fraction_last", float("nan")),
         "P_dvd": a.attrs.get("dvd_participation_last", float("nan")),
         "dvd_distance": a.attrs.get("dvd_energy_distance_relative_last", float("nan")),
-        "gali_order": a.attrs.get("gali_criterion_order", 0),
-        "gali_fraction": a.attrs.get("gali_chaotic_fraction_last", float("nan")),
-        "gali_time": a.attrs.get("gali_chaos_time_median", float("nan")),
-        "log10_gali": a.attrs.get("log10_gali_last", float("nan")),
+        "gali": _gali_orders(a),
         "sigma_1": (float(a.attrs["lyapunov_spectrum_last"][0])
                     if "lyapunov_spectrum_last" in a.attrs else float("nan")),
         "eta_narrow": _narrow_eta_times(a),
@@ -181,16 +190,16 @@ def format_summary(rows: Sequence[dict]) -> str:
             lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} "
                          f"{r['lyapunov']:13.3e} {r['lyapunov_slope']:8.2f} {r['chaotic']:8.2f} "
                          f"{r['P_dvd']:8.1f} {r['dvd_distance']:14.2f}")
-    galis = [r for r in rows if np.isfinite(r.get("gali_fraction", np.nan))]
-    if galis:  # the runs with observe.gali: the verdicts of the smallest order asked
+    galis = [r for r in rows if r.get("gali")]
+    if galis:  # the runs with observe.gali: the verdicts of each order asked
         lines.append("")
         h3 = (f"{'run':28s} {'parameters':28s} {'m':>3s} {'log10 GALI_m':>12s} "
               f"{'GALI_m<thr':>10s} {'t(median)':>10s} {'sigma_1':>9s}")
         lines += [h3, "-" * len(h3)]
         for r in galis:
-            lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} "
-                         f"{int(r['gali_order']):3d} {r['log10_gali']:12.2f} "
-                         f"{r['gali_fraction']:10.2f} {r['gali_time']:10.3g} {r['sigma_1']:9.2e}")
+            lines += [f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} "
+                      f"{m:3d} {log10:12.2f} {frac:10.2f} {t:10.3g} {r['sigma_1']:9.2e}"
+                      for m, log10, frac, t in r["gali"]]
     lines += [_mode_space_line(r) for r in rows if "xi" in r]
     lines += [line for line in map(_scene_line, rows) if line]
     lines.append("beta* at t_max comes from one-sided LOWESS and stencils and trails a beta that "
@@ -201,7 +210,7 @@ def format_summary(rows: Sequence[dict]) -> str:
                      f"> {CHAOS_SLOPE:g} at t_max; P_dvd: <P> of the deviation vector "
                      f"distribution; dvd-E: <|its centroid - the energy's|> / sqrt(m2), at t_max")
     if galis:
-        lines.append(f"GALI_m: the smallest order asked, at t_max (<log10>); GALI_m<thr: fraction "
+        lines.append(f"GALI_m: a line per order asked, at t_max (<log10>); GALI_m<thr: fraction "
                      f"of realizations whose GALI_m fell below {GALI_THRESHOLD:g}; t(median): "
                      f"the median first time it did (never: latest); sigma_1: <sigma_1(t_max)>")
     lines += [w for w in map(_narrow_eta_warning, rows) if w]
