@@ -488,3 +488,9 @@ def test_the_summary_says_the_wall_forces_and_the_energy_kept():
             "(units of F, second half of the run); transmission right/left 0.0005") in text
     assert "run.nc: dashpots: H(t_max) / H(0) = 0.0601 (the energy kept)" in text
     assert "drive w" not in format_summary([summary_row(analysis())])
+    # a scene's label is longer than the parameters column's 28 characters: printed whole, the
+    # columns after it moved along in the header too
+    long = "Hertz periodic drive w=0.2 a=0.001 dashpot g=0.01"
+    head, _, row = format_summary([summary_row(analysis(label=long)), summary_row(analysis())]
+                                  ).splitlines()[:3]
+    assert f" {long} " in row and row.index(long) + len(long) + 4 == head.index(" R ") + 1

@@ -167,14 +167,15 @@ def format_summary(rows: Sequence[dict]) -> str:
     """The summary table: beta at t_max (``beta*``: one-sided, it trails a beta that still
     changes) with its band, and beta where the centred stencil last applies (``beta_c`` at
     ``t_c``); then one warning line for each run with an eta fitted over too narrow a range."""
-    head = (f"{'run':28s} {'parameters':28s} {'R':>4s} {'t':>8s} {'beta*':>6s} "
+    pw = max([28] + [len(r["label"]) for r in rows])  # the parameters column: every label whole
+    head = (f"{'run':28s} {'parameters':{pw}s} {'R':>4s} {'t':>8s} {'beta*':>6s} "
             f"{'beta* band':>15s} {'t_c':>8s} {'beta_c':>6s} {'<P>*':>12s} "
             f"{'max energy err':>14s}")
     lines = [head, "-" * len(head)]
     for r in rows:
         band = f"[{r['ci'][0]:.2f}, {r['ci'][1]:.2f}]" if np.isfinite(r["ci"][0]) else "-"
         pst = f"{r['P*']:.1f}±{r['P*_se']:.1f}" if np.isfinite(r["P*_se"]) else f"{r['P*']:.1f}"
-        lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} {r['R']:4d} "
+        lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label']:{pw}s} {r['R']:4d} "
                      f"{r['t']:8.3g} {r['beta']:6.2f} {band:>15s} {r.get('t_c', np.nan):8.3g} "
                      f"{r.get('beta_c', np.nan):6.2f} {pst:>12s} {r['max_err']:14.2e}")
     # the runs with tangent dynamics (Lambda(t_max) is NaN where some realization still has
@@ -183,21 +184,21 @@ def format_summary(rows: Sequence[dict]) -> str:
              or np.isfinite(r.get("chaotic", np.nan))]
     if chaos:  # the runs with tangent dynamics: Lambda(t_max), its slope and chaotic fraction
         lines.append("")
-        h2 = (f"{'run':28s} {'parameters':28s} {'Lambda(t_max)':>13s} {'slope_c':>8s} "
+        h2 = (f"{'run':28s} {'parameters':{pw}s} {'Lambda(t_max)':>13s} {'slope_c':>8s} "
               f"{'chaotic':>8s} {'P_dvd':>8s} {'dvd-E/sqrt(m2)':>14s}")
         lines += [h2, "-" * len(h2)]
         for r in chaos:
-            lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} "
+            lines.append(f"{Path(str(r['run'])).name[-28:]:28s} {r['label']:{pw}s} "
                          f"{r['lyapunov']:13.3e} {r['lyapunov_slope']:8.2f} {r['chaotic']:8.2f} "
                          f"{r['P_dvd']:8.1f} {r['dvd_distance']:14.2f}")
     galis = [r for r in rows if r.get("gali")]
     if galis:  # the runs with observe.gali: the verdicts of each order asked
         lines.append("")
-        h3 = (f"{'run':28s} {'parameters':28s} {'m':>3s} {'log10 GALI_m':>12s} "
+        h3 = (f"{'run':28s} {'parameters':{pw}s} {'m':>3s} {'log10 GALI_m':>12s} "
               f"{'GALI_m<thr':>10s} {'t(median)':>10s} {'sigma_1':>9s}")
         lines += [h3, "-" * len(h3)]
         for r in galis:
-            lines += [f"{Path(str(r['run'])).name[-28:]:28s} {r['label'][:28]:28s} "
+            lines += [f"{Path(str(r['run'])).name[-28:]:28s} {r['label']:{pw}s} "
                       f"{m:3d} {log10:12.2f} {frac:10.2f} {t:10.3g} {r['sigma_1']:9.2e}"
                       for m, log10, frac, t in r["gali"]]
     lines += [_mode_space_line(r) for r in rows if "xi" in r]
