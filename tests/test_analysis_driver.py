@@ -127,8 +127,21 @@ def test_an_analysis_or_modes_file_given_to_analyze_says_what_it_is():
     with pytest.raises(AnalysisError, match=r"^a.nc is an analysis file, not a run file: "
                                             r"analyze the run file it was made from, runs/x.nc$"):
         check_run(a, "a.nc")
+    with pytest.raises(AnalysisError, match=r"^a.nc is an analysis file, not a run file: "
+                                            r"compare the run file it was made from, runs/x.nc$"):
+        check_run(a, "a.nc", verb="compare")
     m = xr.Dataset({"frequency": ("mode", np.zeros(3))}, attrs={"title": "granchain normal modes"})
-    with pytest.raises(AnalysisError, match=r"^m.nc is a normal modes file, not a run file$"):
-        check_run(m, "m.nc")
+    with pytest.raises(AnalysisError, match=r"^m_modes.nc is a normal modes file \(granchain "
+                                            r"modes\), not a run file: its analysis, drawn by "
+                                            r"granchain plot -k spectrum, is "
+                                            r"m_modes_analysis.nc; analyze a run file of "
+                                            r"granchain run$"):
+        check_run(m, "m_modes.nc")
+    ma = xr.Dataset({"density_of_states_mean": ("frequency", np.zeros(3))},
+                    attrs={"title": "granchain modes analysis", "source_run": "m_modes.nc"})
+    with pytest.raises(AnalysisError, match=r"^ma.nc is the analysis of the normal modes file "
+                                            r"m_modes.nc \(granchain modes\), not a run file: "
+                                            r"granchain plot -k spectrum draws it"):
+        check_run(ma, "ma.nc")
     with pytest.raises(AnalysisError, match="is not a granchain run file"):
         check_run(xr.Dataset(), "other.nc")

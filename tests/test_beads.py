@@ -251,6 +251,18 @@ def test_modes_of_a_dimer_give_its_gap_and_record_its_beads(tmp_path, N):
         assert float(a["gap_low_mean"][0]) == pytest.approx(math.sqrt(2 * K), rel=rel)
         assert float(a["gap_high_mean"][0]) == pytest.approx(math.sqrt(2 * K / ml), rel=rel)
         assert a["gap_modes"].values.tolist() == [1, 1]
+    # either file where a run file or a run's analysis belongs: one line that names what it is
+    # and the file or plot to use
+    r = CliRunner()
+    res = r.invoke(main, ["plot", "-k", "center", str(out), "-o", str(tmp_path / "c.png")])
+    assert res.exit_code == 2 and "is a normal modes file, not an analysis file: plot its " \
+        f"analysis, {tmp_path / 'm_analysis.nc'}" in res.output, res.output
+    res = r.invoke(main, ["analyze", str(out), "-q"])
+    assert res.exit_code == 2 and "its analysis, drawn by granchain plot -k spectrum, is " \
+        f"{tmp_path / 'm_analysis.nc'}" in res.output, res.output
+    res = r.invoke(main, ["analyze", str(tmp_path / "m_analysis.nc"), "-q"])
+    assert res.exit_code == 2 and f"is the analysis of the normal modes file {out}" in \
+        res.output, res.output
     # band_gaps by hand: bands [1, 1.1, 1.2], [3.3, 3.4, 3.5] (spacings 0.1, the median), a
     # lone 2.2 between them (1.0 and 1.1 from its neighbours: over 8 medians)
     assert band_gaps(np.array([1.0, 1.1, 1.2, 2.2, 3.3, 3.4, 3.5])) == ([(1.2, 3.3)], 1)

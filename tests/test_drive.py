@@ -362,24 +362,38 @@ def test_the_transmission_plot_draws_each_frequency_and_the_gaps():
 
 
 def test_the_transmission_plot_refuses_the_bands_of_another_chain():
+    """The bands shaded are those of the runs' beads: the same beads whatever the keys that do
+    not enter them (a seed, chain.alpha, a kind's material written out as the chain's own),
+    another pattern or no precompression refused."""
     import yaml
 
     from granular_cli.plots import KINDS, PlotError
 
-    def spec(pattern, seed=1):
-        return yaml.safe_dump({"chain": {"N": 60, "beads": {"kind": "periodic",
-                                                            "pattern": pattern}},
+    def spec(pattern, seed=1, light=None, **chain):
+        kinds = [{"radius": 1.0}, light or {"radius": 1.0, "density_kg_m3": 2700.0}]
+        return yaml.safe_dump({"chain": {"N": 60, **chain,
+                                         "beads": {"kind": "periodic", "pattern": pattern,
+                                                   "kinds": kinds}},
                                "ensemble": {"seed": seed}})
     runs = [xr.Dataset(attrs={"excitation_frequency": w, "force_rms_right_mean": 1e-3,
                               "label": "dimer", "spec": spec([0, 1])}) for w in (0.3, 0.7)]
 
-    def modes(pattern, seed=1):
+    def modes(*args, **kw):
         return xr.Dataset({"gap_low_mean": ("band_gap", [0.5]),
                            "gap_high_mean": ("band_gap", [0.9])},
-                          attrs={"spec": spec(pattern, seed), "label": "m"})
+                          attrs={"spec": spec(*args, **kw), "label": "m"})
     KINDS["transmission"](runs + [modes([0, 1], seed=2)])  # a periodic chain: no seed in it
+    KINDS["transmission"](runs + [modes([0, 1], alpha=3.0)])  # no spread in a periodic chain
+    KINDS["transmission"](runs + [modes([0, 1], light={"radius": 1.0, "density_kg_m3": 2700.0,
+                                                       "youngs_modulus_Pa": 193e9})])
+    for other in (modes([0, 1, 1]),  # a trimer's bands
+                  modes([0, 1], light={"radius": 1.0, "density_kg_m3": 2600.0}),
+                  modes([1, 0])):  # the light bead first
+        with pytest.raises(PlotError, match="is of another chain than the run 'dimer'"):
+            KINDS["transmission"](runs + [other])
+    sonic = [r.assign_attrs(spec=spec([0, 1], precompression=False)) for r in runs]
     with pytest.raises(PlotError, match="is of another chain than the run 'dimer'"):
-        KINDS["transmission"](runs + [modes([0, 1, 1])])  # a trimer's bands
+        KINDS["transmission"](sonic + [modes([0, 1])])  # no linear spectrum without F
 
 
 def test_status_times_a_drive_and_dashpots(tmp_path):

@@ -62,7 +62,7 @@ def compare_paired(ds_a: xr.Dataset, ds_b: xr.Dataset, params: Optional[Analysis
 
     p = params or AnalysisParams()
     for ds, name in ((ds_a, names[0]), (ds_b, names[1])):
-        check_run(ds, name)
+        check_run(ds, name, verb="compare")
     sa, sb = yaml.safe_load(ds_a.attrs["spec"]), yaml.safe_load(ds_b.attrs["spec"])
     ra, rb = ds_a["realization"].values, ds_b["realization"].values
     if not np.array_equal(ra, rb):

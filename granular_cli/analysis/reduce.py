@@ -19,23 +19,35 @@ from .summary import run_label
 REQUIRED_RUN_VARIABLES = ("m2", "participation", "center_energy", "energy_error")
 
 
-def check_run(ds: xr.Dataset, name: str = "run") -> None:
+def check_run(ds: xr.Dataset, name: str = "run", verb: str = "analyze") -> None:
     """AnalysisError (one line) unless ``ds`` is a granchain run with realizations and at least
-    3 sample times."""
+    3 sample times; an analysis or modes file is named as what it is, with the file to
+    ``verb`` instead (analyze, compare) or the plot that draws it."""
     missing = [v for v in REQUIRED_RUN_VARIABLES if v not in ds]
     title = str(ds.attrs.get("title", ""))
-    if missing and title in ("granchain analysis", "granchain modes analysis",
-                             "granchain normal modes"):
-        made = (f": analyze the run file it was made from, {ds.attrs['source_run']}"
-                if "source_run" in ds.attrs else "")
-        kind = title[len("granchain "):]
-        raise AnalysisError(f"{name} is {'an' if kind[0] in 'aeiou' else 'a'} {kind} file, "
-                            f"not a run file{made}")
+    source = ds.attrs.get("source_run")
+    if missing and title == "granchain analysis":
+        made = f": {verb} the run file it was made from, {source}" if source else ""
+        raise AnalysisError(f"{name} is an analysis file, not a run file{made}")
+    if missing and title == "granchain modes analysis":
+        made = f" of the normal modes file {source}" if source else " of a normal modes file"
+        raise AnalysisError(f"{name} is the analysis{made} (granchain modes), not a run file: "
+                            f"granchain plot -k spectrum draws it (and -k transmission beside "
+                            f"the driven runs); {verb} a run file of granchain run")
+    if missing and title == "granchain normal modes":
+        raise AnalysisError(f"{name} is a normal modes file (granchain modes), not a run file: "
+                            f"its analysis, drawn by granchain plot -k spectrum, is "
+                            f"{_modes_analysis_name(name)}; {verb} a run file of granchain run")
     if "spec" not in ds.attrs or missing:
         what = f"missing variables {', '.join(missing)}" if missing else "no 'spec' attribute"
         raise AnalysisError(f"{name} is not a granchain run file ({what})")
     if ds.sizes.get("realization", 0) < 1 or ds.sizes.get("time", 0) < 3:
         raise AnalysisError(f"{name} has no realizations or fewer than 3 sample times")
+
+
+def _modes_analysis_name(name: str) -> str:
+    """RUN_modes.nc -> RUN_modes_analysis.nc, the name granchain modes gives the analysis."""
+    return name[:-3] + "_analysis.nc" if name.endswith(".nc") else name + "_analysis.nc"
 
 
 def _not_blown_up(ds: xr.Dataset) -> np.ndarray:

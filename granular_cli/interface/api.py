@@ -227,6 +227,10 @@ def plot_files(analysis_files, kind: str, output: Union[str, Path], *,
     for f in files:
         a = _open_run(Path(f), "analysis")
         modes_file = a.attrs.get("title") == "granchain modes analysis"  # granchain modes
+        if a.attrs.get("title") == "granchain normal modes":  # the modes, not their analysis
+            raise AnalysisError(f"'{f}' is a normal modes file, not an analysis file: plot its "
+                                f"analysis, {Path(f).with_name(Path(f).stem + '_analysis.nc')} "
+                                f"(granchain modes writes both)")
         if ("beta" not in a or "log10_m2_mean" not in a) and not modes_file:
             raise AnalysisError(f"'{f}' is not a granchain analysis file "
                                 f"(make one with granchain analyze)")

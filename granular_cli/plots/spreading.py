@@ -221,19 +221,28 @@ def plot_pstar(analyses):
     return fig
 
 
-#: kinds of chain whose beads do not depend on the seed
-_UNSEEDED_KINDS = ("periodic", "tapered", "file")
-
-
 def _chain_of(a) -> tuple:
-    """What decides a file's chain: its spec's chain section, and the seed where it draws."""
+    """What decides the bands of a file's chain: its beads (Chain.hash of its realization 0,
+    rebuilt from the file's spec: the same radii, masses and contacts whatever the keys that
+    do not enter them) and its precompression (no linear spectrum without).  Only a periodic
+    chain has gaps (analysis.modes), and it draws nothing from its seed; a chain of another
+    kind is told by its kind alone."""
     import yaml
 
-    spec = yaml.safe_load(a.attrs.get("spec", "{}")) or {}
-    chain = spec.get("chain", {})
-    beads = chain.get("beads") or {}
-    seeded = beads.get("kind", "radii") not in _UNSEEDED_KINDS
-    return (repr(chain), spec.get("ensemble", {}).get("seed") if seeded else None)
+    from ..interface.spec import SpecError, spec_from_dict
+    from ..physics.initial import make_chain
+    from .base import PlotError
+
+    d = yaml.safe_load(a.attrs.get("spec", "{}")) or {}
+    kind = ((d.get("chain") or {}).get("beads") or {}).get("kind", "radii")
+    if kind != "periodic":
+        return (kind,)
+    try:
+        spec = spec_from_dict(d)
+    except SpecError as exc:
+        raise PlotError(f"plot kind 'transmission': the spec of '{_label(a)}' is not one this "
+                        f"granchain reads ({exc})") from None
+    return (kind, make_chain(spec, 0).hash, spec.chain.precompression)
 
 
 def plot_transmission(analyses):
@@ -254,8 +263,9 @@ def plot_transmission(analyses):
         if other:
             raise PlotError(f"plot kind 'transmission': the modes analysis "
                             f"'{m.encoding.get('source', m.attrs.get('label'))}' is of another "
-                            f"chain than the run '{_label(other[0])}' (their chain sections or "
-                            f"seeds differ): give the modes analysis of the runs' chain")
+                            f"chain than the run '{_label(other[0])}' (their beads or "
+                            f"precompression differ): give the modes analysis of the runs' "
+                            f"chain")
     fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
     for i, (label, group) in enumerate(pstar_groups(runs, "excitation.frequency",
                                                     ignore=("integration.", "ensemble."))):
