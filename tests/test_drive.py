@@ -101,10 +101,11 @@ def test_a_driven_run_records_the_work_and_the_wall_forces_and_resumes_bit_for_b
     with xr.open_dataset(out.path) as ds:
         assert ds["wall_force_left"].attrs["units"] == "1" and "in units of F" in \
             ds["wall_force_left"].attrs["long_name"]
-        assert "|H(t) - H(0) - W_in + W_diss|" in ds["energy_error"].attrs["long_name"]
+        assert "balance |H(t) - H(0) - W_in| over" in ds["energy_error"].attrs["long_name"]
         from granular_cli import AnalysisParams, analyze
         a = analyze(ds, AnalysisParams(n_bootstrap=0))
-        assert "energy balance" in a["energy_error_max"].attrs["long_name"]
+        assert "energy balance |H(t) - H(0) - W_in| of" in \
+            a["energy_error_max"].attrs["long_name"]
 
 
 def test_the_energy_error_names_the_balance_where_h_changes_by_design():
@@ -119,11 +120,36 @@ def test_the_energy_error_names_the_balance_where_h_changes_by_design():
     plain = long_names()
     assert plain["energy_error"] == "relative energy error |H(t) - H(0)| / H(0)"
     assert plain["energy"].startswith("total energy H (the conserved Hamiltonian)")
-    for over in ({"model": "harmonic", "excitation": DRIVE, "integration.method": "SABA2"},
-                 {"dissipation": {"kind": "dashpot", "gamma": 0.1}}):
+    drive = {"model": "harmonic", "excitation": DRIVE, "integration.method": "SABA2"}
+    damp = {"dissipation": {"kind": "dashpot", "gamma": 0.1}}
+    # each scene names the terms it has, and the scale check_energy divides by
+    for over, h, err in (
+            (drive, "fed by the driven wall",
+             "|H(t) - H(0) - W_in| over the largest of |H(0)|, |H|, W_in and K'_1 a^2 / 2"),
+            (damp, "drained by the dashpots",
+             "|H(t) - H(0) + W_diss| over the largest of |H(0)|, |H| and W_diss"),
+            ({**drive, **damp}, "fed by the driven wall and drained by the dashpots",
+             "|H(t) - H(0) - W_in + W_diss| over the largest of |H(0)|, |H|, W_in, W_diss and "
+             "K'_1 a^2 / 2")):
         names = long_names(**over)
-        assert "balance |H(t) - H(0) - W_in + W_diss|" in names["energy_error"], over
-        assert "conserved" not in names["energy"], over
+        assert names["energy_error"] == f"relative error of the energy balance {err}", over
+        assert names["energy"].startswith(f"total energy H of the chain ({h})"), over
+    # the analysis' largest error of each realization: the balance the run file's variables say
+    from granular_cli.analysis import AnalysisParams, Reduction
+    from granular_cli.analysis.spreading import reduce_energy_error
+
+    t = np.array([1.0, 2.0, 3.0])
+    for extra, terms in ((set(), None), ({"work_in"}, "|H(t) - H(0) - W_in|"),
+                         ({"dissipated"}, "|H(t) - H(0) + W_diss|"),
+                         ({"work_in", "dissipated"}, "|H(t) - H(0) - W_in + W_diss|")):
+        ds = xr.Dataset({k: (("realization", "time"), np.zeros((2, 3)))
+                         for k in {"energy_error"} | extra},
+                        coords={"realization": [0, 1], "time": t})
+        out, _, _ = reduce_energy_error(Reduction(ds, AnalysisParams(), "x", 10, 2, t, 2))
+        name = out["energy_error_max"][2]["long_name"]
+        assert name == (f"largest relative error of the energy balance {terms} of each "
+                        f"realization" if terms else
+                        "largest |H(t)-H(0)|/H(0) of each realization"), extra
 
 
 def test_the_wall_force_is_six_times_the_contact_s_normalized_force():

@@ -118,21 +118,23 @@ def reduce_center_energy(ctx: Reduction) -> tuple[dict, dict, dict]:
     return out, {}, {}
 
 
-_LARGEST_BALANCE = ("largest relative error of the energy balance |H - H(0) - W_in + W_diss| "
-                    "of each realization")
+def _largest_error_name(ds) -> str:
+    """energy_error_max's long name: of the energy balance where H changes by design (a
+    drive's work_in, the dashpots' dissipated: the terms the run has), else of H."""
+    driven, damped = "work_in" in ds, "dissipated" in ds
+    if not (driven or damped):
+        return "largest |H(t)-H(0)|/H(0) of each realization"
+    from ..observe.drive import balance_terms
 
-
-def _balanced(ds) -> bool:
-    """A run whose H changes by design (a drive's work_in, the dashpots' dissipated)."""
-    return "work_in" in ds or "dissipated" in ds
+    return (f"largest relative error of the energy balance {balance_terms(driven, damped)} of "
+            f"each realization")
 
 
 def reduce_energy_error(ctx: Reduction) -> tuple[dict, dict, dict]:
     """The largest energy error of each realization and of the run."""
     ds, out, coords = ctx.ds, {}, {}
     out["energy_error_max"] = (("realization",), ds["energy_error"].values.max(axis=1),
-                               var_attrs(_LARGEST_BALANCE if _balanced(ds) else
-                                         "largest |H(t)-H(0)|/H(0) of each realization"))
+                               var_attrs(_largest_error_name(ds)))
     coords["realization"] = ("realization", ds["realization"].values,
                              {"standard_name": "realization",
                               **var_attrs("disorder realization index")})

@@ -22,6 +22,25 @@ def has_balance(spec) -> bool:
     return boundary_of(spec).moves or spec.dissipation is not None
 
 
+def balance_terms(driven: bool, damped: bool) -> str:
+    """The energy balance of a scene whose H changes by design: W_in of a driven wall, W_diss
+    of dashpots, as the scene has them."""
+    return ("|H(t) - H(0)" + (" - W_in" if driven else "") + (" + W_diss" if damped else "")
+            + "|")
+
+
+def balance_names(driven: bool, damped: bool) -> tuple[str, str]:
+    """The long names of ``energy`` and ``energy_error`` where H changes by design: the terms
+    of the balance the scene has and the error's scale (the realization's check_energy)."""
+    how = " and ".join(w for w, on in (("fed by the driven wall", driven),
+                                       ("drained by the dashpots", damped)) if on)
+    scale = ["|H(0)|", "|H|"] + ["W_in"] * driven + ["W_diss"] * damped + \
+        ["K'_1 a^2 / 2"] * driven
+    return (f"total energy H of the chain ({how})",
+            f"relative error of the energy balance {balance_terms(driven, damped)} over the "
+            f"largest of {', '.join(scale[:-1])} and {scale[-1]}")
+
+
 def contact_force(chain, u: np.ndarray, n: int) -> float:
     """The force of contact n (between beads n-1 and n) less its static part, in units of F
     (the kernels' c times 6: they carry the static force as 1/6)."""

@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from .base import IN_ENERGY, NORMALIZED_ENERGY, Observable, Variable
-from .drive import has_balance
+from ..physics.boundaries import boundary_of
+from .drive import balance_names, has_balance
 
 
 #: the relative energy error at the samples: the store's energy_error_max is its largest value
@@ -24,9 +25,7 @@ class Series(Observable):
     def variables(self, spec):
         d = ("realization", "time")
         if spec is not None and has_balance(spec):  # H fed by a drive, drained by dashpots
-            h = "total energy H of the chain (fed by the driven wall, drained by the dashpots)"
-            err = ("relative error of the energy balance |H(t) - H(0) - W_in + W_diss| over "
-                   "the largest of |H(0)|, |H|, W_in, W_diss and K'_1 a^2 / 2")
+            h, err = balance_names(boundary_of(spec).moves, spec.dissipation is not None)
         else:
             h, err = "total energy H (the conserved Hamiltonian)", ENERGY_ERROR_LONG
         return (
