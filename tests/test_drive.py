@@ -319,6 +319,9 @@ def test_kuwabara_kono_balance_is_the_method_s_order_and_open_contacts_take_noth
     ({"model": "harmonic", "dissipation": {"kind": "kuwabara_kono", "gamma": 0.1}},
      "dissipation.kind kuwabara_kono weights each dashpot by the square root"),
     ({"dissipation": {"kind": "viscous", "gamma": 1.0}}, "dissipation.kind"),
+    # a misspelt required key is told as the typo, not as its own key missing
+    ({"dissipation": {"kind": "dashpot", "gama": 1.0}},
+     "unknown key 'dissipation.gama' (allowed here: kind, gamma)"),
     ({"dissipation": {"kind": "dashpot", "gamma": 0.1}, "observe": {"lyapunov": {}}},
      "observe.lyapunov: the tangent map of the dashpots is not here yet"),
 ])

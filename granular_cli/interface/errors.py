@@ -51,9 +51,11 @@ def _clean_loc(loc) -> tuple:
 
 def validation_message(err, model) -> str:
     """One line from a pydantic ValidationError of ``model``: the first error's dotted key,
-    what is wrong and what is allowed (an unknown key: the keys allowed where it stands)."""
+    what is wrong and what is allowed (an unknown key: the keys allowed where it stands).  An
+    unknown key is told first: a misspelt key also makes its own key missing (``gama`` for
+    ``gamma``), and the missing one would hide the typo."""
     errors = err.errors()
-    e = errors[0]
+    e = next((x for x in errors if x["type"] == "extra_forbidden"), errors[0])
     loc = _clean_loc(e["loc"])
     key = ".".join(str(p) for p in loc)
     if e["type"] == "extra_forbidden":
