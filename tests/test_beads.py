@@ -4,6 +4,7 @@ edges, a light impurity's localized mode, a taper, a file of beads; today's chai
 and every bad input in one line."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -142,6 +143,14 @@ def test_a_file_of_beads_is_read_with_the_chain_s_own_material_by_default(tmp_pa
     assert spec({"kind": "file", "path": str(f)}, **{"chain.N": 3}).physics_hash() != h
 
 
+def test_the_default_spread_is_the_guide_s():
+    from granular_cli.interface.chain_spec import DEFAULT_ALPHA
+
+    guide = (Path(__file__).resolve().parents[1] / "docs" / "USER_GUIDE.md").read_text()
+    assert DEFAULT_ALPHA == 2.0 and "| `chain.alpha` | 2.0 |" in guide
+    assert spec({"kind": "periodic", "kinds": [STEEL], "pattern": [0]}).chain.alpha == 2.0
+
+
 @pytest.mark.parametrize("beads, over, message", [
     ({"kind": "dimer"}, {}, "chain.beads.kind"),
     ({"kind": "periodic", "kinds": [STEEL], "pattern": [0, 1]}, {},
@@ -168,6 +177,9 @@ def test_a_file_of_beads_is_read_with_the_chain_s_own_material_by_default(tmp_pa
     ({"kind": "periodic", "kinds": [{"radus": 1.0}], "pattern": [0]}, {},
      "unknown key 'chain.beads.kinds.0.radus' (allowed here: radius, density_kg_m3, "
      "youngs_modulus_Pa, poisson_ratio)"),
+    ({"kind": "periodic", "kinds": [STEEL], "pattern": [0]}, {"chain.alpha": 3.0},
+     "chain.alpha = 3 is the spread of radii drawn in [R, alpha R] (chain.beads.kind radii or "
+     "masses or contacts); kind periodic draws none: remove chain.alpha"),
     ({"kind": "periodic", "kinds": [STEEL], "pattern": [0]},
      {"excitation.overlap": {"within": 9}},
      "excitation.overlap turns a chain drawn as radii; chain.beads.kind periodic"),
@@ -177,6 +189,7 @@ def test_bad_beads_are_one_line_naming_the_key(beads, over, message):
         spec(beads, **over)
     line = str(e.value)
     assert message in line and "\n" not in line, line
+    assert not line.startswith(("chain: chain.", "chain.beads: chain.beads")), line  # once
 
 
 def test_an_empty_field_of_a_bead_file_is_the_chain_s_own_and_any_header_is_skipped(tmp_path):

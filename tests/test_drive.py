@@ -392,8 +392,8 @@ def test_the_transmission_plot_draws_each_frequency_and_the_gaps():
 
 def test_the_transmission_plot_refuses_the_bands_of_another_chain():
     """The bands shaded are those of the runs' beads: the same beads whatever the keys that do
-    not enter them (a seed, chain.alpha, a kind's material written out as the chain's own),
-    another pattern or no precompression refused."""
+    not enter them (a seed, the static force in newtons, a kind's material written out as
+    the chain's own); another pattern or no precompression refused."""
     import yaml
 
     from granular_cli.plots import KINDS, PlotError
@@ -412,7 +412,7 @@ def test_the_transmission_plot_refuses_the_bands_of_another_chain():
                            "gap_high_mean": ("band_gap", [0.9])},
                           attrs={"spec": spec(*args, **kw), "label": "m"})
     KINDS["transmission"](runs + [modes([0, 1], seed=2)])  # a periodic chain: no seed in it
-    KINDS["transmission"](runs + [modes([0, 1], alpha=3.0)])  # no spread in a periodic chain
+    KINDS["transmission"](runs + [modes([0, 1], force_N=2.0)])  # the same normalized chain
     KINDS["transmission"](runs + [modes([0, 1], light={"radius": 1.0, "density_kg_m3": 2700.0,
                                                        "youngs_modulus_Pa": 193e9})])
     for other in (modes([0, 1, 1]),  # a trimer's bands

@@ -180,9 +180,14 @@ def file_sha256(path: str) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+#: chain.alpha where not given: the paper's spread
+DEFAULT_ALPHA = 2.0
+
+
 class ChainSpec(Section):
     N: int = Field(20000, ge=1, description="number of mobile beads; walls 0 and N+1 are added")
-    alpha: float = Field(2.0, ge=1.0, le=1e3, description="radii uniform in [R, alpha*R]")
+    alpha: float = Field(DEFAULT_ALPHA, ge=1.0, le=1e3,
+                         description="radii uniform in [R, alpha*R]")
     precompression: bool = Field(True, description="false: F = 0 (sonic vacuum)")
     radius_m: float = Field(0.01, gt=0, description="reference radius R [m]")
     force_N: float = Field(1.0, gt=0, description="static precompression force F [N]")
@@ -198,6 +203,11 @@ class ChainSpec(Section):
         section, the same text, hash and run file."""
         if self.beads is not None and self.beads.is_todays(self.alpha):
             self.beads = None
+        kind = self.beads.kind if self.beads is not None else TODAYS
+        if kind not in SPREAD_KINDS and self.alpha != DEFAULT_ALPHA:  # it would go unused
+            raise ValueError(f"chain.alpha = {self.alpha:g} is the spread of radii drawn in "
+                             f"[R, alpha R] (chain.beads.kind {' or '.join(SPREAD_KINDS)}); "
+                             f"kind {kind} draws none: remove chain.alpha")
         return self
 
     @property

@@ -72,4 +72,6 @@ def validation_message(err, model) -> str:
     msg = "; or ".join(msgs)
     got = e.get("input")
     got_s = "" if isinstance(got, dict) else f" (got {got!r})"
-    return f"{key}: {msg}{got_s}" if key else f"{msg}{got_s}"
+    if not key or any(msg.startswith(key + c) for c in ". :["):  # the message names it
+        return f"{msg}{got_s}"
+    return f"{key}: {msg}{got_s}"
