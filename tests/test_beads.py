@@ -143,12 +143,31 @@ def test_a_file_of_beads_is_read_with_the_chain_s_own_material_by_default(tmp_pa
     assert spec({"kind": "file", "path": str(f)}, **{"chain.N": 3}).physics_hash() != h
 
 
-def test_the_default_spread_is_the_guide_s():
+def test_the_default_spread_is_the_guide_s_and_an_unused_one_is_warned_of(tmp_path):
+    """chain.alpha is the spread of the kinds that draw radii (radii, masses, contacts): another
+    value than the default where the kind draws none is accepted (such specs are in run files
+    and read again) and warned of before a run, in one line; the spread kinds take it."""
+    from granular_cli import run
     from granular_cli.interface.chain_spec import DEFAULT_ALPHA
 
     guide = (Path(__file__).resolve().parents[1] / "docs" / "USER_GUIDE.md").read_text()
     assert DEFAULT_ALPHA == 2.0 and "| `chain.alpha` | 2.0 |" in guide
-    assert spec({"kind": "periodic", "kinds": [STEEL], "pattern": [0]}).chain.alpha == 2.0
+    periodic = {"kind": "periodic", "kinds": [STEEL], "pattern": [0]}
+    assert spec(periodic).chain.alpha == 2.0 and spec(periodic).chain.unused() == []
+    for kind in ("masses", "contacts"):
+        s = spec({"kind": kind}, **{"chain.alpha": 3.0})
+        assert s.chain.spread == 3.0 and s.chain.unused() == [], kind
+    for alpha in (1.5, 3.0):
+        s = spec(periodic, **{"chain.alpha": alpha})
+        assert s.chain.unused() == [
+            f"chain.alpha = {alpha:g} is not used: it is the spread of radii drawn in [R, alpha R] "
+            f"(chain.beads.kind radii or masses or contacts), and kind periodic draws none; "
+            f"remove it"]
+    warned = []
+    run(spec(periodic, **{"chain.alpha": 3.0, "chain.N": 20, "integration.t_max": 2.0,
+                          "ensemble.realizations": 1}),
+        output=tmp_path / "p.nc", n_jobs=1, progress=False, warn=warned.append)
+    assert sum(w.startswith("chain.alpha = 3 is not used") for w in warned) == 1, warned
 
 
 @pytest.mark.parametrize("beads, over, message", [
@@ -177,9 +196,6 @@ def test_the_default_spread_is_the_guide_s():
     ({"kind": "periodic", "kinds": [{"radus": 1.0}], "pattern": [0]}, {},
      "unknown key 'chain.beads.kinds.0.radus' (allowed here: radius, density_kg_m3, "
      "youngs_modulus_Pa, poisson_ratio)"),
-    ({"kind": "periodic", "kinds": [STEEL], "pattern": [0]}, {"chain.alpha": 3.0},
-     "chain.alpha = 3 is the spread of radii drawn in [R, alpha R] (chain.beads.kind radii or "
-     "masses or contacts); kind periodic draws none: remove chain.alpha"),
     ({"kind": "periodic", "kinds": [STEEL], "pattern": [0]},
      {"excitation.overlap": {"within": 9}},
      "excitation.overlap turns a chain drawn as radii; chain.beads.kind periodic"),

@@ -434,28 +434,29 @@ def test_reduce_gali_by_hand():
 
 
 def test_the_summary_has_a_line_for_each_order_asked():
-    """analyze's GALI block: one line per order at t_max, from the analysis' variables.  Two
-    realizations, orders 2 and 8: GALI_2 stays 1 in both (never below the threshold: fraction
-    0, median time never), GALI_8 is 1e-10 in one from t = 10 and 1 in the other (fraction 0.5,
-    <log10 GALI_8> = (-10 + 0) / 2 = -5, the median of (10, never) is never)."""
+    """analyze's GALI block: one line per order at t_max, from the analysis' variables.  Three
+    realizations, orders 2 and 8: GALI_2 fell below the threshold at t = 50 and 100 in two of
+    them, GALI_8 at t = 10 and 30 (the third never: the latest), so the fraction is 2/3 for
+    both and the median first times are 100 and 30; <log10 GALI_m> at t_max -3 and -5."""
     import xarray as xr
 
     from granular_cli.analysis import format_summary, summary_row
 
     t = np.array([1.0, 10.0, 100.0])
     a = xr.Dataset({"participation_star": ((), 3.0),
-                    "gali_chaotic_fraction": (("time", "gali_order"), [[0, 0], [0, .5], [0, .5]]),
-                    "log10_gali_mean": (("time", "gali_order"), [[0, 0], [0, -5], [0, -5]]),
+                    "gali_chaotic_fraction": (("time", "gali_order"),
+                                              [[0, 0], [0, 1 / 3], [2 / 3, 2 / 3]]),
+                    "log10_gali_mean": (("time", "gali_order"), [[0, 0], [-1, -2], [-3, -5]]),
                     "gali_chaos_time": (("realization", "gali_order"),
-                                        [[np.nan, 10.0], [np.nan, np.nan]])},
-                   coords={"time": t, "gali_order": [2, 8], "realization": [0, 1]},
+                                        [[50.0, 10.0], [100.0, 30.0], [np.nan, np.nan]])},
+                   coords={"time": t, "gali_order": [2, 8], "realization": [0, 1, 2]},
                    attrs={"source_run": "r/run.nc", "label": "x",
                           "lyapunov_spectrum_last": [0.07, 0.06]})
     text = format_summary([summary_row(a)]).splitlines()
     head = next(i for i, ln in enumerate(text) if "GALI_m<thr" in ln)  # the GALI block's
     lines = [ln.split() for ln in text[head + 2:head + 4]]  # below its header and rule
-    assert lines == [["run.nc", "x", "2", "0.00", "0.00", "nan", "7.00e-02"],
-                     ["run.nc", "x", "8", "-5.00", "0.50", "nan", "7.00e-02"]]
+    assert lines == [["run.nc", "x", "2", "-3.00", "0.67", "100", "7.00e-02"],
+                     ["run.nc", "x", "8", "-5.00", "0.67", "30", "7.00e-02"]]
 
 
 def test_one_long_call_resolves_gali_below_round_off():

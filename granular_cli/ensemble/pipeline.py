@@ -195,7 +195,7 @@ def _checks_before_work(spec: RunSpec, path: Path, opts: "RunOptions") -> list[s
                                local_workers=opts.backend == "loky")
     warnings += wall_warnings(spec)
     warnings += check_time_step(spec)
-    return warnings
+    return warnings + spec.chain.unused()
 
 
 def _skipped(spec: RunSpec, path: Path) -> RunResult:

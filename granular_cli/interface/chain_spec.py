@@ -203,12 +203,18 @@ class ChainSpec(Section):
         section, the same text, hash and run file."""
         if self.beads is not None and self.beads.is_todays(self.alpha):
             self.beads = None
-        kind = self.beads.kind if self.beads is not None else TODAYS
-        if kind not in SPREAD_KINDS and self.alpha != DEFAULT_ALPHA:  # it would go unused
-            raise ValueError(f"chain.alpha = {self.alpha:g} is the spread of radii drawn in "
-                             f"[R, alpha R] (chain.beads.kind {' or '.join(SPREAD_KINDS)}); "
-                             f"kind {kind} draws none: remove chain.alpha")
         return self
+
+    def unused(self) -> list[str]:
+        """Warnings of keys given that the chain does not use: chain.alpha other than the
+        default where the kind draws no radii.  A warning, not a refusal: run files of such
+        specs exist, and their specs are read again (merges, growth, plots)."""
+        kind = self.beads.kind if self.beads is not None else TODAYS
+        if kind in SPREAD_KINDS or self.alpha == DEFAULT_ALPHA:
+            return []
+        return [f"chain.alpha = {self.alpha:g} is not used: it is the spread of radii drawn in "
+                f"[R, alpha R] (chain.beads.kind {' or '.join(SPREAD_KINDS)}), and kind {kind} "
+                f"draws none; remove it"]
 
     @property
     def spread(self) -> float:
