@@ -636,6 +636,23 @@ def test_a_run_file_of_another_version_is_not_grown_nor_merged(tmp_path):
     assert "0.0.9" in grown and "not mixed" in grown and "0.0.9" in merged
 
 
+def test_a_run_file_whose_spec_this_code_refuses_is_named_so_by_merge(tmp_path):
+    """A run file whose recorded spec no longer validates (here an unknown key written into
+    it) is named as a run file with such a spec, in one line (exit 2), not as 'not a granchain
+    run file'; nothing is written."""
+    out = tmp_path / "run.nc"
+    run(spec(3), output=out, n_jobs=1, progress=False)
+    with netCDF4.Dataset(out, "a") as nc:
+        nc.setncattr("spec", nc.getncattr("spec").replace("chain:\n", "chain:\n  radus: 1\n", 1))
+    other = run(spec(3), output=tmp_path / "b.nc", n_jobs=1, progress=False).path
+    res = CliRunner().invoke(main, ["merge", str(out), str(other), "-o",
+                                    str(tmp_path / "m.nc")])
+    assert res.exit_code == 2 and not (tmp_path / "m.nc").exists()
+    line = one_error_line(res.output)
+    assert f"run file '{out}' holds a spec this granchain does not read (unknown key " \
+        "'chain.radus'" in line, line
+
+
 def _refused_to_grow_and_merge(tmp_path, out) -> tuple[str, str]:
     """Grow ``out`` (3 realizations) to 5 and merge it with a fresh run: both refused (exit 2,
     one line each, returned), ``out`` byte-identical and no merged file."""

@@ -55,6 +55,10 @@ def _source_of(ran: RunSpec, dt_auto: bool) -> RunSpec:
     return spec_from_dict(d)
 
 
+class RunFileSpecError(SpecError):
+    """A run file whose spec this code does not validate (one line, exit 2)."""
+
+
 def open_run_file(path: Path) -> Optional[RunInput]:
     """A granchain run file as a RunInput (None: not one)."""
     import netCDF4
@@ -73,11 +77,19 @@ def open_run_file(path: Path) -> Optional[RunInput]:
                               f"again")
     try:
         nc.set_auto_maskandscale(False)
-        ran = spec_from_dict(yaml.safe_load(nc.getncattr("spec")))
+        text = nc.getncattr("spec")
+        try:
+            ran = spec_from_dict(yaml.safe_load(text))
+        except SpecError as exc:  # a run file, but of a spec this code refuses: say so
+            raise RunFileSpecError(f"run file '{path}' holds a spec this granchain does not "
+                                   f"read ({exc})") from None
         rows = {d: {int(i): k for k, i in enumerate(nc.variables[d][:])}
                 for d in observe.realization_dims() if d in nc.variables}
         extras = {k: nc.getncattr(k) for k in nc.ncattrs() if k.startswith("dt_auto")
                   or k.startswith("dt_pilot")}
+    except RunFileSpecError:
+        nc.close()
+        raise
     except Exception:
         nc.close()
         return None
