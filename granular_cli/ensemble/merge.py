@@ -77,9 +77,8 @@ def open_run_file(path: Path) -> Optional[RunInput]:
                               f"again")
     try:
         nc.set_auto_maskandscale(False)
-        text = nc.getncattr("spec")
         try:
-            ran = spec_from_dict(yaml.safe_load(text))
+            ran = spec_from_dict(yaml.safe_load(nc.getncattr("spec")))
         except SpecError as exc:  # a run file, but of a spec this code refuses: say so
             raise RunFileSpecError(f"run file '{path}' holds a spec this granchain does not "
                                    f"read ({exc})") from None

@@ -96,7 +96,7 @@ def wall_forecast(spec: RunSpec) -> Optional[WallForecast]:
     without precompression).  There the spreading is nonlinear and its speed depends on the
     amplitude (no bound from the spec alone), so nothing is forecast; the run's wall_time
     says afterwards whether energy reached a wall."""
-    if boundary_of(spec).moves:  # the source is a wall: energy is meant to be there
+    if no_forecast_reason(spec):  # a driven wall, or no linear sound
         return None
     c = sound_speed(spec)
     if c is None or c <= 0:
@@ -116,10 +116,13 @@ def wall_forecast(spec: RunSpec) -> Optional[WallForecast]:
 
 
 def no_forecast_reason(spec: RunSpec) -> str:
-    """Why wall_forecast(spec) is None, in words."""
+    """Why there is no wall forecast of ``spec``, in words ('' where there is one): the source
+    is a wall (energy is meant to be there), or there is no linear sound (F = 0)."""
     if boundary_of(spec).moves:
         return "a driven wall: the energy enters at a wall"
-    return "F = 0, no long-wave sound speed to bound the front"
+    if not spec.linear_spectrum:
+        return "F = 0, no long-wave sound speed to bound the front"
+    return ""
 
 
 def wall_warnings(spec: RunSpec) -> list[str]:

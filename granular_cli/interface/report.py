@@ -103,7 +103,7 @@ def _timed(spec, jobs: int, timings: dict):
 def _estimate(pt, is_sweep: bool, n_jobs: int, calibrate: bool,
               timings: dict) -> Iterator[Line]:
     from ..ensemble.backends import resolve_n_jobs
-    from ..estimates.forecast import no_forecast_reason, wall_forecast
+    from ..estimates.forecast import no_forecast_reason
     from ..estimates.resources import estimate
 
     jobs = resolve_n_jobs(n_jobs, pt.spec.ensemble.realizations)
@@ -111,9 +111,10 @@ def _estimate(pt, is_sweep: bool, n_jobs: int, calibrate: bool,
     yield f"estimate{label}:", False
     for line in estimate(pt.spec, jobs).lines():
         yield f"  {line}", False
-    if wall_forecast(pt.spec) is None:
-        yield (f"  walls: not forecast ({no_forecast_reason(pt.spec)}); wall_time in the run "
-               f"file tells afterwards", False)
+    no_forecast = no_forecast_reason(pt.spec)
+    if no_forecast:
+        yield (f"  walls: not forecast ({no_forecast}); wall_time in the run file tells "
+               f"afterwards", False)
     if calibrate:
         try:
             yield f"  {_timed(pt.spec, jobs, timings).line(jobs)}", False
