@@ -4,7 +4,6 @@ edges, a light impurity's localized mode, a taper, a file of beads; today's chai
 and every bad input in one line."""
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -143,15 +142,13 @@ def test_a_file_of_beads_is_read_with_the_chain_s_own_material_by_default(tmp_pa
     assert spec({"kind": "file", "path": str(f)}, **{"chain.N": 3}).physics_hash() != h
 
 
-def test_the_default_spread_is_the_guide_s_and_an_unused_one_is_warned_of(tmp_path):
+def test_an_unused_spread_is_warned_of(tmp_path):
     """chain.alpha is the spread of the kinds that draw radii (radii, masses, contacts): another
-    value than the default where the kind draws none is accepted (such specs are in run files
-    and read again) and warned of before a run, in one line; the spread kinds take it."""
+    value than the default (2.0, pinned against the guide in test_docs) where the kind draws
+    none is accepted (such specs are in run files and read again) and warned of before a run,
+    in one line; the spread kinds take it."""
     from granular_cli import run
-    from granular_cli.interface.chain_spec import DEFAULT_ALPHA
 
-    guide = (Path(__file__).resolve().parents[1] / "docs" / "USER_GUIDE.md").read_text()
-    assert DEFAULT_ALPHA == 2.0 and "| `chain.alpha` | 2.0 |" in guide
     periodic = {"kind": "periodic", "kinds": [STEEL], "pattern": [0]}
     assert spec(periodic).chain.alpha == 2.0 and spec(periodic).chain.unused() == []
     for kind in ("masses", "contacts"):

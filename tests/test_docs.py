@@ -287,3 +287,9 @@ def test_the_bootstrap_minimum_the_guide_states_is_the_code_s():
     guide = " ".join(GUIDE.read_text().split())
     assert "a band needs at least 4 realizations" in guide
     assert AnalysisParams().min_realizations_bootstrap == 4
+
+
+def test_the_default_spread_is_the_guide_s():
+    from granular_cli.interface.chain_spec import DEFAULT_ALPHA
+
+    assert DEFAULT_ALPHA == 2.0 and "| `chain.alpha` | 2.0 |" in GUIDE.read_text()
